@@ -1,0 +1,136 @@
+//! The one error type of `tether-sim`: every variant names the offending field and value.
+
+use thiserror::Error;
+
+/// Errors from building or running a tether model. Each variant carries what a user needs to
+/// fix the input: the field (a dotted path relative to the input, such as `tug_mass_kg`) and the
+/// value that was rejected.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum SimError {
+    /// A numeric parameter is out of its allowed range or not finite.
+    #[error("{field}: {requirement}, got {value}")]
+    InvalidParameter {
+        /// Dotted path of the parameter.
+        field: String,
+        /// The rejected value.
+        value: f64,
+        /// What the value must satisfy, in words ("must be > 0").
+        requirement: &'static str,
+    },
+    /// A length law does not meet a boundary condition of eq. (4).
+    #[error("{field}: boundary condition {condition} fails, residual {residual:e}")]
+    BoundaryCondition {
+        /// Dotted path of the law's coefficients.
+        field: String,
+        /// Which condition failed, e.g. `L(0) = L0`.
+        condition: &'static str,
+        /// The residual of that condition (in the units of the condition).
+        residual: f64,
+    },
+    /// A list input has the wrong number of entries.
+    #[error("{field}: {requirement}, got {len} entries")]
+    InvalidLength {
+        /// Dotted path of the list.
+        field: String,
+        /// How long it must be.
+        requirement: &'static str,
+        /// How long it was.
+        len: usize,
+    },
+    /// The integration could not continue (non-finite state or a step that became too small).
+    #[error("integration stopped at t = {time_s} s: {reason}")]
+    IntegrationFailed {
+        /// Time at which the run stopped.
+        time_s: f64,
+        /// Why, in words.
+        reason: String,
+    },
+}
+
+impl SimError {
+    /// Shorthand for [`SimError::InvalidParameter`].
+    pub fn invalid(field: impl Into<String>, value: f64, requirement: &'static str) -> Self {
+        Self::InvalidParameter {
+            field: field.into(),
+            value,
+            requirement,
+        }
+    }
+
+    /// The same error with its field path prefixed by `prefix.` (used when an input is nested
+    /// inside a larger document, e.g. `system.`).
+    #[must_use]
+    pub fn prefixed(self, prefix: &str) -> Self {
+        let join = |f: String| {
+            if prefix.is_empty() {
+                f
+            } else if f.is_empty() {
+                prefix.to_string()
+            } else {
+                format!("{prefix}.{f}")
+            }
+        };
+        match self {
+            Self::InvalidParameter {
+                field,
+                value,
+                requirement,
+            } => Self::InvalidParameter {
+                field: join(field),
+                value,
+                requirement,
+            },
+            Self::BoundaryCondition {
+                field,
+                condition,
+                residual,
+            } => Self::BoundaryCondition {
+                field: join(field),
+                condition,
+                residual,
+            },
+            Self::InvalidLength {
+                field,
+                requirement,
+                len,
+            } => Self::InvalidLength {
+                field: join(field),
+                requirement,
+                len,
+            },
+            e @ Self::IntegrationFailed { .. } => e,
+        }
+    }
+}
+
+/// Result alias for this crate.
+pub type Result<T, E = SimError> = std::result::Result<T, E>;
+
+/// Checks that `value` is finite, naming `field` otherwise.
+pub(crate) fn finite(field: &str, value: f64) -> Result<f64> {
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(SimError::invalid(field, value, "must be finite"))
+    }
+}
+
+/// Checks that `value` is finite and > 0.
+pub(crate) fn positive(field: &str, value: f64) -> Result<f64> {
+    finite(field, value)?;
+    if value > 0.0 {
+        Ok(value)
+    } else {
+        Err(SimError::invalid(field, value, "must be > 0"))
+    }
+}
+
+/// Checks that `value` is finite and >= 0.
+pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64> {
+    finite(field, value)?;
+    if value >= 0.0 {
+        Ok(value)
+    } else {
+        Err(SimError::invalid(field, value, "must be >= 0"))
+    }
+}

@@ -1,0 +1,401 @@
+//! Integrators: the paper's classic fixed-step RK4 and adaptive Dormand–Prince 5(4) with dense
+//! output, both giving an interpolant over each step so events can be located inside it.
+
+/// An ODE y' = f(t, y) whose right-hand side depends on time through shared inputs (for the
+/// tether, the commanded length law at t), evaluated once per distinct stage time.
+pub trait System<const N: usize> {
+    /// Time-dependent inputs at one instant.
+    type Inputs: Copy;
+    /// The inputs at time `t`.
+    fn inputs(&self, t: f64) -> Self::Inputs;
+    /// The right-hand side at `t`, with the inputs at `t` already evaluated.
+    fn rhs(&self, t: f64, u: &Self::Inputs, y: &[f64; N]) -> [f64; N];
+}
+
+#[inline]
+fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(&[f64; N], f64)]) -> [f64; N] {
+    let mut out = *y;
+    for (k, c) in terms {
+        let hc = h * c;
+        for i in 0..N {
+            out[i] += hc * k[i];
+        }
+    }
+    out
+}
+
+/// An interpolant over one accepted step [t0, t0 + h].
+#[derive(Debug, Clone, Copy)]
+pub enum Dense<const N: usize> {
+    /// Cubic Hermite from the end states and slopes (used with RK4: O(h⁴) accurate, like the
+    /// step itself).
+    Hermite {
+        /// Step start.
+        t0: f64,
+        /// Step size.
+        h: f64,
+        /// State at t0.
+        y0: [f64; N],
+        /// Slope at t0.
+        f0: [f64; N],
+        /// State at t0 + h.
+        y1: [f64; N],
+        /// Slope at t0 + h.
+        f1: [f64; N],
+    },
+    /// Dormand–Prince's fourth-order continuous extension (Hairer, Nørsett & Wanner, II.6).
+    Dopri {
+        /// Step start.
+        t0: f64,
+        /// Step size.
+        h: f64,
+        /// The five coefficient vectors of the continuous extension.
+        r: [[f64; N]; 5],
+    },
+}
+
+impl<const N: usize> Dense<N> {
+    /// Step start time.
+    pub fn t0(&self) -> f64 {
+        match self {
+            Self::Hermite { t0, .. } | Self::Dopri { t0, .. } => *t0,
+        }
+    }
+
+    /// Step end time.
+    pub fn t1(&self) -> f64 {
+        match self {
+            Self::Hermite { t0, h, .. } | Self::Dopri { t0, h, .. } => t0 + h,
+        }
+    }
+
+    /// The interpolated state at `t` (meant for t in [t0, t1]).
+    pub fn eval(&self, t: f64) -> [f64; N] {
+        match self {
+            Self::Hermite {
+                t0,
+                h,
+                y0,
+                f0,
+                y1,
+                f1,
+            } => {
+                let s = (t - t0) / h;
+                let s2 = s * s;
+                let s3 = s2 * s;
+                let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+                let h10 = s3 - 2.0 * s2 + s;
+                let h01 = -2.0 * s3 + 3.0 * s2;
+                let h11 = s3 - s2;
+                let mut out = [0.0; N];
+                for i in 0..N {
+                    out[i] = h00 * y0[i] + h * h10 * f0[i] + h01 * y1[i] + h * h11 * f1[i];
+                }
+                out
+            }
+            Self::Dopri { t0, h, r } => {
+                let th = (t - t0) / h;
+                let th1 = 1.0 - th;
+                let mut out = [0.0; N];
+                for i in 0..N {
+                    out[i] =
+                        r[0][i] + th * (r[1][i] + th1 * (r[2][i] + th * (r[3][i] + th1 * r[4][i])));
+                }
+                out
+            }
+        }
+    }
+}
+
+/// One classic RK4 step from (t, y) with slope `f0` = f(t, y) and inputs `u0` at t; returns the
+/// new state, the slope and inputs at t + h (to be reused as the next step's first stage), and
+/// the step's Hermite interpolant.
+pub fn rk4_step<S: System<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    h: f64,
+) -> ([f64; N], [f64; N], S::Inputs) {
+    let th = t + 0.5 * h;
+    let t1 = t + h;
+    let uh = sys.inputs(th);
+    let k2 = sys.rhs(th, &uh, &axpy(y, 0.5 * h, &[(f0, 1.0)]));
+    let k3 = sys.rhs(th, &uh, &axpy(y, 0.5 * h, &[(&k2, 1.0)]));
+    let u1 = sys.inputs(t1);
+    let k4 = sys.rhs(t1, &u1, &axpy(y, h, &[(&k3, 1.0)]));
+    let mut y1 = *y;
+    let h6 = h / 6.0;
+    for i in 0..N {
+        y1[i] += h6 * (f0[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    }
+    let f1 = sys.rhs(t1, &u1, &y1);
+    (y1, f1, u1)
+}
+
+/// Settings of the adaptive Dormand–Prince 5(4) integrator.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DopriSettings {
+    /// Relative tolerance per component.
+    pub rtol: f64,
+    /// Absolute tolerance per component.
+    pub atol: f64,
+    /// Largest step allowed (s).
+    pub max_step: f64,
+    /// Smallest step before the run is declared failed (s).
+    pub min_step: f64,
+}
+
+// Dormand–Prince 5(4) tableau (Hairer, Nørsett & Wanner, Table II.5.2).
+const C2: f64 = 1.0 / 5.0;
+const C3: f64 = 3.0 / 10.0;
+const C4: f64 = 4.0 / 5.0;
+const C5: f64 = 8.0 / 9.0;
+const A21: f64 = 1.0 / 5.0;
+const A31: f64 = 3.0 / 40.0;
+const A32: f64 = 9.0 / 40.0;
+const A41: f64 = 44.0 / 45.0;
+const A42: f64 = -56.0 / 15.0;
+const A43: f64 = 32.0 / 9.0;
+const A51: f64 = 19372.0 / 6561.0;
+const A52: f64 = -25360.0 / 2187.0;
+const A53: f64 = 64448.0 / 6561.0;
+const A54: f64 = -212.0 / 729.0;
+const A61: f64 = 9017.0 / 3168.0;
+const A62: f64 = -355.0 / 33.0;
+const A63: f64 = 46732.0 / 5247.0;
+const A64: f64 = 49.0 / 176.0;
+const A65: f64 = -5103.0 / 18656.0;
+const A71: f64 = 35.0 / 384.0;
+const A73: f64 = 500.0 / 1113.0;
+const A74: f64 = 125.0 / 192.0;
+const A75: f64 = -2187.0 / 6784.0;
+const A76: f64 = 11.0 / 84.0;
+const E1: f64 = 71.0 / 57600.0;
+const E3: f64 = -71.0 / 16695.0;
+const E4: f64 = 71.0 / 1920.0;
+const E5: f64 = -17253.0 / 339200.0;
+const E6: f64 = 22.0 / 525.0;
+const E7: f64 = -1.0 / 40.0;
+const D1: f64 = -12715105075.0 / 11282082432.0;
+const D3: f64 = 87487479700.0 / 32700410799.0;
+const D4: f64 = -10690763975.0 / 1880347072.0;
+const D5: f64 = 701980252875.0 / 199316789632.0;
+const D6: f64 = -1453857185.0 / 822651844.0;
+const D7: f64 = 69997945.0 / 29380423.0;
+
+/// The outcome of one attempted Dormand–Prince step.
+#[derive(Debug, Clone, Copy)]
+pub struct DopriAttempt<const N: usize, U> {
+    /// The proposed new state (fifth order).
+    pub y1: [f64; N],
+    /// Slope at the new state (FSAL: the next step's first stage).
+    pub f1: [f64; N],
+    /// Inputs at t + h.
+    pub u1: U,
+    /// Scaled RMS error estimate; the step is accepted when it is <= 1.
+    pub err: f64,
+    /// The continuous extension over the step.
+    pub dense: Dense<N>,
+}
+
+/// Attempts one Dormand–Prince 5(4) step of size `h` from (t, y) with slope `k1`.
+pub fn dopri_step<S: System<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    k1: &[f64; N],
+    h: f64,
+    set: &DopriSettings,
+) -> DopriAttempt<N, S::Inputs> {
+    let u = sys.inputs(t + C2 * h);
+    let k2 = sys.rhs(t + C2 * h, &u, &axpy(y, h, &[(k1, A21)]));
+    let u = sys.inputs(t + C3 * h);
+    let k3 = sys.rhs(t + C3 * h, &u, &axpy(y, h, &[(k1, A31), (&k2, A32)]));
+    let u = sys.inputs(t + C4 * h);
+    let k4 = sys.rhs(
+        t + C4 * h,
+        &u,
+        &axpy(y, h, &[(k1, A41), (&k2, A42), (&k3, A43)]),
+    );
+    let u = sys.inputs(t + C5 * h);
+    let k5 = sys.rhs(
+        t + C5 * h,
+        &u,
+        &axpy(y, h, &[(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)]),
+    );
+    let t1 = t + h;
+    let u1 = sys.inputs(t1);
+    let k6 = sys.rhs(
+        t1,
+        &u1,
+        &axpy(
+            y,
+            h,
+            &[(k1, A61), (&k2, A62), (&k3, A63), (&k4, A64), (&k5, A65)],
+        ),
+    );
+    let y1 = axpy(
+        y,
+        h,
+        &[(k1, A71), (&k3, A73), (&k4, A74), (&k5, A75), (&k6, A76)],
+    );
+    let k7 = sys.rhs(t1, &u1, &y1);
+    let mut acc = 0.0;
+    for i in 0..N {
+        let e = h * (E1 * k1[i] + E3 * k3[i] + E4 * k4[i] + E5 * k5[i] + E6 * k6[i] + E7 * k7[i]);
+        let sc = set.atol + set.rtol * y[i].abs().max(y1[i].abs());
+        acc += (e / sc) * (e / sc);
+    }
+    let err = (acc / N as f64).sqrt();
+    let mut r = [[0.0; N]; 5];
+    for i in 0..N {
+        let dy = y1[i] - y[i];
+        let bspl = h * k1[i] - dy;
+        r[0][i] = y[i];
+        r[1][i] = dy;
+        r[2][i] = bspl;
+        r[3][i] = dy - h * k7[i] - bspl;
+        r[4][i] = h * (D1 * k1[i] + D3 * k3[i] + D4 * k4[i] + D5 * k5[i] + D6 * k6[i] + D7 * k7[i]);
+    }
+    DopriAttempt {
+        y1,
+        f1: k7,
+        u1,
+        err: if err.is_finite() { err } else { f64::INFINITY },
+        dense: Dense::Dopri { t0: t, h, r },
+    }
+}
+
+/// The step-size factor after a step with scaled error `err` (safety 0.9, exponent 1/5,
+/// clamped to [0.2, 5]).
+pub fn dopri_factor(err: f64) -> f64 {
+    if err <= 0.0 {
+        5.0
+    } else {
+        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+    }
+}
+
+/// A first step size by the standard heuristic (Hairer, Nørsett & Wanner, II.4).
+pub fn initial_step<S: System<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    set: &DopriSettings,
+) -> f64 {
+    let mut d0 = 0.0;
+    let mut d1 = 0.0;
+    for i in 0..N {
+        let sc = set.atol + set.rtol * y[i].abs();
+        d0 += (y[i] / sc).powi(2);
+        d1 += (f0[i] / sc).powi(2);
+    }
+    let (d0, d1) = ((d0 / N as f64).sqrt(), (d1 / N as f64).sqrt());
+    let h0 = if d0 < 1e-5 || d1 < 1e-5 {
+        1e-6
+    } else {
+        0.01 * d0 / d1
+    };
+    let h0 = h0.min(set.max_step);
+    let y1 = axpy(y, h0, &[(f0, 1.0)]);
+    let u = sys.inputs(t + h0);
+    let f1 = sys.rhs(t + h0, &u, &y1);
+    let mut d2 = 0.0;
+    for i in 0..N {
+        let sc = set.atol + set.rtol * y[i].abs();
+        d2 += ((f1[i] - f0[i]) / sc).powi(2);
+    }
+    let d2 = (d2 / N as f64).sqrt() / h0;
+    let h1 = if d1.max(d2) <= 1e-15 {
+        (h0 * 1e-3).max(1e-6)
+    } else {
+        (0.01 / d1.max(d2)).powf(0.2)
+    };
+    (100.0 * h0).min(h1).min(set.max_step).max(set.min_step)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Harmonic oscillator y'' = −y.
+    struct Osc;
+    impl System<2> for Osc {
+        type Inputs = ();
+        fn inputs(&self, _t: f64) {}
+        fn rhs(&self, _t: f64, _u: &(), y: &[f64; 2]) -> [f64; 2] {
+            [y[1], -y[0]]
+        }
+    }
+
+    #[test]
+    fn rk4_is_fourth_order() {
+        let run = |h: f64| {
+            let (mut t, mut y) = (0.0, [1.0, 0.0]);
+            let mut f = Osc.rhs(0.0, &(), &y);
+            let n = (1.0 / h).round() as usize;
+            for _ in 0..n {
+                let (y1, f1, _) = rk4_step(&Osc, t, &y, &f, h);
+                y = y1;
+                f = f1;
+                t += h;
+            }
+            (y[0] - 1f64.cos()).abs()
+        };
+        let ratio = run(0.02) / run(0.01);
+        // Halving h divides a fourth-order global error by 2⁴ = 16 (within 10 %).
+        assert_relative_eq!(ratio, 16.0, max_relative = 0.1);
+    }
+
+    #[test]
+    fn dopri_meets_tolerance_and_dense_output_is_accurate() {
+        let set = DopriSettings {
+            rtol: 1e-10,
+            atol: 1e-12,
+            max_step: 1.0,
+            min_step: 1e-12,
+        };
+        let (mut t, mut y) = (0.0, [1.0, 0.0]);
+        let mut f = Osc.rhs(0.0, &(), &y);
+        let mut h = initial_step(&Osc, t, &y, &f, &set);
+        let mut worst_dense: f64 = 0.0;
+        while t < 10.0 {
+            h = h.min(10.0 - t);
+            let a = dopri_step(&Osc, t, &y, &f, h, &set);
+            if a.err <= 1.0 {
+                for j in 1..10 {
+                    let tm = t + h * j as f64 / 10.0;
+                    worst_dense = worst_dense.max((a.dense.eval(tm)[0] - tm.cos()).abs());
+                }
+                t += h;
+                y = a.y1;
+                f = a.f1;
+            }
+            h *= dopri_factor(a.err);
+        }
+        // Global error of a 1e-10-tolerance run over 10 s: well under 1e-8.
+        assert!((y[0] - 10f64.cos()).abs() < 1e-8, "{}", y[0] - 10f64.cos());
+        // The continuous extension is fourth order: its error is a little above the step's.
+        assert!(worst_dense < 1e-8, "{worst_dense}");
+    }
+
+    #[test]
+    fn hermite_reproduces_a_cubic() {
+        // y = t³ has slope 3t²: cubic Hermite over [1, 2] is exact.
+        let d: Dense<1> = Dense::Hermite {
+            t0: 1.0,
+            h: 1.0,
+            y0: [1.0],
+            f0: [3.0],
+            y1: [8.0],
+            f1: [12.0],
+        };
+        for t in [1.0, 1.25, 1.5, 1.9, 2.0] {
+            assert_relative_eq!(d.eval(t)[0], t * t * t, epsilon = 1e-13);
+        }
+    }
+}

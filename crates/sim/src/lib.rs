@@ -1,0 +1,34 @@
+//! `tether-sim`: the models of Aslanov & Pikalov's tethered rendezvous — length laws, the rigid
+//! tether in closed form, the viscoelastic tether integrated with RK4 or Dormand–Prince, and
+//! event location. Pure computation: no files, no solver.
+//!
+//! ```
+//! use tether_sim::*;
+//! let p = SystemParams::table1();
+//! let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)?;
+//! let run = simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(20.0), &SimSettings::default())?;
+//! assert!(!run.summary.collided);
+//! assert!(run.summary.docking.is_some());
+//! # Ok::<(), SimError>(())
+//! ```
+
+pub mod chebyshev;
+pub mod error;
+pub mod events;
+pub mod integrate;
+pub mod law;
+pub mod params;
+pub mod rigid;
+pub mod simulate;
+pub mod viscoelastic;
+
+pub use error::{Result, SimError};
+pub use events::{Event, EventKind};
+pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw};
+pub use params::SystemParams;
+pub use rigid::{Rigid, TensionExtrema};
+pub use simulate::{
+    simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SimResult, SimSettings,
+    StopAt, Summary,
+};
+pub use viscoelastic::{TensionForm, TetherForce, Viscoelastic};

@@ -1,0 +1,89 @@
+//! The two-body system's parameters (the paper's Table 1) and their validation.
+
+use crate::error::{finite, non_negative, positive, Result};
+use serde::{Deserialize, Serialize};
+
+/// Physical parameters of the tug–tether–debris system, named as in Table 1 of the paper.
+///
+/// Field names in serialized form are the CLI's config keys (`tug_mass_kg`, …).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub struct SystemParams {
+    /// Tug mass m1 (kg).
+    pub tug_mass_kg: f64,
+    /// Debris mass m2 (kg).
+    pub debris_mass_kg: f64,
+    /// Tug thrust F along the line (N), constant.
+    pub thrust_n: f64,
+    /// Initial (unstretched) tether length L0 (m).
+    pub initial_length_m: f64,
+    /// Manoeuvre duration t_k (s): the length law reaches zero at t_k.
+    pub duration_s: f64,
+    /// Tether stiffness EA (N).
+    pub stiffness_n: f64,
+    /// Tether damping C (N·s).
+    pub damping_ns: f64,
+}
+
+impl Default for SystemParams {
+    fn default() -> Self {
+        Self::table1()
+    }
+}
+
+impl SystemParams {
+    /// The paper's Table 1: m1 = 756 kg, m2 = 1720 kg, L0 = 20 m, t_k = 50 s, EA = 6000 N,
+    /// C = 4000 N·s, F = 100 N.
+    pub fn table1() -> Self {
+        Self {
+            tug_mass_kg: 756.0,
+            debris_mass_kg: 1720.0,
+            thrust_n: 100.0,
+            initial_length_m: 20.0,
+            duration_s: 50.0,
+            stiffness_n: 6000.0,
+            damping_ns: 4000.0,
+        }
+    }
+
+    /// Checks every field: all finite; masses, L0 and t_k > 0; EA, C >= 0. The thrust may have
+    /// either sign (a negative thrust is physically odd but well defined).
+    ///
+    /// ```
+    /// let mut p = tether_sim::SystemParams::table1();
+    /// p.tug_mass_kg = -3.0;
+    /// let e = p.validate().unwrap_err();
+    /// assert_eq!(e.to_string(), "tug_mass_kg: must be > 0, got -3");
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        positive("tug_mass_kg", self.tug_mass_kg)?;
+        positive("debris_mass_kg", self.debris_mass_kg)?;
+        finite("thrust_n", self.thrust_n)?;
+        positive("initial_length_m", self.initial_length_m)?;
+        positive("duration_s", self.duration_s)?;
+        non_negative("stiffness_n", self.stiffness_n)?;
+        non_negative("damping_ns", self.damping_ns)?;
+        Ok(())
+    }
+
+    /// Total mass m = m1 + m2.
+    pub fn total_mass(&self) -> f64 {
+        self.tug_mass_kg + self.debris_mass_kg
+    }
+
+    /// Reduced mass M = m1 m2 / m (after eq. (10)).
+    pub fn reduced_mass(&self) -> f64 {
+        self.tug_mass_kg * self.debris_mass_kg / self.total_mass()
+    }
+
+    /// ω = π / t_k, eq. (6).
+    pub fn omega(&self) -> f64 {
+        std::f64::consts::PI / self.duration_s
+    }
+
+    /// The same system with another thrust.
+    #[must_use]
+    pub fn with_thrust(mut self, thrust_n: f64) -> Self {
+        self.thrust_n = thrust_n;
+        self
+    }
+}

@@ -1,0 +1,155 @@
+//! The viscoelastic tether of §IV, eqs. (24)–(28), with the slack switch H_v and two forms of
+//! the tension: the paper's (damping may make a taut tether push) and `no_compression`.
+
+use crate::integrate::System;
+use crate::law::{LawEval, LengthLaw};
+use crate::params::SystemParams;
+use serde::{Deserialize, Serialize};
+
+/// How the tension of a taut tether is formed from strain and strain rate.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum TensionForm {
+    /// As printed, eqs. (24)–(26): T = H_v (EA ε + C ε̇). When taut, a large negative ε̇ makes T
+    /// negative, i.e. the tether pushes. This form reproduces the paper's figures.
+    #[default]
+    Paper,
+    /// T = H_v · max(0, EA ε + C ε̇): a tether cannot push.
+    NoCompression,
+}
+
+impl TensionForm {
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::NoCompression => "no_compression",
+        }
+    }
+}
+
+/// Index of each component of the viscoelastic state vector.
+pub mod idx {
+    /// Tug position x1 (m).
+    pub const X1: usize = 0;
+    /// Debris position x2 (m).
+    pub const X2: usize = 1;
+    /// Tug velocity (m/s).
+    pub const V1: usize = 2;
+    /// Debris velocity (m/s).
+    pub const V2: usize = 3;
+    /// Work done by the tether on the two bodies, −∫ T ḋ dt (J).
+    pub const W_TETHER: usize = 4;
+    /// Work of the winch on the bodies and the tether's elastic energy, ∫ −EA L̇ (ε + ε²/2) dt
+    /// while taut (J); with C = 0 and F = 0 it balances the mechanical energy exactly.
+    pub const W_WINCH: usize = 5;
+}
+
+/// Number of state components: x1, x2, v1, v2 and two work quadratures.
+pub const STATE_LEN: usize = 6;
+
+/// The tether force at one state.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TetherForce {
+    /// Tension T (N), positive pulling the bodies together.
+    pub tension: f64,
+    /// Whether the tether is taut (|x1 − x2| > L, the switch H_v of eq. (24)).
+    pub taut: bool,
+    /// Strain ε of eq. (27).
+    pub strain: f64,
+    /// Strain rate ε̇ of eq. (28).
+    pub strain_rate: f64,
+}
+
+/// The viscoelastic two-body system, eqs. (24)–(28), under a commanded length law.
+#[derive(Debug, Clone)]
+pub struct Viscoelastic {
+    /// System parameters (masses, thrust, EA, C).
+    pub params: SystemParams,
+    /// The commanded unstretched length L(t).
+    pub law: LengthLaw,
+    /// Which tension form.
+    pub form: TensionForm,
+}
+
+/// Below this length (m) the strain's division by L is guarded; runs end well above it at the
+/// length floor.
+const L_GUARD: f64 = 1e-12;
+
+impl Viscoelastic {
+    /// Tension, switch and strain at state `y` with the law evaluated at the same instant.
+    #[inline]
+    pub fn force(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> TetherForce {
+        let d = y[idx::X1] - y[idx::X2];
+        let ad = d.abs();
+        let l = u.l.max(L_GUARD);
+        let strain = ad / l - 1.0;
+        let rel_v = y[idx::V1] - y[idx::V2];
+        let dd = if ad > 0.0 { d.signum() * rel_v } else { 0.0 };
+        let strain_rate = dd / l - u.ldot / l * (1.0 + strain);
+        let taut = ad > l;
+        let mut tension = if taut {
+            self.params.stiffness_n * strain + self.params.damping_ns * strain_rate
+        } else {
+            0.0
+        };
+        if self.form == TensionForm::NoCompression && tension < 0.0 {
+            tension = 0.0;
+        }
+        TetherForce {
+            tension,
+            taut,
+            strain,
+            strain_rate,
+        }
+    }
+
+    /// Mechanical energy: kinetic energy plus the tether's elastic energy EA·L·ε²/2 while taut.
+    pub fn energy(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> f64 {
+        let p = &self.params;
+        let fo = self.force(u, y);
+        let ke =
+            0.5 * p.tug_mass_kg * y[idx::V1].powi(2) + 0.5 * p.debris_mass_kg * y[idx::V2].powi(2);
+        let pe = if fo.taut {
+            0.5 * p.stiffness_n * u.l * fo.strain * fo.strain
+        } else {
+            0.0
+        };
+        ke + pe
+    }
+}
+
+impl System<STATE_LEN> for Viscoelastic {
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.law.eval(t)
+    }
+
+    #[inline]
+    fn rhs(&self, _t: f64, u: &LawEval, y: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
+        let p = &self.params;
+        let fo = self.force(u, y);
+        // The tether pulls each body toward the other, whichever side it is on: with x1 > x2
+        // (always, before a collision) this is eq. (24) as printed; after the 1-D bodies pass
+        // through each other (runs told to continue through collisions) the force follows the
+        // line, as the |x1 − x2| in eqs. (27)–(28) implies.
+        let d = y[idx::X1] - y[idx::X2];
+        let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
+        let rel_v = y[idx::V1] - y[idx::V2];
+        let winch = if fo.taut {
+            -p.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
+        } else {
+            0.0
+        };
+        [
+            y[idx::V1],
+            y[idx::V2],
+            (p.thrust_n - pull) / p.tug_mass_kg,
+            pull / p.debris_mass_kg,
+            -pull * rel_v,
+            winch,
+        ]
+    }
+}
