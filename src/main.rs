@@ -1,2 +1,181 @@
-//! CLI
-fn main() {}
+//! The `tether-opt` command line: `simulate`, `solve`, `verify` and `pareto`.
+
+mod config;
+mod exit;
+mod figures;
+mod output;
+mod plot;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+use config::{parse, read_source, Config};
+use exit::Exit;
+use output::Output;
+
+/// Design and verify tether length-control laws for active space-debris removal.
+#[derive(Debug, Parser)]
+#[command(name = "tether-opt", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Simulate one or more configs (rigid closed form or viscoelastic tether).
+    ///
+    /// With no config: the paper's Table 1, case (a). Several configs are run one after the
+    /// other and overlaid in the plot; the JSON is then a list.
+    Simulate {
+        /// Config files (JSON), or `-` for stdin.
+        configs: Vec<String>,
+        /// Write the JSON result here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+        /// Write the trajectory as CSV.
+        #[arg(long)]
+        csv: Option<String>,
+        /// Draw the figure that fits the run as SVG.
+        #[arg(long)]
+        plot: Option<String>,
+    },
+}
+
+fn main() -> ExitCode {
+    match run() {
+        Ok(code) => ExitCode::from(code),
+        Err(e) => {
+            let code = e.downcast_ref::<Exit>().map_or(exit::FAILED, |x| x.code);
+            eprintln!("tether-opt: {e:#}");
+            ExitCode::from(code)
+        }
+    }
+}
+
+fn run() -> anyhow::Result<u8> {
+    let cli = Cli::parse();
+    match cli.command {
+        Command::Simulate {
+            configs,
+            out,
+            csv,
+            plot,
+        } => simulate(&configs, out, csv, plot),
+    }
+}
+
+/// A config from a path (`None`: the built-in default), with the name shown in messages.
+fn load_config(path: Option<&str>) -> Result<(String, Config), Exit> {
+    match path {
+        None => Ok(("default".into(), Config::default())),
+        Some(p) => {
+            let text = read_source(p)?;
+            let name = if p == "-" {
+                "stdin".to_string()
+            } else {
+                p.to_string()
+            };
+            Ok((name.clone(), parse::<Config>(&text, &name)?))
+        }
+    }
+}
+
+fn simulate(
+    configs: &[String],
+    out: Option<String>,
+    csv: Option<String>,
+    plot: Option<String>,
+) -> anyhow::Result<u8> {
+    let paths: Vec<Option<&str>> = if configs.is_empty() {
+        vec![None]
+    } else {
+        configs.iter().map(|s| Some(s.as_str())).collect()
+    };
+    // Parse and validate every input before running anything.
+    let mut inputs = Vec::new();
+    for p in paths {
+        let (name, cfg) = load_config(p)?;
+        let input = cfg
+            .sim_input()
+            .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+        inputs.push((name, input));
+    }
+    let mut runs = Vec::new();
+    for (name, i) in &inputs {
+        let r = tether_sim::simulate(&i.params, i.form, &i.law, &i.initial, &i.settings)
+            .map_err(|e| Exit::failed(format!("{name}: {e}")))?;
+        runs.push((name.clone(), r));
+    }
+    let mut outputs = Vec::new();
+    let docs: Vec<serde_json::Value> = runs
+        .iter()
+        .zip(&inputs)
+        .map(|((name, r), (_, i))| {
+            serde_json::json!({
+                "config": name,
+                "input": {
+                    "system": i.params,
+                    "tension": i.form,
+                    "law": i.law_spec,
+                    "initial_state": i.initial,
+                    "simulation": i.settings,
+                },
+                "summary": r.summary,
+                "events": r.events,
+                "trajectory": r.trajectory,
+            })
+        })
+        .collect();
+    let json = if docs.len() == 1 {
+        output::json(&docs[0])?
+    } else {
+        output::json(&docs)?
+    };
+    outputs.push(Output {
+        path: out.unwrap_or_else(|| "-".into()),
+        contents: json,
+    });
+    if let Some(path) = csv {
+        let header = [
+            "run",
+            "time_s",
+            "tug_position_m",
+            "debris_position_m",
+            "tug_velocity_mps",
+            "debris_velocity_mps",
+            "length_m",
+            "tension_n",
+        ];
+        let rows = runs.iter().enumerate().flat_map(|(k, (_, r))| {
+            r.trajectory.iter().map(move |s| {
+                vec![
+                    k as f64,
+                    s.time_s,
+                    s.tug_position_m,
+                    s.debris_position_m,
+                    s.tug_velocity_mps,
+                    s.debris_velocity_mps,
+                    s.length_m,
+                    s.tension_n,
+                ]
+            })
+        });
+        outputs.push(Output {
+            path,
+            contents: output::csv(&header, rows),
+        });
+    }
+    if let Some(path) = plot {
+        let svg = plot::render_svg(&figures::simulation(&runs))
+            .map_err(|e| Exit::failed(e.to_string()))?;
+        outputs.push(Output {
+            path,
+            contents: svg,
+        });
+    }
+    // Files first, stdout last, so a failed file write never follows printed JSON.
+    outputs.sort_by_key(|o| o.path == "-");
+    output::write_all(&outputs)?;
+    Ok(0)
+}

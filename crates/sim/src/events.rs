@@ -36,6 +36,9 @@ pub struct Event {
 }
 
 /// Time tolerance of event location (s).
+///
+/// Throughout, an event function value g >= 0 counts as the non-negative side, so a run that
+/// starts exactly on a boundary (a tether exactly at its length) records no event at t = 0.
 pub const TIME_TOLERANCE: f64 = 1e-10;
 
 /// Finds a root of `g` in [a, b] where g(a) = ga and g(b) = gb have opposite signs (or one is
@@ -111,14 +114,14 @@ pub fn illinois(
 /// non-polynomial parts of the event functions. A `false` answer means no sub-sampling is needed.
 #[inline]
 pub fn may_cross(g0: f64, g1: f64, s0: f64, s1: f64, h: f64) -> bool {
-    if (g0 > 0.0) != (g1 > 0.0) || g0 == 0.0 || g1 == 0.0 {
+    if (g0 >= 0.0) != (g1 >= 0.0) {
         return true;
     }
     g0.abs().min(g1.abs()) <= 0.5 * h * (s0.abs() + s1.abs())
 }
 
 /// All sign changes of `g` over [t0, t1], sampled at `n` equal sub-intervals and refined with
-/// [`illinois`]. Returns (time, sign of g before the crossing: true = positive before).
+/// [`illinois`]. Returns (time, side before the crossing: true = non-negative before).
 pub fn crossings(
     mut g: impl FnMut(f64) -> f64,
     t0: f64,
@@ -137,9 +140,9 @@ pub fn crossings(
             t0 + (t1 - t0) * j as f64 / n as f64
         };
         let gb = if j == n { g1 } else { g(tb) };
-        if (ga > 0.0) != (gb > 0.0) && !(ga == 0.0 && j > 1) {
+        if (ga >= 0.0) != (gb >= 0.0) {
             let r = illinois(&mut g, ta, tb, ga, gb);
-            out.push((r, ga > 0.0));
+            out.push((r, ga >= 0.0));
         }
         ta = tb;
         ga = gb;

@@ -125,7 +125,8 @@ impl SimSettings {
 pub struct InitialState {
     /// x1(0) (m).
     pub tug_position_m: f64,
-    /// x2(0) (m).
+    /// x2(0) (m), default 0 (as in all of the paper's cases).
+    #[serde(default)]
     pub debris_position_m: f64,
     /// ẋ1(0) (m/s).
     #[serde(default)]
@@ -327,6 +328,11 @@ impl EventFns {
     }
 }
 
+/// Whether a run starts slack: |x1 − x2| < L strictly.
+fn g_start_slack(fo: &crate::viscoelastic::TetherForce, y: &[f64; STATE_LEN], u: &LawEval) -> bool {
+    !fo.taut && (y[idx::X1] - y[idx::X2]).abs() < u.l
+}
+
 fn sample(t: f64, y: &[f64; STATE_LEN], u: &LawEval, tension: f64) -> Sample {
     Sample {
         time_s: t,
@@ -393,7 +399,12 @@ fn run_viscoelastic(
     let mut f = model.rhs(0.0, &u, &y);
     let m2 = model.params.debris_mass_kg;
     let t0_force = model.force(&u, &y);
-    let mut slack_start = if t0_force.taut { None } else { Some(0.0) };
+    // Exactly at its length (|d| = L) the tether counts as taut for the slack bookkeeping.
+    let mut slack_start = if g_start_slack(&t0_force, &y, &u) {
+        Some(0.0)
+    } else {
+        None
+    };
     let mut slack_intervals = Vec::new();
     let mut ext = Extremes::new(0.0, t0_force.tension);
     let mut events: Vec<Event> = Vec::new();
@@ -467,7 +478,7 @@ fn run_viscoelastic(
             if !may_cross(*g0v, *g1v, *s0, *s1, h_used) {
                 continue;
             }
-            let sign_change = (*g0v > 0.0) != (*g1v > 0.0);
+            let sign_change = (*g0v >= 0.0) != (*g1v >= 0.0);
             let n = if sign_change && set.integrator == Integrator::Rk4 {
                 1
             } else {

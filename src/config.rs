@@ -1,0 +1,193 @@
+//! Config files: the JSON schema of `simulate`, `solve` and `verify` inputs, parsed with the
+//! path of any bad key, and turned into validated library inputs.
+
+use serde::{Deserialize, Serialize};
+use tether_sim::{
+    InitialState, LawSpec, LengthLaw, SimError, SimSettings, SystemParams, TensionForm,
+};
+
+use crate::exit::{invalid, Exit};
+
+/// The tether's material and the tension form.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct TetherConfig {
+    /// EA (N), default 6000 (Table 1).
+    pub stiffness_n: f64,
+    /// C (N·s), default 4000 (Table 1).
+    pub damping_ns: f64,
+    /// `paper` (default) or `no_compression`.
+    pub tension: TensionForm,
+}
+
+impl Default for TetherConfig {
+    fn default() -> Self {
+        let p = SystemParams::table1();
+        Self {
+            stiffness_n: p.stiffness_n,
+            damping_ns: p.damping_ns,
+            tension: TensionForm::Paper,
+        }
+    }
+}
+
+/// The `system` section: Table 1's names, every field defaulting to Table 1.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct SystemConfig {
+    /// m1 (kg), default 756.
+    pub tug_mass_kg: f64,
+    /// m2 (kg), default 1720.
+    pub debris_mass_kg: f64,
+    /// F (N), default 100.
+    pub thrust_n: f64,
+    /// L0 (m), default 20.
+    pub initial_length_m: f64,
+    /// t_k (s), default 50.
+    pub duration_s: f64,
+    /// The tether.
+    pub tether: TetherConfig,
+}
+
+impl Default for SystemConfig {
+    fn default() -> Self {
+        let p = SystemParams::table1();
+        Self {
+            tug_mass_kg: p.tug_mass_kg,
+            debris_mass_kg: p.debris_mass_kg,
+            thrust_n: p.thrust_n,
+            initial_length_m: p.initial_length_m,
+            duration_s: p.duration_s,
+            tether: TetherConfig::default(),
+        }
+    }
+}
+
+impl SystemConfig {
+    /// The validated parameters; errors name `system.…`.
+    pub fn params(&self) -> Result<SystemParams, Exit> {
+        let p = SystemParams {
+            tug_mass_kg: self.tug_mass_kg,
+            debris_mass_kg: self.debris_mass_kg,
+            thrust_n: self.thrust_n,
+            initial_length_m: self.initial_length_m,
+            duration_s: self.duration_s,
+            stiffness_n: self.tether.stiffness_n,
+            damping_ns: self.tether.damping_ns,
+        };
+        p.validate().map_err(|e| {
+            let e = match &e {
+                SimError::InvalidParameter { field, .. }
+                    if field == "stiffness_n" || field == "damping_ns" =>
+                {
+                    e.prefixed("tether")
+                }
+                _ => e,
+            };
+            invalid(e.prefixed("system"))
+        })?;
+        Ok(p)
+    }
+}
+
+/// A whole config file. Each command reads the sections it needs; unknown keys anywhere are
+/// rejected with their path.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, Default)]
+#[serde(deny_unknown_fields)]
+pub struct Config {
+    /// The two-body system (default: Table 1).
+    #[serde(default)]
+    pub system: SystemConfig,
+    /// The length law (default: the paper's law (8)).
+    #[serde(default)]
+    pub law: Option<LawSpec>,
+    /// The initial state (default: x1 = L0, x2 = 0, at rest — the paper's (14)).
+    #[serde(default)]
+    pub initial_state: Option<InitialState>,
+    /// Simulation settings (every field has a default).
+    #[serde(default)]
+    pub simulation: SimSettings,
+    /// Optimisation settings, for `solve` and `pareto`.
+    #[serde(default)]
+    pub optimise: Option<serde_json::Value>,
+    /// Verification requirements, for `verify`.
+    #[serde(default)]
+    pub verify: Option<serde_json::Value>,
+}
+
+/// A simulation ready to run.
+#[derive(Debug, Clone)]
+pub struct SimInput {
+    /// Validated parameters.
+    pub params: SystemParams,
+    /// Tension form.
+    pub form: TensionForm,
+    /// The law.
+    pub law: LengthLaw,
+    /// The spec of the law (for echoing).
+    pub law_spec: LawSpec,
+    /// Initial state.
+    pub initial: InitialState,
+    /// Settings.
+    pub settings: SimSettings,
+}
+
+impl Config {
+    /// The law spec, defaulting to law (8).
+    pub fn law_spec(&self) -> LawSpec {
+        self.law.clone().unwrap_or_else(LawSpec::paper_law8)
+    }
+
+    /// Validates everything `simulate` needs, naming the JSON path of the first bad value.
+    pub fn sim_input(&self) -> Result<SimInput, Exit> {
+        let params = self.system.params()?;
+        let law_spec = self.law_spec();
+        let law = LengthLaw::from_spec(&law_spec, params.initial_length_m, params.duration_s)
+            .map_err(|e| invalid(e.prefixed("law")))?;
+        let initial = self
+            .initial_state
+            .unwrap_or_else(|| InitialState::at_rest(params.initial_length_m));
+        initial
+            .validate()
+            .map_err(|e| invalid(e.prefixed("initial_state")))?;
+        self.simulation
+            .validate()
+            .map_err(|e| invalid(e.prefixed("simulation")))?;
+        Ok(SimInput {
+            params,
+            form: self.system.tether.tension,
+            law,
+            law_spec,
+            initial,
+            settings: self.simulation,
+        })
+    }
+}
+
+/// Parses a JSON document into `T`, reporting the path of a bad key or value
+/// (`system.tug_mass_kg: invalid type: string "x", expected f64`).
+pub fn parse<T: serde::de::DeserializeOwned>(text: &str, source: &str) -> Result<T, Exit> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        let msg = if path.is_empty() || path == "." || path == "?" {
+            format!("{source}: {inner}")
+        } else {
+            format!("{source}: {path}: {inner}")
+        };
+        Exit::input(msg)
+    })
+}
+
+/// Reads a file (or stdin for `-`) to a string.
+pub fn read_source(path: &str) -> Result<String, Exit> {
+    if path == "-" {
+        let mut s = String::new();
+        std::io::Read::read_to_string(&mut std::io::stdin(), &mut s)
+            .map_err(|e| Exit::input(format!("stdin: {e}")))?;
+        Ok(s)
+    } else {
+        std::fs::read_to_string(path).map_err(|e| Exit::input(format!("{path}: {e}")))
+    }
+}
