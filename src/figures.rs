@@ -5,10 +5,19 @@ use tether_sim::{EventKind, Model, SimResult};
 
 const STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dotted, LineStyle::Dashed];
 
+/// A config path's file stem (`configs/fig4d.json` → `fig4d`), for legends.
+pub fn stem(path: &str) -> String {
+    std::path::Path::new(path)
+        .file_stem()
+        .map_or_else(|| path.to_string(), |s| s.to_string_lossy().into_owned())
+}
+
 /// The figure that fits a set of simulation runs (one per config, overlaid): with the rigid
 /// model, L and T against t (the paper's Figs. 2–3); with the viscoelastic model, x1 and x2
 /// against t (Figs. 4–5) with the tension below. Collisions are marked.
 pub fn simulation(runs: &[(String, SimResult)]) -> Figure {
+    let short: Vec<(String, &SimResult)> = runs.iter().map(|(n, r)| (stem(n), r)).collect();
+    let runs = &short[..];
     let rigid = runs.iter().all(|(_, r)| r.summary.model == Model::Rigid);
     let style = |i: usize| STYLES[i % STYLES.len()];
     let tag = |name: &str, what: &str| {
@@ -19,7 +28,7 @@ pub fn simulation(runs: &[(String, SimResult)]) -> Figure {
         }
     };
     let mut vlines = Vec::new();
-    for (name, r) in runs {
+    for (name, r) in runs.iter() {
         for e in r.events.iter().filter(|e| e.kind == EventKind::Collision) {
             let label = if runs.len() == 1 {
                 format!("collision {:.1} s", e.time_s)

@@ -27,6 +27,13 @@ pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
             continue;
         }
         let target = Path::new(&o.path);
+        // A device or pipe (`/dev/null`, a FIFO) is written in place: renaming over it would
+        // replace it with a regular file.
+        if std::fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            std::fs::write(target, o.contents.as_bytes())
+                .map_err(|e| Exit::failed(format!("{}: {e}", o.path)))?;
+            continue;
+        }
         let dir = target
             .parent()
             .filter(|p| !p.as_os_str().is_empty())

@@ -1,1 +1,39 @@
-fn main() {}
+//! Criterion benchmarks of the viscoelastic model: Fig. 4d (F = 100 N, x1(0) = 1.3 L0, continue
+//! through collisions) over the whole manoeuvre with RK4 at 1e-3 s and Dormand–Prince at 1e-9.
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use std::hint::black_box;
+use tether_sim::{
+    simulate, InitialState, Integrator, LawSpec, LengthLaw, SimSettings, StopAt, SystemParams,
+    TensionForm,
+};
+
+fn fig4d(c: &mut Criterion) {
+    let p = SystemParams::table1();
+    let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)
+        .expect("law (8) is valid");
+    let init = InitialState::stretched(p.initial_length_m, 1.3);
+    let mut g = c.benchmark_group("fig4d");
+    for (name, integrator) in [
+        ("rk4_1e-3", Integrator::Rk4),
+        ("dopri5_1e-9", Integrator::Dopri5),
+    ] {
+        let set = SimSettings {
+            integrator,
+            stop_at: StopAt::Docking,
+            output_step_s: 0.1,
+            ..SimSettings::default()
+        };
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                let r =
+                    simulate(black_box(&p), TensionForm::Paper, &law, &init, &set).expect("runs");
+                black_box(r.summary.steps)
+            })
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, fig4d);
+criterion_main!(benches);

@@ -107,9 +107,8 @@ impl<const N: usize> Dense<N> {
     }
 }
 
-/// One classic RK4 step from (t, y) with slope `f0` = f(t, y) and inputs `u0` at t; returns the
-/// new state, the slope and inputs at t + h (to be reused as the next step's first stage), and
-/// the step's Hermite interpolant.
+/// One classic RK4 step from (t, y) with slope `f0` = f(t, y); returns the new state, the slope
+/// and inputs at t + h (to be reused as the next step's first stage).
 pub fn rk4_step<S: System<N>, const N: usize>(
     sys: &S,
     t: f64,
@@ -117,20 +116,36 @@ pub fn rk4_step<S: System<N>, const N: usize>(
     f0: &[f64; N],
     h: f64,
 ) -> ([f64; N], [f64; N], S::Inputs) {
+    let uh = sys.inputs(t + 0.5 * h);
+    let u1 = sys.inputs(t + h);
+    let (y1, f1) = rk4_step_with(sys, t, y, f0, h, &uh, &u1);
+    (y1, f1, u1)
+}
+
+/// [`rk4_step`] with the inputs at t + h/2 (`uh`) and t + h (`u1`) supplied by the caller, who
+/// may compute them more cheaply than [`System::inputs`] (for instance by rotating cos ωt).
+#[inline]
+pub fn rk4_step_with<S: System<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    f0: &[f64; N],
+    h: f64,
+    uh: &S::Inputs,
+    u1: &S::Inputs,
+) -> ([f64; N], [f64; N]) {
     let th = t + 0.5 * h;
     let t1 = t + h;
-    let uh = sys.inputs(th);
-    let k2 = sys.rhs(th, &uh, &axpy(y, 0.5 * h, &[(f0, 1.0)]));
-    let k3 = sys.rhs(th, &uh, &axpy(y, 0.5 * h, &[(&k2, 1.0)]));
-    let u1 = sys.inputs(t1);
-    let k4 = sys.rhs(t1, &u1, &axpy(y, h, &[(&k3, 1.0)]));
+    let k2 = sys.rhs(th, uh, &axpy(y, 0.5 * h, &[(f0, 1.0)]));
+    let k3 = sys.rhs(th, uh, &axpy(y, 0.5 * h, &[(&k2, 1.0)]));
+    let k4 = sys.rhs(t1, u1, &axpy(y, h, &[(&k3, 1.0)]));
     let mut y1 = *y;
     let h6 = h / 6.0;
     for i in 0..N {
         y1[i] += h6 * (f0[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
-    let f1 = sys.rhs(t1, &u1, &y1);
-    (y1, f1, u1)
+    let f1 = sys.rhs(t1, u1, &y1);
+    (y1, f1)
 }
 
 /// Settings of the adaptive Dormand–Prince 5(4) integrator.

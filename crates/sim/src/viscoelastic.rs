@@ -77,17 +77,28 @@ pub struct Viscoelastic {
 const L_GUARD: f64 = 1e-12;
 
 impl Viscoelastic {
-    /// Tension, switch and strain at state `y` with the law evaluated at the same instant.
+    /// Tension, switch and strain at state `y` with the law evaluated at the same instant; the
+    /// switch H_v of eq. (24) is decided by the state (|x1 − x2| > L).
     #[inline]
     pub fn force(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> TetherForce {
+        let taut = (y[idx::X1] - y[idx::X2]).abs() > u.l.max(L_GUARD);
+        self.force_in(u, y, taut)
+    }
+
+    /// The same with the switch given: `taut = true` applies the taut tension formula even a
+    /// little past the slack boundary. Integrators hold the switch fixed over a step (a mode)
+    /// and cut the step where the boundary is crossed, so each step sees a smooth right-hand
+    /// side.
+    #[inline]
+    pub fn force_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> TetherForce {
         let d = y[idx::X1] - y[idx::X2];
         let ad = d.abs();
         let l = u.l.max(L_GUARD);
-        let strain = ad / l - 1.0;
+        let inv_l = 1.0 / l;
+        let strain = ad * inv_l - 1.0;
         let rel_v = y[idx::V1] - y[idx::V2];
         let dd = if ad > 0.0 { d.signum() * rel_v } else { 0.0 };
-        let strain_rate = dd / l - u.ldot / l * (1.0 + strain);
-        let taut = ad > l;
+        let strain_rate = (dd - u.ldot * (1.0 + strain)) * inv_l;
         let mut tension = if taut {
             self.params.stiffness_n * strain + self.params.damping_ns * strain_rate
         } else {
@@ -102,6 +113,33 @@ impl Viscoelastic {
             strain,
             strain_rate,
         }
+    }
+
+    /// The right-hand side of eqs. (24)–(28) with the switch given (see [`Self::force_in`]).
+    #[inline]
+    pub fn rhs_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> [f64; STATE_LEN] {
+        let p = &self.params;
+        let fo = self.force_in(u, y, taut);
+        // The tether pulls each body toward the other, whichever side it is on: with x1 > x2
+        // (always, before a collision) this is eq. (24) as printed; after the 1-D bodies pass
+        // through each other (runs told to continue through collisions) the force follows the
+        // line, as the |x1 − x2| in eqs. (27)–(28) implies.
+        let d = y[idx::X1] - y[idx::X2];
+        let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
+        let rel_v = y[idx::V1] - y[idx::V2];
+        let winch = if taut {
+            -p.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
+        } else {
+            0.0
+        };
+        [
+            y[idx::V1],
+            y[idx::V2],
+            (p.thrust_n - pull) / p.tug_mass_kg,
+            pull / p.debris_mass_kg,
+            -pull * rel_v,
+            winch,
+        ]
     }
 
     /// Mechanical energy: kinetic energy plus the tether's elastic energy EA·L·ε²/2 while taut.
@@ -127,29 +165,34 @@ impl System<STATE_LEN> for Viscoelastic {
         self.law.eval(t)
     }
 
+    /// The right-hand side with the switch decided by the state (discontinuous at |d| = L).
     #[inline]
     fn rhs(&self, _t: f64, u: &LawEval, y: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
-        let p = &self.params;
-        let fo = self.force(u, y);
-        // The tether pulls each body toward the other, whichever side it is on: with x1 > x2
-        // (always, before a collision) this is eq. (24) as printed; after the 1-D bodies pass
-        // through each other (runs told to continue through collisions) the force follows the
-        // line, as the |x1 − x2| in eqs. (27)–(28) implies.
-        let d = y[idx::X1] - y[idx::X2];
-        let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
-        let rel_v = y[idx::V1] - y[idx::V2];
-        let winch = if fo.taut {
-            -p.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
-        } else {
-            0.0
-        };
-        [
-            y[idx::V1],
-            y[idx::V2],
-            (p.thrust_n - pull) / p.tug_mass_kg,
-            pull / p.debris_mass_kg,
-            -pull * rel_v,
-            winch,
-        ]
+        let taut = (y[idx::X1] - y[idx::X2]).abs() > u.l.max(L_GUARD);
+        self.rhs_in(u, y, taut)
+    }
+}
+
+/// The viscoelastic model with its switch held fixed: the smooth system an integrator steps
+/// between two switching events.
+#[derive(Debug, Clone, Copy)]
+pub struct InMode<'a> {
+    /// The model.
+    pub model: &'a Viscoelastic,
+    /// Whether the taut formula applies.
+    pub taut: bool,
+}
+
+impl System<STATE_LEN> for InMode<'_> {
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.model.law.eval(t)
+    }
+
+    #[inline]
+    fn rhs(&self, _t: f64, u: &LawEval, y: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
+        self.model.rhs_in(u, y, self.taut)
     }
 }
