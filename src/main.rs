@@ -103,8 +103,14 @@ fn simulate(
     }
     let mut runs = Vec::new();
     for (name, i) in &inputs {
-        let r = tether_sim::simulate(&i.params, i.form, &i.law, &i.initial, &i.settings)
-            .map_err(|e| Exit::failed(format!("{name}: {e}")))?;
+        let r = tether_sim::simulate(&i.params, i.form, &i.law, &i.initial, &i.settings).map_err(
+            |e| match e {
+                tether_sim::SimError::IntegrationFailed { .. } => {
+                    Exit::failed(format!("{name}: {e}"))
+                }
+                _ => Exit::input(format!("{name}: {e}")),
+            },
+        )?;
         runs.push((name.clone(), r));
     }
     let mut outputs = Vec::new();

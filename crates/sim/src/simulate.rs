@@ -294,6 +294,23 @@ pub fn simulate(
         .validate()
         .map_err(|e| e.prefixed("initial_state"))?;
     settings.validate().map_err(|e| e.prefixed("simulation"))?;
+    if settings.model == Model::Viscoelastic && settings.integrator == Integrator::Rk4 {
+        // Classic RK4 is stable for |h·λ| up to about 2.8 on the real and imaginary axes. At the
+        // start the tether's fastest rates are its natural frequency √(EA/(L M)) and its
+        // damping rate C/(L M); a step beyond the limit there gives garbage, not a run.
+        let l = law.eval(0.0).l;
+        let m = params.reduced_mass();
+        let rate = (params.stiffness_n / (l * m))
+            .sqrt()
+            .max(params.damping_ns / (l * m));
+        if settings.step_s * rate > 2.5 {
+            return Err(SimError::invalid(
+                "simulation.step_s",
+                settings.step_s,
+                "must be small enough for RK4 on this tether: step_s·max(√(EA/(L0·M)), C/(L0·M)) <= 2.5",
+            ));
+        }
+    }
     match settings.model {
         Model::Rigid => crate::rigid::simulate_rigid(params, law, initial, settings),
         Model::Viscoelastic => run_viscoelastic(
