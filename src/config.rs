@@ -167,6 +167,14 @@ impl Config {
 /// Parses a JSON document into `T`, reporting the path of a bad key or value
 /// (`system.tug_mass_kg: invalid type: string "x", expected f64`).
 pub fn parse<T: serde::de::DeserializeOwned>(text: &str, source: &str) -> Result<T, Exit> {
+    // serde would accept a JSON array as a struct's fields in order; a config is an object.
+    if let Some(c) = text.trim_start().chars().next() {
+        if c != '{' {
+            return Err(Exit::input(format!(
+                "{source}: expected a JSON object at the top level, found `{c}`"
+            )));
+        }
+    }
     let de = &mut serde_json::Deserializer::from_str(text);
     serde_path_to_error::deserialize(de).map_err(|e| {
         let path = e.path().to_string();

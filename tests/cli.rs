@@ -225,7 +225,8 @@ fn invalid_inputs_exit_2_naming_the_field() {
             r#"{"system": {"tether": {"stiffness_n": 1e9}}, "simulation": {"integrator": "rk4", "step_s": 0.5}}"#,
             "simulation.step_s: must be",
         ),
-        ("[1, 2]", "stdin: invalid type: sequence"),
+        ("[1, 2]", "stdin: expected a JSON object at the top level"),
+        ("", "stdin: EOF while parsing"),
     ];
     for (input, expected) in cases {
         let o = run(&["simulate", "-"], input);
