@@ -257,7 +257,6 @@ pub(crate) fn simulate_rigid(
             "must equal debris_velocity_mps for the rigid model (l̇(0) = 0)",
         ));
     }
-    let w = series.omega();
     let tk = params.duration_s;
     let mut found: Vec<(f64, EventKind)> = Vec::new();
     for (t, above) in rigid.level_crossings(rigid.tension_series(), 0.0) {
@@ -321,11 +320,8 @@ pub(crate) fn simulate_rigid(
             break;
         }
     }
-    let (reason, t_end) = end.unwrap_or_else(|| {
-        // No docking crossing found (cannot happen for a valid law, L(t_k) = 0 < radius): end
-        // where L meets the floor.
-        (EndReason::LengthFloor, tk)
-    });
+    // No docking crossing (cannot happen for a valid law, L(t_k) = 0 < radius): end at t_k.
+    let (reason, t_end) = end.unwrap_or((EndReason::LengthFloor, tk));
     if let Some(s) = slack_start.take() {
         slack_intervals.push([s, t_end]);
     }
@@ -358,7 +354,6 @@ pub(crate) fn simulate_rigid(
     }
     let final_state = mk(t_end);
     trajectory.push(final_state);
-    let _ = w;
     Ok(finish(
         Model::Rigid,
         None,
