@@ -136,9 +136,17 @@ pub fn rk4_step_with<S: System<N>, const N: usize>(
 ) -> ([f64; N], [f64; N]) {
     let th = t + 0.5 * h;
     let t1 = t + h;
-    let k2 = sys.rhs(th, uh, &axpy(y, 0.5 * h, &[(f0, 1.0)]));
-    let k3 = sys.rhs(th, uh, &axpy(y, 0.5 * h, &[(&k2, 1.0)]));
-    let k4 = sys.rhs(t1, u1, &axpy(y, h, &[(&k3, 1.0)]));
+    let hh = 0.5 * h;
+    let stage = |k: &[f64; N], c: f64| -> [f64; N] {
+        let mut out = *y;
+        for (o, ki) in out.iter_mut().zip(k) {
+            *o += c * ki;
+        }
+        out
+    };
+    let k2 = sys.rhs(th, uh, &stage(f0, hh));
+    let k3 = sys.rhs(th, uh, &stage(&k2, hh));
+    let k4 = sys.rhs(t1, u1, &stage(&k3, h));
     let mut y1 = *y;
     let h6 = h / 6.0;
     for i in 0..N {

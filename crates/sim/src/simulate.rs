@@ -417,33 +417,31 @@ impl<'a> Rotor<'a> {
     /// computed afresh.
     #[inline]
     fn advance(&mut self, model: &Viscoelastic, t: f64, h: f64) -> (LawEval, LawEval) {
-        match self.series {
-            Some(series) if t + h <= self.tk => {
-                let continues =
-                    (h - self.h).abs() <= 1e-9 * self.h && (t - self.t_next).abs() <= 1e-9 * self.h;
-                self.count += 2;
-                if !continues || self.count >= Self::RESYNC {
-                    self.count = 0;
-                    let (s, c) = (self.omega * t).sin_cos();
-                    self.c = c;
-                    self.s = s;
-                }
-                self.t_next = t + h;
-                if (h - self.h).abs() > 1e-9 * self.h {
-                    let uh = series.eval(t + 0.5 * h);
-                    let (s1, c1) = (self.omega * (t + h)).sin_cos();
-                    self.c = c1;
-                    self.s = s1;
-                    self.count = Self::RESYNC;
-                    return (uh, series.eval_cs(c1, s1));
-                }
-                let (ch, sh) = self.rotate();
-                let uh = series.eval_cs(ch, sh);
-                let (c1, s1) = self.rotate();
-                (uh, series.eval_cs(c1, s1))
-            }
-            _ => (model.inputs(t + 0.5 * h), model.inputs(t + h)),
+        let Some(series) = self.series.filter(|_| t + h <= self.tk) else {
+            return (model.inputs(t + 0.5 * h), model.inputs(t + h));
+        };
+        let regular = (h - self.h).abs() <= 1e-9 * self.h;
+        let continues = regular && (t - self.t_next).abs() <= 1e-9 * self.h;
+        self.t_next = t + h;
+        if !regular {
+            // A step split at a switch: compute the phase afresh, and resynchronise next time.
+            let (s1, c1) = (self.omega * (t + h)).sin_cos();
+            self.c = c1;
+            self.s = s1;
+            self.count = Self::RESYNC;
+            return (series.eval(t + 0.5 * h), series.eval_cs(c1, s1));
         }
+        self.count += 2;
+        if !continues || self.count >= Self::RESYNC {
+            self.count = 0;
+            let (s, c) = (self.omega * t).sin_cos();
+            self.c = c;
+            self.s = s;
+        }
+        let (ch, sh) = self.rotate();
+        let uh = series.eval_cs(ch, sh);
+        let (c1, s1) = self.rotate();
+        (uh, series.eval_cs(c1, s1))
     }
 }
 
@@ -658,24 +656,89 @@ fn run_viscoelastic(
             });
         }
         let sys = InMode { model, taut };
-        let h_try = match set.integrator {
-            Integrator::Rk4 => grid_k as f64 * set.step_s - t,
-            Integrator::Dopri5 => h,
+        let mut pending: Option<(Step, [(f64, f64); 4])> = None;
+        if set.integrator == Integrator::Rk4 {
+            // Fast path: RK4 steps with nothing to locate and nothing to output, committed
+            // here without building an interpolant. The first step that needs more is handed
+            // to the general path below.
+            loop {
+                let h_try = grid_k as f64 * set.step_s - t;
+                let (uh, u1) = rotor.advance(model, t, h_try);
+                let (y1, f1) = rk4_step_with(&sys, t, &y, &f, h_try, &uh, &u1);
+                let g1 = ev.eval(&u1, &y1);
+                let t1 = t + h_try;
+                // Docking and the floor need L within the docking radius (g >= L − r > 0
+                // otherwise), so far from the end only collision and the switch are tested.
+                let near_end =
+                    u1.l <= 2.0 * set.docking_radius_m || u.l <= 2.0 * set.docking_radius_m;
+                let plain = steps < set.max_steps
+                    && y1.iter().all(|v| v.is_finite())
+                    && next_out > t1 + 1e-12 * tk
+                    && t1 <= tk
+                    && !flagged(&g_prev, &g1, 0, h_try)
+                    && !flagged(&g_prev, &g1, SWITCH, h_try)
+                    && !(near_end
+                        && (flagged(&g_prev, &g1, 2, h_try) || flagged(&g_prev, &g1, 3, h_try)));
+                if !plain {
+                    let step = Step {
+                        y1,
+                        f1,
+                        u1,
+                        dense: None,
+                        h: h_try,
+                    };
+                    pending = Some((step, g1));
+                    break;
+                }
+                steps += 1;
+                t = t1;
+                y = y1;
+                f = f1;
+                u = u1;
+                g_prev = g1;
+                let pull = f[idx::V2] * m2;
+                ext.add(
+                    t,
+                    if y[idx::X1] >= y[idx::X2] {
+                        pull
+                    } else {
+                        -pull
+                    },
+                );
+                grid_k += 1;
+            }
+            if steps >= set.max_steps {
+                continue;
+            }
+            if let Some((st, _)) = &pending {
+                if st.y1.iter().any(|v| !v.is_finite()) {
+                    return Err(SimError::IntegrationFailed {
+                        time_s: t,
+                        reason: "the state became non-finite (step too large for the tether's stiffness?)".into(),
+                    });
+                }
+            }
+        }
+        let (mut step, mut g1) = match pending {
+            Some(p) => p,
+            None => {
+                let st = take_step(
+                    &sys,
+                    &mut rotor,
+                    set,
+                    &dopri,
+                    t,
+                    &y,
+                    &f,
+                    h,
+                    false,
+                    &mut h,
+                    &mut rejected,
+                )?;
+                let g1 = ev.eval(&st.u1, &st.y1);
+                (st, g1)
+            }
         };
-        let mut step = take_step(
-            &sys,
-            &mut rotor,
-            set,
-            &dopri,
-            t,
-            &y,
-            &f,
-            h_try,
-            false,
-            &mut h,
-            &mut rejected,
-        )?;
-        let mut g1 = ev.eval(&step.u1, &step.y1);
         // Does the trajectory leave the current mode inside the step? Then end the step there.
         let leave = if flagged(&g_prev, &g1, SWITCH, step.h) {
             scan(
