@@ -142,14 +142,15 @@ impl Config {
     pub fn sim_input(&self) -> Result<SimInput, Exit> {
         let params = self.system.params()?;
         let law_spec = self.law_spec();
-        let law = LengthLaw::from_spec(&law_spec, params.initial_length_m, params.duration_s)
-            .map_err(|e| invalid(e.prefixed("law")))?;
         let initial = self
             .initial_state
             .unwrap_or_else(|| InitialState::at_rest(params.initial_length_m));
         initial
             .validate()
             .map_err(|e| invalid(e.prefixed("initial_state")))?;
+        // `build` names full config paths (`law.…`, `initial_state.…`); the elastic
+        // feedforward law needs the system and the capture state.
+        let law = LengthLaw::build(&law_spec, &params, &initial).map_err(invalid)?;
         self.simulation
             .validate()
             .map_err(|e| invalid(e.prefixed("simulation")))?;

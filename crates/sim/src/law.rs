@@ -1,13 +1,18 @@
 //! Length-control laws L(t): the paper's odd-cosine series (5) and a full cosine series, each
-//! with L, L̇, L̈ and jerk evaluated by the Chebyshev (Clenshaw) recurrence.
+//! with L, L̇, L̈ and jerk evaluated by the Chebyshev (Clenshaw) recurrence; and the elastic
+//! feedforward law built on a series reference ([`crate::feedforward`]).
 
 use crate::error::{finite, Result, SimError};
+use crate::feedforward::FeedforwardLaw;
+use crate::params::SystemParams;
+use crate::simulate::InitialState;
 use serde::{Deserialize, Serialize};
 
 /// How a law is written down in a config: the family and its coefficients.
 ///
-/// JSON: `{"family": "odd_cosine", "coefficients": [1.0]}` or
-/// `{"family": "cosine", "coefficients": [c0, c1, …, cK]}`.
+/// JSON: `{"family": "odd_cosine", "coefficients": [1.0]}`,
+/// `{"family": "cosine", "coefficients": [c0, c1, …, cK]}` or
+/// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]}}`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
@@ -23,6 +28,14 @@ pub enum LawSpec {
         /// `[c0, c1, …, cK]`.
         coefficients: Vec<f64>,
     },
+    /// The elastic feedforward law ([`FeedforwardLaw`]): the unstretched length that makes the
+    /// viscoelastic tether reproduce the rigid tension of `reference` (a cosine-series law,
+    /// scaled to start at the captured separation). Built with [`LengthLaw::build`], since it
+    /// needs the system and the capture state.
+    ElasticFeedforward {
+        /// The rigid reference: an `odd_cosine` or `cosine` law (not another feedforward).
+        reference: Box<LawSpec>,
+    },
 }
 
 impl LawSpec {
@@ -33,10 +46,12 @@ impl LawSpec {
         }
     }
 
-    /// The coefficients as written.
+    /// The coefficients as written; for `elastic_feedforward`, those of its reference (the
+    /// shape of the rigid reference, not of the commanded length).
     pub fn coefficients(&self) -> &[f64] {
         match self {
             Self::OddCosine { coefficients } | Self::Cosine { coefficients } => coefficients,
+            Self::ElasticFeedforward { reference } => reference.coefficients(),
         }
     }
 
@@ -45,12 +60,21 @@ impl LawSpec {
         match self {
             Self::OddCosine { .. } => "odd_cosine",
             Self::Cosine { .. } => "cosine",
+            Self::ElasticFeedforward { .. } => "elastic_feedforward",
         }
     }
 
+    /// Whether this is a cosine-series family (`odd_cosine` or `cosine`), which
+    /// [`SeriesLaw::new`] and [`LengthLaw::from_spec`] accept.
+    pub fn is_series(&self) -> bool {
+        !matches!(self, Self::ElasticFeedforward { .. })
+    }
+
     /// Full cosine coefficients c_k (k = 0..K) with L = L0/2 Σ c_k cos kωt, before validation.
+    /// For `elastic_feedforward`, those of its reference (whose L0 is the captured separation).
     pub fn full_cosine_coefficients(&self) -> Vec<f64> {
         match self {
+            Self::ElasticFeedforward { reference } => reference.full_cosine_coefficients(),
             Self::OddCosine { coefficients } => {
                 let n = coefficients.len();
                 let mut c = vec![0.0; 2 * n.max(1)];
@@ -77,6 +101,10 @@ pub struct LawEval {
     /// d³L/dt³ (m/s³).
     pub jerk: f64,
 }
+
+/// The error text for a feedforward spec given where a series law is needed.
+const FEEDFORWARD_NEEDS_BUILD: &str =
+    "elastic_feedforward needs the system and the capture state: use LengthLaw::build";
 
 /// Relative tolerance on the boundary conditions (4), as a fraction of L0.
 pub const BOUNDARY_TOLERANCE: f64 = 1e-9;
@@ -115,13 +143,21 @@ impl SeriesLaw {
     /// Builds and validates a law for initial length `l0` (m) and duration `tk` (s). The
     /// coefficients must be finite and meet the boundary conditions (4) to
     /// [`BOUNDARY_TOLERANCE`]·L0; otherwise the error names the condition and its residual.
+    /// An `elastic_feedforward` spec is rejected (field `family`): use [`LengthLaw::build`].
     pub fn new(spec: &LawSpec, l0: f64, tk: f64) -> Result<Self> {
+        if !spec.is_series() {
+            return Err(SimError::invalid(
+                "family",
+                f64::NAN,
+                FEEDFORWARD_NEEDS_BUILD,
+            ));
+        }
         crate::error::positive("initial_length_m", l0)?;
         crate::error::positive("duration_s", tk)?;
         let coeffs = spec.coefficients();
         let min_len = match spec {
-            LawSpec::OddCosine { .. } => 1,
             LawSpec::Cosine { .. } => 2,
+            _ => 1,
         };
         if coeffs.len() < min_len {
             return Err(SimError::InvalidLength {
@@ -151,8 +187,8 @@ impl SeriesLaw {
             return Err(SimError::BoundaryCondition {
                 field: "coefficients".into(),
                 condition: match spec {
-                    LawSpec::OddCosine { .. } => "sum of a_(2i+1) = 1 (eq. 7), i.e. L(0) = L0",
                     LawSpec::Cosine { .. } => "L(0) = L0 (sum of c_k = 2)",
+                    _ => "sum of a_(2i+1) = 1 (eq. 7), i.e. L(0) = L0",
                 },
                 residual: r0,
             });
@@ -283,12 +319,46 @@ impl SeriesLaw {
 pub enum LengthLaw {
     /// A cosine series ([`SeriesLaw`]).
     Series(SeriesLaw),
+    /// The elastic feedforward law ([`FeedforwardLaw`]).
+    Feedforward(Box<FeedforwardLaw>),
 }
 
 impl LengthLaw {
-    /// Builds the law a spec describes for initial length `l0` and duration `tk`.
+    /// Builds a cosine-series law for initial length `l0` and duration `tk`. Errors name fields
+    /// relative to the law (`coefficients`, …). An `elastic_feedforward` spec is an error
+    /// (field `family`): it needs the system and the capture state, so use [`Self::build`].
     pub fn from_spec(spec: &LawSpec, l0: f64, tk: f64) -> Result<Self> {
         Ok(Self::Series(SeriesLaw::new(spec, l0, tk)?))
+    }
+
+    /// Builds the law of any family for a system and a capture state. The series families
+    /// use `params.initial_length_m` and `params.duration_s` (as [`Self::from_spec`]; the
+    /// initial state is not looked at); `elastic_feedforward` builds a [`FeedforwardLaw`].
+    ///
+    /// Errors carry full config paths: `system.…`, `initial_state.…`, and `law.…` (e.g.
+    /// `law.coefficients`, `law.reference.family`), so callers should not prefix them.
+    ///
+    /// ```
+    /// use tether_sim::*;
+    /// let spec: LawSpec = serde_json::from_str(
+    ///     r#"{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]}}"#,
+    /// ).unwrap();
+    /// let p = SystemParams::table1();
+    /// let law = LengthLaw::build(&spec, &p, &InitialState::stretched(20.0, 1.15))?;
+    /// assert!(law.as_series().is_none() && law.as_feedforward().is_some());
+    /// # Ok::<(), SimError>(())
+    /// ```
+    pub fn build(spec: &LawSpec, params: &SystemParams, initial: &InitialState) -> Result<Self> {
+        match spec {
+            LawSpec::ElasticFeedforward { reference } => Ok(Self::Feedforward(Box::new(
+                FeedforwardLaw::new(reference, params, initial)?,
+            ))),
+            _ => {
+                params.validate().map_err(crate::feedforward::system_path)?;
+                Self::from_spec(spec, params.initial_length_m, params.duration_s)
+                    .map_err(|e| e.prefixed("law"))
+            }
+        }
     }
 
     /// L, L̇, L̈ and jerk at `t`.
@@ -296,6 +366,7 @@ impl LengthLaw {
     pub fn eval(&self, t: f64) -> LawEval {
         match self {
             Self::Series(s) => s.eval(t),
+            Self::Feedforward(f) => f.eval(t),
         }
     }
 
@@ -303,13 +374,24 @@ impl LengthLaw {
     pub fn duration(&self) -> f64 {
         match self {
             Self::Series(s) => s.duration(),
+            Self::Feedforward(f) => f.duration(),
         }
     }
 
-    /// The series law, if this is one.
+    /// The series law, if this is one (`None` for the feedforward law, whose length is not a
+    /// cosine series).
     pub fn as_series(&self) -> Option<&SeriesLaw> {
         match self {
             Self::Series(s) => Some(s),
+            Self::Feedforward(_) => None,
+        }
+    }
+
+    /// The feedforward law, if this is one.
+    pub fn as_feedforward(&self) -> Option<&FeedforwardLaw> {
+        match self {
+            Self::Feedforward(f) => Some(f),
+            Self::Series(_) => None,
         }
     }
 }

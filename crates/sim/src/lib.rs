@@ -1,6 +1,7 @@
 //! `tether-sim`: the models of Aslanov & Pikalov's tethered rendezvous — length laws, the rigid
-//! tether in closed form, the viscoelastic tether integrated with RK4 or Dormand–Prince, and
-//! event location. Pure computation: no files, no solver.
+//! tether in closed form, the viscoelastic tether integrated with RK4 or Dormand–Prince, event
+//! location, and the elastic feedforward law that makes the viscoelastic tether reproduce a
+//! rigid reference's tension. Pure computation: no files, no solver.
 //!
 //! ```
 //! use tether_sim::*;
@@ -15,6 +16,7 @@
 pub mod chebyshev;
 pub mod error;
 pub mod events;
+pub mod feedforward;
 pub mod integrate;
 pub mod law;
 pub mod params;
@@ -24,6 +26,7 @@ pub mod viscoelastic;
 
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
+pub use feedforward::{FeedforwardLaw, RateExtrema, StrainEval};
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw};
 pub use params::SystemParams;
 pub use rigid::{Rigid, TensionExtrema};
