@@ -1,1 +1,32 @@
-//! tether-optim
+//! `tether-optim`: certified optimal tether length laws and thrust for the rigid tether of
+//! Aslanov & Pikalov §II — sampled LPs solved by Clarabel, an exchange of the exact violators,
+//! a rigorous certificate, the physical lower bound, Pareto fronts and a verifier.
+//!
+//! ```
+//! use tether_optim::{solve, Problem, Status};
+//! let s = solve(&Problem::table1())?; // cosine, 12 terms, F free in [0, 500] N, T_min 1 N
+//! assert_eq!(s.status, Status::Optimal);
+//! assert!(s.gap_to_bound_percent.unwrap() < 5.0);
+//! # Ok::<(), tether_optim::OptimError>(())
+//! ```
+
+mod basis;
+pub mod bound;
+pub mod certificate;
+pub mod error;
+mod lp;
+pub mod pareto;
+pub mod problem;
+pub mod series;
+pub mod solution;
+pub mod solve;
+pub mod verify;
+
+pub use bound::PeakBound;
+pub use certificate::{BoundCheck, Certificate, Side};
+pub use error::{OptimError, Result};
+pub use pareto::pareto;
+pub use problem::{Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec};
+pub use solution::{Solution, Status};
+pub use solve::{solve, solve_on_grid};
+pub use verify::{verify, Check, Requirements, Verification};

@@ -1,0 +1,44 @@
+//! The one error type of `tether-optim`: invalid settings (naming the field and value), wrapped
+//! simulation errors, and solver failures. An infeasible problem is *not* an error: it is a
+//! [`crate::Solution`] with status `infeasible`.
+
+use thiserror::Error;
+
+/// Errors from setting up or running an optimisation.
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum OptimError {
+    /// A setting is out of its allowed range.
+    #[error("{field}: {requirement}, got {value}")]
+    InvalidSetting {
+        /// Dotted path of the setting, e.g. `settings.terms`.
+        field: String,
+        /// The rejected value, as written.
+        value: String,
+        /// What the value must satisfy.
+        requirement: String,
+    },
+    /// The system parameters or a law were rejected by `tether-sim`.
+    #[error(transparent)]
+    Sim(#[from] tether_sim::SimError),
+    /// The LP solver could not be set up (this is a bug, not a property of the problem).
+    #[error("LP solver failure: {0}")]
+    Solver(String),
+}
+
+impl OptimError {
+    /// Shorthand for [`OptimError::InvalidSetting`].
+    pub fn invalid(
+        field: impl Into<String>,
+        value: impl std::fmt::Display,
+        requirement: impl Into<String>,
+    ) -> Self {
+        Self::InvalidSetting {
+            field: field.into(),
+            value: value.to_string(),
+            requirement: requirement.into(),
+        }
+    }
+}
+
+/// Result alias for this crate.
+pub type Result<T, E = OptimError> = std::result::Result<T, E>;

@@ -1,0 +1,68 @@
+//! The Pareto front between peak tension and thrust (∝ work, W = (m2/m) L0 F): one certified
+//! fixed-thrust peak solve per thrust, from just above the family's least thrust up to the
+//! peak-optimal thrust F*, evaluated in parallel with rayon and collected in order.
+
+use crate::error::{OptimError, Result};
+use crate::problem::{Objective, Problem, ThrustSpec};
+use crate::solution::{Solution, Status};
+use crate::solve::{least_thrust, solve, Counters, Ctx};
+use rayon::prelude::*;
+
+/// Where the front starts: this fraction of (F* − F_least) above the least thrust F_least
+/// (at F_least itself the peak is unbounded as terms grow and the LP is degenerate).
+pub const START_FRACTION: f64 = 0.01;
+
+/// The thrusts of a front of `points` points: linear from F_least + 1 %·(F* − F_least) to F*.
+fn thrusts(f_least: f64, f_star: f64, points: usize) -> Vec<f64> {
+    let lo = f_least + START_FRACTION * (f_star - f_least);
+    (0..points)
+        .map(|i| lo + (f_star - lo) * i as f64 / (points - 1) as f64)
+        .collect()
+}
+
+/// The front: `points` solutions (peak objective, thrust fixed), thrust ascending, peak
+/// descending. Thrusts above F* are dominated (more work and a higher peak), so the front
+/// ends at F*. `settings.thrust_n` must be a range; `settings.objective` is ignored.
+/// `progress` is called once per finished point (from worker threads).
+///
+/// Every point is an independent deterministic solve, so the result is identical for any
+/// number of rayon threads. If the problem is infeasible or the F* solve does not converge,
+/// the result is that single solution.
+pub fn pareto(
+    problem: &Problem,
+    points: usize,
+    progress: &(dyn Fn() + Sync),
+) -> Result<Vec<Solution>> {
+    if points < 2 {
+        return Err(OptimError::invalid("points", points, "must be >= 2"));
+    }
+    let ThrustSpec::Range(range) = problem.settings.thrust_n else {
+        return Err(OptimError::invalid(
+            "settings.thrust_n",
+            format!("{:?}", problem.settings.thrust_n),
+            "must be a range {\"min\": …, \"max\": …} for a Pareto front",
+        ));
+    };
+    let mut peak = problem.clone();
+    peak.settings.objective = Objective::PeakTension;
+    let best = solve(&peak)?;
+    let Some(f_star) = best.thrust_n.filter(|_| best.status == Status::Optimal) else {
+        return Ok(vec![best]);
+    };
+    let ctx = Ctx::new(&peak)?;
+    let mut k = Counters::default();
+    let Some((_, f_least)) = least_thrust(&ctx, range.min, &mut k)? else {
+        return Ok(vec![best]);
+    };
+    let f_least = f_least.min(f_star);
+    thrusts(f_least, f_star, points)
+        .into_par_iter()
+        .map(|f| {
+            let mut p = peak.clone();
+            p.settings.thrust_n = ThrustSpec::Fixed(f);
+            let r = solve(&p);
+            progress();
+            r
+        })
+        .collect()
+}

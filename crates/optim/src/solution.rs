@@ -1,0 +1,81 @@
+//! The result of an optimisation: status, the law (a `tether_sim::LawSpec`, so it feeds back
+//! into simulate/verify), the thrust, the exact tension extrema, the work, the physical bound
+//! and the certificate.
+
+use crate::certificate::Certificate;
+use serde::{Deserialize, Serialize};
+use tether_sim::LawSpec;
+
+/// How the optimisation ended.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Status {
+    /// Solved, the exchange converged and the certificate passed.
+    Optimal,
+    /// No law of the family meets the constraints (the message says why and what to change).
+    Infeasible,
+    /// The LP solver or the exchange/certificate loop did not converge; any law returned is
+    /// the last iterate and is *not* certified.
+    NotConverged,
+}
+
+/// The answer to one problem. For `infeasible` the law and all numeric fields except
+/// `least_thrust_n` (when known) are `null`; for `not_converged` they hold the last iterate
+/// when there is one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Solution {
+    /// How it ended.
+    pub status: Status,
+    /// Why (always set unless `optimal`; for `optimal` it may carry a note).
+    pub message: Option<String>,
+    /// The optimal law.
+    pub law: Option<LawSpec>,
+    /// Thrust F (N).
+    pub thrust_n: Option<f64>,
+    /// Exact max_t T (N), from the roots of dT/dx.
+    pub peak_tension_n: Option<f64>,
+    /// Its time (s).
+    pub peak_tension_time_s: Option<f64>,
+    /// Exact min_t T (N).
+    pub min_tension_n: Option<f64>,
+    /// Its time (s).
+    pub min_tension_time_s: Option<f64>,
+    /// Work of the tension W = (m2/m) L0 F (J), eq. (23) with the paper notes' item 6.
+    pub work_j: Option<f64>,
+    /// Least peak any law could have (the physical limit, `crate::bound`): over the allowed
+    /// thrust range for `peak_tension`, at the solution's thrust for `work` and for fixed F.
+    pub lower_bound_peak_tension_n: Option<f64>,
+    /// 100·(peak − bound)/bound.
+    pub gap_to_bound_percent: Option<f64>,
+    /// The family's least feasible thrust (N), when it was computed (infeasible answers).
+    pub least_thrust_n: Option<f64>,
+    /// The certificate of the constraints.
+    pub certificate: Option<Certificate>,
+    /// Exchange rounds (over all LPs of this solve).
+    pub iterations: usize,
+    /// LPs solved.
+    pub lp_solves: usize,
+}
+
+impl Solution {
+    /// An answer with no law.
+    pub(crate) fn empty(status: Status, message: String) -> Self {
+        Self {
+            status,
+            message: Some(message),
+            law: None,
+            thrust_n: None,
+            peak_tension_n: None,
+            peak_tension_time_s: None,
+            min_tension_n: None,
+            min_tension_time_s: None,
+            work_j: None,
+            lower_bound_peak_tension_n: None,
+            gap_to_bound_percent: None,
+            least_thrust_n: None,
+            certificate: None,
+            iterations: 0,
+            lp_solves: 0,
+        }
+    }
+}

@@ -1,0 +1,270 @@
+//! Verification of a given law over the whole manoeuvre with exact extrema (roots of the
+//! derivative in x = cos ωt): boundary conditions (4), T > T_min (eq. (10), (17)), no
+//! collision (15), and the reel limits if given.
+
+use crate::basis::Scales;
+use crate::error::{OptimError, Result};
+use crate::series::u_to_t;
+use serde::{Deserialize, Serialize};
+use tether_sim::chebyshev::{self, eval_t};
+use tether_sim::law::BOUNDARY_TOLERANCE;
+use tether_sim::{LawSpec, SeriesLaw, SimError, SystemParams};
+
+/// What a law must satisfy.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct Requirements {
+    /// The tension must stay strictly above this (N) on all of [0, t_k]; default 0, i.e. the
+    /// tether never goes slack (T > 0, condition (17)).
+    pub min_tension_n: f64,
+    /// Require L̇ ≤ 0 throughout; default false.
+    pub reel_in_only: bool,
+    /// Optional limit on |L̇| (m/s).
+    pub max_reel_speed_mps: Option<f64>,
+    /// Optional limit on |L̈| (m/s²).
+    pub max_reel_accel_mps2: Option<f64>,
+}
+
+impl Default for Requirements {
+    fn default() -> Self {
+        Self {
+            min_tension_n: 0.0,
+            reel_in_only: false,
+            max_reel_speed_mps: None,
+            max_reel_accel_mps2: None,
+        }
+    }
+}
+
+/// One requirement's outcome.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Check {
+    /// The requirement in words.
+    pub requirement: String,
+    /// Met?
+    pub ok: bool,
+    /// The worst value over the manoeuvre (for the collision check: the first time L ≤ 0, or
+    /// t_k if none).
+    pub value: f64,
+    /// The limit it is compared with.
+    pub limit: f64,
+    /// When the worst value occurs (s).
+    pub time_s: f64,
+    /// When the requirement first fails (s), if it does.
+    pub first_failure_s: Option<f64>,
+}
+
+/// The outcome of [`verify`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Verification {
+    /// Every check passed.
+    pub ok: bool,
+    /// Failing checks first, ordered by the time they first fail; then the passing ones.
+    pub checks: Vec<Check>,
+    /// The earliest failing check.
+    pub first_violation: Option<Check>,
+}
+
+fn time_of(x: f64, omega: f64) -> f64 {
+    x.clamp(-1.0, 1.0).acos() / omega
+}
+
+/// Checks `law` for `system` (with `system.thrust_n`) against `req` over the whole of
+/// [0, t_k], using exact extrema of the Chebyshev polynomials in x = cos ωt.
+///
+/// ```
+/// use tether_optim::{verify, Requirements};
+/// use tether_sim::{LawSpec, SystemParams};
+/// let v = verify(&SystemParams::table1(), &LawSpec::paper_law8(), &Requirements::default())?;
+/// assert!(v.ok);
+/// # Ok::<(), tether_optim::OptimError>(())
+/// ```
+pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Result<Verification> {
+    system
+        .validate()
+        .map_err(|e| OptimError::from(e.prefixed("system")))?;
+    if !(req.min_tension_n.is_finite()) {
+        return Err(OptimError::invalid(
+            "requirements.min_tension_n",
+            req.min_tension_n,
+            "must be finite",
+        ));
+    }
+    for (f, v) in [
+        ("requirements.max_reel_speed_mps", req.max_reel_speed_mps),
+        ("requirements.max_reel_accel_mps2", req.max_reel_accel_mps2),
+    ] {
+        if let Some(v) = v {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(OptimError::invalid(f, v, "must be finite and > 0"));
+            }
+        }
+    }
+    // Coefficient count and finiteness are input errors; a boundary-condition miss is a
+    // failed check.
+    match SeriesLaw::new(law, system.initial_length_m, system.duration_s) {
+        Ok(_) | Err(SimError::BoundaryCondition { .. }) => {}
+        Err(e) => return Err(e.prefixed("law").into()),
+    }
+    let c = law.full_cosine_coefficients();
+    let sc = Scales::new(system);
+    let (l0, tk, w) = (system.initial_length_m, system.duration_s, sc.omega);
+    let ls: Vec<f64> = c.iter().map(|v| l0 / 2.0 * v).collect();
+    let mut checks = Vec::new();
+    let tol = BOUNDARY_TOLERANCE * l0;
+    let l_start = eval_t(&ls, 1.0);
+    let l_end = eval_t(&ls, -1.0);
+    checks.push(Check {
+        requirement: "L(0) = L0 (eq. 4)".into(),
+        ok: (l_start - l0).abs() <= tol,
+        value: l_start,
+        limit: l0,
+        time_s: 0.0,
+        first_failure_s: ((l_start - l0).abs() > tol).then_some(0.0),
+    });
+    checks.push(Check {
+        requirement: "L(t_k) = 0 (eq. 4)".into(),
+        ok: l_end.abs() <= tol,
+        value: l_end,
+        limit: 0.0,
+        time_s: tk,
+        first_failure_s: (l_end.abs() > tol).then_some(tk),
+    });
+
+    // Tension T = M (F/m1 − L̈) > T_min.
+    let ts = sc.tension_series(&c, system.thrust_n);
+    let (lo, _) = chebyshev::extrema(&ts);
+    let tmin_ok = lo.value > req.min_tension_n;
+    let first_t = (!tmin_ok).then(|| {
+        let mut shifted = ts.clone();
+        shifted[0] -= req.min_tension_n;
+        let mut t_first = time_of(lo.x, w);
+        if eval_t(&ts, 1.0) <= req.min_tension_n {
+            t_first = 0.0;
+        }
+        for x in chebyshev::roots_in_unit_interval(&shifted) {
+            t_first = t_first.min(time_of(x, w));
+        }
+        t_first
+    });
+    checks.push(Check {
+        requirement: format!("tension T(t) > {} N (eq. 10, 17)", req.min_tension_n),
+        ok: tmin_ok,
+        value: lo.value,
+        limit: req.min_tension_n,
+        time_s: time_of(lo.x, w),
+        first_failure_s: first_t,
+    });
+
+    // Collision: L(t) ≤ 0 at some t < t_k (condition (15)).
+    let x_end = -1.0 + 1e-9;
+    let mut first_hit: Option<f64> = None;
+    let mut note = |x: f64| {
+        if x > x_end {
+            let t = time_of(x, w);
+            first_hit = Some(first_hit.map_or(t, |f: f64| f.min(t)));
+        }
+    };
+    for x in chebyshev::roots_in_unit_interval(&ls) {
+        note(x);
+    }
+    for x in chebyshev::roots_in_unit_interval(&chebyshev::derivative(&ls)) {
+        if eval_t(&ls, x) <= 0.0 {
+            note(x);
+        }
+    }
+    if l_start <= 0.0 {
+        note(1.0);
+    }
+    let hit = first_hit.unwrap_or(tk);
+    checks.push(Check {
+        requirement: "no collision: L(t) > 0 for t < t_k (eq. 15)".into(),
+        ok: first_hit.is_none(),
+        value: hit,
+        limit: tk,
+        time_s: hit,
+        first_failure_s: first_hit,
+    });
+
+    // Reel rate L̇ = −(L0ω/2) sin ωt Q(x); its extrema in t are where L̈ = 0, plus the ends.
+    let q = u_to_t(&Scales::reel_u_series(&c));
+    let acc = sc.accel_series(&c);
+    let mut rate_crit = chebyshev::roots_in_unit_interval(&acc);
+    rate_crit.push(1.0);
+    rate_crit.push(-1.0);
+    let rate = |x: f64| -sc.rate * (1.0 - x * x).max(0.0).sqrt() * eval_t(&q, x);
+    if req.reel_in_only {
+        let (xm, vm) =
+            rate_crit
+                .iter()
+                .map(|&x| (x, rate(x)))
+                .fold(
+                    (1.0, f64::NEG_INFINITY),
+                    |a, b| if b.1 > a.1 { b } else { a },
+                );
+        let ok = vm <= 1e-12 * sc.rate;
+        let first = (!ok).then(|| {
+            chebyshev::roots_in_unit_interval(&q)
+                .into_iter()
+                .filter(|x| x.abs() < 1.0)
+                .map(|x| time_of(x, w))
+                .fold(time_of(xm, w), f64::min)
+        });
+        checks.push(Check {
+            requirement: "reel-in only: L̇(t) ≤ 0".into(),
+            ok,
+            value: vm,
+            limit: 0.0,
+            time_s: time_of(xm, w),
+            first_failure_s: first,
+        });
+    }
+    if let Some(vmax) = req.max_reel_speed_mps {
+        let (xm, vm) =
+            rate_crit
+                .iter()
+                .map(|&x| (x, rate(x).abs()))
+                .fold(
+                    (1.0, f64::NEG_INFINITY),
+                    |a, b| if b.1 > a.1 { b } else { a },
+                );
+        checks.push(Check {
+            requirement: format!("reel speed |L̇(t)| ≤ {vmax} m/s"),
+            ok: vm <= vmax,
+            value: vm,
+            limit: vmax,
+            time_s: time_of(xm, w),
+            first_failure_s: (vm > vmax).then(|| time_of(xm, w)),
+        });
+    }
+    if let Some(amax) = req.max_reel_accel_mps2 {
+        let (a_lo, a_hi) = chebyshev::extrema(&acc);
+        let worst = if a_hi.value.abs() >= a_lo.value.abs() {
+            a_hi
+        } else {
+            a_lo
+        };
+        let vm = worst.value.abs();
+        checks.push(Check {
+            requirement: format!("reel acceleration |L̈(t)| ≤ {amax} m/s²"),
+            ok: vm <= amax,
+            value: vm,
+            limit: amax,
+            time_s: time_of(worst.x, w),
+            first_failure_s: (vm > amax).then(|| time_of(worst.x, w)),
+        });
+    }
+    // Failing checks first, by the time they first fail (stable for the passing ones).
+    checks.sort_by(|a, b| match (a.first_failure_s, b.first_failure_s) {
+        (Some(x), Some(y)) => x.total_cmp(&y),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
+    });
+    let first_violation = checks.first().filter(|c| !c.ok).cloned();
+    Ok(Verification {
+        ok: checks.iter().all(|c| c.ok),
+        checks,
+        first_violation,
+    })
+}

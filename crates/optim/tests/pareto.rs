@@ -1,0 +1,60 @@
+//! The Pareto front: ordered, monotone, and identical for 1 and 2 threads.
+#![allow(clippy::unwrap_used)]
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use tether_optim::{pareto, Problem, Solution, Status, ThrustSpec};
+
+fn front(threads: usize) -> Vec<Solution> {
+    let mut p = Problem::table1();
+    p.settings.terms = 10;
+    let count = AtomicUsize::new(0);
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .unwrap();
+    let f = pool
+        .install(|| {
+            pareto(&p, 8, &|| {
+                count.fetch_add(1, Ordering::Relaxed);
+            })
+        })
+        .unwrap();
+    assert_eq!(count.load(Ordering::Relaxed), 8);
+    f
+}
+
+#[test]
+fn front_is_monotone_and_thread_independent() {
+    let one = front(1);
+    let two = front(2);
+    assert_eq!(one, two);
+    assert_eq!(one.len(), 8);
+    for w in one.windows(2) {
+        assert_eq!(w[0].status, Status::Optimal);
+        assert!(w[1].thrust_n.unwrap() > w[0].thrust_n.unwrap());
+        assert!(w[1].peak_tension_n.unwrap() < w[0].peak_tension_n.unwrap());
+        assert!(w[1].work_j.unwrap() > w[0].work_j.unwrap());
+    }
+    // The last point is the peak-optimal thrust.
+    let mut p = Problem::table1();
+    p.settings.terms = 10;
+    let best = tether_optim::solve(&p).unwrap();
+    approx::assert_relative_eq!(
+        one[7].thrust_n.unwrap(),
+        best.thrust_n.unwrap(),
+        max_relative = 1e-12
+    );
+    approx::assert_relative_eq!(
+        one[7].peak_tension_n.unwrap(),
+        best.peak_tension_n.unwrap(),
+        max_relative = 1e-6
+    );
+}
+
+#[test]
+fn front_needs_a_range() {
+    let mut p = Problem::table1();
+    p.settings.thrust_n = ThrustSpec::Fixed(100.0);
+    assert!(pareto(&p, 5, &|| {}).is_err());
+    assert!(pareto(&Problem::table1(), 1, &|| {}).is_err());
+}
