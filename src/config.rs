@@ -200,3 +200,50 @@ pub fn read_source(path: &str) -> Result<String, Exit> {
         std::fs::read_to_string(path).map_err(|e| Exit::input(format!("{path}: {e}")))
     }
 }
+
+/// Parses an optional config section (a JSON value kept raw by [`Config`]) into `T`, the
+/// default when the section is absent; a bad key is named with its full path
+/// (`optimise.terms: invalid type: string "x", expected usize`).
+pub fn section<T: serde::de::DeserializeOwned + Default>(
+    value: Option<&serde_json::Value>,
+    name: &str,
+    source: &str,
+) -> Result<T, Exit> {
+    let Some(v) = value else {
+        return Ok(T::default());
+    };
+    serde_path_to_error::deserialize(v.clone()).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        if path.is_empty() || path == "." || path == "?" {
+            Exit::input(format!("{source}: {name}: {inner}"))
+        } else {
+            Exit::input(format!("{source}: {name}.{path}: {inner}"))
+        }
+    })
+}
+
+/// Rewrites the library's `settings.` / `requirements.` field prefixes to the config
+/// section the user wrote (`optimise.`, `verify.`).
+pub fn in_section(message: &str, library_prefix: &str, section: &str) -> String {
+    match message.strip_prefix(library_prefix) {
+        Some(rest) => format!("{section}.{rest}"),
+        None => message.to_string(),
+    }
+}
+
+/// A config from a path (`None`: the built-in default), with the name shown in messages.
+pub fn load_config(path: Option<&str>) -> Result<(String, Config), Exit> {
+    match path {
+        None => Ok(("default".into(), Config::default())),
+        Some(p) => {
+            let text = read_source(p)?;
+            let name = if p == "-" {
+                "stdin".to_string()
+            } else {
+                p.to_string()
+            };
+            Ok((name.clone(), parse::<Config>(&text, &name)?))
+        }
+    }
+}

@@ -4,14 +4,16 @@ mod config;
 mod exit;
 mod figures;
 mod output;
+mod pareto;
 mod plot;
+mod simulate;
+mod solve;
+mod verify;
 
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-use config::{parse, read_source, Config};
 use exit::Exit;
-use output::Output;
 
 /// Design and verify tether length-control laws for active space-debris removal.
 #[derive(Debug, Parser)]
@@ -40,6 +42,47 @@ enum Command {
         #[arg(long)]
         plot: Option<String>,
     },
+    /// Optimise the law coefficients and the thrust (the config's `optimise` section).
+    ///
+    /// With no config: Table 1, family `cosine` (12 terms), objective `peak_tension`, thrust
+    /// free in [0, 500] N, T_min = 1 N. Exit 0 optimal, 3 infeasible (the reason is printed),
+    /// 1 not converged, 2 invalid input.
+    Solve {
+        /// Config file (JSON), or `-` for stdin.
+        config: Option<String>,
+        /// Write the JSON result here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+        /// Draw L, L̇ and T against t (T_min and the bound marked) as SVG.
+        #[arg(long)]
+        plot: Option<String>,
+    },
+    /// Check a law over the whole manoeuvre: a simulate config (requirements in its `verify`
+    /// section) or a `solve` result.
+    ///
+    /// Exit 0 when every requirement holds, 1 naming the first violated one with its time and
+    /// value, 2 for invalid input. Meant as a CI gate.
+    Verify {
+        /// A config or a `solve` result (JSON), or `-` for stdin.
+        file: String,
+        /// Write the JSON report here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+    },
+    /// The Pareto front of peak tension against work (thrust), progress on stderr.
+    Pareto {
+        /// Config file (JSON), or `-` for stdin; its `optimise.thrust_n` must be a range.
+        config: Option<String>,
+        /// Number of points on the front (>= 2).
+        #[arg(long, default_value_t = 20)]
+        points: usize,
+        /// Write the JSON result here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+        /// Draw the front as SVG.
+        #[arg(long)]
+        plot: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
@@ -61,127 +104,14 @@ fn run() -> anyhow::Result<u8> {
             out,
             csv,
             plot,
-        } => simulate(&configs, out, csv, plot),
+        } => simulate::run(&configs, out, csv, plot),
+        Command::Solve { config, out, plot } => solve::run(config.as_deref(), out, plot),
+        Command::Verify { file, out } => verify::run(&file, out),
+        Command::Pareto {
+            config,
+            points,
+            out,
+            plot,
+        } => pareto::run(config.as_deref(), points, out, plot),
     }
-}
-
-/// A config from a path (`None`: the built-in default), with the name shown in messages.
-fn load_config(path: Option<&str>) -> Result<(String, Config), Exit> {
-    match path {
-        None => Ok(("default".into(), Config::default())),
-        Some(p) => {
-            let text = read_source(p)?;
-            let name = if p == "-" {
-                "stdin".to_string()
-            } else {
-                p.to_string()
-            };
-            Ok((name.clone(), parse::<Config>(&text, &name)?))
-        }
-    }
-}
-
-fn simulate(
-    configs: &[String],
-    out: Option<String>,
-    csv: Option<String>,
-    plot: Option<String>,
-) -> anyhow::Result<u8> {
-    let paths: Vec<Option<&str>> = if configs.is_empty() {
-        vec![None]
-    } else {
-        configs.iter().map(|s| Some(s.as_str())).collect()
-    };
-    // Parse and validate every input before running anything.
-    let mut inputs = Vec::new();
-    for p in paths {
-        let (name, cfg) = load_config(p)?;
-        let input = cfg
-            .sim_input()
-            .map_err(|e| Exit::input(format!("{name}: {e}")))?;
-        inputs.push((name, input));
-    }
-    let mut runs = Vec::new();
-    for (name, i) in &inputs {
-        let r = tether_sim::simulate(&i.params, i.form, &i.law, &i.initial, &i.settings).map_err(
-            |e| match e {
-                tether_sim::SimError::IntegrationFailed { .. } => {
-                    Exit::failed(format!("{name}: {e}"))
-                }
-                _ => Exit::input(format!("{name}: {e}")),
-            },
-        )?;
-        runs.push((name.clone(), r));
-    }
-    let mut outputs = Vec::new();
-    let docs: Vec<serde_json::Value> = runs
-        .iter()
-        .zip(&inputs)
-        .map(|((name, r), (_, i))| {
-            serde_json::json!({
-                "config": name,
-                "input": {
-                    "system": i.params,
-                    "tension": i.form,
-                    "law": i.law_spec,
-                    "initial_state": i.initial,
-                    "simulation": i.settings,
-                },
-                "summary": r.summary,
-                "events": r.events,
-                "trajectory": r.trajectory,
-            })
-        })
-        .collect();
-    let json = if docs.len() == 1 {
-        output::json(&docs[0])?
-    } else {
-        output::json(&docs)?
-    };
-    outputs.push(Output {
-        path: out.unwrap_or_else(|| "-".into()),
-        contents: json,
-    });
-    if let Some(path) = csv {
-        let header = [
-            "run",
-            "time_s",
-            "tug_position_m",
-            "debris_position_m",
-            "tug_velocity_mps",
-            "debris_velocity_mps",
-            "length_m",
-            "tension_n",
-        ];
-        let rows = runs.iter().enumerate().flat_map(|(k, (_, r))| {
-            r.trajectory.iter().map(move |s| {
-                vec![
-                    k as f64,
-                    s.time_s,
-                    s.tug_position_m,
-                    s.debris_position_m,
-                    s.tug_velocity_mps,
-                    s.debris_velocity_mps,
-                    s.length_m,
-                    s.tension_n,
-                ]
-            })
-        });
-        outputs.push(Output {
-            path,
-            contents: output::csv(&header, rows),
-        });
-    }
-    if let Some(path) = plot {
-        let svg = plot::render_svg(&figures::simulation(&runs))
-            .map_err(|e| Exit::failed(e.to_string()))?;
-        outputs.push(Output {
-            path,
-            contents: svg,
-        });
-    }
-    // Files first, stdout last, so a failed file write never follows printed JSON.
-    outputs.sort_by_key(|o| o.path == "-");
-    output::write_all(&outputs)?;
-    Ok(0)
 }

@@ -284,3 +284,197 @@ fn a_run_that_cannot_complete_exits_1() {
     );
     assert!(o.stdout.is_empty());
 }
+
+fn f64_at(v: &serde_json::Value, key: &str) -> f64 {
+    v[key]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{key} is not a number in {v}"))
+}
+
+/// `solve` with no config: Table 1, cosine, peak tension, F free; the result is optimal,
+/// certified, near the physical bound, and feeds back into `verify` (exit 0) and `simulate`.
+#[test]
+fn solve_default_is_certified_and_its_result_verifies_and_simulates() {
+    let d = tmpdir("solve");
+    let (out, svg) = (d.join("sol.json"), d.join("sol.svg"));
+    let o = run(
+        &[
+            "solve",
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        "",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let text = std::fs::read_to_string(&out).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["status"], "optimal");
+    assert_eq!(v["law"]["family"], "cosine");
+    assert_eq!(v["certificate"]["certified"], true);
+    // The certified minimum tension meets T_min = 1 N (default) and the peak is within 2 %
+    // of the physical lower bound with 12 terms (tether-optim's tests pin the figures).
+    assert!(f64_at(&v, "min_tension_n") >= 1.0 - 1e-6);
+    let gap = f64_at(&v, "gap_to_bound_percent");
+    assert!(gap > 0.0 && gap < 2.0, "gap {gap}");
+    let bound = f64_at(&v, "lower_bound_peak_tension_n");
+    // T_min = 1 N raises the bound above its T_min = 0 value, 33.61 N at F = 24.19 N.
+    assert!(
+        bound > 33.61 && bound < f64_at(&v, "peak_tension_n"),
+        "{bound}"
+    );
+    approx::assert_relative_eq!(
+        f64_at(&v["system"], "thrust_n"),
+        f64_at(&v, "thrust_n"),
+        max_relative = 1e-15
+    );
+    let svg = std::fs::read_to_string(&svg).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("T_min"));
+
+    let o = run(&["verify", out.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert_eq!(json(&o)["ok"], true);
+
+    // The result's system and law are a valid simulate config once the solve-only keys go.
+    let mut cfg = serde_json::Map::new();
+    cfg.insert("system".into(), v["system"].clone());
+    cfg.insert("law".into(), v["law"].clone());
+    cfg.insert("simulation".into(), serde_json::json!({"model": "rigid"}));
+    let o = run(
+        &["simulate", "-"],
+        &serde_json::Value::Object(cfg).to_string(),
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let s = &json(&o)["summary"];
+    approx::assert_relative_eq!(
+        f64_at(s, "peak_tension_n"),
+        f64_at(&v, "peak_tension_n"),
+        max_relative = 1e-6
+    );
+}
+
+/// `verify` is a CI gate: Fig. 3's a1 = 0.6 loses tension before t_k (exit 1, the time
+/// named); law (8) passes; a requirement it cannot meet fails; bad input exits 2.
+#[test]
+fn verify_exit_codes() {
+    let o = run(&["verify", "configs/fig3-a1-0.6.json"], "");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("FAILED: tension") && e.contains("first fails at t = 4"),
+        "{e}"
+    );
+    let v = json(&o);
+    assert_eq!(v["ok"], false);
+    let first = v["first_violation"]["first_failure_s"].as_f64().unwrap();
+    assert!(first > 40.0 && first < 50.0, "{first}");
+
+    let o = run(&["verify", "configs/table1.json"], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+
+    let o = run(&["verify", "-"], r#"{"verify": {"min_tension_n": 50}}"#);
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+
+    let o = run(
+        &["verify", "-"],
+        r#"{"verify": {"max_reel_speed_mps": 0.5}}"#,
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(stderr(&o).contains("reel speed"), "{}", stderr(&o));
+
+    for (input, msg) in [
+        (r#"{"verify": {"bogus": 1}}"#, "verify.bogus: unknown field"),
+        (
+            r#"{"verify": {"max_reel_speed_mps": -1}}"#,
+            "verify.max_reel_speed_mps: must be finite and > 0",
+        ),
+        (r#"{"verify": "#, "stdin"),
+        (
+            r#"{"status": "infeasible", "law": null, "system": {}}"#,
+            "law: the result has no law",
+        ),
+    ] {
+        let o = run(&["verify", "-"], input);
+        assert_eq!(o.status.code(), Some(2), "{input}: {}", stderr(&o));
+        assert!(stderr(&o).contains(msg), "{input}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{input}");
+    }
+}
+
+/// An infeasible optimisation is an answer (exit 3, the least thrust named), not a crash;
+/// invalid settings exit 2 naming the `optimise.` field.
+#[test]
+fn solve_infeasible_and_invalid() {
+    let o = run(&["solve", "-"], r#"{"optimise": {"thrust_n": 5}}"#);
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["status"], "infeasible");
+    assert!(v["law"].is_null());
+    assert!(stderr(&o).contains("below the"), "{}", stderr(&o));
+
+    let o = run(
+        &["solve", "-"],
+        r#"{"optimise": {"thrust_n": 100, "min_tension_n": 200}}"#,
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+
+    for (input, msg) in [
+        (
+            r#"{"optimise": {"terms": 0}}"#,
+            "optimise.terms: must be >= 2",
+        ),
+        (
+            r#"{"optimise": {"terms": "x"}}"#,
+            "optimise.terms: invalid type",
+        ),
+        (
+            r#"{"optimise": {"objective": "speed"}}"#,
+            "optimise.objective: unknown variant",
+        ),
+        (
+            r#"{"optimise": {"thrust_n": {"min": 10, "max": 5}}}"#,
+            "optimise.thrust_n.min: must be <=",
+        ),
+        (
+            r#"{"optimise": {"min_tension_n": -1}}"#,
+            "optimise.min_tension_n: must be finite and >= 0",
+        ),
+        (
+            r#"{"system": {"duration_s": 0}}"#,
+            "system.duration_s: must be > 0",
+        ),
+    ] {
+        let o = run(&["solve", "-"], input);
+        assert_eq!(o.status.code(), Some(2), "{input}: {}", stderr(&o));
+        assert!(stderr(&o).contains(msg), "{input}: {}", stderr(&o));
+        assert!(o.stdout.is_empty(), "{input}");
+    }
+}
+
+/// `pareto`: peak tension falls as the thrust (work) rises, every point stays above its
+/// physical bound, and the plot is written.
+#[test]
+fn pareto_front_is_monotone_with_a_plot() {
+    let d = tmpdir("pareto");
+    let svg = d.join("front.svg");
+    let o = run(
+        &["pareto", "--points", "6", "--plot", svg.to_str().unwrap()],
+        "",
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    let pts = v["points"].as_array().unwrap();
+    assert_eq!(pts.len(), 6);
+    for w in pts.windows(2) {
+        assert!(f64_at(&w[1], "thrust_n") > f64_at(&w[0], "thrust_n"));
+        // Peak non-increasing in thrust, to the exchange tolerance (1e-6 N).
+        assert!(f64_at(&w[1], "peak_tension_n") <= f64_at(&w[0], "peak_tension_n") + 1e-6);
+    }
+    for p in pts {
+        assert!(f64_at(p, "peak_tension_n") >= f64_at(p, "lower_bound_peak_tension_n"));
+    }
+    assert!(std::fs::read_to_string(&svg).unwrap().contains("Pareto"));
+    let o = run(&["pareto", "--points", "1"], "");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+}

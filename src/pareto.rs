@@ -1,0 +1,74 @@
+//! `tether-opt pareto`: the front of peak tension against work (thrust), solved point by point
+//! in parallel, with a progress bar on stderr and an SVG plot.
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use serde_json::json;
+use tether_optim::Status;
+
+use crate::config::load_config;
+use crate::exit::Exit;
+use crate::output::{self, Output};
+use crate::solve::{optim_exit, rigid_problem};
+use crate::{figures, plot};
+
+/// Runs `pareto` and returns the exit code: 0 when every point is optimal, 3 when the problem
+/// is infeasible, 1 when some point did not converge.
+pub fn run(
+    config: Option<&str>,
+    points: usize,
+    out: Option<String>,
+    plot: Option<String>,
+) -> anyhow::Result<u8> {
+    let (name, cfg) = load_config(config)?;
+    if points < 2 {
+        return Err(Exit::input(format!("--points: must be >= 2, got {points}")).into());
+    }
+    let problem = rigid_problem(&name, &cfg)?;
+    let bar = ProgressBar::with_draw_target(Some(points as u64), ProgressDrawTarget::stderr());
+    if let Ok(style) = ProgressStyle::with_template("pareto {bar:40} {pos}/{len} points {elapsed}")
+    {
+        bar.set_style(style);
+    }
+    let front =
+        tether_optim::pareto(&problem, points, &|| bar.inc(1)).map_err(|e| optim_exit(&name, e))?;
+    bar.finish_and_clear();
+    let work_per_newton = problem.system.debris_mass_kg
+        / (problem.system.tug_mass_kg + problem.system.debris_mass_kg)
+        * problem.system.initial_length_m;
+    let doc = json!({
+        "config": name,
+        "system": cfg.system,
+        "optimise": problem.settings,
+        "work_per_newton_j": work_per_newton,
+        "points": front,
+    });
+    let mut outputs = vec![Output {
+        path: out.unwrap_or_else(|| "-".into()),
+        contents: output::json(&doc)?,
+    }];
+    if let Some(path) = plot {
+        let svg =
+            plot::render_svg(&figures::pareto(&front)).map_err(|e| Exit::failed(e.to_string()))?;
+        outputs.push(Output {
+            path,
+            contents: svg,
+        });
+    }
+    outputs.sort_by_key(|o| o.path == "-");
+    output::write_all(&outputs)?;
+    let code = if front.iter().all(|s| s.status == Status::Optimal) {
+        0
+    } else if front.iter().any(|s| s.status == Status::Infeasible) {
+        let why = front
+            .iter()
+            .find_map(|s| s.message.clone())
+            .unwrap_or_default();
+        let why = why.strip_prefix("infeasible: ").unwrap_or(&why);
+        eprintln!("tether-opt: {name}: infeasible: {why}");
+        crate::exit::INFEASIBLE
+    } else {
+        eprintln!("tether-opt: {name}: some points did not converge (see their `message`)");
+        crate::exit::FAILED
+    };
+    Ok(code)
+}

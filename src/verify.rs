@@ -1,0 +1,138 @@
+//! `tether-opt verify`: check a law over the whole manoeuvre (exact extrema, not samples) and
+//! exit 0 when every requirement holds, 1 naming the first violated one, 2 for invalid input.
+
+use serde::Deserialize;
+use serde_json::{json, Value};
+use tether_optim::{OptimiseSettings, Requirements};
+use tether_sim::{LawSpec, SystemParams};
+
+use crate::config::{in_section, parse, read_source, section, Config, SystemConfig};
+use crate::exit::Exit;
+use crate::output::{self, Output};
+use crate::solve::optim_exit;
+
+/// The parts of a `solve` result that `verify` reads (the file is written by `solve`, so other
+/// keys are ignored rather than rejected).
+#[derive(Debug, Deserialize)]
+struct SolveResult {
+    /// The optimised system (its `thrust_n` is the solution's thrust).
+    system: SystemConfig,
+    /// The law; `null` when the solve found none.
+    law: Option<LawSpec>,
+    /// The settings the law was optimised for: its limits are the requirements.
+    #[serde(default)]
+    optimise: OptimiseSettings,
+    /// The solve's status.
+    status: String,
+}
+
+/// What to verify: the system (with its thrust), the law, the requirements.
+struct Target {
+    system: SystemParams,
+    law: LawSpec,
+    requirements: Requirements,
+    /// Where the requirements came from, for messages.
+    origin: &'static str,
+}
+
+fn from_result(name: &str, text: &str) -> Result<Target, Exit> {
+    let r: SolveResult = parse(text, name)?;
+    let Some(law) = r.law else {
+        return Err(Exit::input(format!(
+            "{name}: law: the result has no law (status {}): nothing to verify",
+            r.status
+        )));
+    };
+    let system = r
+        .system
+        .params()
+        .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+    let o = r.optimise;
+    Ok(Target {
+        system,
+        law,
+        requirements: Requirements {
+            min_tension_n: o.min_tension_n,
+            reel_in_only: o.reel_in_only,
+            max_reel_speed_mps: o.max_reel_speed_mps,
+            max_reel_accel_mps2: o.max_reel_accel_mps2,
+        },
+        origin: "the solve result's optimise section",
+    })
+}
+
+fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
+    let cfg: Config = parse(text, name)?;
+    let system = cfg
+        .system
+        .params()
+        .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+    let law = cfg.law_spec();
+    if !law.is_series() {
+        return Err(Exit::input(format!(
+            "{name}: law.family: verify checks cosine-series laws (odd_cosine, cosine) against \
+             the rigid tether; got {}",
+            law.family_name()
+        )));
+    }
+    let requirements: Requirements = section(cfg.verify.as_ref(), "verify", name)?;
+    Ok(Target {
+        system,
+        law,
+        requirements,
+        origin: "the config's verify section",
+    })
+}
+
+/// Runs `verify` on `file` and returns the exit code.
+pub fn run(file: &str, out: Option<String>) -> anyhow::Result<u8> {
+    let name = if file == "-" { "stdin" } else { file }.to_string();
+    let text = read_source(file)?;
+    let value: Value = parse(&text, &name)?;
+    let target = if value.get("status").is_some() {
+        from_result(&name, &text)?
+    } else {
+        from_config(&name, &text)?
+    };
+    let v = tether_optim::verify(&target.system, &target.law, &target.requirements).map_err(
+        |e| match e {
+            tether_optim::OptimError::Solver(_) => optim_exit(&name, e),
+            _ => Exit::input(format!(
+                "{name}: {}",
+                in_section(&e.to_string(), "requirements.", "verify")
+            )),
+        },
+    )?;
+    let doc = json!({
+        "config": name,
+        "ok": v.ok,
+        "requirements": target.requirements,
+        "requirements_from": target.origin,
+        "thrust_n": target.system.thrust_n,
+        "law": target.law,
+        "first_violation": v.first_violation,
+        "checks": v.checks,
+    });
+    output::write_all(&[Output {
+        path: out.unwrap_or_else(|| "-".into()),
+        contents: output::json(&doc)?,
+    }])?;
+    match &v.first_violation {
+        None => {
+            eprintln!(
+                "tether-opt: {name}: verified: all {} requirements hold on [0, t_k]",
+                v.checks.len()
+            );
+            Ok(0)
+        }
+        Some(c) => {
+            let at = c.first_failure_s.unwrap_or(c.time_s);
+            eprintln!(
+                "tether-opt: {name}: FAILED: {} — first fails at t = {at:.6} s; worst value {:.6} \
+                 at t = {:.6} s (limit {})",
+                c.requirement, c.value, c.time_s, c.limit
+            );
+            Ok(crate::exit::FAILED)
+        }
+    }
+}
