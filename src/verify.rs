@@ -80,7 +80,11 @@ fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
         system,
         law,
         requirements,
-        origin: "the config's verify section",
+        origin: if cfg.verify.is_some() {
+            "the config's verify section"
+        } else {
+            "the defaults (no verify section): T(t) > 0, no collision, boundary conditions"
+        },
     })
 }
 
