@@ -14,12 +14,30 @@
 //! ε_p(t) = q0/EA + Σ_{k≥1} q_k (EA cos kωt + C kω sin kωt) / (EA² + C² k² ω²). The commanded
 //! length is L = l_ref/(1 + ε); L̇, L̈ and the jerk follow from the exact derivatives of l_ref
 //! and ε (no numerical differentiation). If the bodies start on the reference (d = l_ref,
-//! ḋ = 0) the viscoelastic model then follows the rigid reference exactly. See docs/elastic.md.
+//! ḋ = 0) the viscoelastic model then follows the rigid reference exactly.
+//!
+//! Two optional modifications ([`FeedforwardOptions`]):
+//! - **Shaping** (`shaping_time_s` τ): the natural transient e^{−EA t/C} is replaced by a
+//!   chosen blend, ε_c(t) = ε_p(t) + (ε0 − ε_p(0))·φ(t/τ), with the quintic smoothstep
+//!   φ(s) = 1 − s³(10 − 15 s + 6 s²) for s < 1 and φ = 0 for s >= 1 (φ(0) = 1,
+//!   φ'(0) = φ''(0) = 0 = φ'(1) = φ''(1): C² at both ends). So the strain leaves the capture
+//!   strain with the periodic solution's own rate and acceleration, and joins the periodic
+//!   solution exactly at t = τ. The winch's transient speed falls like 1/τ; the price is that
+//!   during [0, τ] the tension EA ε_c + C ε̇_c differs from T_ref by
+//!   (ε0 − ε_p(0))(EA φ + C φ'/τ). L, L̇, L̈ and the jerk stay in closed form.
+//! - **Winch limits** (`max_reel_speed_mps`, `max_reel_accel_mps2`): the commanded length is
+//!   the (shaped) feedforward length passed through the tracking limiter of [`crate::winch`],
+//!   which respects the limits exactly and may run past t_k (then [`FeedforwardLaw::duration`]
+//!   is when L reaches 0).
+//!
+//! See docs/elastic.md.
 
 use crate::error::{Result, SimError};
 use crate::law::{LawEval, LawSpec, SeriesLaw};
 use crate::params::SystemParams;
 use crate::simulate::InitialState;
+use crate::winch::{optional_positive, track, WinchLimits, WinchProfile, WinchReport};
+use serde::{Deserialize, Serialize};
 
 /// Intervals of the uniform grid over [0, t_k] on which the strain's lower bound and the rate
 /// extrema are checked.
@@ -28,6 +46,55 @@ pub const GRID_INTERVALS: usize = 4000;
 pub const TRANSIENT_GRID_INTERVALS: usize = 1000;
 /// Length of the transient grid, in time constants C/EA.
 pub const TRANSIENT_GRID_TIME_CONSTANTS: f64 = 20.0;
+
+/// The optional shaping and winch limits of an elastic feedforward law: the keys of
+/// `{"family": "elastic_feedforward", …}` beside `reference`. All `null` (the default) gives the
+/// plain feedforward law.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct FeedforwardOptions {
+    /// Duration τ (s) of the smooth transition from the capture strain to the periodic
+    /// solution, replacing the natural transient e^{−EA t/C}; default `null` (natural).
+    pub shaping_time_s: Option<f64>,
+    /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
+    pub max_reel_speed_mps: Option<f64>,
+    /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
+    pub max_reel_accel_mps2: Option<f64>,
+}
+
+impl FeedforwardOptions {
+    /// Checks each option (finite and > 0 when given), naming it relative to the law
+    /// (`shaping_time_s`, `max_reel_speed_mps`, `max_reel_accel_mps2`).
+    pub fn validate(&self) -> Result<()> {
+        optional_positive("shaping_time_s", self.shaping_time_s)?;
+        self.limits().validate()
+    }
+
+    /// The winch limits.
+    pub fn limits(&self) -> WinchLimits {
+        WinchLimits {
+            max_reel_speed_mps: self.max_reel_speed_mps,
+            max_reel_accel_mps2: self.max_reel_accel_mps2,
+        }
+    }
+}
+
+/// The quintic smoothstep blend φ(s) = 1 − s³(10 − 15 s + 6 s²) on [0, 1) and its first three
+/// derivatives in s; (0, 0, 0, 0) for s >= 1.
+#[inline]
+fn blend(s: f64) -> [f64; 4] {
+    if s >= 1.0 {
+        return [0.0; 4];
+    }
+    let s = s.max(0.0);
+    let r = 1.0 - s;
+    [
+        1.0 - s * s * s * (10.0 - 15.0 * s + 6.0 * s * s),
+        -30.0 * s * s * r * r,
+        -60.0 * s * r * (1.0 - 2.0 * s),
+        -60.0 * (1.0 - 6.0 * s + 6.0 * s * s),
+    ]
+}
 
 /// The strain of the feedforward law and its first three time derivatives.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -42,12 +109,14 @@ pub struct StrainEval {
     pub jerk: f64,
 }
 
-/// Largest winch speeds and acceleration of a feedforward law over [0, t_k], found on a grid:
-/// the union of [`GRID_INTERVALS`] equal intervals over [0, t_k] and
-/// [`TRANSIENT_GRID_INTERVALS`] equal intervals over [0, min(t_k, 20 C/EA)] (the start
-/// transient), both ends included. An extremum between grid points may be missed by
-/// O(h²·|L⃛'|), h the local spacing. With C = 0 the jump at t = 0 is not a rate: see
-/// [`FeedforwardLaw::length_jump`].
+/// Largest winch speeds and acceleration of a feedforward law. For the unlimited law (and for
+/// the target of a limited one) they are found on a grid: the union of [`GRID_INTERVALS`]
+/// equal intervals over [0, t_k] and [`TRANSIENT_GRID_INTERVALS`] equal intervals over the
+/// start transient [0, min(t_k, 20 C/EA)] (or [0, min(t_k, τ)] when shaped), both ends
+/// included; an extremum between grid points may be missed by O(h²·|L⃛'|), h the local spacing.
+/// With C = 0 (unshaped) the jump at t = 0 is not a rate: see [`FeedforwardLaw::length_jump`].
+/// For a winch-limited law they are exact (see [`WinchReport`]), and `grid_points` counts the
+/// profile's nodes.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct RateExtrema {
     /// Largest pay-out speed max(0, max L̇) (m/s).
@@ -90,13 +159,18 @@ pub struct FeedforwardLaw {
     /// ε_p = Σ α_k cos kωt + β_k sin kωt.
     alpha: Vec<f64>,
     beta: Vec<f64>,
-    /// Amplitude ε0 − ε_p(0) of the transient (0 when C = 0).
+    /// Amplitude ε0 − ε_p(0) of the transient (0 when C = 0 and unshaped).
     amp: f64,
+    /// The shaping and limits it was built with.
+    options: FeedforwardOptions,
     /// Decay rate EA/C (1/s); unused when C = 0.
     lambda: f64,
-    /// L(0+) − L0 (m): nonzero only when C = 0.
+    /// L(0+) − L0 (m): nonzero only when C = 0 (unshaped, unlimited).
     jump: f64,
+    /// Rate extrema of the target (the shaped feedforward length), from the grid.
     extrema: RateExtrema,
+    /// The winch-limited profile and its report, when limits are set.
+    winch: Option<(WinchProfile, WinchReport)>,
     /// Smallest ε on the grid, and its time.
     min_strain: (f64, f64),
 }
@@ -114,15 +188,42 @@ pub(crate) fn system_path(e: SimError) -> SimError {
 }
 
 impl FeedforwardLaw {
-    /// Builds the law from a cosine-series `reference`, the system and the capture state.
+    /// Builds the plain law (no shaping, no limits) from a cosine-series `reference`, the system
+    /// and the capture state: [`Self::with_options`] with the default options.
+    pub fn new(reference: &LawSpec, params: &SystemParams, initial: &InitialState) -> Result<Self> {
+        Self::with_options(reference, &FeedforwardOptions::default(), params, initial)
+    }
+
+    /// Builds the law from a cosine-series `reference`, its shaping and winch limits, the
+    /// system and the capture state.
     ///
     /// Errors carry full config paths: `system.…` (any invalid parameter, or
     /// `system.tether.stiffness_n` when EA = 0), `initial_state.…` (an invalid state, including a
-    /// non-positive separation x1(0) − x2(0)), `law.reference.family` (a nested feedforward),
-    /// `law.reference.coefficients…` (a series that fails its own checks) and `law.reference`
-    /// (a reference whose tension would need 1 + ε <= 0 somewhere on [0, t_k]).
-    pub fn new(reference: &LawSpec, params: &SystemParams, initial: &InitialState) -> Result<Self> {
+    /// non-positive separation x1(0) − x2(0)), `law.shaping_time_s`, `law.max_reel_speed_mps`,
+    /// `law.max_reel_accel_mps2` (not finite and > 0, or a limit too small to reel in within 10
+    /// durations), `law.reference.family` (a nested feedforward), `law.reference.coefficients…`
+    /// (a series that fails its own checks) and `law.reference` (a reference whose tension
+    /// would need 1 + ε <= 0 somewhere on [0, t_k]).
+    ///
+    /// ```
+    /// use tether_sim::*;
+    /// let p = SystemParams::table1();
+    /// let init = InitialState::stretched(p.initial_length_m, 1.3); // case (29d)
+    /// let opts = FeedforwardOptions { max_reel_speed_mps: Some(1.0), ..Default::default() };
+    /// let ff = FeedforwardLaw::with_options(&LawSpec::paper_law8(), &opts, &p, &init)?;
+    /// let w = ff.winch_report().unwrap();
+    /// assert!(w.limiter_active && w.max_payout_mps <= 1.0 + 1e-12);
+    /// assert!(ff.target_rate_extrema().max_payout_mps > 6.0); // the unlimited law's 6.55 m/s
+    /// # Ok::<(), SimError>(())
+    /// ```
+    pub fn with_options(
+        reference: &LawSpec,
+        options: &FeedforwardOptions,
+        params: &SystemParams,
+        initial: &InitialState,
+    ) -> Result<Self> {
         params.validate().map_err(system_path)?;
+        options.validate().map_err(|e| e.prefixed("law"))?;
         initial
             .validate()
             .map_err(|e| e.prefixed("initial_state"))?;
@@ -165,7 +266,13 @@ impl FeedforwardLaw {
         }
         let eps0 = d0 / l0 - 1.0;
         let eps_p0: f64 = alpha.iter().sum();
-        let (amp, lambda, jump) = if c > 0.0 {
+        let (amp, lambda, jump) = if options.shaping_time_s.is_some() {
+            (
+                eps0 - eps_p0,
+                if c > 0.0 { ea / c } else { f64::INFINITY },
+                0.0,
+            )
+        } else if c > 0.0 {
             (eps0 - eps_p0, ea / c, 0.0)
         } else {
             (0.0, f64::INFINITY, d0 / (1.0 + eps_p0) - l0)
@@ -179,8 +286,10 @@ impl FeedforwardLaw {
             alpha,
             beta,
             amp,
+            options: *options,
             lambda,
             jump,
+            winch: None,
             extrema: RateExtrema {
                 max_payout_mps: 0.0,
                 max_payout_time_s: 0.0,
@@ -193,6 +302,20 @@ impl FeedforwardLaw {
             min_strain: (f64::INFINITY, 0.0),
         };
         law.scan_grid()?;
+        let limits = options.limits();
+        if limits.is_limited() {
+            // Past t_k the limited law lands like the target does: with the target's final
+            // deceleration L̈*(t_k) = l̈_ref(t_k)/(1 + ε(t_k)), or, if that is not positive,
+            // with law (8)'s, d0 ω²/2/(1 + ε(t_k)).
+            let end = law.target(tk);
+            let law8 = d0 * omega * omega / 2.0 / (1.0 + law.strain(tk).strain);
+            let landing = if end.lddot > 0.0 { end.lddot } else { law8 };
+            // With a slack tether only the thrust decelerates closing bodies: F/m1.
+            let follow = params.thrust_n / params.tug_mass_kg;
+            let limited = track(|t| law.target(t), l0, tk, &limits, landing, follow)
+                .map_err(|e| e.prefixed("law"))?;
+            law.winch = Some(limited);
+        }
         Ok(law)
     }
 
@@ -203,8 +326,15 @@ impl FeedforwardLaw {
         let mut times: Vec<f64> = (0..=GRID_INTERVALS)
             .map(|i| tk * i as f64 / GRID_INTERVALS as f64)
             .collect();
-        if self.params.damping_ns > 0.0 {
-            let span = tk.min(TRANSIENT_GRID_TIME_CONSTANTS / self.lambda);
+        let transient = match self.options.shaping_time_s {
+            Some(tau) => Some(tau),
+            None if self.params.damping_ns > 0.0 => {
+                Some(TRANSIENT_GRID_TIME_CONSTANTS / self.lambda)
+            }
+            None => None,
+        };
+        if let Some(len) = transient {
+            let span = tk.min(len);
             times.extend(
                 (1..TRANSIENT_GRID_INTERVALS)
                     .map(|i| span * i as f64 / TRANSIENT_GRID_INTERVALS as f64),
@@ -235,7 +365,7 @@ impl FeedforwardLaw {
         }
         self.min_strain = min_strain;
         for &t in &times {
-            let e = self.eval(t);
+            let e = self.target(t);
             if !(e.ldot.is_finite() && e.lddot.is_finite()) {
                 return Err(SimError::invalid(
                     "system.tether.damping_ns",
@@ -280,9 +410,34 @@ impl FeedforwardLaw {
         self.eps0
     }
 
-    /// Duration t_k (s).
+    /// Duration of the commanded law (s): t_k, or for a winch-limited law the time its length
+    /// reaches 0 (after t_k when the limits made it lag; see [`WinchReport::end_time_s`]).
     pub fn duration(&self) -> f64 {
+        match &self.winch {
+            Some((p, _)) => p.end_time(),
+            None => self.params.duration_s,
+        }
+    }
+
+    /// The reference's duration t_k (s), where the target length reaches 0.
+    pub fn target_duration(&self) -> f64 {
         self.params.duration_s
+    }
+
+    /// The shaping and winch limits the law was built with.
+    pub fn options(&self) -> &FeedforwardOptions {
+        &self.options
+    }
+
+    /// What the winch limiter did (exact speeds and acceleration of the commanded length,
+    /// active intervals, deviation from the target, overrun past t_k); `None` without limits.
+    pub fn winch_report(&self) -> Option<&WinchReport> {
+        self.winch.as_ref().map(|(_, r)| r)
+    }
+
+    /// The winch-limited profile, if limits are set.
+    pub fn winch_profile(&self) -> Option<&WinchProfile> {
+        self.winch.as_ref().map(|(p, _)| p)
     }
 
     /// Coefficients q_k of the reference tension T_ref(t) = Σ q_k cos kωt (N).
@@ -293,7 +448,7 @@ impl FeedforwardLaw {
     /// The rigid reference tension T_ref(t) = M (F/m1 − l̈_ref(t)), eq. (10), at `t` (clamped to
     /// [0, t_k]).
     pub fn reference_tension(&self, t: f64) -> f64 {
-        let th = self.reference.omega() * t.clamp(0.0, self.duration());
+        let th = self.reference.omega() * t.clamp(0.0, self.params.duration_s);
         let (s1, c1) = th.sin_cos();
         let (mut ck, mut sk) = (1.0, 0.0);
         let mut acc = 0.0;
@@ -304,11 +459,11 @@ impl FeedforwardLaw {
         acc
     }
 
-    /// The planned strain ε(t) and its derivatives, in closed form, at `t` (clamped to
-    /// [0, t_k]). With C = 0, ε = T_ref/EA for every t >= 0 (the right limit at t = 0; the
-    /// capture strain ε0 holds only before the jump).
+    /// The planned strain ε(t) (ε_c when shaped) and its derivatives, in closed form, at `t`
+    /// (clamped to [0, t_k]). With C = 0 and no shaping, ε = T_ref/EA for every t >= 0 (the
+    /// right limit at t = 0; the capture strain ε0 holds only before the jump).
     pub fn strain(&self, t: f64) -> StrainEval {
-        let t = t.clamp(0.0, self.duration());
+        let t = t.clamp(0.0, self.params.duration_s);
         let w = self.reference.omega();
         let (s1, c1) = (w * t).sin_cos();
         let (mut ck, mut sk) = (1.0, 0.0);
@@ -323,7 +478,13 @@ impl FeedforwardLaw {
             out.jerk -= kw * kw * kw * r;
             (ck, sk) = (ck * c1 - sk * s1, sk * c1 + ck * s1);
         }
-        if self.amp != 0.0 {
+        if let Some(tau) = self.options.shaping_time_s {
+            let [p, p1, p2, p3] = blend(t / tau);
+            out.strain += self.amp * p;
+            out.rate += self.amp * p1 / tau;
+            out.accel += self.amp * p2 / (tau * tau);
+            out.jerk += self.amp * p3 / (tau * tau * tau);
+        } else if self.amp != 0.0 {
             let l = self.lambda;
             let e = self.amp * (-l * t).exp();
             out.strain += e;
@@ -339,23 +500,59 @@ impl FeedforwardLaw {
         self.min_strain
     }
 
-    /// L(0+) − L0 (m): with C = 0 the strain jumps from ε0 to T_ref(0)/EA at capture, so the
-    /// winch must pay out (> 0) or reel in (< 0) this much instantly. Zero when C > 0.
+    /// L(0+) − L0 (m) of the commanded law: with C = 0 (and no shaping) the strain jumps from ε0
+    /// to T_ref(0)/EA at capture, so the winch must pay out (> 0) or reel in (< 0) this much
+    /// instantly. Zero when C > 0, when shaped, and when winch-limited (the limiter starts at
+    /// L0).
     pub fn length_jump(&self) -> f64 {
-        self.jump
+        if self.winch.is_some() {
+            0.0
+        } else {
+            self.jump
+        }
     }
 
-    /// Largest pay-out and reel-in speeds and |L̈| over [0, t_k], from the grid described at
-    /// [`RateExtrema`].
+    /// Largest pay-out and reel-in speeds and |L̈| of the commanded law: exact for a
+    /// winch-limited law, otherwise those of [`Self::target_rate_extrema`].
     pub fn rate_extrema(&self) -> RateExtrema {
+        match &self.winch {
+            Some((_, w)) => RateExtrema {
+                max_payout_mps: w.max_payout_mps,
+                max_payout_time_s: w.max_payout_time_s,
+                max_reel_in_mps: w.max_reel_in_mps,
+                max_reel_in_time_s: w.max_reel_in_time_s,
+                max_accel_mps2: w.max_accel_mps2,
+                max_accel_time_s: w.max_accel_time_s,
+                grid_points: w.cells + 1,
+            },
+            None => self.extrema,
+        }
+    }
+
+    /// Largest pay-out and reel-in speeds and |L̈| of the target (the shaped feedforward
+    /// length, before any limiter) over [0, t_k], from the grid described at [`RateExtrema`].
+    pub fn target_rate_extrema(&self) -> RateExtrema {
         self.extrema
     }
 
-    /// L = l_ref/(1 + ε) and its first three derivatives at `t` (clamped to [0, t_k], as for
-    /// the series laws). For C > 0, L(0) = L0 exactly; for C = 0, L(0) is the value after the
-    /// jump, L0 + [`Self::length_jump`].
+    /// The commanded length L and its first three derivatives at `t`: the target
+    /// ([`Self::target`]) or, with winch limits, the limited profile (piecewise quadratic: its
+    /// jerk is 0 between the grid nodes). Before 0 the start values; after [`Self::duration`]
+    /// the end values (L = 0, winch stopped).
+    #[inline]
     pub fn eval(&self, t: f64) -> LawEval {
-        let tc = t.clamp(0.0, self.duration());
+        match &self.winch {
+            Some((p, _)) => p.eval(t),
+            None => self.target(t),
+        }
+    }
+
+    /// The (shaped) feedforward length L* = l_ref/(1 + ε) and its first three derivatives at
+    /// `t` (clamped to [0, t_k], as for the series laws), in closed form. For C > 0 or with
+    /// shaping, L*(0) = L0 exactly; for C = 0 unshaped, L*(0) is the value after the jump,
+    /// L0 + [`Self::length_jump`].
+    pub fn target(&self, t: f64) -> LawEval {
+        let tc = t.clamp(0.0, self.params.duration_s);
         let r = self.reference.eval(tc);
         let e = self.strain(tc);
         // g = 1/(1 + ε) and its derivatives.
@@ -365,7 +562,7 @@ impl FeedforwardLaw {
         let gdd = -e.accel * g2 + 2.0 * e.rate * e.rate * g2 * g;
         let gddd = -e.jerk * g2 + 6.0 * e.rate * e.accel * g2 * g
             - 6.0 * e.rate * e.rate * e.rate * g2 * g2;
-        let l = if tc == 0.0 && self.params.damping_ns > 0.0 {
+        let l = if tc == 0.0 && self.jump == 0.0 {
             // 1 + ε0 = d0/L0 and l_ref(0) = d0 exactly: return L0 itself rather than a rounded
             // d0·L0/d0, so a start at |d| = L0 is taut at exactly its length.
             self.params.initial_length_m

@@ -3,7 +3,7 @@
 //! feedforward law built on a series reference ([`crate::feedforward`]).
 
 use crate::error::{finite, Result, SimError};
-use crate::feedforward::FeedforwardLaw;
+use crate::feedforward::{FeedforwardLaw, FeedforwardOptions};
 use crate::params::SystemParams;
 use crate::simulate::InitialState;
 use serde::{Deserialize, Serialize};
@@ -12,7 +12,9 @@ use serde::{Deserialize, Serialize};
 ///
 /// JSON: `{"family": "odd_cosine", "coefficients": [1.0]}`,
 /// `{"family": "cosine", "coefficients": [c0, c1, …, cK]}` or
-/// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]}}`.
+/// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+/// "shaping_time_s": null, "max_reel_speed_mps": null, "max_reel_accel_mps2": null}` (the last
+/// three optional).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
@@ -30,11 +32,21 @@ pub enum LawSpec {
     },
     /// The elastic feedforward law ([`FeedforwardLaw`]): the unstretched length that makes the
     /// viscoelastic tether reproduce the rigid tension of `reference` (a cosine-series law,
-    /// scaled to start at the captured separation). Built with [`LengthLaw::build`], since it
-    /// needs the system and the capture state.
+    /// scaled to start at the captured separation), optionally shaped and winch-limited
+    /// ([`FeedforwardOptions`]). Built with [`LengthLaw::build`], since it needs the system and
+    /// the capture state. Construct it in code with [`LawSpec::elastic_feedforward`].
     ElasticFeedforward {
         /// The rigid reference: an `odd_cosine` or `cosine` law (not another feedforward).
         reference: Box<LawSpec>,
+        /// Shaping time τ (s) of the start transient; default `null` (the natural transient).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shaping_time_s: Option<f64>,
+        /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_reel_speed_mps: Option<f64>,
+        /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_reel_accel_mps2: Option<f64>,
     },
 }
 
@@ -46,12 +58,41 @@ impl LawSpec {
         }
     }
 
+    /// The elastic feedforward law on `reference` with `options` (shaping and winch limits;
+    /// `FeedforwardOptions::default()` for the plain law).
+    pub fn elastic_feedforward(reference: LawSpec, options: FeedforwardOptions) -> Self {
+        Self::ElasticFeedforward {
+            reference: Box::new(reference),
+            shaping_time_s: options.shaping_time_s,
+            max_reel_speed_mps: options.max_reel_speed_mps,
+            max_reel_accel_mps2: options.max_reel_accel_mps2,
+        }
+    }
+
+    /// The shaping and winch limits of an `elastic_feedforward` spec (`None` for the series
+    /// families).
+    pub fn feedforward_options(&self) -> Option<FeedforwardOptions> {
+        match self {
+            Self::ElasticFeedforward {
+                shaping_time_s,
+                max_reel_speed_mps,
+                max_reel_accel_mps2,
+                ..
+            } => Some(FeedforwardOptions {
+                shaping_time_s: *shaping_time_s,
+                max_reel_speed_mps: *max_reel_speed_mps,
+                max_reel_accel_mps2: *max_reel_accel_mps2,
+            }),
+            _ => None,
+        }
+    }
+
     /// The coefficients as written; for `elastic_feedforward`, those of its reference (the
     /// shape of the rigid reference, not of the commanded length).
     pub fn coefficients(&self) -> &[f64] {
         match self {
             Self::OddCosine { coefficients } | Self::Cosine { coefficients } => coefficients,
-            Self::ElasticFeedforward { reference } => reference.coefficients(),
+            Self::ElasticFeedforward { reference, .. } => reference.coefficients(),
         }
     }
 
@@ -74,7 +115,7 @@ impl LawSpec {
     /// For `elastic_feedforward`, those of its reference (whose L0 is the captured separation).
     pub fn full_cosine_coefficients(&self) -> Vec<f64> {
         match self {
-            Self::ElasticFeedforward { reference } => reference.full_cosine_coefficients(),
+            Self::ElasticFeedforward { reference, .. } => reference.full_cosine_coefficients(),
             Self::OddCosine { coefficients } => {
                 let n = coefficients.len();
                 let mut c = vec![0.0; 2 * n.max(1)];
@@ -137,6 +178,9 @@ pub struct SeriesLaw {
     p2: Vec<f64>,
     /// U-series of jerk / sin ωt: L0/2 ω³ k³ c_k at index k−1.
     p3: Vec<f64>,
+    /// The recurrence's coefficients packed per degree k = 1..K, highest first:
+    /// `[p0[k], p2[k], p1[k−1], p3[k−1]]`, so [`Self::eval_cs`] runs without bounds checks.
+    packed: Vec<[f64; 4]>,
 }
 
 impl SeriesLaw {
@@ -219,6 +263,10 @@ impl SeriesLaw {
             tk,
             omega,
             c,
+            packed: (1..p0.len())
+                .rev()
+                .map(|k| [p0[k], p2[k], p1[k - 1], p3[k - 1]])
+                .collect(),
             p0,
             p1,
             p2,
@@ -279,35 +327,59 @@ impl SeriesLaw {
         self.eval_cs(x, s)
     }
 
+    /// L and L̇ only, at the instant where cos ωt = `x` and sin ωt = `s`: the two recurrences
+    /// the viscoelastic right-hand side (24)–(27) needs, for the fixed-step inner loop. The
+    /// returned `lddot` and `jerk` are NaN (not computed), so a caller that used them would
+    /// see it at once.
+    #[inline]
+    pub fn eval_length_rate_cs(&self, x: f64, s: f64) -> LawEval {
+        let two_x = 2.0 * x;
+        let (mut a1, mut a2) = (0.0, 0.0); // L
+        let (mut u1, mut u2) = (0.0, 0.0); // L̇/s
+        for &[pa, _, pu, _] in &self.packed {
+            let a0 = pa + two_x * a1 - a2;
+            a2 = a1;
+            a1 = a0;
+            let u0 = pu + two_x * u1 - u2;
+            u2 = u1;
+            u1 = u0;
+        }
+        LawEval {
+            l: self.p0[0] + x * a1 - a2,
+            ldot: s * u1,
+            lddot: f64::NAN,
+            jerk: f64::NAN,
+        }
+    }
+
     /// The law at the instant where cos ωt = `x` and sin ωt = `s` (the caller supplies both,
     /// so a fixed-step integrator can advance them by rotation instead of calling `sin_cos`).
     #[inline]
     pub fn eval_cs(&self, x: f64, s: f64) -> LawEval {
         // Fused Clenshaw recurrences: two T-series (L, L̈) and two U-series (L̇/s, jerk/s).
-        let n = self.p0.len();
         let two_x = 2.0 * x;
         let (mut a1, mut a2) = (0.0, 0.0); // L
         let (mut b1, mut b2) = (0.0, 0.0); // L̈
         let (mut u1, mut u2) = (0.0, 0.0); // L̇/s
         let (mut v1, mut v2) = (0.0, 0.0); // jerk/s
-                                           // U-series have indices 0..n-2 (coefficient of U_{k-1} stored at k-1).
-        for k in (1..n).rev() {
-            let a0 = self.p0[k] + two_x * a1 - a2;
+        for &[pa, pb, pu, pv] in &self.packed {
+            let a0 = pa + two_x * a1 - a2;
             a2 = a1;
             a1 = a0;
-            let b0 = self.p2[k] + two_x * b1 - b2;
+            let b0 = pb + two_x * b1 - b2;
             b2 = b1;
             b1 = b0;
-            let u0 = self.p1[k - 1] + two_x * u1 - u2;
+            let u0 = pu + two_x * u1 - u2;
             u2 = u1;
             u1 = u0;
-            let v0 = self.p3[k - 1] + two_x * v1 - v2;
+            let v0 = pv + two_x * v1 - v2;
             v2 = v1;
             v1 = v0;
         }
+        let (c0, c2) = (self.p0[0], self.p2[0]);
         LawEval {
-            l: self.p0[0] + x * a1 - a2,
-            lddot: self.p2[0] + x * b1 - b2,
+            l: c0 + x * a1 - a2,
+            lddot: c2 + x * b1 - b2,
             ldot: s * u1,
             jerk: s * v1,
         }
@@ -315,6 +387,10 @@ impl SeriesLaw {
 }
 
 /// Any length law the models accept.
+// The series law is kept inline (no indirection on the integrators' hot path); the larger,
+// rarer feedforward law is boxed. The series variant outgrew clippy's threshold only because
+// its stored `LawSpec` gained the feedforward options.
+#[allow(clippy::large_enum_variant)]
 #[derive(Debug, Clone, PartialEq)]
 pub enum LengthLaw {
     /// A cosine series ([`SeriesLaw`]).
@@ -350,9 +426,12 @@ impl LengthLaw {
     /// ```
     pub fn build(spec: &LawSpec, params: &SystemParams, initial: &InitialState) -> Result<Self> {
         match spec {
-            LawSpec::ElasticFeedforward { reference } => Ok(Self::Feedforward(Box::new(
-                FeedforwardLaw::new(reference, params, initial)?,
-            ))),
+            LawSpec::ElasticFeedforward { reference, .. } => {
+                let options = spec.feedforward_options().unwrap_or_default();
+                Ok(Self::Feedforward(Box::new(FeedforwardLaw::with_options(
+                    reference, &options, params, initial,
+                )?)))
+            }
             _ => {
                 params.validate().map_err(crate::feedforward::system_path)?;
                 Self::from_spec(spec, params.initial_length_m, params.duration_s)
@@ -370,7 +449,8 @@ impl LengthLaw {
         }
     }
 
-    /// Duration t_k (s) at which the law reaches zero length.
+    /// Duration (s) at which the law reaches zero length: t_k, or for a winch-limited
+    /// feedforward law the time its lagging length reaches 0 (possibly after t_k).
     pub fn duration(&self) -> f64 {
         match self {
             Self::Series(s) => s.duration(),

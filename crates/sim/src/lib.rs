@@ -23,10 +23,11 @@ pub mod params;
 pub mod rigid;
 pub mod simulate;
 pub mod viscoelastic;
+pub mod winch;
 
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
-pub use feedforward::{FeedforwardLaw, RateExtrema, StrainEval};
+pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw};
 pub use params::SystemParams;
 pub use rigid::{Rigid, TensionExtrema};
@@ -35,3 +36,4 @@ pub use simulate::{
     StopAt, Summary,
 };
 pub use viscoelastic::{TensionForm, TetherForce, Viscoelastic};
+pub use winch::{WinchLimits, WinchProfile, WinchReport};

@@ -438,10 +438,11 @@ impl<'a> Rotor<'a> {
             self.c = c;
             self.s = s;
         }
+        // The right-hand side reads only L and L̇ (see `eval_length_rate_cs`).
         let (ch, sh) = self.rotate();
-        let uh = series.eval_cs(ch, sh);
+        let uh = series.eval_length_rate_cs(ch, sh);
         let (c1, s1) = self.rotate();
-        (uh, series.eval_cs(c1, s1))
+        (uh, series.eval_length_rate_cs(c1, s1))
     }
 }
 

@@ -10,9 +10,7 @@ use tether_sim::*;
 const CASES: [(&str, f64); 4] = [("a", 1.0), ("b", 0.85), ("c", 1.15), ("d", 1.3)];
 
 fn ff_spec(reference: LawSpec) -> LawSpec {
-    LawSpec::ElasticFeedforward {
-        reference: Box::new(reference),
-    }
+    LawSpec::elastic_feedforward(reference, FeedforwardOptions::default())
 }
 
 fn odd(a: &[f64]) -> LawSpec {
