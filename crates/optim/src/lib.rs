@@ -30,3 +30,14 @@ pub use problem::{Family, Objective, OptimiseSettings, Problem, ThrustRange, Thr
 pub use solution::{Solution, Status};
 pub use solve::{solve, solve_on_grid};
 pub use verify::{verify, Check, Requirements, Verification};
+
+// Viscoelastic capture scenarios (issue 4): evaluation, thrust threshold, feedforward design.
+pub mod design;
+pub mod scenario;
+pub mod threshold;
+pub use design::{design, Design};
+pub use scenario::{
+    evaluate, first_violation, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
+    ScenarioOutcome, Violation,
+};
+pub use threshold::{min_thrust, Threshold};

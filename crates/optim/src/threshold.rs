@@ -1,0 +1,318 @@
+//! The thrust margin of a law (issue 4, item 2): the least thrust in `optimise.thrust_n` at
+//! which the law passes every scenario × form, found by a bracket and a k-section whose
+//! candidates are simulated in parallel.
+//!
+//! **Method.** Round 0 simulates both ends of the range. If the top fails, no thrust in the
+//! range works (`infeasible`, naming the scenario, form, requirement and time at the top); if
+//! the bottom passes, it is the answer. Otherwise every round places
+//! `threshold_candidates` = k equally spaced thrusts inside the bracket (lo fails, hi passes),
+//! simulates all k × scenarios × forms runs at once (rayon, collected in input order), and
+//! keeps the smallest passing candidate as hi and the candidate below it as lo, until
+//! hi − lo ≤ `thrust_tolerance_n`. Each round shrinks the bracket (k + 1)-fold, so [0, 500] N
+//! to 0.5 N takes 5 rounds with k = 3 (about 130 runs for cases a–d under two forms). The
+//! candidates depend only on the bracket, never on the thread count, so the answer is the same
+//! on any number of threads.
+//!
+//! **What it guarantees.** `thrust_n` was simulated and passes every scenario × form;
+//! `failing_below_n`, at most `thrust_tolerance_n` below it, was simulated and fails (its
+//! outcomes are in `scenarios_below`). Both at the simulation tolerance of the settings.
+//!
+//! **What it does not.** Passing is not guaranteed to be monotone in the thrust: more thrust
+//! closes the bodies faster while slack, and the collision of case d under `no_compression`
+//! comes and goes as a graze near 160 N. The search finds *a* pass/fail boundary; thrusts below
+//! `failing_below_n` that were never simulated may pass. Every round checks its candidates for
+//! a failure above a pass and reports it in `non_monotone`; an empty list means no such
+//! evidence was seen on the tested thrusts (all listed in `tested`), not that none exists.
+//!
+//! **The paper's law (8), cases (29) a–d** (Table 1, [0, 500] N, dopri5 at rtol 1e-9, 0.5 N;
+//! `cargo bench -p tether-optim --bench elastic` times it): case d sets the threshold under
+//! either form, and cases a–c pass at every tested thrust from 125 N up.
+//!
+//! | tension form | threshold `thrust_n` | `failing_below_n` (case d collides) |
+//! |---|---|---|
+//! | `paper` | 128.906 N | 128.418 N: at 17.307 s, 0.108 m/s |
+//! | `no_compression` | 160.156 N | 159.668 N: at 15.568 s, 0.170 m/s (a graze) |
+//! | both | 160.156 N | as `no_compression` |
+//!
+//! So the paper's 150 N (Fig. 5) suffices under its own form and does not under
+//! `no_compression`. A scan at 0.5 N steps over [100, 200] N found no non-monotone pass/fail
+//! pair under either form. The verdict depends on the form because the paper's form lets the
+//! damping term push while the tether is still taut (T = EA ε + C ε̇ < 0 as the bodies rebound
+//! from the 30 % stretch), which brakes their approach before the slack flight; a
+//! `no_compression` tether cannot push, so the bodies enter free flight faster and only more
+//! thrust stops them short of contact (docs/paper-reproduction.md derives the free-flight
+//! closest approach d_s − v_s² m1/(2F)).
+//!
+//! ```
+//! use tether_optim::scenario::{ElasticObjective, ElasticSettings, Forms};
+//! use tether_optim::{min_thrust, Status};
+//! use tether_sim::{LawSpec, SystemParams};
+//! let s = ElasticSettings {
+//!     objective: ElasticObjective::MinThrust,
+//!     law: Some(LawSpec::paper_law8()),
+//!     tension: Forms::both(),
+//!     ..ElasticSettings::default()
+//! };
+//! let th = min_thrust(&SystemParams::table1(), &LawSpec::paper_law8(), &s, &|_| {})?;
+//! assert_eq!(th.status, Status::Optimal);
+//! let (f, below) = (th.thrust_n.unwrap(), th.failing_below_n.unwrap());
+//! assert!(f - below <= 0.5 && th.scenarios.iter().all(|o| o.ok));
+//! assert!(th.scenarios_below.iter().any(|o| !o.ok));
+//! # Ok::<(), tether_optim::OptimError>(())
+//! ```
+
+use crate::error::Result;
+use crate::problem::ThrustSpec;
+use crate::scenario::{evaluate_at, first_violation, ElasticSettings, Scenario, ScenarioOutcome};
+use crate::solution::Status;
+use serde::{Deserialize, Serialize};
+use tether_sim::{LawSpec, SystemParams};
+
+/// One simulated thrust and what failed there.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct TestedThrust {
+    /// Thrust (N).
+    pub thrust_n: f64,
+    /// Every scenario × form passed.
+    pub ok: bool,
+    /// The failing runs, as `scenario/form`.
+    pub failing: Vec<String>,
+    /// Round in which it was simulated (0: the ends of the range).
+    pub round: usize,
+}
+
+/// Evidence that passing is not monotone in the thrust: a failure above a pass.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NonMonotone {
+    /// A thrust at which everything passed (N).
+    pub passes_n: f64,
+    /// A higher thrust at which something failed (N).
+    pub fails_n: f64,
+    /// What failed there, as `scenario/form: message`.
+    pub failure: String,
+}
+
+/// The answer of [`min_thrust`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Threshold {
+    /// `optimal` (a threshold was found) or `infeasible` (the top of the range fails).
+    pub status: Status,
+    /// Why (always set for `infeasible`; a note otherwise, e.g. the bottom already passes).
+    pub message: Option<String>,
+    /// The threshold (N): simulated, passes every scenario × form. `null` when infeasible.
+    pub thrust_n: Option<f64>,
+    /// The highest simulated thrust below `thrust_n` that fails (N), within
+    /// `thrust_tolerance_n` of it; `null` when the bottom of the range passes. When infeasible:
+    /// the top of the range.
+    pub failing_below_n: Option<f64>,
+    /// The searched range [min, max] (N).
+    pub range_n: [f64; 2],
+    /// Each scenario × form outcome at `thrust_n` (empty when infeasible).
+    pub scenarios: Vec<ScenarioOutcome>,
+    /// Each scenario × form outcome at `failing_below_n`, showing what fails.
+    pub scenarios_below: Vec<ScenarioOutcome>,
+    /// Failures seen above a pass (empty: no non-monotone evidence on the tested thrusts).
+    pub non_monotone: Vec<NonMonotone>,
+    /// Every simulated thrust, in the order simulated.
+    pub tested: Vec<TestedThrust>,
+    /// Rounds of parallel simulation (round 0, the ends of the range, included).
+    pub rounds: usize,
+    /// Simulations run.
+    pub simulations: usize,
+}
+
+fn label(o: &ScenarioOutcome) -> String {
+    format!("{}/{}", o.scenario, o.tension.name())
+}
+
+fn tested(thrust: f64, outs: &[ScenarioOutcome], round: usize) -> TestedThrust {
+    TestedThrust {
+        thrust_n: thrust,
+        ok: outs.iter().all(|o| o.ok),
+        failing: outs.iter().filter(|o| !o.ok).map(label).collect(),
+        round,
+    }
+}
+
+/// What fails in `outs`, in words: `scenario d under no_compression collides at …`.
+fn describe_failure(outs: &[ScenarioOutcome]) -> String {
+    match first_violation(outs) {
+        Some((o, v)) => format!(
+            "scenario {} under {} {} ({})",
+            o.scenario,
+            o.tension.name(),
+            v.message,
+            v.requirement.name()
+        ),
+        None => "nothing fails".into(),
+    }
+}
+
+/// The least thrust (to `s.thrust_tolerance_n`) in `s.thrust_n` at which `law` passes every
+/// scenario × form of `s`: see the module docs for the method and what it guarantees.
+/// `system.thrust_n` is ignored (the law is rebuilt at every thrust: a feedforward law's
+/// reference tension depends on it). `progress` receives one line per round (for stderr).
+///
+/// Errors: invalid settings (`optimise.…`), a law that cannot be built (`law.…`, or
+/// `optimise.law.…` when `law` is `s.law`), a run that fails to integrate. A range in which
+/// nothing passes is not an error: status `infeasible`.
+pub fn min_thrust(
+    system: &SystemParams,
+    law: &LawSpec,
+    s: &ElasticSettings,
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Threshold> {
+    s.validate(system)?;
+    let scenarios = s.scenario_list(system);
+    let r = threshold_of(system, law, s, &scenarios, progress);
+    if s.law.as_ref() == Some(law) {
+        r.map_err(crate::scenario::optimise_law_path)
+    } else {
+        r
+    }
+}
+
+/// [`min_thrust`] for a given law and scenario list (settings already validated).
+pub(crate) fn threshold_of(
+    system: &SystemParams,
+    law: &LawSpec,
+    s: &ElasticSettings,
+    scenarios: &[Scenario],
+    progress: &(dyn Fn(&str) + Sync),
+) -> Result<Threshold> {
+    let (lo0, hi0) = match s.thrust_n {
+        ThrustSpec::Fixed(f) => (f, f),
+        ThrustSpec::Range(r) => (r.min, r.max),
+    };
+    let per_thrust = scenarios.len() * s.tension.list().len();
+    let mut th = Threshold {
+        status: Status::Optimal,
+        message: None,
+        thrust_n: None,
+        failing_below_n: None,
+        range_n: [lo0, hi0],
+        scenarios: Vec::new(),
+        scenarios_below: Vec::new(),
+        non_monotone: Vec::new(),
+        tested: Vec::new(),
+        rounds: 1,
+        simulations: 0,
+    };
+    let ends: Vec<f64> = if hi0 > lo0 { vec![hi0, lo0] } else { vec![hi0] };
+    let mut outs = evaluate_at(system, law, s, scenarios, &ends)?;
+    th.simulations += ends.len() * per_thrust;
+    for (f, o) in ends.iter().zip(&outs) {
+        th.tested.push(tested(*f, o, 0));
+    }
+    let at_lo = (ends.len() == 2).then(|| outs.pop().unwrap_or_default());
+    let at_hi = outs.pop().unwrap_or_default();
+    if !at_hi.iter().all(|o| o.ok) {
+        let what = describe_failure(&at_hi);
+        th.status = Status::Infeasible;
+        th.message = Some(if hi0 > lo0 {
+            format!("no thrust in [{lo0}, {hi0}] N passes every scenario: at {hi0} N {what}")
+        } else {
+            format!("the thrust {hi0} N does not pass every scenario: {what}")
+        });
+        th.failing_below_n = Some(hi0);
+        th.scenarios_below = at_hi;
+        if let Some(lo) = at_lo {
+            if lo.iter().all(|o| o.ok) {
+                th.non_monotone.push(NonMonotone {
+                    passes_n: lo0,
+                    fails_n: hi0,
+                    failure: describe_failure(&th.scenarios_below),
+                });
+                th.message = th.message.map(|m| {
+                    format!("{m}; the bottom of the range ({lo0} N) passes: passing is not monotone here")
+                });
+            }
+        }
+        progress(&format!(
+            "threshold: infeasible, {} simulations",
+            th.simulations
+        ));
+        return Ok(th);
+    }
+    let Some(at_lo) = at_lo.filter(|o| !o.iter().all(|x| x.ok)) else {
+        th.thrust_n = Some(lo0);
+        th.scenarios = if hi0 > lo0 {
+            // The bottom of the range passes: it is the threshold.
+            evaluate_at(system, law, s, scenarios, &[lo0])?
+                .pop()
+                .unwrap_or_default()
+        } else {
+            at_hi
+        };
+        if hi0 > lo0 {
+            th.simulations += per_thrust;
+            th.message = Some(format!(
+                "the least thrust of the range, {lo0} N, already passes every scenario"
+            ));
+        }
+        return Ok(th);
+    };
+    let (mut lo, mut hi) = (lo0, hi0);
+    let (mut below, mut above) = (at_lo, at_hi);
+    progress(&format!(
+        "threshold: round 0: {lo} N fails, {hi} N passes, {} simulations",
+        th.simulations
+    ));
+    let k = s.threshold_candidates;
+    while hi - lo > s.thrust_tolerance_n {
+        let cands: Vec<f64> = (1..=k)
+            .map(|i| lo + (hi - lo) * i as f64 / (k + 1) as f64)
+            .collect();
+        let outs = evaluate_at(system, law, s, scenarios, &cands)?;
+        th.simulations += cands.len() * per_thrust;
+        let round = th.rounds;
+        th.rounds += 1;
+        let pass: Vec<bool> = outs.iter().map(|o| o.iter().all(|x| x.ok)).collect();
+        for (i, (f, o)) in cands.iter().zip(&outs).enumerate() {
+            th.tested.push(tested(*f, o, round));
+            if let Some(j) = pass[..i].iter().position(|p| *p) {
+                if !pass[i] {
+                    th.non_monotone.push(NonMonotone {
+                        passes_n: cands[j],
+                        fails_n: *f,
+                        failure: describe_failure(o),
+                    });
+                }
+            }
+        }
+        let first_pass = pass.iter().position(|p| *p);
+        let mut outs: Vec<Option<Vec<ScenarioOutcome>>> = outs.into_iter().map(Some).collect();
+        match first_pass {
+            Some(j) => {
+                hi = cands[j];
+                above = outs[j].take().unwrap_or_default();
+                if j > 0 {
+                    lo = cands[j - 1];
+                    below = outs[j - 1].take().unwrap_or_default();
+                }
+            }
+            None => {
+                lo = cands[k - 1];
+                below = outs[k - 1].take().unwrap_or_default();
+            }
+        }
+        progress(&format!(
+            "threshold: round {round}: bracket [{lo:.4}, {hi:.4}] N, {} simulations",
+            th.simulations
+        ));
+    }
+    th.thrust_n = Some(hi);
+    th.failing_below_n = Some(lo);
+    th.scenarios = above;
+    th.scenarios_below = below;
+    let what = describe_failure(&th.scenarios_below);
+    th.message = Some(if th.non_monotone.is_empty() {
+        format!("at {lo:.4} N {what}")
+    } else {
+        format!(
+            "at {lo:.4} N {what}; passing was not monotone on {} tested pair(s): see non_monotone",
+            th.non_monotone.len()
+        )
+    });
+    Ok(th)
+}
