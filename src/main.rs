@@ -1,6 +1,7 @@
 //! The `tether-opt` command line: `simulate`, `solve`, `verify` and `pareto`.
 
 mod config;
+mod elastic;
 mod exit;
 mod figures;
 mod output;

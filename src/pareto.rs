@@ -23,6 +23,12 @@ pub fn run(
     if points < 2 {
         return Err(Exit::input(format!("--points: must be >= 2, got {points}")).into());
     }
+    if crate::elastic::is_viscoelastic(cfg.optimise.as_ref()) {
+        return Err(Exit::input(format!(
+            "{name}: optimise.model: pareto fronts are computed for the rigid tether; got \"viscoelastic\""
+        ))
+        .into());
+    }
     let problem = rigid_problem(&name, &cfg)?;
     let bar = ProgressBar::with_draw_target(Some(points as u64), ProgressDrawTarget::stderr());
     if let Ok(style) = ProgressStyle::with_template("pareto {bar:40} {pos}/{len} points {elapsed}")

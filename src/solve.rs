@@ -71,6 +71,9 @@ pub fn status_exit(name: &str, sol: &Solution) -> u8 {
 /// Runs `solve` and returns the exit code.
 pub fn run(config: Option<&str>, out: Option<String>, plot: Option<String>) -> anyhow::Result<u8> {
     let (name, cfg) = load_config(config)?;
+    if crate::elastic::is_viscoelastic(cfg.optimise.as_ref()) {
+        return crate::elastic::solve(&name, &cfg, out, plot);
+    }
     let problem = rigid_problem(&name, &cfg)?;
     let sol = tether_optim::solve(&problem).map_err(|e| optim_exit(&name, e))?;
     let mut outputs = vec![Output {

@@ -3,10 +3,12 @@
 
 use serde::Deserialize;
 use serde_json::{json, Value};
+use tether_optim::scenario::ElasticSettings;
 use tether_optim::{OptimiseSettings, Requirements};
 use tether_sim::{LawSpec, SystemParams};
 
 use crate::config::{in_section, parse, read_source, section, Config, SystemConfig};
+use crate::elastic::is_viscoelastic;
 use crate::exit::Exit;
 use crate::output::{self, Output};
 use crate::solve::optim_exit;
@@ -19,9 +21,10 @@ struct SolveResult {
     system: SystemConfig,
     /// The law; `null` when the solve found none.
     law: Option<LawSpec>,
-    /// The settings the law was optimised for: its limits are the requirements.
+    /// The settings the law was optimised for: its limits are the requirements (an
+    /// [`OptimiseSettings`] or, with `model: viscoelastic`, an `ElasticSettings`).
     #[serde(default)]
-    optimise: OptimiseSettings,
+    optimise: Option<Value>,
     /// The solve's status.
     status: String,
 }
@@ -30,9 +33,17 @@ struct SolveResult {
 struct Target {
     system: SystemParams,
     law: LawSpec,
-    requirements: Requirements,
-    /// Where the requirements came from, for messages.
-    origin: &'static str,
+    check: Check,
+}
+
+/// The requirements, rigid (exact extrema of the closed form) or viscoelastic (scenarios).
+enum Check {
+    Rigid {
+        requirements: Requirements,
+        /// Where the requirements came from, for messages.
+        origin: &'static str,
+    },
+    Scenarios(Box<ElasticSettings>),
 }
 
 fn from_result(name: &str, text: &str) -> Result<Target, Exit> {
@@ -47,17 +58,27 @@ fn from_result(name: &str, text: &str) -> Result<Target, Exit> {
         .system
         .params()
         .map_err(|e| Exit::input(format!("{name}: {e}")))?;
-    let o = r.optimise;
+    if is_viscoelastic(r.optimise.as_ref()) {
+        let s: ElasticSettings = section(r.optimise.as_ref(), "optimise", name)?;
+        return Ok(Target {
+            system,
+            law,
+            check: Check::Scenarios(Box::new(s)),
+        });
+    }
+    let o: OptimiseSettings = section(r.optimise.as_ref(), "optimise", name)?;
     Ok(Target {
         system,
         law,
-        requirements: Requirements {
-            min_tension_n: o.min_tension_n,
-            reel_in_only: o.reel_in_only,
-            max_reel_speed_mps: o.max_reel_speed_mps,
-            max_reel_accel_mps2: o.max_reel_accel_mps2,
+        check: Check::Rigid {
+            requirements: Requirements {
+                min_tension_n: o.min_tension_n,
+                reel_in_only: o.reel_in_only,
+                max_reel_speed_mps: o.max_reel_speed_mps,
+                max_reel_accel_mps2: o.max_reel_accel_mps2,
+            },
+            origin: "the solve result's optimise section",
         },
-        origin: "the solve result's optimise section",
     })
 }
 
@@ -67,11 +88,25 @@ fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
         .system
         .params()
         .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+    if is_viscoelastic(cfg.optimise.as_ref()) {
+        let (system, s) = crate::elastic::settings(name, &cfg)?;
+        // The config's law, else the one its optimise section names (a min_thrust config).
+        let law = match (&cfg.law, &s.law) {
+            (Some(l), _) | (None, Some(l)) => l.clone(),
+            (None, None) => LawSpec::paper_law8(),
+        };
+        return Ok(Target {
+            system,
+            law,
+            check: Check::Scenarios(Box::new(s)),
+        });
+    }
     let law = cfg.law_spec();
     if !law.is_series() {
         return Err(Exit::input(format!(
-            "{name}: law.family: verify checks cosine-series laws (odd_cosine, cosine) against \
-             the rigid tether; got {}",
+            "{name}: law.family: verify checks {} against the rigid tether only for \
+             cosine-series laws; give an optimise section with \"model\": \"viscoelastic\" \
+             and scenarios to check it against the elastic tether",
             law.family_name()
         )));
     }
@@ -79,11 +114,13 @@ fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
     Ok(Target {
         system,
         law,
-        requirements,
-        origin: if cfg.verify.is_some() {
-            "the config's verify section"
-        } else {
-            "the defaults (no verify section): T(t) > 0, no collision, boundary conditions"
+        check: Check::Rigid {
+            requirements,
+            origin: if cfg.verify.is_some() {
+                "the config's verify section"
+            } else {
+                "the defaults (no verify section): T(t) > 0, no collision, boundary conditions"
+            },
         },
     })
 }
@@ -98,20 +135,28 @@ pub fn run(file: &str, out: Option<String>) -> anyhow::Result<u8> {
     } else {
         from_config(&name, &text)?
     };
-    let v = tether_optim::verify(&target.system, &target.law, &target.requirements).map_err(
-        |e| match e {
+    let (requirements, origin) = match target.check {
+        Check::Scenarios(s) => {
+            return crate::elastic::verify(&name, &target.system, &target.law, &s, out);
+        }
+        Check::Rigid {
+            requirements,
+            origin,
+        } => (requirements, origin),
+    };
+    let v =
+        tether_optim::verify(&target.system, &target.law, &requirements).map_err(|e| match e {
             tether_optim::OptimError::Solver(_) => optim_exit(&name, e),
             _ => Exit::input(format!(
                 "{name}: {}",
                 in_section(&e.to_string(), "requirements.", "verify")
             )),
-        },
-    )?;
+        })?;
     let doc = json!({
         "config": name,
         "ok": v.ok,
-        "requirements": target.requirements,
-        "requirements_from": target.origin,
+        "requirements": requirements,
+        "requirements_from": origin,
         "thrust_n": target.system.thrust_n,
         "law": target.law,
         "first_violation": v.first_violation,

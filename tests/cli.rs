@@ -478,3 +478,85 @@ fn pareto_front_is_monotone_with_a_plot() {
     let o = run(&["pareto", "--points", "1"], "");
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
 }
+
+const MIN_THRUST: &str = r#"{"optimise": {"model": "viscoelastic", "objective": "min_thrust",
+    "law": {"family": "odd_cosine", "coefficients": [1.0]},
+    "tension": ["paper", "no_compression"], "thrust_n": {"min": 0, "max": 500},
+    "docking_radius_m": 0.05}}"#;
+
+/// `solve` with `objective: min_thrust` gives the least thrust at which law (8) docks every one
+/// of the paper's cases under both tension forms; `verify` then passes at that thrust and fails
+/// (exit 1, naming scenario d and the collision) at the paper's 150 N.
+#[test]
+fn min_thrust_threshold_verifies_and_150_n_fails_without_compression() {
+    let d = tmpdir("min-thrust");
+    let (out, svg) = (d.join("t.json"), d.join("t.svg"));
+    let o = run(
+        &[
+            "solve",
+            "-",
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            svg.to_str().unwrap(),
+        ],
+        MIN_THRUST,
+    );
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    assert_eq!(v["status"], "optimal");
+    let (f, below) = (f64_at(&v, "thrust_n"), f64_at(&v, "failing_below_n"));
+    // Bisection to 0.5 N: the threshold is bracketed that tightly, above the paper's 150 N.
+    assert!(f - below <= 0.5 + 1e-12 && f > below, "{below} .. {f}");
+    assert!(f > 150.0 && f < 170.0, "{f}");
+    let runs = v["scenarios"].as_array().unwrap();
+    assert_eq!(runs.len(), 8, "4 cases x 2 forms");
+    assert!(runs.iter().all(|r| r["ok"] == true));
+    assert!(std::fs::read_to_string(&svg)
+        .unwrap()
+        .contains("scenario d"));
+
+    let o = run(&["verify", out.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+
+    let mut cfg: serde_json::Value = serde_json::from_str(MIN_THRUST).unwrap();
+    cfg["system"] = serde_json::json!({"thrust_n": 150});
+    let o = run(&["verify", "-"], &cfg.to_string());
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let e = stderr(&o);
+    assert!(
+        e.contains("scenario d under no_compression") && e.contains("collides"),
+        "{e}"
+    );
+    assert_eq!(json(&o)["first_violation"]["requirement"], "no_collision");
+}
+
+/// Invalid scenario input exits 2 naming the field, before anything runs.
+#[test]
+fn invalid_scenarios_exit_2_naming_the_field() {
+    for (patch, msg) in [
+        (
+            r#"{"scenarios": [{"name": "x", "tug_position_m": -1}]}"#,
+            "optimise.scenarios[0].tug_position_m",
+        ),
+        (
+            r#"{"scenarios": [{"name": "x", "tug_position_m": 20, "spin": 1}]}"#,
+            "optimise.scenarios[0].spin: unknown field",
+        ),
+        (r#"{"tension": "rope"}"#, "optimise.tension"),
+        (r#"{"docking_radius_m": -0.1}"#, "optimise.docking_radius_m"),
+    ] {
+        let mut cfg: serde_json::Value = serde_json::from_str(MIN_THRUST).unwrap();
+        let p: serde_json::Value = serde_json::from_str(patch).unwrap();
+        for (k, v) in p.as_object().unwrap() {
+            cfg["optimise"][k] = v.clone();
+        }
+        for cmd in ["solve", "verify"] {
+            let o = run(&[cmd, "-"], &cfg.to_string());
+            assert_eq!(o.status.code(), Some(2), "{cmd} {patch}: {}", stderr(&o));
+            assert!(stderr(&o).contains(msg), "{cmd} {patch}: {}", stderr(&o));
+            assert!(o.stdout.is_empty());
+        }
+    }
+}
