@@ -2,9 +2,7 @@
 //! path of any bad key, and turned into validated library inputs.
 
 use serde::{Deserialize, Serialize};
-use tether_sim::{
-    InitialState, LawSpec, LengthLaw, SimError, SimSettings, SystemParams, TensionForm,
-};
+use tether_sim::{InitialState, LawSpec, LengthLaw, SimSettings, SystemParams, TensionForm};
 
 use crate::exit::{invalid, Exit};
 
@@ -75,17 +73,7 @@ impl SystemConfig {
             stiffness_n: self.tether.stiffness_n,
             damping_ns: self.tether.damping_ns,
         };
-        p.validate().map_err(|e| {
-            let e = match &e {
-                SimError::InvalidParameter { field, .. }
-                    if field == "stiffness_n" || field == "damping_ns" =>
-                {
-                    e.prefixed("tether")
-                }
-                _ => e,
-            };
-            invalid(e.prefixed("system"))
-        })?;
+        p.validate().map_err(|e| invalid(e.in_system_section()))?;
         Ok(p)
     }
 }

@@ -435,7 +435,7 @@ impl ElasticSettings {
     pub fn validate(&self, system: &SystemParams) -> Result<()> {
         system
             .validate()
-            .map_err(|e| OptimError::from(crate::scenario::system_path(e)))?;
+            .map_err(|e| OptimError::from(e.in_system_section()))?;
         if self.model != "viscoelastic" {
             return Err(OptimError::invalid(
                 "optimise.model",
@@ -594,18 +594,6 @@ pub(crate) fn optimise_law_path(e: OptimError) -> OptimError {
             }
         }
         other => other,
-    }
-}
-
-/// Config path of a [`SystemParams`] field error (`system.…`, EA and C under `system.tether`).
-pub(crate) fn system_path(e: SimError) -> SimError {
-    match &e {
-        SimError::InvalidParameter { field, .. }
-            if field == "stiffness_n" || field == "damping_ns" =>
-        {
-            e.prefixed("system.tether")
-        }
-        _ => e.prefixed("system"),
     }
 }
 

@@ -57,6 +57,21 @@ impl SimError {
         }
     }
 
+    /// An error from [`crate::SystemParams::validate`] with the config path of its field:
+    /// `system.tether.` for the tether's stiffness and damping, `system.` for the rest (the
+    /// layout of the `system` section of a config).
+    #[must_use]
+    pub fn in_system_section(self) -> Self {
+        match &self {
+            Self::InvalidParameter { field, .. }
+                if field == "stiffness_n" || field == "damping_ns" =>
+            {
+                self.prefixed("system.tether")
+            }
+            _ => self.prefixed("system"),
+        }
+    }
+
     /// The same error with its field path prefixed by `prefix.` (used when an input is nested
     /// inside a larger document, e.g. `system.`).
     #[must_use]

@@ -175,18 +175,6 @@ pub struct FeedforwardLaw {
     min_strain: (f64, f64),
 }
 
-/// Config path of a [`SystemParams`] field (EA and C sit under `system.tether`).
-pub(crate) fn system_path(e: SimError) -> SimError {
-    match &e {
-        SimError::InvalidParameter { field, .. }
-            if field == "stiffness_n" || field == "damping_ns" =>
-        {
-            e.prefixed("system.tether")
-        }
-        _ => e.prefixed("system"),
-    }
-}
-
 impl FeedforwardLaw {
     /// Builds the plain law (no shaping, no limits) from a cosine-series `reference`, the system
     /// and the capture state: [`Self::with_options`] with the default options.
@@ -222,7 +210,7 @@ impl FeedforwardLaw {
         params: &SystemParams,
         initial: &InitialState,
     ) -> Result<Self> {
-        params.validate().map_err(system_path)?;
+        params.validate().map_err(SimError::in_system_section)?;
         options.validate().map_err(|e| e.prefixed("law"))?;
         initial
             .validate()

@@ -433,7 +433,7 @@ impl LengthLaw {
                 )?)))
             }
             _ => {
-                params.validate().map_err(crate::feedforward::system_path)?;
+                params.validate().map_err(SimError::in_system_section)?;
                 Self::from_spec(spec, params.initial_length_m, params.duration_s)
                     .map_err(|e| e.prefixed("law"))
             }
