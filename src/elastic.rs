@@ -217,10 +217,17 @@ pub fn verify(
     system: &SystemParams,
     law: &LawSpec,
     s: &ElasticSettings,
+    law_path: &str,
     out: Option<String>,
 ) -> anyhow::Result<u8> {
-    let outcomes =
-        tether_optim::scenario::evaluate(system, law, s).map_err(|e| lib_exit(name, e))?;
+    let outcomes = tether_optim::scenario::evaluate(system, law, s).map_err(|e| {
+        let x = lib_exit(name, e);
+        // The library names the law `law.…`; say where it was written.
+        let message =
+            x.message
+                .replacen(&format!("{name}: law"), &format!("{name}: {law_path}"), 1);
+        Exit { message, ..x }
+    })?;
     let first = first_violation(&outcomes);
     let doc = json!({
         "config": name,
@@ -254,12 +261,11 @@ pub fn verify(
         }
         Some((o, v)) => {
             eprintln!(
-                "tether-opt: {name}: FAILED: scenario {} under {}: {} ({}) at t = {:.6} s",
+                "tether-opt: {name}: FAILED: scenario {} under {}: {} (requirement {})",
                 o.scenario,
                 o.tension.name(),
                 v.message,
                 v.requirement.name(),
-                v.time_s
             );
             Ok(exit::FAILED)
         }

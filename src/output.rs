@@ -14,24 +14,21 @@ pub struct Output {
     pub contents: String,
 }
 
-/// Writes every output, each atomically: contents go to a temporary file in the same
-/// directory which is then renamed over the target, so a failure never leaves a half-written
-/// file. All contents are computed before this is called.
+/// Writes every output all-or-nothing. Phase 1 writes each file's contents to a temporary
+/// file beside it; if any of these fails, every temporary file is removed and nothing has
+/// changed. Phase 2 renames them over their targets, and only then is stdout (`-`) written, so
+/// a failed file write never follows printed JSON. Devices and pipes (`/dev/null`, a FIFO) are
+/// written in place in phase 2: renaming over them would replace them with a regular file.
 pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
-    for o in outputs {
-        if o.path == "-" {
-            let mut out = std::io::stdout().lock();
-            out.write_all(o.contents.as_bytes())
-                .and_then(|()| out.flush())
-                .map_err(|e| Exit::failed(format!("stdout: {e}")))?;
-            continue;
+    let mut staged: Vec<(std::path::PathBuf, &Output)> = Vec::new();
+    let unstage = |staged: &[(std::path::PathBuf, &Output)]| {
+        for (tmp, _) in staged {
+            let _ = std::fs::remove_file(tmp);
         }
+    };
+    for o in outputs.iter().filter(|o| o.path != "-") {
         let target = Path::new(&o.path);
-        // A device or pipe (`/dev/null`, a FIFO) is written in place: renaming over it would
-        // replace it with a regular file.
         if std::fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
-            std::fs::write(target, o.contents.as_bytes())
-                .map_err(|e| Exit::failed(format!("{}: {e}", o.path)))?;
             continue;
         }
         let dir = target
@@ -43,12 +40,31 @@ pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
             .map(|n| n.to_string_lossy().into_owned())
             .unwrap_or_else(|| "out".into());
         let tmp = dir.join(format!(".{name}.tmp-{}", std::process::id()));
-        let res = std::fs::write(&tmp, o.contents.as_bytes())
-            .and_then(|()| std::fs::rename(&tmp, target));
-        if let Err(e) = res {
+        if let Err(e) = std::fs::write(&tmp, o.contents.as_bytes()) {
             let _ = std::fs::remove_file(&tmp);
+            unstage(&staged);
             return Err(Exit::failed(format!("{}: {e}", o.path)));
         }
+        staged.push((tmp, o));
+    }
+    for o in outputs.iter().filter(|o| o.path != "-") {
+        let target = Path::new(&o.path);
+        if std::fs::metadata(target).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+            std::fs::write(target, o.contents.as_bytes())
+                .map_err(|e| Exit::failed(format!("{}: {e}", o.path)))?;
+        }
+    }
+    for (k, (tmp, o)) in staged.iter().enumerate() {
+        if let Err(e) = std::fs::rename(tmp, &o.path) {
+            unstage(&staged[k..]);
+            return Err(Exit::failed(format!("{}: {e}", o.path)));
+        }
+    }
+    for o in outputs.iter().filter(|o| o.path == "-") {
+        let mut out = std::io::stdout().lock();
+        out.write_all(o.contents.as_bytes())
+            .and_then(|()| out.flush())
+            .map_err(|e| Exit::failed(format!("stdout: {e}")))?;
     }
     Ok(())
 }

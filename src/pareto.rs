@@ -11,6 +11,9 @@ use crate::output::{self, Output};
 use crate::solve::{optim_exit, rigid_problem};
 use crate::{figures, plot};
 
+/// Most points a front may have (each is a certified solve of a few milliseconds).
+pub const MAX_POINTS: usize = 10_000;
+
 /// Runs `pareto` and returns the exit code: 0 when every point is optimal, 3 when the problem
 /// is infeasible, 1 when some point did not converge.
 pub fn run(
@@ -20,8 +23,11 @@ pub fn run(
     plot: Option<String>,
 ) -> anyhow::Result<u8> {
     let (name, cfg) = load_config(config)?;
-    if points < 2 {
-        return Err(Exit::input(format!("--points: must be >= 2, got {points}")).into());
+    if !(2..=MAX_POINTS).contains(&points) {
+        return Err(Exit::input(format!(
+            "--points: must be in 2..={MAX_POINTS}, got {points}"
+        ))
+        .into());
     }
     if crate::elastic::is_viscoelastic(cfg.optimise.as_ref()) {
         return Err(Exit::input(format!(

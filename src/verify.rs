@@ -27,6 +27,8 @@ struct SolveResult {
     optimise: Option<Value>,
     /// The solve's status.
     status: String,
+    /// The solution's thrust (N); `system.thrust_n` must agree with it.
+    thrust_n: Option<f64>,
 }
 
 /// What to verify: the system (with its thrust), the law, the requirements.
@@ -43,7 +45,11 @@ enum Check {
         /// Where the requirements came from, for messages.
         origin: &'static str,
     },
-    Scenarios(Box<ElasticSettings>),
+    Scenarios {
+        settings: Box<ElasticSettings>,
+        /// Where the law was written (`law` or `optimise.law`), for error paths.
+        law_path: &'static str,
+    },
 }
 
 fn from_result(name: &str, text: &str) -> Result<Target, Exit> {
@@ -58,12 +64,26 @@ fn from_result(name: &str, text: &str) -> Result<Target, Exit> {
         .system
         .params()
         .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+    // `solve` writes the thrust twice (top level and `system`); a hand edit of one of them
+    // must not go unnoticed: which one was meant cannot be guessed.
+    if let Some(f) = r.thrust_n {
+        if (f - system.thrust_n).abs() > 1e-12 * f.abs().max(1.0) {
+            return Err(Exit::input(format!(
+                "{name}: thrust_n: {f} disagrees with system.thrust_n = {}; set both to the \
+                 thrust to verify",
+                system.thrust_n
+            )));
+        }
+    }
     if is_viscoelastic(r.optimise.as_ref()) {
         let s: ElasticSettings = section(r.optimise.as_ref(), "optimise", name)?;
         return Ok(Target {
             system,
             law,
-            check: Check::Scenarios(Box::new(s)),
+            check: Check::Scenarios {
+                settings: Box::new(s),
+                law_path: "law",
+            },
         });
     }
     let o: OptimiseSettings = section(r.optimise.as_ref(), "optimise", name)?;
@@ -91,17 +111,31 @@ fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
     if is_viscoelastic(cfg.optimise.as_ref()) {
         let (system, s) = crate::elastic::settings(name, &cfg)?;
         // The config's law, else the one its optimise section names (a min_thrust config).
-        let law = match (&cfg.law, &s.law) {
-            (Some(l), _) | (None, Some(l)) => l.clone(),
-            (None, None) => LawSpec::paper_law8(),
+        let (law, from_optimise) = match (&cfg.law, &s.law) {
+            (Some(l), _) => (l.clone(), false),
+            (None, Some(l)) => (l.clone(), true),
+            (None, None) => {
+                return Err(Exit::input(format!(
+                    "{name}: law: missing: verify needs the law to check (a `law` section, or \
+                     `optimise.law`)"
+                )))
+            }
         };
         return Ok(Target {
             system,
             law,
-            check: Check::Scenarios(Box::new(s)),
+            check: Check::Scenarios {
+                settings: Box::new(s),
+                law_path: if from_optimise { "optimise.law" } else { "law" },
+            },
         });
     }
-    let law = cfg.law_spec();
+    let requirements: Requirements = section(cfg.verify.as_ref(), "verify", name)?;
+    let Some(law) = cfg.law.clone() else {
+        return Err(Exit::input(format!(
+            "{name}: law: missing: verify needs the law to check"
+        )));
+    };
     if !law.is_series() {
         return Err(Exit::input(format!(
             "{name}: law.family: verify checks {} against the rigid tether only for \
@@ -110,7 +144,6 @@ fn from_config(name: &str, text: &str) -> Result<Target, Exit> {
             law.family_name()
         )));
     }
-    let requirements: Requirements = section(cfg.verify.as_ref(), "verify", name)?;
     Ok(Target {
         system,
         law,
@@ -136,8 +169,15 @@ pub fn run(file: &str, out: Option<String>) -> anyhow::Result<u8> {
         from_config(&name, &text)?
     };
     let (requirements, origin) = match target.check {
-        Check::Scenarios(s) => {
-            return crate::elastic::verify(&name, &target.system, &target.law, &s, out);
+        Check::Scenarios { settings, law_path } => {
+            return crate::elastic::verify(
+                &name,
+                &target.system,
+                &target.law,
+                &settings,
+                law_path,
+                out,
+            );
         }
         Check::Rigid {
             requirements,

@@ -373,20 +373,27 @@ fn verify_exit_codes() {
     let o = run(&["verify", "configs/table1.json"], "");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
 
-    let o = run(&["verify", "-"], r#"{"verify": {"min_tension_n": 50}}"#);
+    let o = run(
+        &["verify", "-"],
+        r#"{"law": {"family": "odd_cosine", "coefficients": [1.0]},
+            "verify": {"min_tension_n": 50}}"#,
+    );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
 
     let o = run(
         &["verify", "-"],
-        r#"{"verify": {"max_reel_speed_mps": 0.5}}"#,
+        r#"{"law": {"family": "odd_cosine", "coefficients": [1.0]},
+            "verify": {"max_reel_speed_mps": 0.5}}"#,
     );
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(stderr(&o).contains("reel speed"), "{}", stderr(&o));
 
     for (input, msg) in [
         (r#"{"verify": {"bogus": 1}}"#, "verify.bogus: unknown field"),
+        (r#"{"verify": {"min_tension_n": 0}}"#, "law: missing"),
         (
-            r#"{"verify": {"max_reel_speed_mps": -1}}"#,
+            r#"{"law": {"family": "odd_cosine", "coefficients": [1.0]},
+                "verify": {"max_reel_speed_mps": -1}}"#,
             "verify.max_reel_speed_mps: must be finite and > 0",
         ),
         (r#"{"verify": "#, "stdin"),
@@ -559,4 +566,49 @@ fn invalid_scenarios_exit_2_naming_the_field() {
             assert!(o.stdout.is_empty());
         }
     }
+}
+
+/// Guards found by review: a second output that cannot be written leaves the first unwritten;
+/// an output step that would exhaust memory, an absurd `--points`, and a hand-edited result
+/// whose two thrusts disagree are invalid input (exit 2) rather than a crash or a wrong check.
+#[test]
+fn review_guards() {
+    let d = tmpdir("guards");
+    let out = d.join("s.json");
+    let o = run(
+        &[
+            "solve",
+            "--out",
+            out.to_str().unwrap(),
+            "--plot",
+            "/nonexistent-dir/x.svg",
+        ],
+        "",
+    );
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    assert!(!out.exists(), "no --out file when --plot fails");
+    assert!(
+        std::fs::read_dir(&d).unwrap().next().is_none(),
+        "no temp files left"
+    );
+
+    let o = run(
+        &["simulate", "-"],
+        r#"{"simulation": {"model": "viscoelastic", "output_step_s": 1e-9}}"#,
+    );
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("simulation.output_step_s"));
+
+    let o = run(&["pareto", "--points", "99999999999"], "");
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("--points"));
+
+    let o = run(&["solve", "--out", out.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(&out).unwrap()).unwrap();
+    v["thrust_n"] = serde_json::json!(1.0);
+    let o = run(&["verify", "-"], &v.to_string());
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("thrust_n: 1 disagrees with system.thrust_n"));
 }

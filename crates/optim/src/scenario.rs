@@ -289,6 +289,11 @@ impl Default for DesignSettings {
     }
 }
 
+/// Finest thrust resolution a threshold may ask for (N): far below any thruster's resolution,
+/// and well above the floating-point spacing of thrusts of up to ~1e8 N, so the bisection
+/// always ends.
+pub const MIN_THRUST_TOLERANCE_N: f64 = 1e-6;
+
 /// Most harmonics the design search may add to its reference.
 pub const MAX_EXTRA_HARMONICS: usize = 6;
 
@@ -507,7 +512,15 @@ impl ElasticSettings {
                 ));
             }
         }
-        positive("optimise.thrust_tolerance_n", self.thrust_tolerance_n)?;
+        if !(self.thrust_tolerance_n.is_finite()
+            && self.thrust_tolerance_n >= MIN_THRUST_TOLERANCE_N)
+        {
+            return Err(OptimError::invalid(
+                "optimise.thrust_tolerance_n",
+                self.thrust_tolerance_n,
+                format!("must be finite and >= {MIN_THRUST_TOLERANCE_N} N"),
+            ));
+        }
         if !(1..=MAX_THRESHOLD_CANDIDATES).contains(&self.threshold_candidates) {
             return Err(OptimError::invalid(
                 "optimise.threshold_candidates",

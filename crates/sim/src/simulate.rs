@@ -97,6 +97,9 @@ impl SimSettings {
     /// Checks every field, naming the first bad one.
     pub fn validate(&self) -> Result<()> {
         positive("rtol", self.rtol)?;
+        if self.rtol >= 1.0 {
+            return Err(SimError::invalid("rtol", self.rtol, "must be < 1"));
+        }
         positive("atol", self.atol)?;
         positive("step_s", self.step_s)?;
         if let Some(m) = self.max_step_s {
@@ -270,6 +273,10 @@ pub struct SimResult {
     pub trajectory: Vec<Sample>,
 }
 
+/// Most trajectory samples a run may produce (duration / `output_step_s`): about 1 GB of
+/// samples, far beyond any plot or CSV, and a guard against an output step typed too small.
+pub const MAX_OUTPUT_SAMPLES: f64 = 1e7;
+
 /// Runs one simulation: the rigid closed form or the viscoelastic model, from `initial`.
 ///
 /// ```
@@ -294,6 +301,15 @@ pub fn simulate(
         .validate()
         .map_err(|e| e.prefixed("initial_state"))?;
     settings.validate().map_err(|e| e.prefixed("simulation"))?;
+    let samples = law.duration() / settings.output_step_s;
+    if samples > MAX_OUTPUT_SAMPLES {
+        return Err(SimError::invalid(
+            "simulation.output_step_s",
+            settings.output_step_s,
+            "must give at most 1e7 trajectory samples over the manoeuvre \
+             (duration / output_step_s <= MAX_OUTPUT_SAMPLES)",
+        ));
+    }
     if settings.model == Model::Viscoelastic && settings.integrator == Integrator::Rk4 {
         // Classic RK4 is stable for |h·λ| up to about 2.8 on the real and imaginary axes. At the
         // start the tether's fastest rates are its natural frequency √(EA/(L M)) and its
