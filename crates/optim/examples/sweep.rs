@@ -73,7 +73,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         let t0 = std::time::Instant::now();
         let s = solve(&p)?;
         println!(
-            "  {:<10} {:>2} terms, F {:<5}: {:?} peak {:.4} N at F = {:.4} N, bound {:.4} N, gap {:.3} %, {} rounds, {} LPs, {:.1} ms",
+            "  {:<10} {:>2} terms, F {:<5}: {:?} peak {:.4} N at F = {:.4} N, bound {:.4} N, gap {:.3} %, {} LPs, {} Newton steps, {:.1} ms",
             family.name(),
             terms,
             thrust.map_or("free".to_string(), |f| f.to_string()),
@@ -82,8 +82,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             s.thrust_n.unwrap_or(f64::NAN),
             s.lower_bound_peak_tension_n.unwrap_or(f64::NAN),
             s.gap_to_bound_percent.unwrap_or(f64::NAN),
-            s.iterations,
             s.lp_solves,
+            s.newton_steps,
             t0.elapsed().as_secs_f64() * 1e3
         );
     }

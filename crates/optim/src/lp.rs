@@ -37,7 +37,21 @@ pub(crate) struct LpLevels {
     pub thrust_max: Option<f64>,
 }
 
-/// One grid point with its precomputed row weights.
+/// Which constraints a grid point carries.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Row {
+    /// T(x) ≥ T_min (+ δ).
+    Floor,
+    /// T(x) ≤ τ (peak objective only).
+    Peak,
+    /// The reel rows: reel-in, speed and acceleration limits (those that are set).
+    Reel,
+}
+
+/// One grid point with its precomputed row weights and the rows it carries. Rows are added
+/// one kind at a time, only where the exchange found that kind violated (or on the initial
+/// grid): every row costs LP time, and a point near a tension minimum never needs the peak
+/// row (its slack there is the whole tension range).
 #[derive(Debug, Clone)]
 pub(crate) struct GridPoint {
     /// x = cos θ.
@@ -50,14 +64,17 @@ pub(crate) struct GridPoint {
     /// Q(x) = Σ k c_k U_{k−1}(x) = b_q + a_q·v.
     b_q: f64,
     a_q: Vec<f64>,
-    /// Whether the reel rows (reel-in, speed, acceleration) are imposed here. They are added
-    /// lazily, only at points where the exchange found them violated (they are rarely
-    /// active, and every row costs LP time).
+    /// T(x) ≥ T_min is imposed here.
+    pub floor_row: bool,
+    /// T(x) ≤ τ is imposed here (ignored by [`LpObjective::MinThrust`]).
+    pub peak_row: bool,
+    /// The reel rows (reel-in, speed, acceleration) are imposed here.
     pub reel_rows: bool,
 }
 
 impl GridPoint {
-    pub fn new(basis: &Basis, x: f64, reel_rows: bool) -> Self {
+    /// A point carrying no rows yet (see [`GridPoint::add`]).
+    pub fn new(basis: &Basis, x: f64) -> Self {
         let x = x.clamp(-1.0, 1.0);
         let n = basis.full_len();
         let t = t_values(x, n);
@@ -75,20 +92,65 @@ impl GridPoint {
             a_t,
             b_q,
             a_q,
-            reel_rows,
+            floor_row: false,
+            peak_row: false,
+            reel_rows: false,
         }
+    }
+
+    /// Imposes `row` here; returns whether it is new.
+    pub fn add(&mut self, row: Row) -> bool {
+        let flag = match row {
+            Row::Floor => &mut self.floor_row,
+            Row::Peak => &mut self.peak_row,
+            Row::Reel => &mut self.reel_rows,
+        };
+        !std::mem::replace(flag, true)
     }
 }
 
-/// The points θ_j = π j/(n−1), j = 0..n−1.
+/// The points θ_j = π j/(n−1), j = 0..n−1, each with both tension rows.
 pub(crate) fn uniform_grid(basis: &Basis, n: usize) -> Vec<GridPoint> {
     let n = n.max(2);
     (0..n)
         .map(|j| {
             let th = std::f64::consts::PI * j as f64 / (n - 1) as f64;
-            GridPoint::new(basis, th.cos(), false)
+            let mut g = GridPoint::new(basis, th.cos());
+            g.floor_row = true;
+            g.peak_row = true;
+            g
         })
         .collect()
+}
+
+/// The individual reel rows of a grid point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum ReelRow {
+    /// Q(x) ≥ reel floor.
+    In,
+    /// sin θ·Q(x) ≤ v_max/(L0ω/2) (closing speed cap).
+    SpeedUp,
+    /// sin θ·Q(x) ≥ −v_max/(L0ω/2).
+    SpeedDown,
+    /// Σ k² c_k T_k(x) ≤ a_max/(L0ω²/2) (L̈ ≥ −a_max).
+    AccelUp,
+    /// Σ k² c_k T_k(x) ≥ −a_max/(L0ω²/2) (L̈ ≤ a_max).
+    AccelDown,
+}
+
+/// Where an LP row comes from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum RowTag {
+    /// A tension row (floor or peak) at grid point `usize`.
+    Tension(usize, Row),
+    /// A reel row at grid point `usize`.
+    Reel(usize, ReelRow),
+    /// φ ≥ thrust_min.
+    ThrustMin,
+    /// φ ≤ thrust_max.
+    ThrustMax,
+    /// φ = thrust (fixed thrust).
+    ThrustFixed,
 }
 
 /// The LP's answer.
@@ -101,6 +163,9 @@ pub(crate) enum LpOutcome {
         /// τ (N) for [`LpObjective::MinPeak`], else NaN.
         tau: f64,
         reduced: bool,
+        /// Every row's origin and its dual (Clarabel's z, ≥ 0 except for the fixed thrust),
+        /// for the Newton polish in `solve.rs`.
+        duals: Vec<(RowTag, f64)>,
     },
     /// Primal infeasible (also at reduced accuracy).
     Infeasible,
@@ -108,8 +173,68 @@ pub(crate) enum LpOutcome {
     Failed(String),
 }
 
+/// Rows `A z + s = b` collected row by row (dense, n columns), converted to CSC at the end.
+struct Rows {
+    n: usize,
+    a: Vec<f64>,
+    b: Vec<f64>,
+    tags: Vec<RowTag>,
+}
+
+impl Rows {
+    fn new(n: usize, capacity: usize) -> Self {
+        Self {
+            n,
+            a: Vec::with_capacity(capacity * n),
+            b: Vec::with_capacity(capacity),
+            tags: Vec::with_capacity(capacity),
+        }
+    }
+
+    /// Appends the row `scale·a` (over the first `a.len()` columns) plus `extra` entries.
+    fn push(&mut self, tag: RowTag, a: &[f64], scale: f64, extra: &[(usize, f64)], rhs: f64) {
+        self.tags.push(tag);
+        let start = self.a.len();
+        self.a.resize(start + self.n, 0.0);
+        let r = &mut self.a[start..];
+        for (dst, v) in r.iter_mut().zip(a) {
+            *dst = scale * v;
+        }
+        for &(j, v) in extra {
+            r[j] += v;
+        }
+        self.b.push(rhs);
+    }
+
+    fn len(&self) -> usize {
+        self.b.len()
+    }
+
+    fn csc(&self) -> CscMatrix<f64> {
+        let (m, n) = (self.len(), self.n);
+        let mut colptr = Vec::with_capacity(n + 1);
+        let mut rowval = Vec::with_capacity(self.a.len());
+        let mut nzval = Vec::with_capacity(self.a.len());
+        colptr.push(0);
+        for j in 0..n {
+            for i in 0..m {
+                let v = self.a[i * n + j];
+                if v != 0.0 {
+                    rowval.push(i);
+                    nzval.push(v);
+                }
+            }
+            colptr.push(rowval.len());
+        }
+        CscMatrix::new(m, n, colptr, rowval, nzval)
+    }
+}
+
 /// Builds and solves the LP. Variables `[v (free coefficients), φ, τ']` with φ = F·M/(m1·s_T)
 /// and τ' = τ/s_T, s_T = M L0 ω²/2, so that every tension row is O(1).
+///
+/// Clarabel runs with its default tolerances (1e-8 on the scaled rows, i.e. about 1e-8·s_T
+/// ≈ 2e-7 N for Table 1, below the exchange tolerance of 1e-6 N) and without output.
 pub(crate) fn solve_lp(
     basis: &Basis,
     sc: &Scales,
@@ -125,77 +250,89 @@ pub(crate) fn solve_lp(
     let st = sc.tension;
     let phi_per_n = sc.m / (sc.m1 * st);
 
-    // Rows as (dense coefficients, rhs): A z + s = b, s in the cone.
-    let mut zero_rows: Vec<(Vec<f64>, f64)> = Vec::new();
-    let mut rows: Vec<(Vec<f64>, f64)> = Vec::new();
-    let row = |a: &[f64], scale: f64, extra: &[(usize, f64)]| {
-        let mut r = vec![0.0; n];
-        for (j, v) in a.iter().enumerate() {
-            r[j] = scale * v;
-        }
-        for &(j, v) in extra {
-            r[j] += v;
-        }
-        r
-    };
+    let mut zero = Rows::new(n, 1);
+    let mut rows = Rows::new(n, 2 * points.len() + 2);
     match lv.thrust_max {
         Some(hi) if hi == lv.thrust_min => {
-            zero_rows.push((row(&[], 0.0, &[(i_phi, 1.0)]), hi * phi_per_n));
+            zero.push(
+                RowTag::ThrustFixed,
+                &[],
+                0.0,
+                &[(i_phi, 1.0)],
+                hi * phi_per_n,
+            );
         }
         hi => {
-            rows.push((row(&[], 0.0, &[(i_phi, -1.0)]), -lv.thrust_min * phi_per_n));
+            rows.push(
+                RowTag::ThrustMin,
+                &[],
+                0.0,
+                &[(i_phi, -1.0)],
+                -lv.thrust_min * phi_per_n,
+            );
             if let Some(hi) = hi {
-                rows.push((row(&[], 0.0, &[(i_phi, 1.0)]), hi * phi_per_n));
+                rows.push(RowTag::ThrustMax, &[], 0.0, &[(i_phi, 1.0)], hi * phi_per_n);
             }
         }
     }
     let floor = lv.tension_floor / st;
-    for g in points {
-        // −(φ + b_t + a_t v) ≤ −floor
-        rows.push((row(&g.a_t, -1.0, &[(i_phi, -1.0)]), g.b_t - floor));
-        if with_tau {
+    for (j, g) in points.iter().enumerate() {
+        if g.floor_row {
+            // −(φ + b_t + a_t v) ≤ −floor
+            rows.push(
+                RowTag::Tension(j, Row::Floor),
+                &g.a_t,
+                -1.0,
+                &[(i_phi, -1.0)],
+                g.b_t - floor,
+            );
+        }
+        if with_tau && g.peak_row {
             // φ + b_t + a_t v − τ' ≤ 0
-            rows.push((row(&g.a_t, 1.0, &[(i_phi, 1.0), (i_tau, -1.0)]), -g.b_t));
+            rows.push(
+                RowTag::Tension(j, Row::Peak),
+                &g.a_t,
+                1.0,
+                &[(i_phi, 1.0), (i_tau, -1.0)],
+                -g.b_t,
+            );
         }
         if !g.reel_rows {
             continue;
         }
         if let Some(qf) = lv.reel_floor {
-            rows.push((row(&g.a_q, -1.0, &[]), g.b_q - qf));
+            rows.push(RowTag::Reel(j, ReelRow::In), &g.a_q, -1.0, &[], g.b_q - qf);
         }
         if let Some(vc) = lv.speed_cap {
             // |rate·sin·(b_q + a_q v)| ≤ vc
             let cap = vc / sc.rate;
             if g.sin > 0.0 {
-                rows.push((row(&g.a_q, g.sin, &[]), cap - g.sin * g.b_q));
-                rows.push((row(&g.a_q, -g.sin, &[]), cap + g.sin * g.b_q));
+                let (up, down) = (
+                    RowTag::Reel(j, ReelRow::SpeedUp),
+                    RowTag::Reel(j, ReelRow::SpeedDown),
+                );
+                rows.push(up, &g.a_q, g.sin, &[], cap - g.sin * g.b_q);
+                rows.push(down, &g.a_q, -g.sin, &[], cap + g.sin * g.b_q);
             }
         }
         if let Some(ac) = lv.accel_cap {
             // |accel·(b_t + a_t v)| ≤ ac
             let cap = ac / sc.accel;
-            rows.push((row(&g.a_t, 1.0, &[]), cap - g.b_t));
-            rows.push((row(&g.a_t, -1.0, &[]), cap + g.b_t));
+            let (up, down) = (
+                RowTag::Reel(j, ReelRow::AccelUp),
+                RowTag::Reel(j, ReelRow::AccelDown),
+            );
+            rows.push(up, &g.a_t, 1.0, &[], cap - g.b_t);
+            rows.push(down, &g.a_t, -1.0, &[], cap + g.b_t);
         }
     }
-    let m0 = zero_rows.len();
-    let m = m0 + rows.len();
-    let all: Vec<&(Vec<f64>, f64)> = zero_rows.iter().chain(rows.iter()).collect();
-    let mut colptr = Vec::with_capacity(n + 1);
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    colptr.push(0);
-    for j in 0..n {
-        for (i, (r, _)) in all.iter().enumerate() {
-            if r[j] != 0.0 {
-                rowval.push(i);
-                nzval.push(r[j]);
-            }
-        }
-        colptr.push(rowval.len());
-    }
-    let a = CscMatrix::new(m, n, colptr, rowval, nzval);
-    let b: Vec<f64> = all.iter().map(|(_, v)| *v).collect();
+    let m0 = zero.len();
+    let mut all = zero;
+    all.a.extend_from_slice(&rows.a);
+    all.b.extend_from_slice(&rows.b);
+    all.tags.extend_from_slice(&rows.tags);
+    let m = all.len();
+    let a = all.csc();
     let mut q = vec![0.0; n];
     match objective {
         LpObjective::MinPeak => q[i_tau] = 1.0,
@@ -211,7 +348,7 @@ pub(crate) fn solve_lp(
         .verbose(false)
         .build()
         .map_err(|e| OptimError::Solver(e.to_string()))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &b, &cones, settings)
+    let mut solver = DefaultSolver::new(&pm, &q, &a, &all.b, &cones, settings)
         .map_err(|e| OptimError::Solver(e.to_string()))?;
     solver.solve();
     let sol = &solver.solution;
@@ -225,6 +362,12 @@ pub(crate) fn solve_lp(
                 f64::NAN
             },
             reduced: sol.status == SolverStatus::AlmostSolved,
+            duals: all
+                .tags
+                .iter()
+                .copied()
+                .zip(sol.z.iter().copied())
+                .collect(),
         },
         SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
             LpOutcome::Infeasible

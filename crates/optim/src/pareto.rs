@@ -45,13 +45,20 @@ pub fn pareto(
     };
     let mut peak = problem.clone();
     peak.settings.objective = Objective::PeakTension;
-    let best = solve(&peak)?;
+    // The two ends of the front are independent solves: run them side by side.
+    let (best, least) = rayon::join(
+        || solve(&peak),
+        || {
+            let ctx = Ctx::new(&peak)?;
+            let mut k = Counters::default();
+            least_thrust(&ctx, range.min, &mut k)
+        },
+    );
+    let best = best?;
     let Some(f_star) = best.thrust_n.filter(|_| best.status == Status::Optimal) else {
         return Ok(vec![best]);
     };
-    let ctx = Ctx::new(&peak)?;
-    let mut k = Counters::default();
-    let Some((_, f_least)) = least_thrust(&ctx, range.min, &mut k)? else {
+    let Some((_, f_least)) = least? else {
         return Ok(vec![best]);
     };
     let f_least = f_least.min(f_star);

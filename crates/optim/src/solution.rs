@@ -55,6 +55,10 @@ pub struct Solution {
     pub iterations: usize,
     /// LPs solved.
     pub lp_solves: usize,
+    /// Newton steps of the KKT polish (over all its attempts in this solve; see
+    /// docs/optimisation.md). Absent in older JSON: 0.
+    #[serde(default)]
+    pub newton_steps: usize,
 }
 
 impl Solution {
@@ -76,6 +80,7 @@ impl Solution {
             certificate: None,
             iterations: 0,
             lp_solves: 0,
+            newton_steps: 0,
         }
     }
 }

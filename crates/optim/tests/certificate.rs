@@ -2,7 +2,7 @@
 //! and the bound is at least T_min; reel limits are certified and agree with `verify`.
 #![allow(clippy::unwrap_used)]
 
-use tether_optim::{solve, verify, Problem, Requirements, Status, ThrustSpec};
+use tether_optim::{solve, solve_on_grid, verify, Problem, Requirements, Status, ThrustSpec};
 use tether_sim::{Rigid, SeriesLaw};
 
 #[test]
@@ -36,8 +36,8 @@ fn dense_evaluation_never_below_certified_bound() {
         assert!(
             s.peak_tension_n.unwrap() >= hi && s.peak_tension_n.unwrap() <= cert.peak_upper_bound_n
         );
-        // The exchange met T_min to the tolerance.
-        assert!(s.min_tension_n.unwrap() >= t_min);
+        // The exchange met the tightened floor T_min + δ to its tolerance (1e-6 N).
+        assert!(s.min_tension_n.unwrap() >= t_min + cert.tightening_n - p.settings.tolerance_n);
     }
 }
 
@@ -68,6 +68,16 @@ fn reel_limits_are_certified_and_verified() {
     )
     .unwrap();
     assert!(v.ok, "{v:?}");
+    // Optimal with the limits too: a brute-force LP with every row at 2000 uniform points (an
+    // independent relaxation, no tightening) agrees to the tightenings δ = 1e-6 relative that
+    // the exchange applies to each of the three constraints.
+    let g = solve_on_grid(&p, 2000).unwrap();
+    approx::assert_relative_eq!(
+        s.peak_tension_n.unwrap(),
+        g.peak_tension_n.unwrap(),
+        max_relative = 3e-6
+    );
+    assert!(s.peak_tension_n.unwrap() >= g.peak_tension_n.unwrap());
     // The limits cost peak tension relative to the unconstrained optimum.
     let mut free = p.clone();
     free.settings.max_reel_speed_mps = None;
