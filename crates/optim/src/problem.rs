@@ -60,7 +60,10 @@ pub struct ThrustRange {
 }
 
 /// The thrust: JSON `100` (fixed) or `{"min": 0, "max": 500}` (free in the range).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+///
+/// Deserialised by hand rather than as an untagged enum, so that a bad key inside the range is
+/// named (`thrust_n.foo: unknown field`) instead of "did not match any variant".
+#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum ThrustSpec {
     /// Fixed thrust F (N), > 0.
@@ -75,6 +78,35 @@ impl Default for ThrustSpec {
             min: 0.0,
             max: 500.0,
         })
+    }
+}
+
+impl<'de> Deserialize<'de> for ThrustSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = ThrustSpec;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("a thrust in N (a number: fixed) or {\"min\": …, \"max\": …} (free)")
+            }
+            fn visit_f64<E: serde::de::Error>(self, v: f64) -> std::result::Result<ThrustSpec, E> {
+                Ok(ThrustSpec::Fixed(v))
+            }
+            fn visit_u64<E: serde::de::Error>(self, v: u64) -> std::result::Result<ThrustSpec, E> {
+                Ok(ThrustSpec::Fixed(v as f64))
+            }
+            fn visit_i64<E: serde::de::Error>(self, v: i64) -> std::result::Result<ThrustSpec, E> {
+                Ok(ThrustSpec::Fixed(v as f64))
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                map: A,
+            ) -> std::result::Result<ThrustSpec, A::Error> {
+                ThrustRange::deserialize(serde::de::value::MapAccessDeserializer::new(map))
+                    .map(ThrustSpec::Range)
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 

@@ -204,7 +204,10 @@ impl Scenario {
 
 /// The tension form(s) every scenario is checked under: JSON `"paper"`, `"no_compression"`, or
 /// a list such as `["paper", "no_compression"]`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+///
+/// Deserialised by hand rather than as an untagged enum, so that a bad form is named
+/// (`tension: unknown variant "elastic", expected one of …`).
+#[derive(Debug, Clone, PartialEq, Serialize)]
 #[serde(untagged)]
 pub enum Forms {
     /// One form.
@@ -216,6 +219,30 @@ pub enum Forms {
 impl Default for Forms {
     fn default() -> Self {
         Self::One(TensionForm::Paper)
+    }
+}
+
+impl<'de> Deserialize<'de> for Forms {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Forms;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"paper\", \"no_compression\" or a list of them")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Forms, E> {
+                TensionForm::deserialize(serde::de::value::StrDeserializer::<E>::new(v))
+                    .map(Forms::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> std::result::Result<Forms, A::Error> {
+                Vec::<TensionForm>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(Forms::Many)
+            }
+        }
+        d.deserialize_any(V)
     }
 }
 
@@ -594,12 +621,7 @@ impl ElasticSettings {
 pub(crate) fn optimise_law_path(e: OptimError) -> OptimError {
     match e {
         OptimError::Sim(se) => {
-            let field = match &se {
-                SimError::InvalidParameter { field, .. }
-                | SimError::BoundaryCondition { field, .. }
-                | SimError::InvalidLength { field, .. } => Some(field.as_str()),
-                SimError::IntegrationFailed { .. } => None,
-            };
+            let field = se.field();
             if field.is_some_and(|f| f == "law" || f.starts_with("law.")) {
                 OptimError::Sim(se.prefixed("optimise"))
             } else {

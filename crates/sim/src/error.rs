@@ -17,6 +17,17 @@ pub enum SimError {
         /// What the value must satisfy, in words ("must be > 0").
         requirement: &'static str,
     },
+    /// A law of a family the operation cannot take (e.g. an `elastic_feedforward` law where a
+    /// cosine series is needed).
+    #[error("{field}: {requirement}, got {family}")]
+    UnsupportedLaw {
+        /// Dotted path of the law's `family`.
+        field: String,
+        /// The family given.
+        family: String,
+        /// What is needed, in words.
+        requirement: &'static str,
+    },
     /// A length law does not meet a boundary condition of eq. (4).
     #[error("{field}: boundary condition {condition} fails, residual {residual:e}")]
     BoundaryCondition {
@@ -53,6 +64,30 @@ impl SimError {
         Self::InvalidParameter {
             field: field.into(),
             value,
+            requirement,
+        }
+    }
+
+    /// The dotted path of the input the error is about (`None` for a run that failed).
+    pub fn field(&self) -> Option<&str> {
+        match self {
+            Self::InvalidParameter { field, .. }
+            | Self::BoundaryCondition { field, .. }
+            | Self::InvalidLength { field, .. }
+            | Self::UnsupportedLaw { field, .. } => Some(field),
+            Self::IntegrationFailed { .. } => None,
+        }
+    }
+
+    /// Shorthand for [`SimError::UnsupportedLaw`].
+    pub fn unsupported_law(
+        field: impl Into<String>,
+        family: &str,
+        requirement: &'static str,
+    ) -> Self {
+        Self::UnsupportedLaw {
+            field: field.into(),
+            family: family.to_string(),
             requirement,
         }
     }
@@ -112,6 +147,15 @@ impl SimError {
                 field: join(field),
                 requirement,
                 len,
+            },
+            Self::UnsupportedLaw {
+                field,
+                family,
+                requirement,
+            } => Self::UnsupportedLaw {
+                field: join(field),
+                family,
+                requirement,
             },
             e @ Self::IntegrationFailed { .. } => e,
         }

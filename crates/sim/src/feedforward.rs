@@ -216,10 +216,10 @@ impl FeedforwardLaw {
             .validate()
             .map_err(|e| e.prefixed("initial_state"))?;
         if let LawSpec::ElasticFeedforward { .. } = reference {
-            return Err(SimError::invalid(
+            return Err(SimError::unsupported_law(
                 "law.reference.family",
-                f64::NAN,
-                "must be a cosine-series family (odd_cosine or cosine), not elastic_feedforward",
+                reference.family_name(),
+                "must be a cosine-series family (odd_cosine or cosine)",
             ));
         }
         let (ea, c) = (params.stiffness_n, params.damping_ns);

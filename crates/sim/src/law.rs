@@ -145,7 +145,8 @@ pub struct LawEval {
 
 /// The error text for a feedforward spec given where a series law is needed.
 const FEEDFORWARD_NEEDS_BUILD: &str =
-    "elastic_feedforward needs the system and the capture state: use LengthLaw::build";
+    "a cosine-series law (odd_cosine or cosine) is needed here; an elastic_feedforward law \
+     needs the system and the capture state (LengthLaw::build) and the viscoelastic model";
 
 /// Relative tolerance on the boundary conditions (4), as a fraction of L0.
 pub const BOUNDARY_TOLERANCE: f64 = 1e-9;
@@ -190,9 +191,9 @@ impl SeriesLaw {
     /// An `elastic_feedforward` spec is rejected (field `family`): use [`LengthLaw::build`].
     pub fn new(spec: &LawSpec, l0: f64, tk: f64) -> Result<Self> {
         if !spec.is_series() {
-            return Err(SimError::invalid(
+            return Err(SimError::unsupported_law(
                 "family",
-                f64::NAN,
+                spec.family_name(),
                 FEEDFORWARD_NEEDS_BUILD,
             ));
         }

@@ -235,10 +235,10 @@ pub(crate) fn simulate_rigid(
     set: &SimSettings,
 ) -> Result<SimResult> {
     let Some(series) = law.as_series() else {
-        return Err(SimError::invalid(
+        return Err(SimError::unsupported_law(
             "law.family",
-            f64::NAN,
-            "the rigid model needs a cosine-series law",
+            "elastic_feedforward",
+            "the rigid model needs a cosine-series law (odd_cosine or cosine)",
         ));
     };
     let rigid = Rigid::new(params, series)?;

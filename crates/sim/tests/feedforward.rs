@@ -40,12 +40,7 @@ fn build(reference: LawSpec, p: &SystemParams, factor: f64) -> FeedforwardLaw {
 }
 
 fn field_of(e: &SimError) -> &str {
-    match e {
-        SimError::InvalidParameter { field, .. }
-        | SimError::BoundaryCondition { field, .. }
-        | SimError::InvalidLength { field, .. } => field,
-        SimError::IntegrationFailed { .. } => "",
-    }
+    e.field().unwrap_or("")
 }
 
 #[test]
@@ -412,7 +407,7 @@ fn invalid_inputs_name_the_field() {
     // The series-only constructors and the rigid model refuse the feedforward.
     let e = LengthLaw::from_spec(&spec, 20.0, 50.0).unwrap_err();
     assert_eq!(field_of(&e), "family");
-    assert!(e.to_string().contains("use LengthLaw::build"), "{e}");
+    assert!(e.to_string().contains("(LengthLaw::build)"), "{e}");
     assert!(SeriesLaw::new(&spec, 20.0, 50.0).is_err());
     let law = LengthLaw::build(&spec, &p, &InitialState::at_rest(20.0)).unwrap();
     let rigid = SimSettings {

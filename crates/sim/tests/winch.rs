@@ -31,12 +31,7 @@ fn ff(law: &LengthLaw) -> &FeedforwardLaw {
 }
 
 fn field_of(e: &SimError) -> &str {
-    match e {
-        SimError::InvalidParameter { field, .. }
-        | SimError::BoundaryCondition { field, .. }
-        | SimError::InvalidLength { field, .. } => field,
-        SimError::IntegrationFailed { .. } => "",
-    }
+    e.field().unwrap_or("")
 }
 
 fn tight() -> SimSettings {
