@@ -444,6 +444,10 @@ fn solve_infeasible_and_invalid() {
             "optimise.thrust_n.min: must be <=",
         ),
         (
+            r#"{"optimise": {"thrust_n": {"min": 0, "max": 5, "foo": 1}}}"#,
+            "optimise.thrust_n.foo: unknown field",
+        ),
+        (
             r#"{"optimise": {"min_tension_n": -1}}"#,
             "optimise.min_tension_n: must be finite and >= 0",
         ),
@@ -551,7 +555,10 @@ fn invalid_scenarios_exit_2_naming_the_field() {
             r#"{"scenarios": [{"name": "x", "tug_position_m": 20, "spin": 1}]}"#,
             "optimise.scenarios[0].spin: unknown field",
         ),
-        (r#"{"tension": "rope"}"#, "optimise.tension"),
+        (
+            r#"{"tension": "rope"}"#,
+            "optimise.tension: unknown variant `rope`",
+        ),
         (r#"{"docking_radius_m": -0.1}"#, "optimise.docking_radius_m"),
     ] {
         let mut cfg: serde_json::Value = serde_json::from_str(MIN_THRUST).unwrap();
