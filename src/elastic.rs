@@ -5,13 +5,14 @@
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
 use tether_optim::scenario::{first_violation, ElasticObjective, ElasticSettings};
-use tether_optim::{OptimError, Status};
+
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams};
 
 use crate::config::{section, Config};
-use crate::exit::{self, Exit};
+use crate::exit::Exit;
 use crate::output::{self, Output};
 use crate::plot::{Figure, HLine, LineStyle, Panel, Series, VLine};
+use crate::solve::{optim_exit, status_exit};
 
 /// Whether a raw `optimise` section asks for the viscoelastic model.
 pub fn is_viscoelastic(optimise: Option<&Value>) -> bool {
@@ -21,21 +22,6 @@ pub fn is_viscoelastic(optimise: Option<&Value>) -> bool {
         == Some("viscoelastic")
 }
 
-/// A library error as an exit: invalid input → 2, anything else (a run that failed to
-/// integrate, a solver failure) → 1.
-fn lib_exit(name: &str, e: OptimError) -> Exit {
-    let input = match &e {
-        OptimError::InvalidSetting { .. } => true,
-        OptimError::Sim(s) => !matches!(s, tether_sim::SimError::IntegrationFailed { .. }),
-        OptimError::Solver(_) => false,
-    };
-    if input {
-        Exit::input(format!("{name}: {e}"))
-    } else {
-        Exit::failed(format!("{name}: {e}"))
-    }
-}
-
 /// The system (its thrust as written) and the validated `optimise` section.
 pub fn settings(name: &str, cfg: &Config) -> Result<(SystemParams, ElasticSettings), Exit> {
     let system = cfg
@@ -43,7 +29,7 @@ pub fn settings(name: &str, cfg: &Config) -> Result<(SystemParams, ElasticSettin
         .params()
         .map_err(|e| Exit::input(format!("{name}: {e}")))?;
     let s: ElasticSettings = section(cfg.optimise.as_ref(), "optimise", name)?;
-    s.validate(&system).map_err(|e| lib_exit(name, e))?;
+    s.validate(&system).map_err(|e| optim_exit(name, e))?;
     Ok((system, s))
 }
 
@@ -147,7 +133,7 @@ pub fn solve(
                 .into());
             };
             let t = tether_optim::min_thrust(&system, &law, &s, &progress)
-                .map_err(|e| lib_exit(name, e))?;
+                .map_err(|e| optim_exit(name, e))?;
             let mut doc = serde_json::to_value(&t).unwrap_or(Value::Null);
             if let Value::Object(m) = &mut doc {
                 m.insert("law".into(), json!(law));
@@ -155,7 +141,8 @@ pub fn solve(
             (doc, t.status, t.message.clone(), Some(law), t.thrust_n)
         }
         ElasticObjective::PeakTension => {
-            let d = tether_optim::design(&system, &s, &progress).map_err(|e| lib_exit(name, e))?;
+            let d =
+                tether_optim::design(&system, &s, &progress).map_err(|e| optim_exit(name, e))?;
             let doc = serde_json::to_value(&d).unwrap_or(Value::Null);
             (doc, d.status, d.message.clone(), d.law.clone(), d.thrust_n)
         }
@@ -194,20 +181,8 @@ pub fn solve(
             contents: svg,
         });
     }
-    outputs.sort_by_key(|o| o.path == "-");
     output::write_all(&outputs)?;
-    let why = message.unwrap_or_else(|| "no reason given".into());
-    Ok(match status {
-        Status::Optimal => 0,
-        Status::Infeasible => {
-            eprintln!("tether-opt: {name}: infeasible: {why}");
-            exit::INFEASIBLE
-        }
-        Status::NotConverged => {
-            eprintln!("tether-opt: {name}: not converged: {why}");
-            exit::FAILED
-        }
-    })
+    Ok(status_exit(name, status, message.as_deref()))
 }
 
 /// `verify` against scenarios: every scenario × form simulated at `system.thrust_n`; exit 0
@@ -221,7 +196,7 @@ pub fn verify(
     out: Option<String>,
 ) -> anyhow::Result<u8> {
     let outcomes = tether_optim::scenario::evaluate(system, law, s).map_err(|e| {
-        let x = lib_exit(name, e);
+        let x = optim_exit(name, e);
         // The library names the law `law.…`; say where it was written.
         let message =
             x.message
@@ -267,7 +242,7 @@ pub fn verify(
                 v.message,
                 v.requirement.name(),
             );
-            Ok(exit::FAILED)
+            Ok(crate::exit::FAILED)
         }
     }
 }

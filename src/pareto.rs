@@ -8,7 +8,7 @@ use tether_optim::Status;
 use crate::config::load_config;
 use crate::exit::Exit;
 use crate::output::{self, Output};
-use crate::solve::{optim_exit, rigid_problem};
+use crate::solve::{optim_exit, rigid_problem, status_exit};
 use crate::{figures, plot};
 
 /// Most points a front may have (each is a certified solve of a few milliseconds).
@@ -66,18 +66,11 @@ pub fn run(
             contents: svg,
         });
     }
-    outputs.sort_by_key(|o| o.path == "-");
     output::write_all(&outputs)?;
     let code = if front.iter().all(|s| s.status == Status::Optimal) {
         0
-    } else if front.iter().any(|s| s.status == Status::Infeasible) {
-        let why = front
-            .iter()
-            .find_map(|s| s.message.clone())
-            .unwrap_or_default();
-        let why = why.strip_prefix("infeasible: ").unwrap_or(&why);
-        eprintln!("tether-opt: {name}: infeasible: {why}");
-        crate::exit::INFEASIBLE
+    } else if let Some(s) = front.iter().find(|s| s.status == Status::Infeasible) {
+        status_exit(&name, s.status, s.message.as_deref())
     } else {
         eprintln!("tether-opt: {name}: some points did not converge (see their `message`)");
         crate::exit::FAILED

@@ -105,8 +105,6 @@ pub fn run(
             contents: svg,
         });
     }
-    // Files first, stdout last, so a failed file write never follows printed JSON.
-    outputs.sort_by_key(|o| o.path == "-");
     output::write_all(&outputs)?;
     Ok(0)
 }

@@ -9,15 +9,23 @@ use crate::exit::{self, Exit};
 use crate::output::{self, Output};
 use crate::{figures, plot};
 
-/// Maps a library error to an exit: bad settings or system → 2 naming the config field;
-/// a solver failure → 1.
+/// Maps a library error to an exit: bad input (a setting, the system, a law) → 2 naming the
+/// config field, the library's `settings.` prefix written as the config's `optimise.`; a run
+/// that failed to integrate or a solver failure → 1.
 pub fn optim_exit(source: &str, e: OptimError) -> Exit {
-    match e {
-        OptimError::Solver(_) => Exit::failed(format!("{source}: {e}")),
-        _ => Exit::input(format!(
-            "{source}: {}",
-            in_section(&e.to_string(), "settings.", "optimise")
-        )),
+    let input = match &e {
+        OptimError::InvalidSetting { .. } => true,
+        OptimError::Sim(s) => !matches!(s, tether_sim::SimError::IntegrationFailed { .. }),
+        OptimError::Solver(_) => false,
+    };
+    let message = format!(
+        "{source}: {}",
+        in_section(&e.to_string(), "settings.", "optimise")
+    );
+    if input {
+        Exit::input(message)
+    } else {
+        Exit::failed(message)
     }
 }
 
@@ -51,10 +59,11 @@ pub fn solution_json(name: &str, cfg: &Config, problem: &Problem, sol: &Solution
     doc
 }
 
-/// The exit code of a solution's status, with the reason on stderr when it is not optimal.
-pub fn status_exit(name: &str, sol: &Solution) -> u8 {
-    let why = sol.message.as_deref().unwrap_or("no reason given");
-    match sol.status {
+/// The exit code of an optimisation's status (0 optimal, 3 infeasible, 1 not converged),
+/// printing the reason on stderr when it is not optimal.
+pub fn status_exit(name: &str, status: Status, message: Option<&str>) -> u8 {
+    let why = message.unwrap_or("no reason given");
+    match status {
         Status::Optimal => 0,
         Status::Infeasible => {
             let why = why.strip_prefix("infeasible: ").unwrap_or(why);
@@ -88,7 +97,6 @@ pub fn run(config: Option<&str>, out: Option<String>, plot: Option<String>) -> a
             contents: svg,
         });
     }
-    outputs.sort_by_key(|o| o.path == "-");
     output::write_all(&outputs)?;
-    Ok(status_exit(&name, &sol))
+    Ok(status_exit(&name, sol.status, sol.message.as_deref()))
 }

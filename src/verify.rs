@@ -7,7 +7,7 @@ use tether_optim::scenario::ElasticSettings;
 use tether_optim::{OptimiseSettings, Requirements};
 use tether_sim::{LawSpec, SystemParams};
 
-use crate::config::{in_section, parse, read_source, section, Config, SystemConfig};
+use crate::config::{parse, read_source, section, Config, SystemConfig};
 use crate::elastic::is_viscoelastic;
 use crate::exit::Exit;
 use crate::output::{self, Output};
@@ -184,14 +184,15 @@ pub fn run(file: &str, out: Option<String>) -> anyhow::Result<u8> {
             origin,
         } => (requirements, origin),
     };
-    let v =
-        tether_optim::verify(&target.system, &target.law, &requirements).map_err(|e| match e {
-            tether_optim::OptimError::Solver(_) => optim_exit(&name, e),
-            _ => Exit::input(format!(
-                "{name}: {}",
-                in_section(&e.to_string(), "requirements.", "verify")
-            )),
-        })?;
+    let v = tether_optim::verify(&target.system, &target.law, &requirements).map_err(|e| {
+        let x = optim_exit(&name, e);
+        let message = x.message.replacen(
+            &format!("{name}: requirements."),
+            &format!("{name}: verify."),
+            1,
+        );
+        Exit { message, ..x }
+    })?;
     let doc = json!({
         "config": name,
         "ok": v.ok,
