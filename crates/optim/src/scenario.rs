@@ -20,6 +20,7 @@ use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use tether_sim::chebyshev;
 use tether_sim::{
     simulate, EndReason, EventKind, InitialState, Integrator, LawSpec, LengthLaw, Model, SimError,
     SimSettings, StopAt, SystemParams, TensionForm,
@@ -635,10 +636,6 @@ pub(crate) fn optimise_law_path(e: OptimError) -> OptimError {
 /// Interval of the trajectory samples each run keeps for [`ScenarioOutcome::min_stretch`] (s).
 pub const OUTPUT_STEP_S: f64 = 0.1;
 
-/// Intervals of the uniform grid over [0, end of run] on which the reel speed and acceleration
-/// of the commanded length are checked.
-pub const REEL_GRID_INTERVALS: usize = 4000;
-
 /// Relative slack allowed on the reel limits when checking them (rounding of L̇, L̈).
 pub const REEL_LIMIT_REL_TOL: f64 = 1e-9;
 
@@ -713,8 +710,9 @@ pub struct ReelExtrema {
 /// own [`tether_sim::FeedforwardLaw::rate_extrema`] over its whole duration: exact for a
 /// winch-limited law (piecewise quadratic), on its grid (which includes the start transient)
 /// otherwise; a length jump at capture (C = 0, unshaped, unlimited) counts as an infinite
-/// speed (`null` in JSON). For a series law, on [`REEL_GRID_INTERVALS`] equal intervals of [0, `t_end`]:
-/// an extremum between grid points can be missed by O(h²) of the next derivative.
+/// speed (`null` in JSON). For a series law, exact over [0, `t_end`]: the ends and the roots of
+/// L̈ and of its derivative as polynomials in x = cos ωt (colleague-matrix roots, as in
+/// [`crate::verify`]).
 pub fn reel_extrema(law: &LengthLaw, t_end: f64) -> ReelExtrema {
     if let Some(ff) = law.as_feedforward() {
         let r = ff.rate_extrema();
@@ -751,8 +749,22 @@ pub fn reel_extrema(law: &LengthLaw, t_end: f64) -> ReelExtrema {
             ex.max_accel_time_s = t;
         }
     };
-    for i in 0..=REEL_GRID_INTERVALS {
-        visit(t_end * i as f64 / REEL_GRID_INTERVALS as f64);
+    visit(0.0);
+    visit(t_end);
+    if let Some(series) = law.as_series() {
+        // Exact: with x = cos ωt, L̈ = P(x), so L̇ is extreme where P = 0 and L̈ where P' = 0
+        // (or at the ends); t ↦ x is monotone on [0, t_k].
+        let p = series.accel_series();
+        let w = series.omega();
+        let roots = chebyshev::roots_in_unit_interval(p)
+            .into_iter()
+            .chain(chebyshev::roots_in_unit_interval(&chebyshev::derivative(p)));
+        for x in roots {
+            let t = x.clamp(-1.0, 1.0).acos() / w;
+            if t <= t_end {
+                visit(t);
+            }
+        }
     }
     ex
 }
@@ -1116,6 +1128,37 @@ pub fn evaluate(
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    /// Law (8): L = L0/2 (1 + cos ωt), so max |L̇| = L0 ω/2 at t_k/2 and max |L̈| = L0 ω²/2
+    /// at t = 0; a three-term law's exact extrema bound a 100,000-point sampling from above and
+    /// meet it to the sampling's O(h²) (h = t_k/1e5).
+    #[test]
+    fn series_reel_extrema_are_exact() {
+        let p = SystemParams::table1();
+        let (l0, tk) = (p.initial_length_m, p.duration_s);
+        let w = std::f64::consts::PI / tk;
+        let law8 = LengthLaw::from_spec(&LawSpec::paper_law8(), l0, tk).unwrap();
+        let r = reel_extrema(&law8, tk);
+        approx::assert_relative_eq!(r.max_speed_mps, l0 * w / 2.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(r.max_speed_time_s, tk / 2.0, max_relative = 1e-9);
+        approx::assert_relative_eq!(r.max_accel_mps2, l0 * w * w / 2.0, max_relative = 1e-12);
+        let spec = LawSpec::OddCosine {
+            coefficients: vec![0.8, 0.15, 0.05],
+        };
+        let law = LengthLaw::from_spec(&spec, l0, tk).unwrap();
+        let t_end = 0.7 * tk;
+        let r = reel_extrema(&law, t_end);
+        let (mut v, mut a) = (0.0_f64, 0.0_f64);
+        for i in 0..=100_000 {
+            let e = law.eval(t_end * i as f64 / 100_000.0);
+            v = v.max(e.ldot.abs());
+            a = a.max(e.lddot.abs());
+        }
+        assert!(r.max_speed_mps >= v * (1.0 - 1e-12) && r.max_accel_mps2 >= a * (1.0 - 1e-12));
+        approx::assert_relative_eq!(r.max_speed_mps, v, max_relative = 1e-8);
+        approx::assert_relative_eq!(r.max_accel_mps2, a, max_relative = 1e-8);
+        assert!(r.max_speed_time_s <= t_end && r.max_accel_time_s <= t_end);
+    }
 
     #[test]
     fn json_forms_and_defaults() {
