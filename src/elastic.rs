@@ -33,9 +33,23 @@ pub fn settings(name: &str, cfg: &Config) -> Result<(SystemParams, ElasticSettin
     Ok((system, s))
 }
 
+/// An indicatif bar as the libraries' progress observer: position/length and the last line.
+pub struct Bar<'a>(pub &'a ProgressBar);
+
+impl tether_optim::Observer for Bar<'_> {
+    fn progress(&self, done: u64, total: u64) {
+        self.0.set_length(total);
+        self.0.set_position(done);
+    }
+
+    fn message(&self, text: &str) {
+        self.0.set_message(text.to_string());
+    }
+}
+
 fn spinner() -> ProgressBar {
     let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {msg}") {
+    if let Ok(style) = ProgressStyle::with_template("{spinner} {elapsed} {pos}/{len} {msg}") {
         bar.set_style(style);
     }
     bar
@@ -123,7 +137,7 @@ pub fn solve(
 ) -> anyhow::Result<u8> {
     let (system, s) = settings(name, cfg)?;
     let bar = spinner();
-    let progress = |m: &str| bar.set_message(m.to_string());
+    let progress = Bar(&bar);
     let (mut doc, status, message, law, thrust) = match s.objective {
         ElasticObjective::MinThrust => {
             let Some(law) = s.law.clone() else {

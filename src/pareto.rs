@@ -41,8 +41,8 @@ pub fn run(
     {
         bar.set_style(style);
     }
-    let front =
-        tether_optim::pareto(&problem, points, &|| bar.inc(1)).map_err(|e| optim_exit(&name, e))?;
+    let front = tether_optim::pareto(&problem, points, &crate::elastic::Bar(&bar))
+        .map_err(|e| optim_exit(&name, e))?;
     bar.finish_and_clear();
     let work_per_newton = problem.system.debris_mass_kg
         / (problem.system.tug_mass_kg + problem.system.debris_mass_kg)

@@ -16,7 +16,7 @@ pub fn optim_exit(source: &str, e: OptimError) -> Exit {
     let input = match &e {
         OptimError::InvalidSetting { .. } => true,
         OptimError::Sim(s) => !matches!(s, tether_sim::SimError::IntegrationFailed { .. }),
-        OptimError::Solver(_) => false,
+        _ => false,
     };
     let message = format!(
         "{source}: {}",

@@ -9,7 +9,7 @@ use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
 use tether_optim::scenario::{ElasticObjective, ElasticSettings, Forms};
-use tether_optim::{design, min_thrust};
+use tether_optim::{design, min_thrust, Silent};
 use tether_sim::{LawSpec, SystemParams};
 
 fn bench_threshold(c: &mut Criterion) {
@@ -28,7 +28,7 @@ fn bench_threshold(c: &mut Criterion) {
         };
         g.bench_function(format!("threads{threads}"), |b| {
             b.iter(|| {
-                pool.install(|| min_thrust(black_box(&p), &LawSpec::paper_law8(), &s, &|_| {}))
+                pool.install(|| min_thrust(black_box(&p), &LawSpec::paper_law8(), &s, &Silent))
             })
         });
     }
@@ -47,7 +47,7 @@ fn bench_design(c: &mut Criterion) {
     g.sample_size(10).measurement_time(Duration::from_secs(20));
     if let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(2).build() {
         g.bench_function("threads2", |b| {
-            b.iter(|| pool.install(|| design(black_box(&p), &s, &|_| {})))
+            b.iter(|| pool.install(|| design(black_box(&p), &s, &Silent)))
         });
     }
     g.finish();

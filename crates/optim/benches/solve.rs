@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion, SamplingMode};
 use std::hint::black_box;
 use std::time::Duration;
-use tether_optim::{pareto, solve, Problem};
+use tether_optim::{pareto, solve, Problem, Silent};
 
 fn problem() -> Problem {
     let mut p = Problem::table1();
@@ -45,7 +45,7 @@ fn bench_pareto(c: &mut Criterion) {
             continue;
         };
         g.bench_function(format!("threads{threads}"), |b| {
-            b.iter(|| pool.install(|| pareto(black_box(&p), 100, &|| {})))
+            b.iter(|| pool.install(|| pareto(black_box(&p), 100, &Silent)))
         });
     }
     g.finish();

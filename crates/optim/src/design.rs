@@ -73,7 +73,7 @@
 //! s.design.starts = 1; // a short search for the example
 //! s.design.max_iterations = 2;
 //! s.design.rigid_seeds = false;
-//! let d = design(&SystemParams::table1(), &s, &|line| eprintln!("{line}"))?;
+//! let d = design(&SystemParams::table1(), &s, &tether_optim::Silent)?;
 //! assert!(matches!(d.status, Status::Optimal | Status::NotConverged));
 //! assert!(d.scenarios.iter().all(|o| o.ok)); // simulated: every scenario × form passes
 //! # Ok::<(), tether_optim::OptimError>(())
@@ -81,6 +81,7 @@
 
 use crate::error::{OptimError, Result};
 use crate::problem::{Family, OptimiseSettings, Problem, ThrustSpec};
+use crate::progress::Observer;
 use crate::scenario::{
     evaluate_candidates, first_violation, ElasticObjective, ElasticSettings, Scenario,
     ScenarioOutcome,
@@ -644,7 +645,10 @@ struct Ctx<'a> {
     scenarios: &'a [Scenario],
     per: usize,
     tk: f64,
-    progress: &'a (dyn Fn(&str) + Sync),
+    observer: &'a dyn Observer,
+    /// Iterations done over all starts, and the budget (starts × iterations), for progress.
+    done: std::sync::atomic::AtomicU64,
+    budget: u64,
 }
 
 /// The end of one trust-region search.
@@ -830,7 +834,12 @@ fn search(
             trust_radius: scale,
             predicted_n: predicted,
         });
-        (ctx.progress)(&format!(
+        let d = ctx.done.fetch_add(1, std::sync::atomic::Ordering::SeqCst) + 1;
+        ctx.observer.progress(d.min(ctx.budget), ctx.budget);
+        if ctx.observer.cancelled() {
+            return Err(OptimError::Cancelled);
+        }
+        ctx.observer.message(&format!(
             "design: start {start}, iteration {}: {} peak {:.2} N (mean {:.2} N), F = {thrust:.2} N, {}, radius {scale:.3}",
             out.iterations,
             if cur.pass { "passes," } else { "fails," },
@@ -855,7 +864,8 @@ fn search(
 /// Designs an elastic feedforward law for every scenario × form of `s` (objective
 /// `peak_tension`, `"model": "viscoelastic"`): see the module docs for the method and what the
 /// result guarantees. `system.thrust_n` is ignored (the thrust is `s.thrust_n`, fixed or free).
-/// `progress` receives one line per seed round and per iteration (for stderr).
+/// `observer` hears of each iteration (done of starts × max iterations) and may cancel between
+/// iterations ([`OptimError::Cancelled`]).
 ///
 /// Errors: invalid settings (`optimise.…`), or every seed failing to build or integrate (the
 /// first such error). A problem with no passing design found is not an error: status
@@ -863,7 +873,7 @@ fn search(
 pub fn design(
     system: &SystemParams,
     s: &ElasticSettings,
-    progress: &(dyn Fn(&str) + Sync),
+    observer: &dyn Observer,
 ) -> Result<Design> {
     s.validate(system)?;
     if s.objective != ElasticObjective::PeakTension {
@@ -886,8 +896,11 @@ pub fn design(
         scenarios: &scenarios,
         per: scenarios.len() * s.tension.list().len(),
         tk: system.duration_s,
-        progress,
+        observer,
+        done: std::sync::atomic::AtomicU64::new(0),
+        budget: (s.design.starts * s.design.max_iterations).max(1) as u64,
     };
+    observer.progress(0, ctx.budget);
     let seeds = seeds(system, s, &scenarios);
     let cands: Vec<(LawSpec, f64)> = seeds.iter().map(|sd| sd.space.decode(&sd.x)).collect();
     let results = evaluate_candidates(system, s, &scenarios, &cands);
@@ -918,7 +931,7 @@ pub fn design(
             std::cmp::Ordering::Equal
         }
     });
-    progress(&format!(
+    observer.message(&format!(
         "design: {} seeds simulated ({} pass); searching from the best {}",
         seeds.len(),
         scored.iter().filter(|(_, sc)| sc.pass).count(),
@@ -929,7 +942,10 @@ pub fn design(
     let mut iterations = 0;
     for (start, (k, sc)) in scored.into_iter().take(s.design.starts).enumerate() {
         let seed = &seeds[k];
-        progress(&format!(
+        if observer.cancelled() {
+            return Err(OptimError::Cancelled);
+        }
+        observer.message(&format!(
             "design: start {start} from {} ({}, peak {:.1} N)",
             seed.label,
             if sc.pass { "passes" } else { "fails" },

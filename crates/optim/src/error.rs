@@ -5,6 +5,7 @@
 use thiserror::Error;
 
 /// Errors from setting up or running an optimisation.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum OptimError {
     /// A setting is out of its allowed range.
@@ -23,6 +24,9 @@ pub enum OptimError {
     /// The LP solver could not be set up (this is a bug, not a property of the problem).
     #[error("LP solver failure: {0}")]
     Solver(String),
+    /// The caller's [`crate::Observer`] asked the computation to stop.
+    #[error("cancelled")]
+    Cancelled,
 }
 
 impl OptimError {

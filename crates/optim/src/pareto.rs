@@ -4,6 +4,7 @@
 
 use crate::error::{OptimError, Result};
 use crate::problem::{Objective, Problem, ThrustSpec};
+use crate::progress::{Counter, Observer};
 use crate::solution::{Solution, Status};
 use crate::solve::{least_thrust, solve, Counters, Ctx};
 use rayon::prelude::*;
@@ -23,16 +24,13 @@ fn thrusts(f_least: f64, f_star: f64, points: usize) -> Vec<f64> {
 /// The front: `points` solutions (peak objective, thrust fixed), thrust ascending, peak
 /// descending. Thrusts above F* are dominated (more work and a higher peak), so the front
 /// ends at F*. `settings.thrust_n` must be a range; `settings.objective` is ignored.
-/// `progress` is called once per finished point (from worker threads).
+/// `observer` hears of each finished point (from worker threads) and may cancel: points not
+/// yet started are then skipped and the call returns [`OptimError::Cancelled`].
 ///
 /// Every point is an independent deterministic solve, so the result is identical for any
 /// number of rayon threads. If the problem is infeasible or the F* solve does not converge,
 /// the result is that single solution.
-pub fn pareto(
-    problem: &Problem,
-    points: usize,
-    progress: &(dyn Fn() + Sync),
-) -> Result<Vec<Solution>> {
+pub fn pareto(problem: &Problem, points: usize, observer: &dyn Observer) -> Result<Vec<Solution>> {
     if points < 2 {
         return Err(OptimError::invalid("points", points, "must be >= 2"));
     }
@@ -62,13 +60,15 @@ pub fn pareto(
         return Ok(vec![best]);
     };
     let f_least = f_least.min(f_star);
+    let counter = Counter::new(observer, points as u64);
     thrusts(f_least, f_star, points)
         .into_par_iter()
         .map(|f| {
+            counter.check()?;
             let mut p = peak.clone();
             p.settings.thrust_n = ThrustSpec::Fixed(f);
             let r = solve(&p);
-            progress();
+            counter.tick();
             r
         })
         .collect()

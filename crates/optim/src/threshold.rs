@@ -53,7 +53,7 @@
 //!     tension: Forms::both(),
 //!     ..ElasticSettings::default()
 //! };
-//! let th = min_thrust(&SystemParams::table1(), &LawSpec::paper_law8(), &s, &|_| {})?;
+//! let th = min_thrust(&SystemParams::table1(), &LawSpec::paper_law8(), &s, &tether_optim::Silent)?;
 //! assert_eq!(th.status, Status::Optimal);
 //! let (f, below) = (th.thrust_n.unwrap(), th.failing_below_n.unwrap());
 //! assert!(f - below <= 0.5 && th.scenarios.iter().all(|o| o.ok));
@@ -61,8 +61,9 @@
 //! # Ok::<(), tether_optim::OptimError>(())
 //! ```
 
-use crate::error::Result;
+use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
+use crate::progress::Observer;
 use crate::scenario::{evaluate_at, first_violation, ElasticSettings, Scenario, ScenarioOutcome};
 use crate::solution::Status;
 use serde::{Deserialize, Serialize};
@@ -151,7 +152,8 @@ fn describe_failure(outs: &[ScenarioOutcome]) -> String {
 /// The least thrust (to `s.thrust_tolerance_n`) in `s.thrust_n` at which `law` passes every
 /// scenario × form of `s`: see the module docs for the method and what it guarantees.
 /// `system.thrust_n` is ignored (the law is rebuilt at every thrust: a feedforward law's
-/// reference tension depends on it). `progress` receives one line per round (for stderr).
+/// reference tension depends on it). `observer` hears of each bisection round (done of the
+/// rounds the tolerance needs) and may cancel between rounds ([`OptimError::Cancelled`]).
 ///
 /// Errors: invalid settings (`optimise.…`), a law that cannot be built (`law.…`, or
 /// `optimise.law.…` when `law` is `s.law`), a run that fails to integrate. A range in which
@@ -160,11 +162,11 @@ pub fn min_thrust(
     system: &SystemParams,
     law: &LawSpec,
     s: &ElasticSettings,
-    progress: &(dyn Fn(&str) + Sync),
+    observer: &dyn Observer,
 ) -> Result<Threshold> {
     s.validate(system)?;
     let scenarios = s.scenario_list(system);
-    let r = threshold_of(system, law, s, &scenarios, progress);
+    let r = threshold_of(system, law, s, &scenarios, observer);
     if s.law.as_ref() == Some(law) {
         r.map_err(crate::scenario::optimise_law_path)
     } else {
@@ -178,12 +180,21 @@ pub(crate) fn threshold_of(
     law: &LawSpec,
     s: &ElasticSettings,
     scenarios: &[Scenario],
-    progress: &(dyn Fn(&str) + Sync),
+    observer: &dyn Observer,
 ) -> Result<Threshold> {
     let (lo0, hi0) = match s.thrust_n {
         ThrustSpec::Fixed(f) => (f, f),
         ThrustSpec::Range(r) => (r.min, r.max),
     };
+    // Round 0 tests the ends; each later round shrinks the bracket by k + 1.
+    let k1 = (s.threshold_candidates + 1) as f64;
+    let rounds = if hi0 > lo0 && hi0 - lo0 > s.thrust_tolerance_n {
+        ((hi0 - lo0) / s.thrust_tolerance_n).log(k1).ceil().max(0.0) as u64
+    } else {
+        0
+    };
+    let total = 1 + rounds;
+    observer.progress(0, total);
     let per_thrust = scenarios.len() * s.tension.list().len();
     let mut th = Threshold {
         status: Status::Optimal,
@@ -228,10 +239,11 @@ pub(crate) fn threshold_of(
                 });
             }
         }
-        progress(&format!(
+        observer.message(&format!(
             "threshold: infeasible, {} simulations",
             th.simulations
         ));
+        observer.progress(total, total);
         return Ok(th);
     }
     let Some(at_lo) = at_lo.filter(|o| !o.iter().all(|x| x.ok)) else {
@@ -250,16 +262,21 @@ pub(crate) fn threshold_of(
                 "the least thrust of the range, {lo0} N, already passes every scenario"
             ));
         }
+        observer.progress(total, total);
         return Ok(th);
     };
     let (mut lo, mut hi) = (lo0, hi0);
     let (mut below, mut above) = (at_lo, at_hi);
-    progress(&format!(
+    observer.message(&format!(
         "threshold: round 0: {lo} N fails, {hi} N passes, {} simulations",
         th.simulations
     ));
+    observer.progress(1, total);
     let k = s.threshold_candidates;
     while hi - lo > s.thrust_tolerance_n {
+        if observer.cancelled() {
+            return Err(OptimError::Cancelled);
+        }
         let cands: Vec<f64> = (1..=k)
             .map(|i| lo + (hi - lo) * i as f64 / (k + 1) as f64)
             .collect();
@@ -296,11 +313,13 @@ pub(crate) fn threshold_of(
                 below = outs[k - 1].take().unwrap_or_default();
             }
         }
-        progress(&format!(
+        observer.message(&format!(
             "threshold: round {round}: bracket [{lo:.4}, {hi:.4}] N, {} simulations",
             th.simulations
         ));
+        observer.progress((th.rounds as u64).min(total), total);
     }
+    observer.progress(total, total);
     th.thrust_n = Some(hi);
     th.failing_below_n = Some(lo);
     th.scenarios = above;

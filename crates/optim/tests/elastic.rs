@@ -7,7 +7,7 @@ use approx::assert_relative_eq;
 use tether_optim::scenario::{
     evaluate, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
 };
-use tether_optim::{design, min_thrust, OptimError, Status};
+use tether_optim::{design, min_thrust, OptimError, Silent, Status};
 use tether_sim::{LawSpec, SystemParams, TensionForm};
 
 fn threshold_settings() -> ElasticSettings {
@@ -40,7 +40,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 fn threshold_of_law8_is_a_threshold() {
     let p = SystemParams::table1();
     let s = threshold_settings();
-    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &|_| {}).unwrap();
+    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap();
     assert_eq!(th.status, Status::Optimal, "{:?}", th.message);
     let f = th.thrust_n.unwrap();
     let below = th.failing_below_n.unwrap();
@@ -69,7 +69,7 @@ fn threshold_of_law8_is_a_threshold() {
         tension: Forms::One(TensionForm::Paper),
         ..s.clone()
     };
-    let tp = min_thrust(&p, &LawSpec::paper_law8(), &paper_only, &|_| {}).unwrap();
+    let tp = min_thrust(&p, &LawSpec::paper_law8(), &paper_only, &Silent).unwrap();
     let fp = tp.thrust_n.unwrap();
     assert!(fp <= 150.0 && fp < f, "paper form {fp} N, both forms {f} N");
     // Threshold bookkeeping: every listed thrust was simulated once, in rounds.
@@ -87,7 +87,7 @@ fn fixed_thrust_and_infeasible_range() {
         min: 50.0,
         max: 120.0,
     });
-    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &|_| {}).unwrap();
+    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap();
     assert_eq!(th.status, Status::Infeasible);
     let m = th.message.unwrap();
     assert!(
@@ -103,23 +103,23 @@ fn results_do_not_depend_on_the_thread_count() {
     let p = SystemParams::table1();
     let s = coarse(threshold_settings());
     let one = in_pool(1, || {
-        min_thrust(&p, &LawSpec::paper_law8(), &s, &|_| {}).unwrap()
+        min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap()
     });
     let two = in_pool(2, || {
-        min_thrust(&p, &LawSpec::paper_law8(), &s, &|_| {}).unwrap()
+        min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap()
     });
     // Determinism, not accuracy: the same runs in the same order give bit-identical results.
     assert_eq!(one, two);
     let d = quick_design();
-    let one = in_pool(1, || design(&p, &d, &|_| {}).unwrap());
-    let two = in_pool(2, || design(&p, &d, &|_| {}).unwrap());
+    let one = in_pool(1, || design(&p, &d, &Silent).unwrap());
+    let two = in_pool(2, || design(&p, &d, &Silent).unwrap());
     assert_eq!(one, two);
 }
 
 #[test]
 fn invalid_scenarios_name_the_field() {
     let p = SystemParams::table1();
-    let field = |s: &ElasticSettings| match min_thrust(&p, &LawSpec::paper_law8(), s, &|_| {})
+    let field = |s: &ElasticSettings| match min_thrust(&p, &LawSpec::paper_law8(), s, &Silent)
         .unwrap_err()
     {
         OptimError::InvalidSetting { field, .. } => field,
@@ -151,7 +151,7 @@ fn invalid_scenarios_name_the_field() {
         coefficients: vec![0.5],
     };
     s.law = Some(bad.clone());
-    let e = min_thrust(&p, &bad, &s, &|_| {}).unwrap_err().to_string();
+    let e = min_thrust(&p, &bad, &s, &Silent).unwrap_err().to_string();
     assert!(e.starts_with("optimise.law.coefficients"), "{e}");
 }
 
@@ -180,7 +180,7 @@ fn quick_design() -> ElasticSettings {
 fn a_design_passes_its_own_evaluation() {
     let p = SystemParams::table1();
     let s = quick_design();
-    let d = design(&p, &s, &|_| {}).unwrap();
+    let d = design(&p, &s, &Silent).unwrap();
     assert!(
         matches!(d.status, Status::Optimal | Status::NotConverged),
         "{:?}",

@@ -2,24 +2,30 @@
 #![allow(clippy::unwrap_used)]
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tether_optim::{pareto, Problem, Solution, Status, ThrustSpec};
+use tether_optim::{pareto, Observer, Problem, Silent, Solution, Status, ThrustSpec};
+
+/// Counts the points reported finished.
+struct Count(AtomicUsize);
+
+impl Observer for Count {
+    fn progress(&self, done: u64, total: u64) {
+        assert!(done <= total);
+        if done > 0 {
+            self.0.fetch_add(1, Ordering::Relaxed);
+        }
+    }
+}
 
 fn front(threads: usize) -> Vec<Solution> {
     let mut p = Problem::table1();
     p.settings.terms = 10;
-    let count = AtomicUsize::new(0);
+    let count = Count(AtomicUsize::new(0));
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .unwrap();
-    let f = pool
-        .install(|| {
-            pareto(&p, 8, &|| {
-                count.fetch_add(1, Ordering::Relaxed);
-            })
-        })
-        .unwrap();
-    assert_eq!(count.load(Ordering::Relaxed), 8);
+    let f = pool.install(|| pareto(&p, 8, &count)).unwrap();
+    assert_eq!(count.0.load(Ordering::Relaxed), 8);
     f
 }
 
@@ -55,6 +61,6 @@ fn front_is_monotone_and_thread_independent() {
 fn front_needs_a_range() {
     let mut p = Problem::table1();
     p.settings.thrust_n = ThrustSpec::Fixed(100.0);
-    assert!(pareto(&p, 5, &|| {}).is_err());
-    assert!(pareto(&Problem::table1(), 1, &|| {}).is_err());
+    assert!(pareto(&p, 5, &Silent).is_err());
+    assert!(pareto(&Problem::table1(), 1, &Silent).is_err());
 }
