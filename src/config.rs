@@ -6,75 +6,19 @@ use tether_sim::{InitialState, LawSpec, LengthLaw, SimSettings, SystemParams, Te
 
 use crate::exit::{invalid, Exit};
 
-/// The tether's material and the tension form.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct TetherConfig {
-    /// EA (N), default 6000 (Table 1).
-    pub stiffness_n: f64,
-    /// C (N·s), default 4000 (Table 1).
-    pub damping_ns: f64,
-    /// `paper` (default) or `no_compression`.
-    pub tension: TensionForm,
-}
+/// The `system` section is the library's [`SystemParams`] (its `tether` nested).
+pub type SystemConfig = SystemParams;
 
-impl Default for TetherConfig {
-    fn default() -> Self {
-        let p = SystemParams::table1();
-        Self {
-            stiffness_n: p.stiffness_n,
-            damping_ns: p.damping_ns,
-            tension: TensionForm::Paper,
-        }
-    }
-}
-
-/// The `system` section: Table 1's names, every field defaulting to Table 1.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct SystemConfig {
-    /// m1 (kg), default 756.
-    pub tug_mass_kg: f64,
-    /// m2 (kg), default 1720.
-    pub debris_mass_kg: f64,
-    /// F (N), default 100.
-    pub thrust_n: f64,
-    /// L0 (m), default 20.
-    pub initial_length_m: f64,
-    /// t_k (s), default 50.
-    pub duration_s: f64,
-    /// The tether.
-    pub tether: TetherConfig,
-}
-
-impl Default for SystemConfig {
-    fn default() -> Self {
-        let p = SystemParams::table1();
-        Self {
-            tug_mass_kg: p.tug_mass_kg,
-            debris_mass_kg: p.debris_mass_kg,
-            thrust_n: p.thrust_n,
-            initial_length_m: p.initial_length_m,
-            duration_s: p.duration_s,
-            tether: TetherConfig::default(),
-        }
-    }
-}
-
-impl SystemConfig {
+/// Validation of the `system` section with its config path.
+pub trait SystemSection {
     /// The validated parameters; errors name `system.…`.
-    pub fn params(&self) -> Result<SystemParams, Exit> {
-        let p = SystemParams {
-            tug_mass_kg: self.tug_mass_kg,
-            debris_mass_kg: self.debris_mass_kg,
-            thrust_n: self.thrust_n,
-            initial_length_m: self.initial_length_m,
-            duration_s: self.duration_s,
-            stiffness_n: self.tether.stiffness_n,
-            damping_ns: self.tether.damping_ns,
-        };
-        p.validate().map_err(|e| invalid(e.in_system_section()))?;
-        Ok(p)
+    fn params(&self) -> Result<SystemParams, Exit>;
+}
+
+impl SystemSection for SystemParams {
+    fn params(&self) -> Result<SystemParams, Exit> {
+        self.validate().map_err(|e| invalid(e.within("system")))?;
+        Ok(*self)
     }
 }
 
@@ -135,13 +79,13 @@ impl Config {
             .unwrap_or_else(|| InitialState::at_rest(params.initial_length_m));
         initial
             .validate()
-            .map_err(|e| invalid(e.prefixed("initial_state")))?;
+            .map_err(|e| invalid(e.within("initial_state")))?;
         // `build` names full config paths (`law.…`, `initial_state.…`); the elastic
         // feedforward law needs the system and the capture state.
         let law = LengthLaw::build(&law_spec, &params, &initial).map_err(invalid)?;
         self.simulation
             .validate()
-            .map_err(|e| invalid(e.prefixed("simulation")))?;
+            .map_err(|e| invalid(e.within("simulation")))?;
         Ok(SimInput {
             params,
             form: self.system.tether.tension,

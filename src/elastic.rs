@@ -8,7 +8,7 @@ use tether_optim::scenario::{first_violation, ElasticObjective, ElasticSettings}
 
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams};
 
-use crate::config::{section, Config};
+use crate::config::{section, Config, SystemSection};
 use crate::exit::Exit;
 use crate::output::{self, Output};
 use crate::plot::{Figure, HLine, LineStyle, Panel, Series, VLine};

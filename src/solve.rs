@@ -4,7 +4,7 @@
 use serde_json::{json, Value};
 use tether_optim::{OptimError, OptimiseSettings, Problem, Solution, Status};
 
-use crate::config::{in_section, load_config, section, Config};
+use crate::config::{in_section, load_config, section, Config, SystemSection};
 use crate::exit::{self, Exit};
 use crate::output::{self, Output};
 use crate::{figures, plot};

@@ -7,7 +7,7 @@ use tether_optim::scenario::ElasticSettings;
 use tether_optim::{OptimiseSettings, Requirements};
 use tether_sim::{LawSpec, SystemParams};
 
-use crate::config::{parse, read_source, section, Config, SystemConfig};
+use crate::config::{parse, read_source, section, Config, SystemConfig, SystemSection};
 use crate::elastic::is_viscoelastic;
 use crate::exit::Exit;
 use crate::output::{self, Output};

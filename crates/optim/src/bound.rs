@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use tether_sim::SystemParams;
 
 /// A lower bound on max_t T(t) and the thrust at which it is attained.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct PeakBound {
     /// The bound (N).
     pub peak_tension_n: f64,

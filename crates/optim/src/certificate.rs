@@ -31,7 +31,7 @@ is halved until its bound clears the target (half the exact slack) or its width 
 pi/2^21; the rounding in forming the series' coefficients is included";
 
 /// Which side a bound is on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Side {
     /// The quantity is ≥ `bound` everywhere; required `bound ≥ limit`.
@@ -41,7 +41,7 @@ pub enum Side {
 }
 
 /// One certified inequality over the whole manoeuvre.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct BoundCheck {
     /// What is bounded, with units.
     pub quantity: String,
@@ -65,7 +65,7 @@ pub struct BoundCheck {
 }
 
 /// The certificate of a solution's constraints.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Certificate {
     /// How the bounds were computed.
     pub method: String,

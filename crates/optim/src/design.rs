@@ -117,7 +117,7 @@ pub const MIN_SHAPING_S: f64 = 0.5;
 pub const MAX_HARMONIC_STEP: f64 = 1.0;
 
 /// One search iteration, for the result's history.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct DesignIteration {
     /// Which start (0: the best seed).
     pub start: usize,
@@ -142,7 +142,7 @@ pub struct DesignIteration {
 }
 
 /// The answer of [`design`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Design {
     /// `optimal` (converged, passes), `not_converged` (passes, stopped by the iteration limit)
     /// or `infeasible` (no simulated design passed).

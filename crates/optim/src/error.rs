@@ -2,6 +2,7 @@
 //! simulation errors, and solver failures. An infeasible problem is *not* an error: it is a
 //! [`crate::Solution`] with status `infeasible`.
 
+use tether_sim::FieldPath;
 use thiserror::Error;
 
 /// Errors from setting up or running an optimisation.
@@ -11,8 +12,8 @@ pub enum OptimError {
     /// A setting is out of its allowed range.
     #[error("{field}: {requirement}, got {value}")]
     InvalidSetting {
-        /// Dotted path of the setting, e.g. `settings.terms`.
-        field: String,
+        /// Path of the setting, e.g. `terms`.
+        field: FieldPath,
         /// The rejected value, as written.
         value: String,
         /// What the value must satisfy.
@@ -32,7 +33,7 @@ pub enum OptimError {
 impl OptimError {
     /// Shorthand for [`OptimError::InvalidSetting`].
     pub fn invalid(
-        field: impl Into<String>,
+        field: impl Into<FieldPath>,
         value: impl std::fmt::Display,
         requirement: impl Into<String>,
     ) -> Self {

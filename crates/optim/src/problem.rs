@@ -6,7 +6,9 @@ use serde::{Deserialize, Serialize};
 use tether_sim::SystemParams;
 
 /// What to minimise.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Objective {
     /// The peak tension max_t T(t) (epigraph variable τ).
@@ -28,7 +30,9 @@ impl Objective {
 }
 
 /// The family of length laws searched.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Family {
     /// Full cosine series L = L0/2 (c0 + Σ_{k=1}^{K} c_k cos kωt), `terms` = K + 1 coefficients.
@@ -50,7 +54,7 @@ impl Family {
 }
 
 /// Thrust range for a free thrust (N).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct ThrustRange {
     /// Least allowed thrust (N), ≥ 0.
@@ -63,7 +67,7 @@ pub struct ThrustRange {
 ///
 /// Deserialised by hand rather than as an untagged enum, so that a bad key inside the range is
 /// named (`thrust_n.foo: unknown field`) instead of "did not match any variant".
-#[derive(Debug, Clone, Copy, PartialEq, Serialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum ThrustSpec {
     /// Fixed thrust F (N), > 0.
@@ -125,7 +129,7 @@ pub const MAX_TERMS: usize = 120;
 
 /// The optimiser's settings. Every field has a default, so `{}` is a valid config; unknown keys
 /// are rejected.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct OptimiseSettings {
     /// Tether model. Only `"rigid"` (the inextensible tether of §II) is supported; any other
@@ -276,7 +280,7 @@ impl OptimiseSettings {
 ///
 /// `system.thrust_n` is ignored: the thrust is `settings.thrust_n` (fixed or free). The tether's
 /// stiffness and damping are unused by the rigid model.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Problem {
     /// The two-body system (masses, L0, t_k).
@@ -299,7 +303,7 @@ impl Problem {
     pub fn validate(&self) -> Result<()> {
         self.system
             .validate()
-            .map_err(|e| OptimError::from(e.prefixed("system")))?;
+            .map_err(|e| OptimError::from(e.within("system")))?;
         self.settings.validate()
     }
 }
@@ -326,7 +330,8 @@ mod tests {
         assert!(e.starts_with("settings.model: must be \"rigid\""), "{e}");
         let p: Problem = serde_json::from_str(
             r#"{"system": {"tug_mass_kg": 756, "debris_mass_kg": 1720, "thrust_n": 100,
-                "initial_length_m": 20, "duration_s": 50, "stiffness_n": 6000, "damping_ns": 4000}}"#,
+                "initial_length_m": 20, "duration_s": 50,
+                "tether": {"stiffness_n": 6000, "damping_ns": 4000}}}"#,
         )
         .unwrap();
         assert_eq!(p, Problem::table1());

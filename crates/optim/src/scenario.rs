@@ -21,6 +21,7 @@ use crate::problem::ThrustSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev;
+use tether_sim::FieldPath;
 use tether_sim::{
     simulate, EndReason, EventKind, InitialState, Integrator, LawSpec, LengthLaw, Model, SimError,
     SimSettings, StopAt, SystemParams, TensionForm,
@@ -30,7 +31,7 @@ use tether_sim::{
 /// optionally a variation of the tether and the masses. JSON:
 /// `{"name": "d", "tug_position_m": 26, "debris_position_m": 0, "tug_velocity_mps": 0,
 /// "debris_velocity_mps": 0, "stiffness_n": 5000}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Scenario {
     /// Name shown in results and messages (required, unique).
@@ -100,10 +101,13 @@ impl Scenario {
     /// The system with this scenario's overrides applied.
     pub fn system(&self, base: &SystemParams) -> SystemParams {
         SystemParams {
-            stiffness_n: self.stiffness_n.unwrap_or(base.stiffness_n),
-            damping_ns: self.damping_ns.unwrap_or(base.damping_ns),
             tug_mass_kg: self.tug_mass_kg.unwrap_or(base.tug_mass_kg),
             debris_mass_kg: self.debris_mass_kg.unwrap_or(base.debris_mass_kg),
+            tether: tether_sim::Tether {
+                stiffness_n: self.stiffness_n.unwrap_or(base.tether.stiffness_n),
+                damping_ns: self.damping_ns.unwrap_or(base.tether.damping_ns),
+                ..base.tether
+            },
             ..*base
         }
     }
@@ -193,7 +197,7 @@ impl Scenario {
                 value,
                 requirement,
             } => SimError::InvalidParameter {
-                field: rename(&field).unwrap_or(field),
+                field: rename(&field.to_string()).map_or(field, FieldPath::from),
                 value,
                 requirement,
             },
@@ -208,7 +212,7 @@ impl Scenario {
 ///
 /// Deserialised by hand rather than as an untagged enum, so that a bad form is named
 /// (`tension: unknown variant "elastic", expected one of …`).
-#[derive(Debug, Clone, PartialEq, Serialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
 #[serde(untagged)]
 pub enum Forms {
     /// One form.
@@ -263,7 +267,9 @@ impl Forms {
 }
 
 /// What a `"model": "viscoelastic"` problem asks for.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum ElasticObjective {
     /// The least thrust at which the given `law` passes every scenario × form
@@ -287,7 +293,7 @@ impl ElasticObjective {
 
 /// Settings of the design search (`optimise.design`, objective `peak_tension`). Every field
 /// has a default.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct DesignSettings {
     /// Most trust-region iterations per start (default 30).
@@ -340,7 +346,7 @@ pub const MAX_THRESHOLD_CANDIDATES: usize = 16;
 /// collision that only grazes (case d, `no_compression`, near 160 N) is decided by the
 /// separation to ~1e-8 m rather than by the step size; the same defaults make `simulate` and
 /// `verify` agree with what the optimiser saw.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct ElasticSettings {
     /// Must be `"viscoelastic"` (default).
@@ -468,7 +474,7 @@ impl ElasticSettings {
     pub fn validate(&self, system: &SystemParams) -> Result<()> {
         system
             .validate()
-            .map_err(|e| OptimError::from(e.in_system_section()))?;
+            .map_err(|e| OptimError::from(e.within("system")))?;
         if self.model != "viscoelastic" {
             return Err(OptimError::invalid(
                 "optimise.model",
@@ -564,12 +570,12 @@ impl ElasticSettings {
                     requirement,
                 } if field == "docking_radius_m" || field == "length_floor_m" => {
                     SimError::InvalidParameter {
-                        field: format!("optimise.{field}"),
+                        field: field.within("optimise"),
                         value,
                         requirement,
                     }
                 }
-                other => other.prefixed("optimise"),
+                other => other.within("optimise"),
             })
         })?;
         let d = &self.design;
@@ -623,8 +629,8 @@ pub(crate) fn optimise_law_path(e: OptimError) -> OptimError {
     match e {
         OptimError::Sim(se) => {
             let field = se.field();
-            if field.is_some_and(|f| f == "law" || f.starts_with("law.")) {
-                OptimError::Sim(se.prefixed("optimise"))
+            if field.is_some_and(|f| f.starts_with(&FieldPath::parse("law"))) {
+                OptimError::Sim(se.within("optimise"))
             } else {
                 OptimError::Sim(se)
             }
@@ -640,7 +646,7 @@ pub const OUTPUT_STEP_S: f64 = 0.1;
 pub const REEL_LIMIT_REL_TOL: f64 = 1e-9;
 
 /// Which requirement of issue 4, item 5, a violation breaks.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Requirement {
     /// The bodies met (x1 − x2 = 0) before docking, condition (15). `value`: relative speed at
@@ -679,7 +685,7 @@ impl Requirement {
 }
 
 /// One broken requirement in one scenario × form.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Violation {
     /// Which requirement.
     pub requirement: Requirement,
@@ -694,7 +700,7 @@ pub struct Violation {
 }
 
 /// Largest reel speed and acceleration of a commanded length over a run.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ReelExtrema {
     /// max |L̇| (m/s) on the grid.
     pub max_speed_mps: f64,
@@ -770,7 +776,7 @@ pub fn reel_extrema(law: &LengthLaw, t_end: f64) -> ReelExtrema {
 }
 
 /// What one scenario × form run gave, and which requirements it broke.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ScenarioOutcome {
     /// Scenario name.
     pub scenario: String,

@@ -7,7 +7,7 @@ use serde::{Deserialize, Serialize};
 use tether_sim::LawSpec;
 
 /// How the optimisation ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {
     /// Solved, the exchange converged and the certificate passed.
@@ -22,7 +22,7 @@ pub enum Status {
 /// The answer to one problem. For `infeasible` the law and all numeric fields except
 /// `least_thrust_n` (when known) are `null`; for `not_converged` they hold the last iterate
 /// when there is one.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Solution {
     /// How it ended.
     pub status: Status,

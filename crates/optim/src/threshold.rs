@@ -70,7 +70,7 @@ use serde::{Deserialize, Serialize};
 use tether_sim::{LawSpec, SystemParams};
 
 /// One simulated thrust and what failed there.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct TestedThrust {
     /// Thrust (N).
     pub thrust_n: f64,
@@ -83,7 +83,7 @@ pub struct TestedThrust {
 }
 
 /// Evidence that passing is not monotone in the thrust: a failure above a pass.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct NonMonotone {
     /// A thrust at which everything passed (N).
     pub passes_n: f64,
@@ -94,7 +94,7 @@ pub struct NonMonotone {
 }
 
 /// The answer of [`min_thrust`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Threshold {
     /// `optimal` (a threshold was found) or `infeasible` (the top of the range fails).
     pub status: Status,

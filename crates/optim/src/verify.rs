@@ -11,7 +11,7 @@ use tether_sim::law::BOUNDARY_TOLERANCE;
 use tether_sim::{LawSpec, SeriesLaw, SimError, SystemParams};
 
 /// What a law must satisfy.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
 pub struct Requirements {
     /// The tension must stay strictly above this (N) on all of [0, t_k]; default 0, i.e. the
@@ -37,7 +37,7 @@ impl Default for Requirements {
 }
 
 /// One requirement's outcome.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Check {
     /// The requirement in words.
     pub requirement: String,
@@ -55,7 +55,7 @@ pub struct Check {
 }
 
 /// The outcome of [`verify`].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Verification {
     /// Every check passed.
     pub ok: bool,
@@ -82,7 +82,7 @@ fn time_of(x: f64, omega: f64) -> f64 {
 pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Result<Verification> {
     system
         .validate()
-        .map_err(|e| OptimError::from(e.prefixed("system")))?;
+        .map_err(|e| OptimError::from(e.within("system")))?;
     if !(req.min_tension_n.is_finite()) {
         return Err(OptimError::invalid(
             "requirements.min_tension_n",
@@ -104,7 +104,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     // failed check.
     match SeriesLaw::new(law, system.initial_length_m, system.duration_s) {
         Ok(_) | Err(SimError::BoundaryCondition { .. }) => {}
-        Err(e) => return Err(e.prefixed("law").into()),
+        Err(e) => return Err(e.within("law").into()),
     }
     let c = law.full_cosine_coefficients();
     let sc = Scales::new(system);

@@ -122,7 +122,7 @@ fn invalid_scenarios_name_the_field() {
     let field = |s: &ElasticSettings| match min_thrust(&p, &LawSpec::paper_law8(), s, &Silent)
         .unwrap_err()
     {
-        OptimError::InvalidSetting { field, .. } => field,
+        OptimError::InvalidSetting { field, .. } => field.to_string(),
         OptimError::Sim(e) => e.to_string(),
         other => panic!("unexpected {other:?}"),
     };

@@ -56,7 +56,7 @@ fn min_tension_too_high() {
 
 fn field(e: OptimError) -> String {
     match e {
-        OptimError::InvalidSetting { field, .. } => field,
+        OptimError::InvalidSetting { field, .. } => field.to_string(),
         other => panic!("unexpected {other:?}"),
     }
 }

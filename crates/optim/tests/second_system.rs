@@ -13,8 +13,11 @@ fn system() -> SystemParams {
         thrust_n: 10.0,
         initial_length_m: 50.0,
         duration_s: 200.0,
-        stiffness_n: 0.0,
-        damping_ns: 0.0,
+        tether: tether_sim::Tether {
+            stiffness_n: 0.0,
+            damping_ns: 0.0,
+            ..tether_sim::Tether::default()
+        },
     }
 }
 

@@ -43,7 +43,7 @@ fn needs(p: &SystemParams) -> Result<()> {
         println!(
             "| {name} | {f} | {:.3} | {:.5} | {:+.4} | {:.4} at {:.3} | {:.4} at {:.3} | {:.4} at {:.3} |",
             ff.initial_strain(),
-            ff.reference_tension(0.0) / p.stiffness_n,
+            ff.reference_tension(0.0) / p.tether.stiffness_n,
             ff.eval(0.0).ldot,
             ex.max_payout_mps,
             ex.max_payout_time_s,

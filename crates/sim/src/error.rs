@@ -2,16 +2,19 @@
 
 use thiserror::Error;
 
+use crate::path::FieldPath;
+
 /// Errors from building or running a tether model. Each variant carries what a user needs to
 /// fix the input: the field (a dotted path relative to the input, such as `tug_mass_kg`) and the
 /// value that was rejected.
+#[non_exhaustive]
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
     /// A numeric parameter is out of its allowed range or not finite.
     #[error("{field}: {requirement}, got {value}")]
     InvalidParameter {
         /// Dotted path of the parameter.
-        field: String,
+        field: FieldPath,
         /// The rejected value.
         value: f64,
         /// What the value must satisfy, in words ("must be > 0").
@@ -22,27 +25,29 @@ pub enum SimError {
     #[error("{field}: {requirement}, got {family}")]
     UnsupportedLaw {
         /// Dotted path of the law's `family`.
-        field: String,
+        field: FieldPath,
         /// The family given.
         family: String,
         /// What is needed, in words.
         requirement: &'static str,
     },
     /// A length law does not meet a boundary condition of eq. (4).
-    #[error("{field}: boundary condition {condition} fails, residual {residual:e}")]
+    #[error("{field}: boundary condition {condition} fails, residual {residual:e} {unit}")]
     BoundaryCondition {
         /// Dotted path of the law's coefficients.
-        field: String,
+        field: FieldPath,
         /// Which condition failed, e.g. `L(0) = L0`.
         condition: &'static str,
-        /// The residual of that condition (in the units of the condition).
+        /// The residual of that condition.
         residual: f64,
+        /// The residual's unit (`m` for L(0) = L0, `m/s` for a rate condition).
+        unit: &'static str,
     },
     /// A list input has the wrong number of entries.
     #[error("{field}: {requirement}, got {len} entries")]
     InvalidLength {
         /// Dotted path of the list.
-        field: String,
+        field: FieldPath,
         /// How long it must be.
         requirement: &'static str,
         /// How long it was.
@@ -60,7 +65,7 @@ pub enum SimError {
 
 impl SimError {
     /// Shorthand for [`SimError::InvalidParameter`].
-    pub fn invalid(field: impl Into<String>, value: f64, requirement: &'static str) -> Self {
+    pub fn invalid(field: impl Into<FieldPath>, value: f64, requirement: &'static str) -> Self {
         Self::InvalidParameter {
             field: field.into(),
             value,
@@ -68,8 +73,8 @@ impl SimError {
         }
     }
 
-    /// The dotted path of the input the error is about (`None` for a run that failed).
-    pub fn field(&self) -> Option<&str> {
+    /// The path of the input the error is about (`None` for a run that failed).
+    pub fn field(&self) -> Option<&FieldPath> {
         match self {
             Self::InvalidParameter { field, .. }
             | Self::BoundaryCondition { field, .. }
@@ -81,7 +86,7 @@ impl SimError {
 
     /// Shorthand for [`SimError::UnsupportedLaw`].
     pub fn unsupported_law(
-        field: impl Into<String>,
+        field: impl Into<FieldPath>,
         family: &str,
         requirement: &'static str,
     ) -> Self {
@@ -92,73 +97,18 @@ impl SimError {
         }
     }
 
-    /// An error from [`crate::SystemParams::validate`] with the config path of its field:
-    /// `system.tether.` for the tether's stiffness and damping, `system.` for the rest (the
-    /// layout of the `system` section of a config).
+    /// The same error seen from a document that holds this input at `prefix`
+    /// (`tug_mass_kg` within `system` → `system.tug_mass_kg`).
     #[must_use]
-    pub fn in_system_section(self) -> Self {
-        match &self {
-            Self::InvalidParameter { field, .. }
-                if field == "stiffness_n" || field == "damping_ns" =>
-            {
-                self.prefixed("system.tether")
-            }
-            _ => self.prefixed("system"),
+    pub fn within(mut self, prefix: impl Into<FieldPath>) -> Self {
+        if let Self::InvalidParameter { field, .. }
+        | Self::BoundaryCondition { field, .. }
+        | Self::InvalidLength { field, .. }
+        | Self::UnsupportedLaw { field, .. } = &mut self
+        {
+            *field = std::mem::take(field).within(prefix);
         }
-    }
-
-    /// The same error with its field path prefixed by `prefix.` (used when an input is nested
-    /// inside a larger document, e.g. `system.`).
-    #[must_use]
-    pub fn prefixed(self, prefix: &str) -> Self {
-        let join = |f: String| {
-            if prefix.is_empty() {
-                f
-            } else if f.is_empty() {
-                prefix.to_string()
-            } else {
-                format!("{prefix}.{f}")
-            }
-        };
-        match self {
-            Self::InvalidParameter {
-                field,
-                value,
-                requirement,
-            } => Self::InvalidParameter {
-                field: join(field),
-                value,
-                requirement,
-            },
-            Self::BoundaryCondition {
-                field,
-                condition,
-                residual,
-            } => Self::BoundaryCondition {
-                field: join(field),
-                condition,
-                residual,
-            },
-            Self::InvalidLength {
-                field,
-                requirement,
-                len,
-            } => Self::InvalidLength {
-                field: join(field),
-                requirement,
-                len,
-            },
-            Self::UnsupportedLaw {
-                field,
-                family,
-                requirement,
-            } => Self::UnsupportedLaw {
-                field: join(field),
-                family,
-                requirement,
-            },
-            e @ Self::IntegrationFailed { .. } => e,
-        }
+        self
     }
 }
 

@@ -50,7 +50,7 @@ pub const TRANSIENT_GRID_TIME_CONSTANTS: f64 = 20.0;
 /// The optional shaping and winch limits of an elastic feedforward law: the keys of
 /// `{"family": "elastic_feedforward", …}` beside `reference`. All `null` (the default) gives the
 /// plain feedforward law.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FeedforwardOptions {
     /// Duration τ (s) of the smooth transition from the capture strain to the periodic
@@ -117,7 +117,9 @@ pub struct StrainEval {
 /// With C = 0 (unshaped) the jump at t = 0 is not a rate: see [`FeedforwardLaw::length_jump`].
 /// For a winch-limited law they are exact (see [`WinchReport`]), and `grid_points` counts the
 /// profile's nodes.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct RateExtrema {
     /// Largest pay-out speed max(0, max L̇) (m/s).
     pub max_payout_mps: f64,
@@ -210,11 +212,9 @@ impl FeedforwardLaw {
         params: &SystemParams,
         initial: &InitialState,
     ) -> Result<Self> {
-        params.validate().map_err(SimError::in_system_section)?;
-        options.validate().map_err(|e| e.prefixed("law"))?;
-        initial
-            .validate()
-            .map_err(|e| e.prefixed("initial_state"))?;
+        params.validate().map_err(|e| e.within("system"))?;
+        options.validate().map_err(|e| e.within("law"))?;
+        initial.validate().map_err(|e| e.within("initial_state"))?;
         if let LawSpec::ElasticFeedforward { .. } = reference {
             return Err(SimError::unsupported_law(
                 "law.reference.family",
@@ -222,7 +222,7 @@ impl FeedforwardLaw {
                 "must be a cosine-series family (odd_cosine or cosine)",
             ));
         }
-        let (ea, c) = (params.stiffness_n, params.damping_ns);
+        let (ea, c) = (params.tether.stiffness_n, params.tether.damping_ns);
         if ea <= 0.0 {
             return Err(SimError::invalid(
                 "system.tether.stiffness_n",
@@ -233,8 +233,7 @@ impl FeedforwardLaw {
         let d0 = initial.tug_position_m - initial.debris_position_m;
         let l0 = params.initial_length_m;
         let tk = params.duration_s;
-        let reference =
-            SeriesLaw::new(reference, d0, tk).map_err(|e| e.prefixed("law.reference"))?;
+        let reference = SeriesLaw::new(reference, d0, tk).map_err(|e| e.within("law.reference"))?;
         let omega = reference.omega();
         let m = params.reduced_mass();
         let cc = reference.cosine_coefficients();
@@ -301,7 +300,7 @@ impl FeedforwardLaw {
             // With a slack tether only the thrust decelerates closing bodies: F/m1.
             let follow = params.thrust_n / params.tug_mass_kg;
             let limited = track(|t| law.target(t), l0, tk, &limits, landing, follow)
-                .map_err(|e| e.prefixed("law"))?;
+                .map_err(|e| e.within("law"))?;
             law.winch = Some(limited);
         }
         Ok(law)
@@ -316,7 +315,7 @@ impl FeedforwardLaw {
             .collect();
         let transient = match self.options.shaping_time_s {
             Some(tau) => Some(tau),
-            None if self.params.damping_ns > 0.0 => {
+            None if self.params.tether.damping_ns > 0.0 => {
                 Some(TRANSIENT_GRID_TIME_CONSTANTS / self.lambda)
             }
             None => None,
@@ -336,7 +335,7 @@ impl FeedforwardLaw {
             if !s.strain.is_finite() || !s.rate.is_finite() {
                 return Err(SimError::invalid(
                     "system.tether.damping_ns",
-                    self.params.damping_ns,
+                    self.params.tether.damping_ns,
                     "gives a non-finite strain rate in elastic_feedforward (C/EA too small)",
                 ));
             }
@@ -357,7 +356,7 @@ impl FeedforwardLaw {
             if !(e.ldot.is_finite() && e.lddot.is_finite()) {
                 return Err(SimError::invalid(
                     "system.tether.damping_ns",
-                    self.params.damping_ns,
+                    self.params.tether.damping_ns,
                     "gives non-finite winch rates in elastic_feedforward (C/EA too small)",
                 ));
             }

@@ -15,7 +15,7 @@ use serde::{Deserialize, Serialize};
 /// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]},
 /// "shaping_time_s": null, "max_reel_speed_mps": null, "max_reel_accel_mps2": null}` (the last
 /// three optional).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
     /// The paper's series (5): L = L0/2 (1 + Σ_{i=0}^{n} a_{2i+1} cos((2i+1)ωt)), with
@@ -236,6 +236,7 @@ impl SeriesLaw {
                     _ => "sum of a_(2i+1) = 1 (eq. 7), i.e. L(0) = L0",
                 },
                 residual: r0,
+                unit: "m",
             });
         }
         if rk.abs() > tol {
@@ -243,6 +244,7 @@ impl SeriesLaw {
                 field: "coefficients".into(),
                 condition: "L(t_k) = 0 (alternating sum of c_k = 0)",
                 residual: rk,
+                unit: "m",
             });
         }
         let omega = std::f64::consts::PI / tk;
@@ -434,9 +436,9 @@ impl LengthLaw {
                 )?)))
             }
             _ => {
-                params.validate().map_err(SimError::in_system_section)?;
+                params.validate().map_err(|e| e.within("system"))?;
                 Self::from_spec(spec, params.initial_length_m, params.duration_s)
-                    .map_err(|e| e.prefixed("law"))
+                    .map_err(|e| e.within("law"))
             }
         }
     }

@@ -20,6 +20,7 @@ pub mod feedforward;
 pub mod integrate;
 pub mod law;
 pub mod params;
+pub mod path;
 pub mod rigid;
 pub mod simulate;
 pub mod viscoelastic;
@@ -29,7 +30,8 @@ pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw};
-pub use params::SystemParams;
+pub use params::{SystemParams, Tether};
+pub use path::{FieldPath, Segment};
 pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
     simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SimResult, SimSettings,

@@ -1,12 +1,38 @@
 //! The two-body system's parameters (the paper's Table 1) and their validation.
 
 use crate::error::{finite, non_negative, positive, Result};
+use crate::viscoelastic::TensionForm;
 use serde::{Deserialize, Serialize};
+
+/// The tether's material and its tension form (the `system.tether` section of a config).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct Tether {
+    /// Tether stiffness EA (N), default 6000 (Table 1).
+    pub stiffness_n: f64,
+    /// Tether damping C (N·s), default 4000 (Table 1).
+    pub damping_ns: f64,
+    /// The tension form of eqs. (24)–(26): `paper` (default, as printed: a taut tether may
+    /// push) or `no_compression` (clamped at zero). Runs that compare forms pass theirs.
+    pub tension: TensionForm,
+}
+
+impl Default for Tether {
+    fn default() -> Self {
+        Self {
+            stiffness_n: 6000.0,
+            damping_ns: 4000.0,
+            tension: TensionForm::Paper,
+        }
+    }
+}
 
 /// Physical parameters of the tug–tether–debris system, named as in Table 1 of the paper.
 ///
-/// Field names in serialized form are the CLI's config keys (`tug_mass_kg`, …).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+/// Serialized, this is the `system` section of a config: every field defaults to Table 1 and
+/// unknown keys are rejected.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
 pub struct SystemParams {
     /// Tug mass m1 (kg).
     pub tug_mass_kg: f64,
@@ -18,10 +44,8 @@ pub struct SystemParams {
     pub initial_length_m: f64,
     /// Manoeuvre duration t_k (s): the length law reaches zero at t_k.
     pub duration_s: f64,
-    /// Tether stiffness EA (N).
-    pub stiffness_n: f64,
-    /// Tether damping C (N·s).
-    pub damping_ns: f64,
+    /// The tether: EA, C and the tension form.
+    pub tether: Tether,
 }
 
 impl Default for SystemParams {
@@ -40,8 +64,7 @@ impl SystemParams {
             thrust_n: 100.0,
             initial_length_m: 20.0,
             duration_s: 50.0,
-            stiffness_n: 6000.0,
-            damping_ns: 4000.0,
+            tether: Tether::default(),
         }
     }
 
@@ -60,8 +83,8 @@ impl SystemParams {
         finite("thrust_n", self.thrust_n)?;
         positive("initial_length_m", self.initial_length_m)?;
         positive("duration_s", self.duration_s)?;
-        non_negative("stiffness_n", self.stiffness_n)?;
-        non_negative("damping_ns", self.damping_ns)?;
+        non_negative("tether.stiffness_n", self.tether.stiffness_n)?;
+        non_negative("tether.damping_ns", self.tether.damping_ns)?;
         Ok(())
     }
 

@@ -11,7 +11,9 @@ use crate::simulate::{
 };
 
 /// Exact extrema of the tension over an interval.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 pub struct TensionExtrema {
     /// Smallest tension (N).
     pub min_n: f64,

@@ -12,7 +12,9 @@ use crate::viscoelastic::{idx, InMode, TensionForm, Viscoelastic, STATE_LEN};
 use serde::{Deserialize, Serialize};
 
 /// Which tether model to run.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Model {
     /// Inextensible tether, in closed form (§II): the separation follows L(t) exactly.
@@ -23,7 +25,9 @@ pub enum Model {
 }
 
 /// Which integrator to use for the viscoelastic model.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum Integrator {
     /// Classic fixed-step fourth-order Runge–Kutta (the paper's method), step `step_s`.
@@ -34,7 +38,9 @@ pub enum Integrator {
 }
 
 /// When a run stops.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum StopAt {
     /// At the first collision, or at docking.
@@ -46,7 +52,7 @@ pub enum StopAt {
 }
 
 /// How to run a simulation. Every field has a default; configs may give any subset.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct SimSettings {
     /// `rigid` or `viscoelastic` (default).
@@ -123,7 +129,7 @@ impl SimSettings {
 }
 
 /// Positions and velocities of both bodies at t = 0.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct InitialState {
     /// x1(0) (m).
@@ -174,7 +180,7 @@ impl InitialState {
 }
 
 /// One trajectory sample.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Sample {
     /// t (s).
     pub time_s: f64,
@@ -193,7 +199,7 @@ pub struct Sample {
 }
 
 /// Where and how the bodies docked.
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Docking {
     /// Docking time (s).
     pub time_s: f64,
@@ -204,7 +210,7 @@ pub struct Docking {
 }
 
 /// Why a run ended.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum EndReason {
     /// The bodies docked.
@@ -216,7 +222,7 @@ pub enum EndReason {
 }
 
 /// The run's headline numbers.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Summary {
     /// `rigid` or `viscoelastic`.
     pub model: Model,
@@ -263,7 +269,7 @@ pub struct Summary {
 }
 
 /// Everything a run produces.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct SimResult {
     /// Headline numbers.
     pub summary: Summary,
@@ -297,10 +303,8 @@ pub fn simulate(
     settings: &SimSettings,
 ) -> Result<SimResult> {
     params.validate()?;
-    initial
-        .validate()
-        .map_err(|e| e.prefixed("initial_state"))?;
-    settings.validate().map_err(|e| e.prefixed("simulation"))?;
+    initial.validate().map_err(|e| e.within("initial_state"))?;
+    settings.validate().map_err(|e| e.within("simulation"))?;
     let samples = law.duration() / settings.output_step_s;
     if samples > MAX_OUTPUT_SAMPLES {
         return Err(SimError::invalid(
@@ -316,9 +320,9 @@ pub fn simulate(
         // damping rate C/(L M); a step beyond the limit there gives garbage, not a run.
         let l = law.eval(0.0).l;
         let m = params.reduced_mass();
-        let rate = (params.stiffness_n / (l * m))
+        let rate = (params.tether.stiffness_n / (l * m))
             .sqrt()
-            .max(params.damping_ns / (l * m));
+            .max(params.tether.damping_ns / (l * m));
         if settings.step_s * rate > 2.5 {
             return Err(SimError::invalid(
                 "simulation.step_s",

@@ -7,7 +7,9 @@ use crate::params::SystemParams;
 use serde::{Deserialize, Serialize};
 
 /// How the tension of a taut tether is formed from strain and strain rate.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
 #[serde(rename_all = "snake_case")]
 pub enum TensionForm {
     /// As printed, eqs. (24)–(26): T = H_v (EA ε + C ε̇). When taut, a large negative ε̇ makes T
@@ -100,7 +102,7 @@ impl Viscoelastic {
         let dd = if ad > 0.0 { d.signum() * rel_v } else { 0.0 };
         let strain_rate = (dd - u.ldot * (1.0 + strain)) * inv_l;
         let mut tension = if taut {
-            self.params.stiffness_n * strain + self.params.damping_ns * strain_rate
+            self.params.tether.stiffness_n * strain + self.params.tether.damping_ns * strain_rate
         } else {
             0.0
         };
@@ -128,7 +130,7 @@ impl Viscoelastic {
         let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
         let rel_v = y[idx::V1] - y[idx::V2];
         let winch = if taut {
-            -p.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
+            -p.tether.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
         } else {
             0.0
         };
@@ -149,7 +151,7 @@ impl Viscoelastic {
         let ke =
             0.5 * p.tug_mass_kg * y[idx::V1].powi(2) + 0.5 * p.debris_mass_kg * y[idx::V2].powi(2);
         let pe = if fo.taut {
-            0.5 * p.stiffness_n * u.l * fo.strain * fo.strain
+            0.5 * p.tether.stiffness_n * u.l * fo.strain * fo.strain
         } else {
             0.0
         };

@@ -73,7 +73,7 @@ pub const DERIVED_ACCEL_FACTOR: f64 = 2.0;
 pub const MAX_OVERRUN_DURATIONS: usize = 10;
 
 /// Optional limits of the winch that sets the unstretched length. `None` means unlimited.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct WinchLimits {
     /// Largest reel speed |L̇| (m/s), pay-out and reel-in alike; default `null` (unlimited).
@@ -110,7 +110,7 @@ impl WinchLimits {
 /// What the limiter did, for the optimiser and the reports. Speeds and accelerations are those
 /// of the commanded (limited) length, exact: L̇ is piecewise linear, so its extrema are at the
 /// grid nodes, and L̈ is the cells' constant accelerations.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct WinchReport {
     /// Largest pay-out speed max(0, max L̇) (m/s).
     pub max_payout_mps: f64,

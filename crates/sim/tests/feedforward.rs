@@ -39,8 +39,8 @@ fn build(reference: LawSpec, p: &SystemParams, factor: f64) -> FeedforwardLaw {
     }
 }
 
-fn field_of(e: &SimError) -> &str {
-    e.field().unwrap_or("")
+fn field_of(e: &SimError) -> String {
+    e.field().map(ToString::to_string).unwrap_or_default()
 }
 
 #[test]
@@ -50,7 +50,7 @@ fn closed_form_solves_the_strain_ode() {
         for (_, factor) in CASES {
             let ff = build(reference.clone(), &p, factor);
             let d0 = factor * p.initial_length_m;
-            let (ea, c, m) = (p.stiffness_n, p.damping_ns, p.reduced_mass());
+            let (ea, c, m) = (p.tether.stiffness_n, p.tether.damping_ns, p.reduced_mass());
             assert_relative_eq!(ff.initial_strain(), factor - 1.0, max_relative = 1e-12);
             assert_relative_eq!(
                 ff.strain(0.0).strain,
@@ -251,7 +251,7 @@ fn stretched_start_pays_out_and_slack_start_reels_in() {
         let s0 = ff.strain(0.0);
         // l̇_ref(0) = 0, so L̇(0) = −l_ref(0) ε̇(0)/(1 + ε0)², with ε̇(0) = (T_ref(0) − EA ε0)/C.
         let eps0 = ff.initial_strain();
-        let rate0 = (ff.reference_tension(0.0) - p.stiffness_n * eps0) / p.damping_ns;
+        let rate0 = (ff.reference_tension(0.0) - p.tether.stiffness_n * eps0) / p.tether.damping_ns;
         assert_relative_eq!(s0.rate, rate0, max_relative = 1e-12);
         let closed = -ff.captured_separation() * rate0 / (1.0 + eps0).powi(2);
         assert_relative_eq!(e0.ldot, closed, max_relative = 1e-12);
@@ -282,13 +282,16 @@ fn zero_damping_jumps_at_capture_then_tracks_exactly() {
     // C = 0: ε = T_ref/EA for t > 0, so L jumps at t = 0 from L0 to d0/(1 + T_ref(0)/EA);
     // eval(0) returns the value after the jump and length_jump() reports it.
     let p = SystemParams {
-        damping_ns: 0.0,
+        tether: tether_sim::Tether {
+            damping_ns: 0.0,
+            ..tether_sim::Tether::default()
+        },
         ..SystemParams::table1()
     };
     for (name, factor) in CASES {
         let ff = build(LawSpec::paper_law8(), &p, factor);
         let d0 = ff.captured_separation();
-        let after = d0 / (1.0 + ff.reference_tension(0.0) / p.stiffness_n);
+        let after = d0 / (1.0 + ff.reference_tension(0.0) / p.tether.stiffness_n);
         assert_relative_eq!(ff.eval(0.0).l, after, max_relative = 1e-14);
         assert_relative_eq!(
             ff.length_jump(),
@@ -366,8 +369,11 @@ fn invalid_inputs_name_the_field() {
     // EA = 0 (also with C = 0).
     for c in [4000.0, 0.0] {
         let q = SystemParams {
-            stiffness_n: 0.0,
-            damping_ns: c,
+            tether: tether_sim::Tether {
+                stiffness_n: 0.0,
+                damping_ns: c,
+                ..p.tether
+            },
             ..p
         };
         let e = LengthLaw::build(&spec, &q, &init).unwrap_err();
@@ -397,7 +403,10 @@ fn invalid_inputs_name_the_field() {
     assert_eq!(field_of(&e), "law.reference");
     // An invalid system parameter, with its config path.
     let q = SystemParams {
-        damping_ns: -1.0,
+        tether: tether_sim::Tether {
+            damping_ns: -1.0,
+            ..p.tether
+        },
         ..p
     };
     assert_eq!(

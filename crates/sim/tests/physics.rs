@@ -172,7 +172,10 @@ fn stiff_viscoelastic_tether_converges_to_the_rigid_closed_form() {
     let mut errs = Vec::new();
     for ea in [1e5, 1e6, 1e7] {
         let p = SystemParams {
-            stiffness_n: ea,
+            tether: tether_sim::Tether {
+                stiffness_n: ea,
+                ..tether_sim::Tether::default()
+            },
             ..SystemParams::table1()
         };
         let rigid = Rigid::new(&p, &series).unwrap();
@@ -288,7 +291,10 @@ fn rk4_and_dopri_agree_on_event_times() {
 fn without_damping_or_thrust_momentum_is_conserved_and_energy_balances_the_winch() {
     let p = SystemParams {
         thrust_n: 0.0,
-        damping_ns: 0.0,
+        tether: tether_sim::Tether {
+            damping_ns: 0.0,
+            ..tether_sim::Tether::default()
+        },
         ..SystemParams::table1()
     };
     let init = InitialState {
@@ -385,8 +391,11 @@ fn a_collision_inside_one_huge_slack_step_is_found() {
 fn a_run_that_cannot_dock_ends_at_the_length_floor_without_nan() {
     // A very soft tether cannot hold the tug: the separation stays large while L → 0.
     let p = SystemParams {
-        stiffness_n: 5.0,
-        damping_ns: 0.0,
+        tether: tether_sim::Tether {
+            stiffness_n: 5.0,
+            damping_ns: 0.0,
+            ..tether_sim::Tether::default()
+        },
         ..SystemParams::table1()
     };
     for integrator in [Integrator::Rk4, Integrator::Dopri5] {

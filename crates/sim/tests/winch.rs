@@ -30,8 +30,8 @@ fn ff(law: &LengthLaw) -> &FeedforwardLaw {
     law.as_feedforward().unwrap()
 }
 
-fn field_of(e: &SimError) -> &str {
-    e.field().unwrap_or("")
+fn field_of(e: &SimError) -> String {
+    e.field().map(ToString::to_string).unwrap_or_default()
 }
 
 fn tight() -> SimSettings {
@@ -195,7 +195,7 @@ fn shaped_law_is_closed_form_and_joins_the_periodic_solution() {
     // EA ε + C ε̇ = T_ref exactly. Derivatives against central differences (h = 1e-4 s: the
     // truncation h²/6·|f'''| is below 1e-7 for τ >= 2 s) away from t = τ, where the jerk jumps.
     let p = SystemParams::table1();
-    let (ea, c) = (p.stiffness_n, p.damping_ns);
+    let (ea, c) = (p.tether.stiffness_n, p.tether.damping_ns);
     for tau in [2.0, 5.0, 20.0] {
         for (name, factor) in CASES {
             let (law, _) = build(opts(Some(tau), None, None), factor);
@@ -469,7 +469,7 @@ fn slow_winch_on_a_stretched_start_lets_the_tether_fling_the_bodies_together() {
         let (law, init) = build(opts(None, Some(v), None), 1.3);
         let r = simulate(&p, TensionForm::NoCompression, &law, &init, &tight()).unwrap();
         let t0 = r.trajectory[0].tension_n;
-        let closed = p.stiffness_n * 0.3 - p.damping_ns * v * 1.3 / 20.0;
+        let closed = p.tether.stiffness_n * 0.3 - p.tether.damping_ns * v * 1.3 / 20.0;
         assert_relative_eq!(t0, closed, max_relative = 1e-12);
         let slack = r
             .events
@@ -514,7 +514,10 @@ fn zero_damping_limited_law_starts_at_l0_without_a_jump() {
     // With C = 0 the plain law jumps at capture (length_jump ≠ 0); the limited law starts at L0
     // and reaches the jumped target within the limits instead, and still docks.
     let p = SystemParams {
-        damping_ns: 0.0,
+        tether: tether_sim::Tether {
+            damping_ns: 0.0,
+            ..tether_sim::Tether::default()
+        },
         ..SystemParams::table1()
     };
     for factor in [0.85, 1.3] {
