@@ -1,7 +1,10 @@
 //! Exit codes and the error type that carries one: 0 success, 1 a run or check that failed,
-//! 2 invalid input, 3 an infeasible optimisation.
+//! 2 invalid input, 3 an infeasible optimisation; and messages on stderr that never panic.
 
 use std::fmt;
+use std::io::Write;
+
+use tether_optim::Status;
 
 /// Invalid input: a malformed file, a missing or unknown key, a value out of range.
 pub const INVALID_INPUT: u8 = 2;
@@ -45,7 +48,26 @@ impl fmt::Display for Exit {
 
 impl std::error::Error for Exit {}
 
-/// Invalid input from any displayable library error (its message names the field).
-pub fn invalid(e: impl fmt::Display) -> Exit {
-    Exit::input(e.to_string())
+/// Prints a line on stderr, prefixed `tether-opt: `. A failed write (a full or closed stderr)
+/// is ignored: the exit code is what a caller relies on.
+pub fn say(line: impl fmt::Display) {
+    let _ = writeln!(std::io::stderr(), "tether-opt: {line}");
+}
+
+/// The exit code of an optimisation's status (0 optimal, 3 infeasible, 1 not converged),
+/// printing the reason on stderr when it is not optimal.
+pub fn status_exit(name: &str, status: Status, message: Option<&str>) -> u8 {
+    let why = message.unwrap_or("no reason given");
+    match status {
+        Status::Optimal => 0,
+        Status::Infeasible => {
+            let why = why.strip_prefix("infeasible: ").unwrap_or(why);
+            say(format_args!("{name}: infeasible: {why}"));
+            INFEASIBLE
+        }
+        _ => {
+            say(format_args!("{name}: not converged: {why}"));
+            FAILED
+        }
+    }
 }

@@ -1,12 +1,14 @@
-//! The `tether-opt` command line: `simulate`, `solve`, `verify` and `pareto`.
+//! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto` and `schema`, a thin
+//! shell over `tether-api` (arguments, files, exit codes, plots).
 
-mod config;
-mod elastic;
 mod exit;
 mod figures;
+mod input;
 mod output;
 mod pareto;
 mod plot;
+mod progress;
+mod scenarios;
 mod simulate;
 mod solve;
 mod verify;
@@ -29,7 +31,8 @@ enum Command {
     /// Simulate one or more configs (rigid closed form or viscoelastic tether).
     ///
     /// With no config: the paper's Table 1, case (a). Several configs are run one after the
-    /// other and overlaid in the plot; the JSON is then a list.
+    /// other and overlaid in the plot; the JSON is then a list. A `solve` result is accepted:
+    /// its system and law are run.
     Simulate {
         /// Config files (JSON), or `-` for stdin.
         configs: Vec<String>,
@@ -58,23 +61,27 @@ enum Command {
         #[arg(long)]
         plot: Option<String>,
     },
-    /// Check a law over the whole manoeuvre: a simulate config (requirements in its `verify`
-    /// section) or a `solve` result.
+    /// Check laws over the whole manoeuvre: configs (requirements in their `verify` section)
+    /// or `solve` results.
     ///
-    /// Exit 0 when every requirement holds, 1 naming the first violated one with its time and
-    /// value, 2 for invalid input. Meant as a CI gate.
+    /// Exit 0 when every requirement of every file holds, 1 naming each file's first violated
+    /// one with its time and value, 2 for invalid input. Meant as a CI gate.
     Verify {
-        /// A config or a `solve` result (JSON), or `-` for stdin.
-        file: String,
-        /// Write the JSON report here instead of stdout.
+        /// Configs or `solve` results (JSON), or `-` for stdin.
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// Write the report here instead of stdout.
         #[arg(long)]
         out: Option<String>,
+        /// Report format.
+        #[arg(long, value_enum, default_value_t = verify::Format::Json)]
+        format: verify::Format,
     },
     /// The Pareto front of peak tension against work (thrust), progress on stderr.
     Pareto {
         /// Config file (JSON), or `-` for stdin; its `optimise.thrust_n` must be a range.
         config: Option<String>,
-        /// Number of points on the front (>= 2).
+        /// Number of points on the front (2 to 1000).
         #[arg(long, default_value_t = 20)]
         points: usize,
         /// Write the JSON result here instead of stdout.
@@ -84,21 +91,40 @@ enum Command {
         #[arg(long)]
         plot: Option<String>,
     },
+    /// Print the JSON Schema of a config (for editors and pre-flight validation).
+    Schema {
+        /// Write it here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+    },
 }
 
 fn main() -> ExitCode {
-    match run() {
+    output::install_signal_cleanup();
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            // Help and version go to stdout (exit 0), usage errors to stderr (exit 2); a
+            // failed write of either keeps the code.
+            let _ = e.print();
+            return ExitCode::from(if e.use_stderr() {
+                exit::INVALID_INPUT
+            } else {
+                0
+            });
+        }
+    };
+    match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             let code = e.downcast_ref::<Exit>().map_or(exit::FAILED, |x| x.code);
-            eprintln!("tether-opt: {e:#}");
+            exit::say(format_args!("{e:#}"));
             ExitCode::from(code)
         }
     }
 }
 
-fn run() -> anyhow::Result<u8> {
-    let cli = Cli::parse();
+fn run(cli: Cli) -> anyhow::Result<u8> {
     match cli.command {
         Command::Simulate {
             configs,
@@ -107,12 +133,19 @@ fn run() -> anyhow::Result<u8> {
             plot,
         } => simulate::run(&configs, out, csv, plot),
         Command::Solve { config, out, plot } => solve::run(config.as_deref(), out, plot),
-        Command::Verify { file, out } => verify::run(&file, out),
+        Command::Verify { files, out, format } => verify::run(&files, out, format),
         Command::Pareto {
             config,
             points,
             out,
             plot,
         } => pareto::run(config.as_deref(), points, out, plot),
+        Command::Schema { out } => {
+            output::write_all(&[output::Output {
+                path: out.unwrap_or_else(|| "-".into()),
+                contents: output::json(&tether_api::schema())?,
+            }])?;
+            Ok(0)
+        }
     }
 }

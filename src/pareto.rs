@@ -1,18 +1,11 @@
 //! `tether-opt pareto`: the front of peak tension against work (thrust), solved point by point
 //! in parallel, with a progress bar on stderr and an SVG plot.
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
-use serde_json::json;
-use tether_optim::Status;
-
-use crate::config::load_config;
-use crate::exit::Exit;
+use crate::exit::{self, say, status_exit, Exit};
+use crate::input::{api_exit, load_config};
 use crate::output::{self, Output};
-use crate::solve::{optim_exit, rigid_problem, status_exit};
+use crate::progress::{bar, Bar};
 use crate::{figures, plot};
-
-/// Most points a front may have (each is a certified solve of a few milliseconds).
-pub const MAX_POINTS: usize = 10_000;
 
 /// Runs `pareto` and returns the exit code: 0 when every point is optimal, 3 when the problem
 /// is infeasible, 1 when some point did not converge.
@@ -22,58 +15,50 @@ pub fn run(
     out: Option<String>,
     plot: Option<String>,
 ) -> anyhow::Result<u8> {
+    output::check_targets(&[("--out", out.as_deref()), ("--plot", plot.as_deref())])?;
     let (name, cfg) = load_config(config)?;
-    if !(2..=MAX_POINTS).contains(&points) {
-        return Err(Exit::input(format!(
-            "--points: must be in 2..={MAX_POINTS}, got {points}"
-        ))
-        .into());
-    }
-    if crate::elastic::is_viscoelastic(cfg.optimise.as_ref()) {
-        return Err(Exit::input(format!(
-            "{name}: optimise.model: pareto fronts are computed for the rigid tether; got \"viscoelastic\""
-        ))
-        .into());
-    }
-    let problem = rigid_problem(&name, &cfg)?;
-    let bar = ProgressBar::with_draw_target(Some(points as u64), ProgressDrawTarget::stderr());
-    if let Ok(style) = ProgressStyle::with_template("pareto {bar:40} {pos}/{len} points {elapsed}")
-    {
-        bar.set_style(style);
-    }
-    let front = tether_optim::pareto(&problem, points, &crate::elastic::Bar(&bar))
-        .map_err(|e| optim_exit(&name, e))?;
-    bar.finish_and_clear();
-    let work_per_newton = problem.system.debris_mass_kg
-        / (problem.system.tug_mass_kg + problem.system.debris_mass_kg)
-        * problem.system.initial_length_m;
-    let doc = json!({
-        "config": name,
-        "system": cfg.system,
-        "optimise": problem.settings,
-        "work_per_newton_j": work_per_newton,
-        "points": front,
-    });
+    let observer = Bar(bar("pareto {bar:40} {pos}/{len} points {elapsed}"));
+    let front = tether_api::pareto(&name, &cfg, points, &observer).map_err(|e| {
+        // The point count is a flag, not a config field.
+        if e.path().is_some_and(|p| *p == "points") {
+            Exit::input(format!("--points: {}", e.message()))
+        } else {
+            api_exit(&name, e)
+        }
+    })?;
+    drop(observer);
     let mut outputs = vec![Output {
         path: out.unwrap_or_else(|| "-".into()),
-        contents: output::json(&doc)?,
+        contents: output::json(&front)?,
     }];
     if let Some(path) = plot {
-        let svg =
-            plot::render_svg(&figures::pareto(&front)).map_err(|e| Exit::failed(e.to_string()))?;
+        let svg = plot::render_svg(&figures::pareto(&front.points))
+            .map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,
         });
     }
     output::write_all(&outputs)?;
-    let code = if front.iter().all(|s| s.status == Status::Optimal) {
-        0
-    } else if let Some(s) = front.iter().find(|s| s.status == Status::Infeasible) {
-        status_exit(&name, s.status, s.message.as_deref())
-    } else {
-        eprintln!("tether-opt: {name}: some points did not converge (see their `message`)");
-        crate::exit::FAILED
+    let code = match front.status() {
+        tether_optim::Status::Optimal => 0,
+        tether_optim::Status::Infeasible => {
+            let s = front
+                .points
+                .iter()
+                .find(|s| s.status == tether_optim::Status::Infeasible);
+            status_exit(
+                &name,
+                tether_optim::Status::Infeasible,
+                s.and_then(|s| s.message.as_deref()),
+            )
+        }
+        _ => {
+            say(format_args!(
+                "{name}: some points did not converge (see their `message`)"
+            ));
+            exit::FAILED
+        }
     };
     Ok(code)
 }

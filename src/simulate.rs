@@ -1,7 +1,7 @@
-//! `tether-opt simulate`: run one or more configs and write the JSON result, CSV and SVG.
+//! `tether-opt simulate`: run one or more documents and write the JSON result, CSV and SVG.
 
-use crate::config::load_config;
 use crate::exit::Exit;
+use crate::input::{api_exit, load_document};
 use crate::output::{self, Output};
 use crate::{figures, plot};
 
@@ -12,61 +12,35 @@ pub fn run(
     csv: Option<String>,
     plot: Option<String>,
 ) -> anyhow::Result<u8> {
-    let paths: Vec<Option<&str>> = if configs.is_empty() {
-        vec![None]
-    } else {
-        configs.iter().map(|s| Some(s.as_str())).collect()
-    };
+    output::check_targets(&[
+        ("--out", out.as_deref()),
+        ("--csv", csv.as_deref()),
+        ("--plot", plot.as_deref()),
+    ])?;
     // Parse and validate every input before running anything.
-    let mut inputs = Vec::new();
-    for p in paths {
-        let (name, cfg) = load_config(p)?;
-        let input = cfg
-            .sim_input()
-            .map_err(|e| Exit::input(format!("{name}: {e}")))?;
-        inputs.push((name, input));
+    let mut docs = Vec::new();
+    if configs.is_empty() {
+        docs.push((
+            "default".to_string(),
+            tether_api::Document::Config(Box::default()),
+        ));
+    }
+    for p in configs {
+        docs.push(load_document(p)?);
     }
     let mut runs = Vec::new();
-    for (name, i) in &inputs {
-        let r = tether_sim::simulate(&i.params, i.form, &i.law, &i.initial, &i.settings).map_err(
-            |e| match e {
-                tether_sim::SimError::IntegrationFailed { .. } => {
-                    Exit::failed(format!("{name}: {e}"))
-                }
-                _ => Exit::input(format!("{name}: {e}")),
-            },
-        )?;
-        runs.push((name.clone(), r));
+    for (name, doc) in &docs {
+        runs.push(tether_api::simulate(name, doc).map_err(|e| api_exit(name, e))?);
     }
-    let mut outputs = Vec::new();
-    let docs: Vec<serde_json::Value> = runs
-        .iter()
-        .zip(&inputs)
-        .map(|((name, r), (_, i))| {
-            serde_json::json!({
-                "config": name,
-                "input": {
-                    "system": i.params,
-                    "tension": i.form,
-                    "law": i.law_spec,
-                    "initial_state": i.initial,
-                    "simulation": i.settings,
-                },
-                "summary": r.summary,
-                "events": r.events,
-                "trajectory": r.trajectory,
-            })
-        })
-        .collect();
-    let json = if docs.len() == 1 {
-        output::json(&docs[0])?
+    let json = if runs.len() == 1 {
+        output::json(&runs[0])?
     } else {
-        output::json(&docs)?
+        output::json(&runs)?
     };
-    outputs.push(Output {
+    let mut outputs = vec![Output {
         path: out.unwrap_or_else(|| "-".into()),
         contents: json,
-    });
+    }];
     if let Some(path) = csv {
         let header = [
             "run",
@@ -78,7 +52,7 @@ pub fn run(
             "length_m",
             "tension_n",
         ];
-        let rows = runs.iter().enumerate().flat_map(|(k, (_, r))| {
+        let rows = runs.iter().enumerate().flat_map(|(k, r)| {
             r.trajectory.iter().map(move |s| {
                 vec![
                     k as f64,
@@ -98,7 +72,11 @@ pub fn run(
         });
     }
     if let Some(path) = plot {
-        let svg = plot::render_svg(&figures::simulation(&runs))
+        let named: Vec<(String, tether_sim::SimResult)> = runs
+            .iter()
+            .map(|r| (r.config.clone(), r.result()))
+            .collect();
+        let svg = plot::render_svg(&figures::simulation(&named))
             .map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,

@@ -226,7 +226,7 @@ fn invalid_inputs_exit_2_naming_the_field() {
             "simulation.step_s: must be",
         ),
         ("[1, 2]", "stdin: expected a JSON object at the top level"),
-        ("", "stdin: EOF while parsing"),
+        ("", "stdin: empty document: expected a JSON object"),
     ];
     for (input, expected) in cases {
         let o = run(&["simulate", "-"], input);
@@ -399,7 +399,7 @@ fn verify_exit_codes() {
         (r#"{"verify": "#, "stdin"),
         (
             r#"{"status": "infeasible", "law": null, "system": {}}"#,
-            "law: the result has no law",
+            "status: is \"infeasible\": verify gates on results whose status is \"optimal\"",
         ),
     ] {
         let o = run(&["verify", "-"], input);

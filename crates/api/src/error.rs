@@ -1,0 +1,126 @@
+//! The one error type of `tether-api`: invalid input (with the JSON path of the bad value), a
+//! run that could not complete, or a cancelled call.
+
+use tether_optim::OptimError;
+use tether_sim::{FieldPath, SimError};
+use thiserror::Error;
+
+/// Why a request produced no response. An infeasible or unconverged optimisation is *not* an
+/// error: it is a response whose `status` says so.
+#[non_exhaustive]
+#[derive(Debug, Clone, PartialEq, Error)]
+pub enum ApiError {
+    /// The input is malformed or a value is out of range. `path` is the JSON path of the bad
+    /// value in the request document (`system.tug_mass_kg`; empty: the document itself).
+    #[error("{}", join(path, message))]
+    Invalid {
+        /// Where.
+        path: FieldPath,
+        /// What is wrong, in words, with the value given.
+        message: String,
+    },
+    /// The input was valid but the run could not complete (an integration that failed, a
+    /// solver failure).
+    #[error("{message}")]
+    Failed {
+        /// Why, in words.
+        message: String,
+    },
+    /// The caller's observer asked the computation to stop.
+    #[error("cancelled")]
+    Cancelled,
+}
+
+fn join(path: &FieldPath, message: &str) -> String {
+    if path.is_root() {
+        message.to_string()
+    } else {
+        format!("{path}: {message}")
+    }
+}
+
+impl ApiError {
+    /// Invalid input at `path`.
+    pub fn invalid(path: impl Into<FieldPath>, message: impl Into<String>) -> Self {
+        Self::Invalid {
+            path: path.into(),
+            message: message.into(),
+        }
+    }
+
+    /// A failed run.
+    pub fn failed(message: impl Into<String>) -> Self {
+        Self::Failed {
+            message: message.into(),
+        }
+    }
+
+    /// The same error with its path seen from a document holding this input at `prefix`.
+    #[must_use]
+    pub fn within(self, prefix: impl Into<FieldPath>) -> Self {
+        match self {
+            Self::Invalid { path, message } => Self::Invalid {
+                path: path.within(prefix),
+                message,
+            },
+            other => other,
+        }
+    }
+
+    /// The JSON path of an invalid input (`None` for a failed or cancelled run).
+    pub fn path(&self) -> Option<&FieldPath> {
+        match self {
+            Self::Invalid { path, .. } => Some(path),
+            _ => None,
+        }
+    }
+
+    /// The message without the path.
+    pub fn message(&self) -> String {
+        match self {
+            Self::Invalid { message, .. } | Self::Failed { message } => message.clone(),
+            Self::Cancelled => "cancelled".into(),
+        }
+    }
+
+    /// Whether this is invalid input (exit 2, HTTP 422, `InvalidInput` in Python).
+    pub fn is_invalid(&self) -> bool {
+        matches!(self, Self::Invalid { .. })
+    }
+}
+
+impl From<SimError> for ApiError {
+    fn from(e: SimError) -> Self {
+        match e.field() {
+            Some(path) => {
+                let path = path.clone();
+                let full = e.to_string();
+                let prefix = format!("{path}: ");
+                let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
+                Self::Invalid { path, message }
+            }
+            None => Self::failed(e.to_string()),
+        }
+    }
+}
+
+impl From<OptimError> for ApiError {
+    fn from(e: OptimError) -> Self {
+        match e {
+            OptimError::InvalidSetting {
+                field,
+                value,
+                requirement,
+            } => Self::Invalid {
+                path: field,
+                message: format!("{requirement}, got {value}"),
+            },
+            OptimError::Sim(s) => s.into(),
+            OptimError::Cancelled => Self::Cancelled,
+            other => Self::failed(other.to_string()),
+        }
+    }
+}
+
+/// Result alias for this crate.
+pub type Result<T, E = ApiError> = std::result::Result<T, E>;

@@ -1,0 +1,44 @@
+//! `tether-api`: the requests every tether-opt front end shares — the CLI, the Python package
+//! and the HTTP service are thin shells over it.
+//!
+//! - [`Config`] / [`Document`]: the one config schema (sections `system`, `law`,
+//!   `initial_state`, `simulation`, `optimise`, `verify`), its defaults, strict parsing
+//!   ([`parse::document`]: one JSON object, no duplicate keys, nothing after it) and a `solve`
+//!   result read back as an input.
+//! - Operations, request in, response out: [`simulate`], [`solve`], [`verify`], [`pareto`].
+//!   Each response serialises to exactly the JSON the CLI prints.
+//! - [`ApiError`]: invalid input with the JSON path of the bad value, a failed run, or a
+//!   cancelled call. An infeasible optimisation is a response, not an error.
+//! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input.
+//!
+//! ```
+//! use tether_api::{solve, Document, verify};
+//! let cfg = tether_api::Config::from_bytes(br#"{"optimise": {"terms": 8}}"#)?;
+//! let law = solve("example", &cfg, &tether_optim::Silent)?;
+//! // The result is a valid input to verify (and to simulate).
+//! let doc = Document::from_value(serde_json::to_value(&law).unwrap())?;
+//! assert!(verify("example", &doc, &tether_optim::Silent)?.ok());
+//! # Ok::<(), tether_api::ApiError>(())
+//! ```
+
+mod config;
+mod error;
+mod input;
+pub mod limits;
+mod pareto;
+pub mod parse;
+mod schema;
+mod simulate;
+mod solve;
+mod verify;
+
+pub use config::{Config, Document, Optimise, SolveResult};
+pub use error::{ApiError, Result};
+pub use input::SimInput;
+pub use pareto::{pareto, ParetoResponse};
+pub use schema::schema;
+pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
+pub use solve::{
+    scenario_runs, solve, DesignSolve, RigidSolve, ScenarioRuns, SolveResponse, ThresholdSolve,
+};
+pub use verify::{verify, RigidReport, ScenarioReport, ScenarioViolation, VerifyReport};

@@ -1,0 +1,249 @@
+//! The `solve` operation: the rigid optimiser, or with `"model": "viscoelastic"` the least
+//! thrust of a law over capture scenarios (`min_thrust`) or a feedforward design
+//! (`peak_tension`). The response is a valid `simulate` and `verify` input.
+
+use schemars::JsonSchema;
+use serde::Serialize;
+use tether_optim::{
+    Design, ElasticObjective, ElasticSettings, Observer, OptimiseSettings, Problem, Solution,
+    Status, Threshold,
+};
+use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
+
+use crate::config::{Config, Optimise};
+use crate::error::{ApiError, Result};
+use crate::input::{self, optimise_error};
+use crate::limits::{self, MAX_SCENARIOS};
+
+/// A rigid solve: every field of [`Solution`], then the config name, the system (with the
+/// solution's thrust) and the settings used.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct RigidSolve {
+    /// The solution.
+    #[serde(flatten)]
+    pub solution: Solution,
+    /// The config's name.
+    pub config: String,
+    /// The system, its `thrust_n` the solution's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: OptimiseSettings,
+}
+
+/// A least-thrust search over capture scenarios.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct ThresholdSolve {
+    /// The threshold.
+    #[serde(flatten)]
+    pub threshold: Threshold,
+    /// The law whose threshold this is.
+    pub law: LawSpec,
+    /// The config's name.
+    pub config: String,
+    /// The system, its `thrust_n` the threshold.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+}
+
+/// A feedforward design over capture scenarios.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct DesignSolve {
+    /// The design.
+    #[serde(flatten)]
+    pub design: Design,
+    /// The config's name.
+    pub config: String,
+    /// The system, its `thrust_n` the design's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+}
+
+/// The response of `solve`, by what was solved.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[serde(untagged)]
+pub enum SolveResponse {
+    /// The rigid optimiser.
+    Rigid(Box<RigidSolve>),
+    /// `min_thrust` over scenarios.
+    Threshold(Box<ThresholdSolve>),
+    /// `peak_tension` design over scenarios.
+    Design(Box<DesignSolve>),
+}
+
+impl SolveResponse {
+    /// How the solve ended.
+    pub fn status(&self) -> Status {
+        match self {
+            Self::Rigid(r) => r.solution.status,
+            Self::Threshold(t) => t.threshold.status,
+            Self::Design(d) => d.design.status,
+        }
+    }
+
+    /// Why it ended so (set unless optimal).
+    pub fn message(&self) -> Option<&str> {
+        match self {
+            Self::Rigid(r) => r.solution.message.as_deref(),
+            Self::Threshold(t) => t.threshold.message.as_deref(),
+            Self::Design(d) => d.design.message.as_deref(),
+        }
+    }
+
+    /// The law and thrust found, when there is one.
+    pub fn law_and_thrust(&self) -> Option<(&LawSpec, f64)> {
+        match self {
+            Self::Rigid(r) => r.solution.law.as_ref().zip(r.solution.thrust_n),
+            Self::Threshold(t) => Some(&t.law).zip(t.threshold.thrust_n),
+            Self::Design(d) => d.design.law.as_ref().zip(d.design.thrust_n),
+        }
+    }
+}
+
+/// The rigid problem of a config: its `system` (its thrust ignored: the settings decide it)
+/// and its rigid `optimise` settings.
+pub fn rigid_problem(cfg: &Config, settings: &OptimiseSettings) -> Result<Problem> {
+    let system = input::system(&cfg.system)?;
+    let problem = Problem {
+        system,
+        settings: settings.clone(),
+    };
+    problem.validate().map_err(|e| optimise_error(e, false))?;
+    Ok(problem)
+}
+
+/// The validated system and elastic settings of a config.
+pub fn elastic_settings(
+    cfg: &Config,
+    s: &ElasticSettings,
+) -> Result<(SystemParams, ElasticSettings)> {
+    let system = input::system(&cfg.system)?;
+    if let Some(list) = &s.scenarios {
+        limits::check_len(
+            "scenarios",
+            list.len(),
+            MAX_SCENARIOS,
+            "each is simulated under each tension form at every candidate",
+        )
+        .map_err(|e| e.within("optimise"))?;
+    }
+    if let Some(law) = &s.law {
+        input::law_size(law).map_err(|e| e.within("optimise.law"))?;
+    }
+    s.validate(&system).map_err(|e| optimise_error(e, true))?;
+    Ok((system, s.clone()))
+}
+
+/// Runs `solve` on a config named `name`; `observer` hears of progress and may cancel.
+/// Infeasible and unconverged solves are responses (see [`SolveResponse::status`]).
+///
+/// ```
+/// use tether_api::{solve, Config};
+/// let r = solve("default", &Config::default(), &tether_optim::Silent)?;
+/// assert_eq!(r.status(), tether_optim::Status::Optimal);
+/// # Ok::<(), tether_api::ApiError>(())
+/// ```
+pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveResponse> {
+    let optimise = cfg
+        .optimise
+        .clone()
+        .unwrap_or_else(|| Optimise::Rigid(OptimiseSettings::default()));
+    match optimise {
+        Optimise::Rigid(settings) => {
+            let problem = rigid_problem(cfg, &settings)?;
+            let solution = tether_optim::solve(&problem).map_err(|e| optimise_error(e, false))?;
+            let mut system = cfg.system;
+            if let Some(f) = solution.thrust_n {
+                system.thrust_n = f;
+            }
+            Ok(SolveResponse::Rigid(Box::new(RigidSolve {
+                solution,
+                config: name.to_string(),
+                system,
+                optimise: problem.settings,
+            })))
+        }
+        Optimise::Viscoelastic(s) => {
+            let (system, s) = elastic_settings(cfg, &s)?;
+            let mut out_system = cfg.system;
+            match s.objective {
+                ElasticObjective::MinThrust => {
+                    let Some(law) = s.law.clone() else {
+                        return Err(ApiError::invalid(
+                            "optimise.law",
+                            "missing: min_thrust needs the law whose threshold is sought",
+                        ));
+                    };
+                    let t = tether_optim::min_thrust(&system, &law, &s, observer)
+                        .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = t.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    Ok(SolveResponse::Threshold(Box::new(ThresholdSolve {
+                        threshold: t,
+                        law,
+                        config: name.to_string(),
+                        system: out_system,
+                        optimise: s,
+                    })))
+                }
+                ElasticObjective::PeakTension => {
+                    let d = tether_optim::design(&system, &s, observer)
+                        .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = d.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    Ok(SolveResponse::Design(Box::new(DesignSolve {
+                        design: d,
+                        config: name.to_string(),
+                        system: out_system,
+                        optimise: s,
+                    })))
+                }
+            }
+        }
+    }
+}
+
+/// One capture scenario simulated under each tension form, for a figure.
+#[derive(Debug, Clone)]
+pub struct ScenarioRuns {
+    /// Scenario name.
+    pub name: String,
+    /// x1(0) (m).
+    pub tug_position_m: f64,
+    /// One run per tension form.
+    pub runs: Vec<(TensionForm, SimResult)>,
+}
+
+/// Simulates `law` at `thrust` in every scenario × form of `s` with the settings' integrator
+/// (the runs a scenario figure draws).
+pub fn scenario_runs(
+    system: &SystemParams,
+    law: &LawSpec,
+    thrust: f64,
+    s: &ElasticSettings,
+) -> Result<Vec<ScenarioRuns>> {
+    let base = system.with_thrust(thrust);
+    let set = s.sim_settings();
+    let mut out = Vec::new();
+    for sc in s.scenario_list(system) {
+        let p = sc.system(&base);
+        let init = sc.initial_state();
+        let built = LengthLaw::build(law, &p, &init)
+            .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
+        let mut runs = Vec::new();
+        for form in s.tension.list() {
+            let r = tether_sim::simulate(&p, form, &built, &init, &set)
+                .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
+            runs.push((form, r));
+        }
+        out.push(ScenarioRuns {
+            name: sc.name.clone(),
+            tug_position_m: sc.tug_position_m,
+            runs,
+        });
+    }
+    Ok(out)
+}

@@ -1,0 +1,394 @@
+//! The `verify` operation: a law checked over the whole manoeuvre against requirements —
+//! exact extrema of the rigid closed form, or every capture scenario × tension form on the
+//! viscoelastic tether. A config's `verify` section or a `solve` result's `optimise` section
+//! says what is required.
+
+use schemars::JsonSchema;
+use serde::Serialize;
+use tether_optim::{
+    first_violation, Check, ElasticSettings, Observer, Requirements, ScenarioOutcome, Status,
+};
+use tether_sim::{LawSpec, SystemParams, TensionForm};
+
+use crate::config::{Document, Optimise, SolveResult};
+use crate::error::{ApiError, Result};
+use crate::input::{self, optimise_error, relabel};
+use crate::solve::elastic_settings;
+
+/// A rigid check: the requirements and the outcome of each.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct RigidReport {
+    /// The config's name.
+    pub config: String,
+    /// Every requirement holds.
+    pub ok: bool,
+    /// The model the requirements were checked against: `rigid` (exact extrema of eq. (10)).
+    pub model: String,
+    /// What was required.
+    pub requirements: Requirements,
+    /// Where the requirements came from.
+    pub requirements_from: String,
+    /// The thrust of the check (N).
+    pub thrust_n: f64,
+    /// The law checked.
+    pub law: LawSpec,
+    /// The earliest failing check.
+    pub first_violation: Option<Check>,
+    /// Every check, failing ones first.
+    pub checks: Vec<Check>,
+}
+
+/// The first failure of a scenario check.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct ScenarioViolation {
+    /// Scenario name.
+    pub scenario: String,
+    /// Tension form of the failing run.
+    pub tension: TensionForm,
+    /// Which requirement.
+    pub requirement: String,
+    /// When it is first broken (s).
+    pub time_s: f64,
+    /// The offending value.
+    pub value: f64,
+    /// The limit it broke.
+    pub limit: f64,
+    /// In words.
+    pub message: String,
+}
+
+/// A check over capture scenarios on the viscoelastic tether.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct ScenarioReport {
+    /// The config's name.
+    pub config: String,
+    /// Every scenario × form passes.
+    pub ok: bool,
+    /// The model: `viscoelastic`.
+    pub model: String,
+    /// Where the requirements came from.
+    pub requirements_from: String,
+    /// The thrust of the check (N).
+    pub thrust_n: f64,
+    /// The law checked.
+    pub law: LawSpec,
+    /// The earliest failure.
+    pub first_violation: Option<ScenarioViolation>,
+    /// Every run's outcome.
+    pub scenarios: Vec<ScenarioOutcome>,
+}
+
+/// The response of `verify`.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[serde(untagged)]
+pub enum VerifyReport {
+    /// Against the rigid tether.
+    Rigid(Box<RigidReport>),
+    /// Against capture scenarios on the viscoelastic tether.
+    Scenarios(Box<ScenarioReport>),
+}
+
+impl VerifyReport {
+    /// Every requirement holds.
+    pub fn ok(&self) -> bool {
+        match self {
+            Self::Rigid(r) => r.ok,
+            Self::Scenarios(s) => s.ok,
+        }
+    }
+
+    /// The name of the checked document.
+    pub fn config(&self) -> &str {
+        match self {
+            Self::Rigid(r) => &r.config,
+            Self::Scenarios(s) => &s.config,
+        }
+    }
+
+    /// One line per requirement checked: (requirement, passed, message). For scenarios, one
+    /// per scenario × form.
+    pub fn cases(&self) -> Vec<(String, bool, String)> {
+        match self {
+            Self::Rigid(r) => r
+                .checks
+                .iter()
+                .map(|c| {
+                    let msg = if c.ok {
+                        format!("holds: worst value {} at t = {} s (limit {})", c.value, c.time_s, c.limit)
+                    } else {
+                        format!(
+                            "first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
+                            c.first_failure_s.unwrap_or(c.time_s),
+                            c.value,
+                            c.time_s,
+                            c.limit
+                        )
+                    };
+                    (c.requirement.clone(), c.ok, msg)
+                })
+                .collect(),
+            Self::Scenarios(s) => s
+                .scenarios
+                .iter()
+                .map(|o| {
+                    let name = format!("scenario {} ({})", o.scenario, o.tension.name());
+                    match o.first_violation() {
+                        None => (name, true, "every requirement holds".into()),
+                        Some(v) => (
+                            name,
+                            false,
+                            format!("{} (requirement {})", v.message, v.requirement.name()),
+                        ),
+                    }
+                })
+                .collect(),
+        }
+    }
+
+    /// The first failure in words, or `None` when all hold.
+    pub fn failure(&self) -> Option<String> {
+        match self {
+            Self::Rigid(r) => r.first_violation.as_ref().map(|c| {
+                format!(
+                    "{} — first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
+                    c.requirement,
+                    c.first_failure_s.unwrap_or(c.time_s),
+                    c.value,
+                    c.time_s,
+                    c.limit
+                )
+            }),
+            Self::Scenarios(s) => s.first_violation.as_ref().map(|v| {
+                format!(
+                    "scenario {} under {}: {} (requirement {})",
+                    v.scenario,
+                    v.tension.name(),
+                    v.message,
+                    v.requirement
+                )
+            }),
+        }
+    }
+}
+
+/// Checks requirements are meaningful for a gate (paths relative to the requirements).
+fn check_requirements(r: &Requirements) -> Result<()> {
+    if !(r.min_tension_n.is_finite() && r.min_tension_n >= 0.0) {
+        return Err(ApiError::invalid(
+            "min_tension_n",
+            format!(
+                "must be finite and >= 0 N (a tether that pushes is slack), got {}",
+                r.min_tension_n
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn rigid(
+    name: &str,
+    system: &SystemParams,
+    law: &LawSpec,
+    requirements: Requirements,
+    section: &str,
+    origin: String,
+) -> Result<VerifyReport> {
+    check_requirements(&requirements).map_err(|e| e.within(section))?;
+    if !law.is_series() {
+        return Err(ApiError::invalid(
+            "law.family",
+            format!(
+                "verify checks {} against the rigid tether only for cosine-series laws; give an \
+                 optimise section with \"model\": \"viscoelastic\" and scenarios to check it \
+                 against the elastic tether",
+                law.family_name()
+            ),
+        ));
+    }
+    input::law_size(law).map_err(|e| e.within("law"))?;
+    let v = tether_optim::verify(system, law, &requirements)
+        .map_err(|e| relabel(ApiError::from(e), "requirements", section))?;
+    Ok(VerifyReport::Rigid(Box::new(RigidReport {
+        config: name.to_string(),
+        ok: v.ok,
+        model: "rigid".into(),
+        requirements,
+        requirements_from: origin,
+        thrust_n: system.thrust_n,
+        law: law.clone(),
+        first_violation: v.first_violation,
+        checks: v.checks,
+    })))
+}
+
+fn scenarios(
+    name: &str,
+    system: &SystemParams,
+    law: &LawSpec,
+    s: &ElasticSettings,
+    law_path: &str,
+    origin: String,
+) -> Result<VerifyReport> {
+    input::law_size(law).map_err(|e| e.within(law_path))?;
+    let outcomes = tether_optim::evaluate(system, law, s).map_err(|e| {
+        let e = optimise_error(e, false);
+        relabel(e, "law", law_path)
+    })?;
+    let first = first_violation(&outcomes).map(|(o, v)| ScenarioViolation {
+        scenario: o.scenario.clone(),
+        tension: o.tension,
+        requirement: v.requirement.name().to_string(),
+        time_s: v.time_s,
+        value: v.value,
+        limit: v.limit,
+        message: v.message.clone(),
+    });
+    Ok(VerifyReport::Scenarios(Box::new(ScenarioReport {
+        config: name.to_string(),
+        ok: first.is_none(),
+        model: "viscoelastic".into(),
+        requirements_from: origin,
+        thrust_n: system.thrust_n,
+        law: law.clone(),
+        first_violation: first,
+        scenarios: outcomes,
+    })))
+}
+
+fn from_result(name: &str, r: &SolveResult) -> Result<VerifyReport> {
+    if r.status != Status::Optimal {
+        return Err(ApiError::invalid(
+            "status",
+            format!(
+                "is {}: verify gates on results whose status is \"optimal\"; to check this law \
+                 anyway, put it in a config's `law` section",
+                serde_json::to_value(r.status).unwrap_or_default()
+            ),
+        ));
+    }
+    let Some(law) = &r.law else {
+        return Err(ApiError::invalid(
+            "law",
+            "missing: an optimal result holds its law",
+        ));
+    };
+    let system = input::system(&r.system)?;
+    // `solve` writes the thrust twice (top level and `system`); a hand edit of one of them
+    // must not go unnoticed: which one was meant cannot be guessed.
+    if let Some(f) = r.thrust_n {
+        if (f - system.thrust_n).abs() > 1e-12 * f.abs().max(1.0) {
+            return Err(ApiError::invalid(
+                "thrust_n",
+                format!(
+                    "{f} disagrees with system.thrust_n = {}; set both to the thrust to verify",
+                    system.thrust_n
+                ),
+            ));
+        }
+    }
+    let Some(optimise) = &r.optimise else {
+        return Err(ApiError::invalid(
+            "optimise",
+            "missing: a result holds the settings it was solved for, and they are the \
+             requirements a check uses",
+        ));
+    };
+    match optimise {
+        Optimise::Rigid(o) => {
+            o.validate().map_err(|e| optimise_error(e, false))?;
+            let req = Requirements {
+                min_tension_n: o.min_tension_n,
+                reel_in_only: o.reel_in_only,
+                max_reel_speed_mps: o.max_reel_speed_mps,
+                max_reel_accel_mps2: o.max_reel_accel_mps2,
+            };
+            rigid(
+                name,
+                &system,
+                law,
+                req,
+                "optimise",
+                "the result's optimise section, checked against the rigid tether (the model it \
+                 was solved for)"
+                    .into(),
+            )
+        }
+        Optimise::Viscoelastic(s) => {
+            let cfg = crate::Config {
+                system,
+                ..crate::Config::default()
+            };
+            let (system, s) = elastic_settings(&cfg, s)?;
+            scenarios(
+                name,
+                &system,
+                law,
+                &s,
+                "law",
+                "the result's optimise section, checked on the viscoelastic tether in every \
+                 scenario × tension form"
+                    .into(),
+            )
+        }
+    }
+}
+
+/// Runs `verify` on a document named `name`: a config (its `law` against its `verify`
+/// section, or with a viscoelastic `optimise` section against its scenarios) or a `solve`
+/// result (its law against the settings it was solved for).
+///
+/// ```
+/// use tether_api::{verify, Document};
+/// let doc = Document::from_bytes(br#"{"law": {"family": "odd_cosine", "coefficients": [0.6, 0.4]}}"#)?;
+/// let r = verify("fig3", &doc, &tether_optim::Silent)?;
+/// assert!(!r.ok()); // Fig. 3: a1 = 0.6 lets the tension reach zero at 46.32 s
+/// # Ok::<(), tether_api::ApiError>(())
+/// ```
+pub fn verify(name: &str, doc: &Document, _observer: &dyn Observer) -> Result<VerifyReport> {
+    let cfg = match doc {
+        Document::Result(r) => return from_result(name, r),
+        Document::Config(c) => c,
+    };
+    let system = input::system(&cfg.system)?;
+    if let Some(Optimise::Viscoelastic(s)) = &cfg.optimise {
+        let (system, s) = elastic_settings(cfg, s)?;
+        // The config's law, else the one its optimise section names (a min_thrust config).
+        let (law, law_path) =
+            match (&cfg.law, &s.law) {
+                (Some(l), _) => (l.clone(), "law"),
+                (None, Some(l)) => (l.clone(), "optimise.law"),
+                (None, None) => return Err(ApiError::invalid(
+                    "law",
+                    "missing: verify needs the law to check (a `law` section, or `optimise.law`)",
+                )),
+            };
+        return scenarios(
+            name,
+            &system,
+            &law,
+            &s,
+            law_path,
+            "the config's optimise section, checked on the viscoelastic tether in every \
+             scenario × tension form"
+                .into(),
+        );
+    }
+    let Some(law) = &cfg.law else {
+        return Err(ApiError::invalid(
+            "law",
+            "missing: verify needs the law to check",
+        ));
+    };
+    let (req, origin) = match &cfg.verify {
+        Some(r) => (
+            r.clone(),
+            "the config's verify section, checked against the rigid tether",
+        ),
+        None => (
+            Requirements::default(),
+            "the defaults (no verify section): T(t) > 0, no collision, boundary conditions, \
+             checked against the rigid tether",
+        ),
+    };
+    rigid(name, &system, law, req, "verify", origin.into())
+}
