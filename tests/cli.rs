@@ -619,3 +619,54 @@ fn review_guards() {
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("thrust_n: 1 disagrees with system.thrust_n"));
 }
+
+#[test]
+fn a_solve_result_is_a_simulate_input_and_schema_prints_the_json_schema() {
+    let dir = tmpdir("result-as-input");
+    let law = dir.join("law.json");
+    let o = run(&["solve", "--out", law.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(&["simulate", law.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    let cmp = &v["rigid_certificate"];
+    assert!(
+        f64_at(cmp, "elastic_peak_tension_n") > f64_at(cmp, "certified_peak_tension_n"),
+        "{cmp}"
+    );
+    let o = run(&["schema"], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = json(&o);
+    assert!(s["$schema"].as_str().unwrap().contains("json-schema.org"));
+    assert!(s["properties"]["optimise"].is_object());
+}
+
+#[test]
+fn verify_several_files_and_the_report_formats() {
+    let dir = tmpdir("verify-formats");
+    let good = dir.join("good.json");
+    let bad = dir.join("bad.json");
+    std::fs::write(
+        &good,
+        r#"{"law": {"family": "odd_cosine", "coefficients": [1.0]}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"law": {"family": "odd_cosine", "coefficients": [0.6, 0.4]}}"#,
+    )
+    .unwrap();
+    let files = [good.to_str().unwrap(), bad.to_str().unwrap()];
+    let o = run(&["verify", files[0], files[1], "--format", "github"], "");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        out.contains("::notice file=") && out.contains("::error file="),
+        "{out}"
+    );
+    let o = run(&["verify", files[0], "--format", "text"], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(": ok"));
+    let o = run(&["verify", files[0], files[1]], "");
+    assert_eq!(json(&o).as_array().unwrap().len(), 2);
+}
