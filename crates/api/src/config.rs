@@ -16,6 +16,10 @@ use crate::parse;
 #[derive(Debug, Clone, PartialEq, Default, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Config {
+    /// The JSON Schema this file follows (for editors' completion; `tether-opt schema` prints
+    /// it). Ignored by every operation.
+    #[serde(rename = "$schema", default, skip_serializing_if = "Option::is_none")]
+    pub schema: Option<String>,
     /// The two-body system (default: Table 1).
     #[serde(default)]
     pub system: SystemParams,
