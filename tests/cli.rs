@@ -575,11 +575,11 @@ fn invalid_scenarios_exit_2_naming_the_field() {
     }
 }
 
-/// Guards found by review: a second output that cannot be written leaves the first unwritten;
+/// Output and input guards: a second output that cannot be written leaves the first unwritten;
 /// an output step that would exhaust memory, an absurd `--points`, and a hand-edited result
 /// whose two thrusts disagree are invalid input (exit 2) rather than a crash or a wrong check.
 #[test]
-fn review_guards() {
+fn output_and_input_guards() {
     let d = tmpdir("guards");
     let out = d.join("s.json");
     let o = run(
