@@ -1,8 +1,8 @@
 //! The figures each command draws, built from results as [`plot::Figure`]s.
 
-use crate::plot::{Figure, HLine, LineStyle, Panel, Series, VLine};
+use crate::plot::{Figure, HLine, LineStyle, Marker, Panel, Series, Span, VLine};
 use tether_optim::{Problem, Solution};
-use tether_sim::{EventKind, Model, Rigid, SeriesLaw, SimResult};
+use tether_sim::{EventKind, Model, Rigid, Sample, SeriesLaw, SimResult, TensionForm};
 
 const STYLES: [LineStyle; 3] = [LineStyle::Solid, LineStyle::Dotted, LineStyle::Dashed];
 
@@ -13,94 +13,364 @@ pub fn stem(path: &str) -> String {
         .map_or_else(|| path.to_string(), |s| s.to_string_lossy().into_owned())
 }
 
+/// One simulation run to draw: its name and result, with the inputs the result does not carry.
+#[derive(Debug, Clone, Copy)]
+pub struct Run<'a> {
+    /// The config path (or any name); its file stem labels the run in overlays.
+    pub name: &'a str,
+    /// What the run produced.
+    pub result: &'a SimResult,
+    /// Thrust F of the run (N).
+    pub thrust_n: f64,
+    /// Initial tug position x1(0) of the run (m).
+    pub initial_tug_position_m: f64,
+}
+
+/// A number with at most `decimals` decimals, trailing zeros dropped (`150`, `1.3`, `0.05`).
+fn num(v: f64, decimals: usize) -> String {
+    let s = format!("{v:.decimals$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+/// A tension value for a label: whole newtons from 100 N up, else two decimals.
+fn newtons(v: f64) -> String {
+    if v.abs() >= 100.0 {
+        format!("{v:.0} N")
+    } else {
+        format!("{v:.2} N")
+    }
+}
+
+/// `f(sample)` at time `t`, linearly interpolated in the trajectory (clamped to its ends).
+fn at_time(traj: &[Sample], t: f64, f: impl Fn(&Sample) -> f64) -> f64 {
+    let i = traj.partition_point(|s| s.time_s < t);
+    match (i.checked_sub(1).and_then(|j| traj.get(j)), traj.get(i)) {
+        (Some(a), Some(b)) if b.time_s > a.time_s => {
+            let w = (t - a.time_s) / (b.time_s - a.time_s);
+            f(a) + w * (f(b) - f(a))
+        }
+        (_, Some(b)) => f(b),
+        (Some(a), None) => f(a),
+        (None, None) => f64::NAN,
+    }
+}
+
+/// Times in seconds as a list for a legend note: `13.2, 27.5 s`.
+fn time_list(ts: &[f64]) -> String {
+    let list: Vec<String> = ts.iter().map(|t| format!("{t:.1}")).collect();
+    format!("{} s", list.join(", "))
+}
+
 /// The figure that fits a set of simulation runs (one per config, overlaid): with the rigid
-/// model, L and T against t (the paper's Figs. 2–3); with the viscoelastic model, x1 and x2
-/// against t (Figs. 4–5) with the tension below. Collisions are marked.
-pub fn simulation(runs: &[(String, SimResult)]) -> Figure {
-    let short: Vec<(String, &SimResult)> = runs.iter().map(|(n, r)| (stem(n), r)).collect();
-    let runs = &short[..];
-    let rigid = runs.iter().all(|(_, r)| r.summary.model == Model::Rigid);
-    let style = |i: usize| STYLES[i % STYLES.len()];
-    let tag = |name: &str, what: &str| {
-        if runs.len() == 1 {
-            what.to_string()
+/// model, L and T against t (the paper's Figs. 2–3, tension by eq. (10)); with the viscoelastic
+/// model, x1 and x2 against t (Figs. 4–5, eqs. (24)–(26)) with the tension below.
+///
+/// The title carries F and x1(0) (per run in a legend note when the runs differ). Each run has
+/// its own colour. On the tension panel the peak and the minimum tension of each run are marked
+/// with their values and times, taken from the run's summary (located extrema, not the output
+/// samples), and its slack intervals are shaded. Collisions are thin grey vertical lines with a
+/// ring where the bodies meet and their times in the legend; docking is a labelled ring.
+pub fn simulation(runs: &[Run<'_>]) -> Figure {
+    let many = runs.len() > 1;
+    let names: Vec<String> = runs.iter().map(|r| stem(r.name)).collect();
+    let rigid = runs
+        .iter()
+        .all(|r| r.result.summary.model == Model::Rigid);
+    let tag = |i: usize, what: &str| {
+        if many {
+            format!("{what} ({})", names[i])
         } else {
-            format!("{what} ({name})")
+            what.to_string()
         }
     };
+    // Single run: the paper's black x1 and red x2; overlays: one colour per run.
+    let run_color = |i: usize| if many { i } else { 0 };
+    let other_color = |i: usize| if many { i } else { 2 };
+    let t_style = |i: usize| STYLES[i % STYLES.len()];
+
+    let series = |i: usize, f: &dyn Fn(&Sample) -> f64, what: &str, style: LineStyle| {
+        let r = runs[i].result;
+        Series::new(
+            tag(i, what),
+            r.trajectory.iter().map(|s| (s.time_s, f(s))).collect(),
+            style,
+        )
+    };
+
+    // ---- events: collisions, docking, slack, extrema ----
     let mut vlines = Vec::new();
-    for (name, r) in runs.iter() {
-        for e in r.events.iter().filter(|e| e.kind == EventKind::Collision) {
-            let label = if runs.len() == 1 {
-                format!("collision {:.1} s", e.time_s)
+    let mut top_markers = Vec::new();
+    let mut notes = Vec::new();
+    let mut spans = Vec::new();
+    let mut extrema = Vec::new();
+    let top_value = |s: &Sample| {
+        if rigid {
+            s.length_m
+        } else {
+            s.tug_position_m
+        }
+    };
+    for (i, run) in runs.iter().enumerate() {
+        let r = run.result;
+        let collisions: Vec<f64> = r
+            .events
+            .iter()
+            .filter(|e| e.kind == EventKind::Collision)
+            .map(|e| e.time_s)
+            .collect();
+        for &t in &collisions {
+            vlines.push(VLine {
+                label: String::new(),
+                x: t,
+            });
+            top_markers.push(Marker {
+                label: String::new(),
+                x: t,
+                y: at_time(&r.trajectory, t, top_value),
+                color: run_color(i),
+            });
+        }
+        if !collisions.is_empty() {
+            let what = if collisions.len() == 1 {
+                "collision (ring) at"
             } else {
-                format!("{name}: collision {:.1} s", e.time_s)
+                "collisions (rings) at"
             };
-            vlines.push(VLine { label, x: e.time_s });
+            let note = format!("{what} {}", time_list(&collisions));
+            notes.push(if many {
+                format!("{}: {note}", names[i])
+            } else {
+                note
+            });
+        }
+        if let Some(d) = &r.summary.docking {
+            top_markers.push(Marker {
+                label: tag(
+                    i,
+                    &format!(
+                        "docked {:.2} s, {} m/s",
+                        d.time_s,
+                        num(d.relative_speed_mps, 3)
+                    ),
+                ),
+                x: d.time_s,
+                y: at_time(&r.trajectory, d.time_s, top_value),
+                color: run_color(i),
+            });
+        }
+        for iv in &r.summary.slack_intervals {
+            spans.push(Span {
+                label: tag(i, if rigid { "T < 0 needed" } else { "slack" }),
+                start: iv[0],
+                end: iv[1],
+                color: if many { i } else { 5 },
+            });
+        }
+        let s = &r.summary;
+        extrema.push(Marker {
+            label: tag(
+                i,
+                &format!(
+                    "peak {} at {:.2} s",
+                    newtons(s.peak_tension_n),
+                    s.peak_tension_time_s
+                ),
+            ),
+            x: s.peak_tension_time_s,
+            y: s.peak_tension_n,
+            color: run_color(i),
+        });
+        extrema.push(Marker {
+            label: tag(
+                i,
+                &format!(
+                    "min {} at {:.2} s",
+                    newtons(s.min_tension_n),
+                    s.min_tension_time_s
+                ),
+            ),
+            x: s.min_tension_time_s,
+            y: s.min_tension_n,
+            color: run_color(i),
+        });
+    }
+
+    // ---- title: F and x1(0), common or per run ----
+    let model = if rigid {
+        "rigid tether"
+    } else {
+        "viscoelastic tether"
+    };
+    let same = |f: &dyn Fn(&Run<'_>) -> f64| runs.windows(2).all(|w| f(&w[0]) == f(&w[1]));
+    let mut title = format!("tether-opt simulate: {model}");
+    let mut params = Vec::new();
+    if let Some(first) = runs.first() {
+        if same(&|r| r.thrust_n) {
+            title.push_str(&format!(", F = {} N", num(first.thrust_n, 3)));
+        } else {
+            params.push("F");
+        }
+        if same(&|r| r.initial_tug_position_m) {
+            title.push_str(&format!(
+                ", x1(0) = {} m",
+                num(first.initial_tug_position_m, 3)
+            ));
+        } else {
+            params.push("x1(0)");
         }
     }
-    let series = |f: &dyn Fn(&tether_sim::Sample) -> f64, what: &str| -> Vec<Series> {
-        runs.iter()
-            .enumerate()
-            .map(|(i, (name, r))| Series {
-                label: tag(name, what),
-                points: r.trajectory.iter().map(|s| (s.time_s, f(s))).collect(),
-                style: style(i),
-            })
-            .collect()
+    let mut run_notes: Vec<String> = Vec::new();
+    if !params.is_empty() {
+        for (i, r) in runs.iter().enumerate() {
+            let mut parts = Vec::new();
+            if params.contains(&"F") {
+                parts.push(format!("F = {} N", num(r.thrust_n, 3)));
+            }
+            if params.contains(&"x1(0)") {
+                parts.push(format!("x1(0) = {} m", num(r.initial_tug_position_m, 3)));
+            }
+            run_notes.push(format!("{}: {}", names[i], parts.join(", ")));
+        }
+    }
+    run_notes.extend(notes);
+
+    let tension = Panel {
+        title: if rigid {
+            "Tension force T(t), rigid tether (eq. 10)".into()
+        } else {
+            "Tether tension T(t)".into()
+        },
+        x_label: "t, s".into(),
+        y_label: "tension T, N".into(),
+        series: (0..runs.len())
+            .map(|i| series(i, &|s| s.tension_n, "T", t_style(i)).with_color(run_color(i)))
+            .collect(),
+        hlines: vec![HLine {
+            label: "T = 0".into(),
+            y: 0.0,
+        }],
+        vlines: vlines.clone(),
+        spans,
+        markers: extrema,
+        notes: Vec::new(),
     };
-    if rigid {
-        let length = Panel {
+    let top = if rigid {
+        Panel {
             title: "Tether length control law L(t)".into(),
             x_label: "t, s".into(),
-            y_label: "L, m".into(),
-            series: series(&|s| s.length_m, "L"),
+            y_label: "length L, m".into(),
+            series: (0..runs.len())
+                .map(|i| series(i, &|s| s.length_m, "L", t_style(i)).with_color(run_color(i)))
+                .collect(),
+            vlines,
+            markers: top_markers,
+            notes: run_notes,
             ..Panel::default()
-        };
-        let tension = Panel {
-            title: "Tension force T(t), rigid tether (eq. 10)".into(),
-            x_label: "t, s".into(),
-            y_label: "T, N".into(),
-            series: series(&|s| s.tension_n, "T"),
-            hlines: vec![HLine {
-                label: "T = 0".into(),
-                y: 0.0,
-            }],
-            vlines: vlines.clone(),
-        };
-        Figure::new("tether-opt simulate: rigid tether")
-            .panel(length)
-            .panel(tension)
-    } else {
-        let mut pos = series(&|s| s.tug_position_m, "x1 (tug)");
-        let mut deb = series(&|s| s.debris_position_m, "x2 (debris)");
-        for s in &mut deb {
-            s.style = LineStyle::Dashed;
         }
-        pos.append(&mut deb);
-        let positions = Panel {
+    } else {
+        let mut pos: Vec<Series> = (0..runs.len())
+            .map(|i| {
+                series(i, &|s| s.tug_position_m, "x1 (tug)", LineStyle::Solid)
+                    .with_color(run_color(i))
+            })
+            .collect();
+        pos.extend((0..runs.len()).map(|i| {
+            series(i, &|s| s.debris_position_m, "x2 (debris)", LineStyle::Dashed)
+                .with_color(other_color(i))
+        }));
+        Panel {
             title: "Coordinates x1 (tug) and x2 (debris)".into(),
             x_label: "t, s".into(),
-            y_label: "x, m".into(),
+            y_label: "position x1, x2, m".into(),
             series: pos,
-            hlines: vec![],
-            vlines: vlines.clone(),
-        };
-        let tension = Panel {
-            title: "Tether tension".into(),
+            vlines,
+            markers: top_markers,
+            notes: run_notes,
+            ..Panel::default()
+        }
+    };
+    Figure::new(title).panel(top).panel(tension)
+}
+
+/// The capture-scenario figure of a viscoelastic `solve`/`verify`: one panel per scenario
+/// `(name, x1(0) in m, runs)`, each run `(tension form, result)`; the separation x1 − x2 of every
+/// form, the commanded length L of the first, the contact line x1 − x2 = 0, and collisions as
+/// rings on the separation curve with their times in the legend.
+// Not called yet: `solve`/`verify` draw their scenario figure themselves for now.
+#[cfg_attr(not(test), allow(dead_code))]
+pub fn scenarios(title: &str, panels: &[(String, f64, Vec<(TensionForm, &SimResult)>)]) -> Figure {
+    let mut fig = Figure::new(title);
+    fig.columns = 2;
+    fig.panel_width = 560;
+    fig.panel_height = 300;
+    for (name, x1_0, runs) in panels {
+        let mut panel = Panel {
+            title: format!("scenario {name}: x1(0) = {} m", num(*x1_0, 3)),
             x_label: "t, s".into(),
-            y_label: "T, N".into(),
-            series: series(&|s| s.tension_n, "T"),
+            y_label: "separation x1 − x2 and L, m".into(),
             hlines: vec![HLine {
-                label: "T = 0".into(),
+                label: "contact (x1 = x2)".into(),
                 y: 0.0,
             }],
-            vlines,
+            ..Panel::default()
         };
-        Figure::new("tether-opt simulate: viscoelastic tether")
-            .panel(positions)
-            .panel(tension)
+        let sep = |s: &Sample| s.tug_position_m - s.debris_position_m;
+        for (k, (form, r)) in runs.iter().enumerate() {
+            panel.series.push(
+                Series::new(
+                    format!("x1 − x2 ({})", form.name()),
+                    r.trajectory.iter().map(|s| (s.time_s, sep(s))).collect(),
+                    if k == 0 {
+                        LineStyle::Solid
+                    } else {
+                        LineStyle::Dotted
+                    },
+                )
+                .with_color(k),
+            );
+            if k == 0 {
+                panel.series.push(
+                    Series::new(
+                        "L (commanded)",
+                        r.trajectory.iter().map(|s| (s.time_s, s.length_m)).collect(),
+                        LineStyle::Dashed,
+                    )
+                    .with_color(2),
+                );
+            }
+            let collisions: Vec<f64> = r
+                .events
+                .iter()
+                .filter(|e| e.kind == EventKind::Collision)
+                .map(|e| e.time_s)
+                .collect();
+            for &t in &collisions {
+                panel.vlines.push(VLine {
+                    label: String::new(),
+                    x: t,
+                });
+                panel.markers.push(Marker {
+                    label: String::new(),
+                    x: t,
+                    y: at_time(&r.trajectory, t, sep),
+                    color: k,
+                });
+            }
+            if !collisions.is_empty() {
+                panel.notes.push(format!(
+                    "{}: collisions at {}",
+                    form.name(),
+                    time_list(&collisions)
+                ));
+            }
+        }
+        fig = fig.panel(panel);
     }
+    fig
 }
 
 /// Points of the `solve` figure's curves.
@@ -131,7 +401,7 @@ pub fn solution(problem: &Problem, sol: &Solution) -> Result<Figure, tether_sim:
     let length = Panel {
         title: format!("Optimal length law L(t), {} family", spec.family_name()),
         x_label: "t, s".into(),
-        y_label: "L, m".into(),
+        y_label: "length L, m".into(),
         series: vec![curve("L", &|t| law.eval(t).l)],
         ..Panel::default()
     };
@@ -145,7 +415,7 @@ pub fn solution(problem: &Problem, sol: &Solution) -> Result<Figure, tether_sim:
     let rate = Panel {
         title: "Reel rate dL/dt".into(),
         x_label: "t, s".into(),
-        y_label: "dL/dt, m/s".into(),
+        y_label: "reel rate dL/dt, m/s".into(),
         series: vec![curve("dL/dt", &|t| law.eval(t).ldot)],
         hlines: rate_lines,
         ..Panel::default()
@@ -156,30 +426,35 @@ pub fn solution(problem: &Problem, sol: &Solution) -> Result<Figure, tether_sim:
     }];
     if let Some(b) = sol.lower_bound_peak_tension_n {
         hlines.push(HLine {
-            label: format!("physical lower bound on the peak {b:.2} N"),
+            label: format!("physical lower bound on the peak: {b:.2} N"),
             y: b,
         });
     }
-    let mut vlines = Vec::new();
+    let mut markers = Vec::new();
     if let (Some(pk), Some(t)) = (sol.peak_tension_n, sol.peak_tension_time_s) {
-        vlines.push(VLine {
-            label: format!("peak {pk:.2} N"),
+        markers.push(Marker {
+            label: format!("peak {pk:.2} N at {t:.2} s"),
             x: t,
+            y: pk,
+            color: 2,
         });
     }
     if let (Some(m), Some(t)) = (sol.min_tension_n, sol.min_tension_time_s) {
-        vlines.push(VLine {
-            label: format!("min {m:.2} N"),
+        markers.push(Marker {
+            label: format!("min {m:.2} N at {t:.2} s"),
             x: t,
+            y: m,
+            color: 1,
         });
     }
     let tension = Panel {
         title: format!("Tension T(t), rigid tether (eq. 10), F = {thrust:.3} N"),
         x_label: "t, s".into(),
-        y_label: "T, N".into(),
+        y_label: "tension T, N".into(),
         series: vec![curve("T", &|t| rigid.tension(t))],
         hlines,
-        vlines,
+        markers,
+        ..Panel::default()
     };
     Ok(Figure::new("tether-opt solve")
         .panel(length)
@@ -200,18 +475,19 @@ pub fn pareto(front: &[Solution]) -> Figure {
     let panel = Panel {
         title: "Pareto front: peak tension against work (thrust)".into(),
         x_label: "work W, J".into(),
-        y_label: "peak T, N".into(),
+        y_label: "peak tension T, N".into(),
         series: vec![
-            Series {
-                label: "certified optimum".into(),
-                points: pts(&|s| s.peak_tension_n),
-                style: LineStyle::Markers,
-            },
-            Series {
-                label: "physical lower bound".into(),
-                points: pts(&|s| s.lower_bound_peak_tension_n),
-                style: LineStyle::Dashed,
-            },
+            Series::new(
+                "certified optimum",
+                pts(&|s| s.peak_tension_n),
+                LineStyle::Markers,
+            ),
+            Series::new(
+                "physical lower bound on the peak",
+                pts(&|s| s.lower_bound_peak_tension_n),
+                LineStyle::Dashed,
+            )
+            .with_color(2),
         ],
         ..Panel::default()
     };

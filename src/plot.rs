@@ -1,27 +1,39 @@
 //! SVG figures: stacked panels of line series, drawn with plotters' SVG backend.
 //!
 //! A [`Figure`] holds one or more [`Panel`]s, tiled `columns` wide (1 = stacked
-//! vertically). Each panel has its own axes, any number of [`Series`], and
-//! optional horizontal ([`HLine`]) and vertical ([`VLine`]) reference lines.
+//! vertically). Each panel has its own axes, any number of [`Series`], optional
+//! horizontal ([`HLine`]) and vertical ([`VLine`]) reference lines, shaded
+//! intervals ([`Span`]), labelled points ([`Marker`]) and legend notes.
 //! [`render_svg`] turns the figure into an SVG document held in a `String`.
 //!
 //! Layout notes:
+//! - The drawing is made at [`SCALE`] times the nominal size and the root
+//!   `<svg>` gets the nominal `width`/`height` with a `viewBox` of the fine size,
+//!   so curves are not drawn as 1-px stairs (the SVG backend writes integer
+//!   coordinates). Strokes and fonts are scaled with it.
 //! - The legend sits in a strip to the right of each panel's plotting area,
-//!   top-aligned with it, so it never covers data. Series and horizontal lines
-//!   with an empty label are left out of the legend; a panel with no labelled
-//!   entries gets no legend strip at all.
+//!   top-aligned with it, so it never covers data. The strip is sized to its
+//!   text; an entry wider than the strip's cap (40 % of the panel) is wrapped
+//!   onto several lines, never cut. Series, horizontal lines and spans with an
+//!   empty label are left out of the legend; a panel with nothing to list gets
+//!   no legend strip at all.
 //! - Legend width and y-label-area width are shared by all panels, so the
 //!   plotting areas of stacked panels line up (same x pixel for the same x).
-//! - Vertical-line labels are written at the top of the plot, next to the line,
-//!   in up to three staggered rows; the y range gets extra headroom so that they
-//!   sit above the data. A label that cannot be placed without overlapping is
-//!   left out (the line is still drawn).
-//! - Axis ranges come from the finite data plus reference lines; y is padded by
-//!   5 %, a constant axis is widened by ±5 % of its value (±1 around zero).
-//!   An axis whose span is below 1e-12 is drawn scaled, with `[×1e-k]` appended
-//!   to its description.
+//! - Labels inside the plot (vertical-line labels at the top of the plot,
+//!   marker labels next to their marker) are placed where they fit inside the
+//!   plotting area without overlapping another label or marker; a label that
+//!   fits nowhere is listed in the legend instead. Text widths are estimated
+//!   from the font size ([`text_width`]), on the generous side.
+//! - Horizontal lines are drawn in distinct styles in order: grey dashed, orange
+//!   dotted, purple long-dashed (then repeating), each listed in the legend.
+//! - Axis ranges come from the finite data plus reference lines and markers; y
+//!   is padded by 5 %, x by 3 % when the panel draws point markers (so markers
+//!   at the ends are whole) and not at all otherwise; a constant axis is widened
+//!   by ±5 % of its value (±1 around zero). An axis whose span is below 1e-12 is
+//!   drawn scaled, with `[×1e-k]` appended to its description.
 //! - Series colours cycle through a fixed 10-colour palette (black, blue, red,
-//!   green, magenta, orange, teal, brown, purple, olive) in series order.
+//!   green, magenta, orange, teal, brown, purple, olive) in series order, unless
+//!   a series names its palette colour ([`Series::color`]).
 //! - Non-finite points are skipped, and a line series is broken at them (a gap),
 //!   so a `NaN` can be used to mark missing data.
 //! - Text uses the generic `sans-serif` family; the SVG backend writes `<text>`
@@ -43,16 +55,26 @@ pub struct Series {
     pub points: Vec<(f64, f64)>,
     /// How the series is drawn.
     pub style: LineStyle,
+    /// Palette index of the colour (taken modulo the palette's length); `None`:
+    /// the series' position in the panel.
+    pub color: Option<usize>,
 }
 
 impl Series {
-    /// A series with the given label, points and style.
+    /// A series with the given label, points and style, coloured by its position.
     pub fn new(label: impl Into<String>, points: Vec<(f64, f64)>, style: LineStyle) -> Self {
         Self {
             label: label.into(),
             points,
             style,
+            color: None,
         }
+    }
+
+    /// The same series drawn in palette colour `index` (builder style).
+    pub fn with_color(mut self, index: usize) -> Self {
+        self.color = Some(index);
+        self
     }
 }
 
@@ -82,10 +104,37 @@ pub struct HLine {
 /// A vertical reference line (e.g. an event time: "collision 13.2 s").
 #[derive(Debug, Clone, PartialEq)]
 pub struct VLine {
-    /// Text written at the top of the line; may be empty.
+    /// Text written at the top of the line where it fits (else in the legend); may be empty.
     pub label: String,
     /// Position of the line, in data units. A non-finite value is ignored.
     pub x: f64,
+}
+
+/// A shaded interval of x (e.g. a slack interval of the tether), drawn the full height of
+/// the plot in a light tint of a palette colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Span {
+    /// Legend text (listed once per distinct label); empty for none.
+    pub label: String,
+    /// Start of the interval, in data units.
+    pub start: f64,
+    /// End of the interval, in data units. An interval with a non-finite end is ignored.
+    pub end: f64,
+    /// Palette index of the tint.
+    pub color: usize,
+}
+
+/// A labelled point (e.g. the peak tension "peak 7012 N at 12.52 s").
+#[derive(Debug, Clone, PartialEq)]
+pub struct Marker {
+    /// Text written next to the point where it fits (else in the legend); may be empty.
+    pub label: String,
+    /// Position, in data units. A marker with a non-finite coordinate is ignored.
+    pub x: f64,
+    /// Position, in data units.
+    pub y: f64,
+    /// Palette index of the marker's colour.
+    pub color: usize,
 }
 
 /// One panel (a chart with its own axes).
@@ -99,16 +148,22 @@ pub struct Panel {
     pub y_label: String,
     /// The lines to draw; each gets the next colour of a fixed palette.
     pub series: Vec<Series>,
-    /// Horizontal reference lines (dashed grey, listed in the legend).
+    /// Horizontal reference lines (each in its own style, listed in the legend).
     pub hlines: Vec<HLine>,
     /// Vertical reference lines (thin grey, labelled at the top).
     pub vlines: Vec<VLine>,
+    /// Shaded intervals of x, drawn under the data.
+    pub spans: Vec<Span>,
+    /// Labelled points, drawn over the data.
+    pub markers: Vec<Marker>,
+    /// Extra lines of text at the end of the legend (e.g. a list of event times).
+    pub notes: Vec<String>,
 }
 
 /// A figure: panels stacked vertically (a `columns` field lets them tile in a grid: 1 = stacked).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Figure {
-    /// Title over the whole figure; empty for none.
+    /// Title over the whole figure; empty for none. Wrapped when wider than the figure.
     pub title: String,
     /// The panels, filled into the grid row by row.
     pub panels: Vec<Panel>,
@@ -127,6 +182,9 @@ pub const MIN_PANEL_WIDTH: u32 = 200;
 pub const MIN_PANEL_HEIGHT: u32 = 150;
 /// Largest accepted width or height of the whole figure, in pixels.
 pub const MAX_FIGURE_SIZE: u32 = 30_000;
+/// Factor between the drawing's resolution and the nominal size: the SVG's `viewBox` is
+/// `SCALE` times its `width` and `height`.
+pub const SCALE: i32 = 8;
 
 impl Figure {
     /// A figure with defaults (1 column, 800x320 per panel) and no panels yet.
@@ -172,31 +230,118 @@ const PALETTE: [RGBColor; 10] = [
     RGBColor(110, 40, 170), // purple
     RGBColor(120, 120, 0),  // olive
 ];
-const REF_GREY: RGBColor = RGBColor(120, 120, 120);
+/// Styles of horizontal lines in order: colour, dash length, gap (nominal px).
+const REF_STYLES: [(RGBColor, f64, f64); 3] = [
+    (RGBColor(110, 110, 110), 8.0, 5.0),
+    (RGBColor(215, 100, 0), 2.0, 3.0),
+    (RGBColor(120, 50, 170), 14.0, 4.0),
+];
+const VLINE_GREY: RGBColor = RGBColor(130, 130, 130);
 const FONT: &str = "sans-serif";
-// plotters' SVG backend writes font-size = size / 1.24, so these are ~12/11/15/19 px.
-const LEGEND_FONT: f64 = 15.0;
-const TICK_FONT: f64 = 14.0;
-const DESC_FONT: f64 = 17.0;
-const CAPTION_FONT: f64 = 22.0;
-const FIG_TITLE_FONT: f64 = 28.0;
-/// Rough width of one character of legend / label text, in pixels.
-const CHAR_W: f64 = 7.0;
-const LEGEND_ROW_H: i32 = 17;
-const VLABEL_ROW_H: i32 = 14;
-const MARGIN: u32 = 10;
-const X_LABEL_AREA: u32 = 45;
-const SERIES_WIDTH: u32 = 2;
-/// Legend swatch width and padding, in pixels.
-const SWATCH: i32 = 28;
-const PAD: i32 = 8;
+// Font sizes in nominal CSS pixels (the `font-size` the viewer sees, divided by SCALE).
+const LEGEND_FONT: f64 = 12.0;
+const TICK_FONT: f64 = 11.5;
+const LABEL_FONT: f64 = 11.0;
+const DESC_FONT: f64 = 13.0;
+const CAPTION_FONT: f64 = 15.0;
+const FIG_TITLE_FONT: f64 = 18.0;
+/// Estimated width of one character, in ems (generous for common sans-serif fonts).
+pub const CHAR_EM: f64 = 0.62;
+/// Height of a line of text, in ems.
+const LINE_EM: f64 = 1.25;
+const MARGIN: f64 = 10.0;
+const X_LABEL_AREA: f64 = 45.0;
+const SERIES_WIDTH: f64 = 1.6;
+/// Legend swatch width and padding, nominal pixels.
+const SWATCH: f64 = 26.0;
+const PAD: f64 = 8.0;
+/// Radius of a [`Marker`], nominal pixels.
+const MARKER_R: f64 = 4.5;
+
+/// Nominal pixels to drawing pixels.
+fn k(v: f64) -> i32 {
+    (v * f64::from(SCALE)).round() as i32
+}
+
+/// A stroke width in drawing pixels (at least 1).
+fn kw(v: f64) -> u32 {
+    k(v).max(1) as u32
+}
+
+/// A plotters font of `px` nominal CSS pixels (the SVG backend writes size / 1.24).
+fn font(px: f64) -> FontDesc<'static> {
+    (FONT, px * 1.24 * f64::from(SCALE)).into_font()
+}
+
+/// Estimated width of `text` in nominal pixels at a font size of `px` nominal pixels.
+pub fn text_width(text: &str, px: f64) -> f64 {
+    text.chars().count() as f64 * CHAR_EM * px
+}
+
+/// Splits `text` into lines at most `max_w` nominal pixels wide at font size `px`: at spaces
+/// where it can, inside a word only when the word alone is too wide. Nothing is dropped.
+fn wrap(text: &str, max_w: f64, px: f64) -> Vec<String> {
+    let max_chars = ((max_w / (CHAR_EM * px)).floor() as usize).max(4);
+    let mut lines = Vec::new();
+    let mut cur = String::new();
+    for word in text.split(' ') {
+        let mut word: Vec<char> = word.chars().collect();
+        let cur_len = cur.chars().count();
+        if !cur.is_empty() && cur_len + 1 + word.len() <= max_chars {
+            cur.push(' ');
+            cur.extend(word.iter());
+            continue;
+        }
+        if !cur.is_empty() {
+            lines.push(std::mem::take(&mut cur));
+        }
+        while word.len() > max_chars {
+            lines.push(word.drain(..max_chars).collect());
+        }
+        cur = word.into_iter().collect();
+    }
+    if !cur.is_empty() || lines.is_empty() {
+        lines.push(cur);
+    }
+    lines
+}
+
+/// An axis-aligned box in drawing pixels: `x0 <= x < x1`, `y0 <= y < y1`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct BBox {
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+}
+
+impl BBox {
+    fn overlaps(&self, o: &BBox) -> bool {
+        self.x0 < o.x1 && o.x0 < self.x1 && self.y0 < o.y1 && o.y0 < self.y1
+    }
+    fn inside(&self, o: &BBox) -> bool {
+        self.x0 >= o.x0 && self.x1 <= o.x1 && self.y0 >= o.y0 && self.y1 <= o.y1
+    }
+}
 
 /// Renders the figure to an SVG document in memory.
+///
+/// The root `<svg>` has the nominal size (`columns × panel_width` by `rows × panel_height`
+/// plus the title) and a `viewBox` [`SCALE`] times finer.
 ///
 /// Fails with a [`PlotError`] when the figure has no panels, the panel size is
 /// out of bounds, a data range is too wide to represent (e.g. `-1e308..1e308`),
 /// or plotters reports a drawing error. Degenerate data (no points, one point,
 /// constant values, non-finite values) is drawn, not rejected.
+///
+/// ```ignore
+/// // (the binary crate's doc examples are not compiled: see `tests` below for runs)
+/// let fig = Figure::new("Waves").panel(Panel {
+///     series: vec![Series::new("sine", vec![(0.0, 0.0), (1.0, 0.84)], LineStyle::Solid)],
+///     ..Panel::default()
+/// });
+/// assert!(render_svg(&fig)?.starts_with("<svg"));
+/// ```
 pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     if fig.panels.is_empty() {
         return Err(PlotError("figure has no panels".into()));
@@ -210,29 +355,48 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     let n = fig.panels.len();
     let cols = fig.columns.clamp(1, n);
     let rows = n.div_ceil(cols);
-    let title_h: u32 = if fig.title.is_empty() { 0 } else { 40 };
     let too_big = || PlotError("figure is too large".into());
     let width = u32::try_from(cols)
         .ok()
         .and_then(|c| c.checked_mul(fig.panel_width))
         .filter(|w| *w <= MAX_FIGURE_SIZE)
         .ok_or_else(too_big)?;
+    let title_lines = if fig.title.is_empty() {
+        Vec::new()
+    } else {
+        wrap(&fig.title, f64::from(width) - 2.0 * MARGIN, FIG_TITLE_FONT)
+    };
+    let title_line_h = LINE_EM * FIG_TITLE_FONT;
+    let title_h = if title_lines.is_empty() {
+        0
+    } else {
+        (title_lines.len() as f64 * title_line_h + 12.0).ceil() as u32
+    };
     let height = u32::try_from(rows)
         .ok()
         .and_then(|r| r.checked_mul(fig.panel_height))
         .and_then(|h| h.checked_add(title_h))
         .filter(|h| *h <= MAX_FIGURE_SIZE)
         .ok_or_else(too_big)?;
+    let (fine_w, fine_h) = (width * SCALE as u32, height * SCALE as u32);
 
     let mut buf = String::new();
     {
-        let root = SVGBackend::with_string(&mut buf, (width, height)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut buf, (fine_w, fine_h)).into_drawing_area();
         root.fill(&WHITE).map_err(draw_err("background"))?;
-        let body = if fig.title.is_empty() {
+        let body = if title_lines.is_empty() {
             root.clone()
         } else {
-            root.titled(&fig.title, (FONT, FIG_TITLE_FONT))
-                .map_err(draw_err("figure title"))?
+            let (head, body) = root.split_vertically(k(f64::from(title_h)));
+            let style = TextStyle::from(font(FIG_TITLE_FONT))
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, VPos::Top));
+            for (i, line) in title_lines.iter().enumerate() {
+                let y = k(6.0 + i as f64 * title_line_h);
+                head.draw(&Text::new(line.clone(), (k(f64::from(width) / 2.0), y), &style))
+                    .map_err(draw_err("figure title"))?;
+            }
+            body
         };
         let areas = body.split_evenly((rows, cols));
         let in_panel =
@@ -241,17 +405,19 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
             .panels
             .iter()
             .enumerate()
-            .map(|(i, p)| plan_panel(p, fig.panel_width as i32).map_err(in_panel(i)))
+            .map(|(i, p)| plan_panel(p, f64::from(fig.panel_width)).map_err(in_panel(i)))
             .collect::<Result<Vec<_>, _>>()?;
-        let legend_w = plans.iter().map(|p| p.legend_w).max().unwrap_or(0);
-        let y_label_area = plans.iter().map(|p| p.y_label_area).max().unwrap_or(40);
+        let legend_w = plans.iter().map(|p| p.legend_w).fold(0.0, f64::max);
+        let y_label_area = plans.iter().map(|p| p.y_label_area).fold(40.0, f64::max);
         for (i, ((panel, plan), area)) in fig.panels.iter().zip(plans).zip(areas.iter()).enumerate()
         {
             draw_panel(panel, plan, legend_w, y_label_area, area).map_err(in_panel(i))?;
         }
         root.present().map_err(draw_err("finishing the SVG"))?;
     }
-    Ok(buf)
+    let fine = format!("<svg width=\"{fine_w}\" height=\"{fine_h}\"");
+    let nominal = format!("<svg width=\"{width}\" height=\"{height}\"");
+    Ok(buf.replacen(&fine, &nominal, 1))
 }
 
 fn draw_err<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> PlotError {
@@ -357,32 +523,31 @@ fn format_tick(v: f64, span: f64, mag: f64) -> String {
     }
 }
 
-/// Estimated pixel width of `text` at the legend / label font size.
-fn text_width(text: &str) -> i32 {
-    (text.chars().count() as f64 * CHAR_W).ceil() as i32
-}
-
-/// Cuts `text` to at most `max_chars` characters, ending in "…" if cut.
-fn truncate(text: &str, max_chars: usize) -> String {
-    if text.chars().count() <= max_chars {
-        text.to_string()
-    } else {
-        let mut s: String = text.chars().take(max_chars.saturating_sub(1)).collect();
-        s.push('…');
-        s
-    }
+/// What a legend entry shows before its text.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Swatch {
+    /// A short line in a series' colour and style.
+    Line(RGBColor, LineStyle),
+    /// A short line in the style of the horizontal line with this index.
+    Ref(usize),
+    /// A tinted block (a [`Span`]).
+    Block(RGBColor),
+    /// A marker ring (a [`Marker`] whose label did not fit in the plot).
+    Point(RGBColor),
+    /// Nothing (a note).
+    Blank,
 }
 
 /// A legend entry: what to draw as the swatch, and the text.
+#[derive(Debug, Clone, PartialEq)]
 struct LegendEntry {
     label: String,
-    color: RGBColor,
-    style: LineStyle,
+    swatch: Swatch,
 }
 
 /// Assigns vertical-line labels to text rows so they do not overlap.
 /// `items` are (pixel x, pixel width, right-aligned?) in x order; returns each
-/// item's row (`None`: no room, the label is left out) and the number of rows used.
+/// item's row (`None`: no room in `max_rows` rows) and the number of rows used.
 fn assign_label_rows(items: &[(i32, i32, bool)], max_rows: usize) -> (Vec<Option<usize>>, usize) {
     let max_rows = max_rows.max(1);
     let mut row_end: Vec<i32> = Vec::new();
@@ -411,46 +576,79 @@ fn assign_label_rows(items: &[(i32, i32, bool)], max_rows: usize) -> (Vec<Option
     (rows, used)
 }
 
+fn series_color(i: usize, s: &Series) -> RGBColor {
+    PALETTE[s.color.unwrap_or(i) % PALETTE.len()]
+}
+
+fn palette(i: usize) -> RGBColor {
+    PALETTE[i % PALETTE.len()]
+}
+
 /// What a panel needs before drawing: legend entries, axes, and the widths it
-/// would like for the legend strip and the y label area.
+/// would like for the legend strip and the y label area (nominal pixels).
 struct PanelPlan {
     entries: Vec<LegendEntry>,
     xa: Axis,
     ya: Axis,
-    legend_w: i32,
-    y_label_area: i32,
+    legend_w: f64,
+    y_label_area: f64,
 }
 
-fn plan_panel(panel: &Panel, area_w: i32) -> Result<PanelPlan, PlotError> {
+fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
     // ---- legend entries and legend strip width ----
     let mut entries: Vec<LegendEntry> = Vec::new();
     for (i, s) in panel.series.iter().enumerate() {
         if !s.label.is_empty() {
             entries.push(LegendEntry {
                 label: s.label.clone(),
-                color: PALETTE[i % PALETTE.len()],
-                style: s.style,
+                swatch: Swatch::Line(series_color(i, s), s.style),
             });
         }
     }
-    for h in &panel.hlines {
-        if !h.label.is_empty() && h.y.is_finite() {
+    for (i, h) in panel
+        .hlines
+        .iter()
+        .filter(|h| h.y.is_finite())
+        .enumerate()
+    {
+        if !h.label.is_empty() {
             entries.push(LegendEntry {
                 label: h.label.clone(),
-                color: REF_GREY,
-                style: LineStyle::Dashed,
+                swatch: Swatch::Ref(i),
             });
         }
     }
-    let legend_w = if entries.is_empty() {
-        0
+    for s in panel.spans.iter().filter(|s| s.start.is_finite() && s.end.is_finite()) {
+        if !s.label.is_empty() && !entries.iter().any(|e| e.label == s.label) {
+            entries.push(LegendEntry {
+                label: s.label.clone(),
+                swatch: Swatch::Block(palette(s.color)),
+            });
+        }
+    }
+    for n in &panel.notes {
+        entries.push(LegendEntry {
+            label: n.clone(),
+            swatch: Swatch::Blank,
+        });
+    }
+    // In-plot labels may end up in the legend: leave room for them too.
+    let spill = panel
+        .vlines
+        .iter()
+        .map(|v| &v.label)
+        .chain(panel.markers.iter().map(|m| &m.label))
+        .filter(|l| !l.is_empty());
+    let widest = entries
+        .iter()
+        .map(|e| &e.label)
+        .chain(spill.clone())
+        .map(|l| text_width(l, LEGEND_FONT))
+        .fold(0.0, f64::max);
+    let legend_w = if entries.is_empty() && spill.count() == 0 {
+        0.0
     } else {
-        let max_text = entries
-            .iter()
-            .map(|e| text_width(&e.label))
-            .max()
-            .unwrap_or(0);
-        (max_text + SWATCH + 3 * PAD + MARGIN as i32).min(area_w * 35 / 100)
+        (widest + SWATCH + 3.0 * PAD + MARGIN).min(area_w * 0.4)
     };
 
     // ---- axis ranges ----
@@ -459,19 +657,24 @@ fn plan_panel(panel: &Panel, area_w: i32) -> Result<PanelPlan, PlotError> {
             .series
             .iter()
             .flat_map(|s| s.points.iter())
+            .chain(panel.markers.iter().map(|m| (m.x, m.y)).collect::<Vec<_>>().iter())
             .filter(|(x, y)| x.is_finite() && y.is_finite())
+            .copied()
+            .collect::<Vec<_>>()
     };
+    let pts = finite_pts();
     let xb = finite_bounds(
-        finite_pts()
+        pts.iter()
             .map(|p| p.0)
             .chain(panel.vlines.iter().map(|v| v.x)),
     );
     let yb = finite_bounds(
-        finite_pts()
+        pts.iter()
             .map(|p| p.1)
             .chain(panel.hlines.iter().map(|h| h.y)),
     );
-    let xa = make_axis(xb, 0.0, "x")?;
+    let has_markers = panel.series.iter().any(|s| s.style == LineStyle::Markers);
+    let xa = make_axis(xb, if has_markers { 0.03 } else { 0.0 }, "x")?;
     let ya = make_axis(yb, 0.05, "y")?;
 
     let y_tick_chars = [ya.lo, ya.hi, 0.5 * (ya.lo + ya.hi)]
@@ -480,11 +683,12 @@ fn plan_panel(panel: &Panel, area_w: i32) -> Result<PanelPlan, PlotError> {
         .max()
         .unwrap_or(4);
     let y_desc_room = if panel.y_label.is_empty() && ya.exp == 0 {
-        8
+        8.0
     } else {
-        28
+        LINE_EM * DESC_FONT + 10.0
     };
-    let y_label_area = (y_tick_chars as i32 * 7 + y_desc_room + 10).clamp(40, 140);
+    let y_label_area =
+        (y_tick_chars as f64 * CHAR_EM * TICK_FONT + y_desc_room + 12.0).clamp(40.0, 140.0);
     Ok(PanelPlan {
         entries,
         xa,
@@ -494,32 +698,37 @@ fn plan_panel(panel: &Panel, area_w: i32) -> Result<PanelPlan, PlotError> {
     })
 }
 
-/// Draws one panel; `legend_w` and `y_label_area` are shared by all panels of
-/// the figure so that their plotting areas line up.
+/// Draws one panel; `legend_w` and `y_label_area` (nominal pixels) are shared by
+/// all panels of the figure so that their plotting areas line up.
 fn draw_panel(
     panel: &Panel,
     plan: PanelPlan,
-    legend_w: i32,
-    y_label_area: i32,
+    legend_w: f64,
+    y_label_area: f64,
     area: &DrawingArea<SVGBackend, Shift>,
 ) -> Result<(), PlotError> {
     let (area_w, area_h) = area.dim_in_pixel();
-    let (area_w, area_h) = (area_w as i32, area_h as i32);
+    let (area_w, area_h) = (
+        f64::from(area_w) / f64::from(SCALE),
+        f64::from(area_h) / f64::from(SCALE),
+    );
     let PanelPlan {
-        entries,
+        mut entries,
         xa,
         mut ya,
         ..
     } = plan;
-    let max_label_chars = ((legend_w - SWATCH - 3 * PAD - MARGIN as i32).max(CHAR_W as i32) as f64
-        / CHAR_W)
-        .floor() as usize;
 
-    // ---- approximate geometry, for vline-label headroom ----
-    let caption_h = if panel.title.is_empty() { 0 } else { 32 };
+    // ---- approximate geometry (nominal pixels), for vline-label headroom ----
+    let caption_h = if panel.title.is_empty() {
+        0.0
+    } else {
+        LINE_EM * CAPTION_FONT + 12.0
+    };
     let chart_w = area_w - legend_w;
-    let plot_w = (chart_w - 2 * MARGIN as i32 - y_label_area).max(1);
-    let plot_h = (area_h - 2 * MARGIN as i32 - caption_h - X_LABEL_AREA as i32).max(1);
+    let plot_w = (chart_w - 2.0 * MARGIN - y_label_area).max(1.0);
+    let plot_h = (area_h - 2.0 * MARGIN - caption_h - X_LABEL_AREA).max(1.0);
+    let label_row_h = LINE_EM * LABEL_FONT;
 
     let vls: Vec<(&VLine, f64)> = {
         let mut v: Vec<(&VLine, f64)> = panel
@@ -531,31 +740,20 @@ fn draw_panel(
         v.sort_by(|a, b| a.1.total_cmp(&b.1));
         v
     };
-    let max_vlabel_chars = ((plot_w as f64 * 0.45) / CHAR_W).floor().max(1.0) as usize;
-    let vlabels: Vec<String> = vls
+    let labelled: Vec<(i32, i32, bool)> = vls
         .iter()
-        .map(|(v, _)| truncate(&v.label, max_vlabel_chars))
-        .collect();
-    let items: Vec<(i32, i32, bool)> = vls
-        .iter()
-        .zip(vlabels.iter())
-        .map(|((_, x), label)| {
-            let px = ((x - xa.lo) / xa.span() * plot_w as f64).round() as i32;
-            let w = text_width(label);
-            (px, w, px + w + 6 > plot_w)
+        .filter(|(v, _)| !v.label.is_empty())
+        .map(|(v, x)| {
+            let px = ((x - xa.lo) / xa.span() * plot_w).round() as i32;
+            let w = text_width(&v.label, LABEL_FONT).ceil() as i32 + 6;
+            (px, w, f64::from(px + w) > plot_w)
         })
         .collect();
-    let labelled: Vec<(i32, i32, bool)> = items
-        .iter()
-        .zip(vlabels.iter())
-        .filter(|(_, l)| !l.is_empty())
-        .map(|(it, _)| *it)
-        .collect();
-    let (label_rows, n_rows) = assign_label_rows(&labelled, 3);
+    let (_, n_rows) = assign_label_rows(&labelled, 3);
     if n_rows > 0 {
-        let headroom = n_rows as i32 * VLABEL_ROW_H + 6;
-        if plot_h > headroom + 40 {
-            let extra = ya.span() * headroom as f64 / (plot_h - headroom) as f64;
+        let headroom = n_rows as f64 * label_row_h + 8.0;
+        if plot_h > headroom + 40.0 {
+            let extra = ya.span() * headroom / (plot_h - headroom);
             if (ya.hi + extra).is_finite() {
                 ya.hi += extra;
             }
@@ -563,19 +761,19 @@ fn draw_panel(
     }
 
     // ---- chart ----
-    let (chart_area, legend_area) = if legend_w > 0 {
-        let (a, b) = area.split_horizontally(chart_w);
+    let (chart_area, legend_area) = if legend_w > 0.0 {
+        let (a, b) = area.split_horizontally(k(chart_w));
         (a, Some(b))
     } else {
         (area.clone(), None)
     };
     let mut builder = ChartBuilder::on(&chart_area);
     builder
-        .margin(MARGIN)
-        .x_label_area_size(X_LABEL_AREA)
-        .y_label_area_size(y_label_area as u32);
+        .margin(k(MARGIN))
+        .x_label_area_size(k(X_LABEL_AREA))
+        .y_label_area_size(k(y_label_area));
     if !panel.title.is_empty() {
-        builder.caption(&panel.title, (FONT, CAPTION_FONT));
+        builder.caption(&panel.title, font(CAPTION_FONT));
     }
     let mut chart = builder
         .build_cartesian_2d(xa.lo..xa.hi, ya.lo..ya.hi)
@@ -594,69 +792,194 @@ fn draw_panel(
         .y_label_formatter(&y_fmt)
         .x_desc(x_desc)
         .y_desc(y_desc)
-        .label_style((FONT, TICK_FONT))
-        .axis_desc_style((FONT, DESC_FONT))
-        .bold_line_style(RGBColor(215, 215, 215))
-        .light_line_style(RGBColor(242, 242, 242))
+        .label_style(font(TICK_FONT))
+        .axis_desc_style(font(DESC_FONT))
+        .bold_line_style(RGBColor(215, 215, 215).stroke_width(kw(0.8)))
+        .light_line_style(RGBColor(242, 242, 242).stroke_width(kw(0.8)))
+        .axis_style(RGBColor(60, 60, 60).stroke_width(kw(1.0)))
+        .set_all_tick_mark_size(k(4.0))
         .draw()
         .map_err(draw_err("drawing axes"))?;
+
+    // ---- shaded spans ----
+    for s in panel
+        .spans
+        .iter()
+        .filter(|s| s.start.is_finite() && s.end.is_finite())
+    {
+        let a = (s.start.min(s.end) * xa.scale).clamp(xa.lo, xa.hi);
+        let b = (s.start.max(s.end) * xa.scale).clamp(xa.lo, xa.hi);
+        chart
+            .draw_series(std::iter::once(Rectangle::new(
+                [(a, ya.lo), (b, ya.hi)],
+                palette(s.color).mix(0.13).filled(),
+            )))
+            .map_err(draw_err("drawing span"))?;
+    }
 
     // ---- reference lines ----
     for (_, x) in &vls {
         chart
             .draw_series(LineSeries::new(
                 [(*x, ya.lo), (*x, ya.hi)],
-                REF_GREY.stroke_width(1),
+                VLINE_GREY.stroke_width(kw(0.8)),
             ))
             .map_err(draw_err("drawing vertical line"))?;
     }
-    for h in panel.hlines.iter().filter(|h| h.y.is_finite()) {
+    for (i, h) in panel
+        .hlines
+        .iter()
+        .filter(|h| h.y.is_finite())
+        .enumerate()
+    {
         let y = h.y * ya.scale;
+        let (color, dash, gap) = REF_STYLES[i % REF_STYLES.len()];
         chart
             .draw_series(DashedLineSeries::new(
                 [(xa.lo, y), (xa.hi, y)],
-                8,
-                5,
-                REF_GREY.stroke_width(SERIES_WIDTH),
+                kw(dash),
+                kw(gap),
+                color.stroke_width(kw(SERIES_WIDTH)),
             ))
             .map_err(draw_err("drawing horizontal line"))?;
     }
 
     // ---- series ----
     for (i, s) in panel.series.iter().enumerate() {
-        let color = PALETTE[i % PALETTE.len()];
-        draw_series(&mut chart, s, color, xa.scale, ya.scale)?;
+        draw_series(&mut chart, s, series_color(i, s), xa.scale, ya.scale)?;
     }
 
-    // ---- vertical-line labels ----
-    let label_style = TextStyle::from((FONT, TICK_FONT).into_font()).color(&RGBColor(70, 70, 70));
-    let mut row_iter = label_rows.into_iter();
-    for (((_, x), label), (_, _, right)) in vls.iter().zip(vlabels.iter()).zip(items.iter()) {
-        if label.is_empty() {
-            continue;
+    // ---- markers ----
+    let markers: Vec<(&Marker, (i32, i32))> = panel
+        .markers
+        .iter()
+        .filter(|m| m.x.is_finite() && m.y.is_finite())
+        .map(|m| (m, chart.backend_coord(&(m.x * xa.scale, m.y * ya.scale))))
+        .collect();
+    let base = area.get_base_pixel();
+    let rel = |(x, y): (i32, i32)| (x - base.0, y - base.1);
+    let r = k(MARKER_R);
+    let mut taken: Vec<BBox> = markers
+        .iter()
+        .map(|(_, (x, y))| BBox {
+            x0: x - r - k(1.0),
+            y0: y - r - k(1.0),
+            x1: x + r + k(1.0),
+            y1: y + r + k(1.0),
+        })
+        .collect();
+    let err = draw_err("drawing marker");
+    for (m, p) in &markers {
+        let c = palette(m.color);
+        area.draw(&Circle::new(rel(*p), r, WHITE.filled()))
+            .map_err(&err)?;
+        area.draw(&Circle::new(rel(*p), r, c.stroke_width(kw(1.6))))
+            .map_err(&err)?;
+        area.draw(&Circle::new(rel(*p), k(1.5), c.filled()))
+            .map_err(&err)?;
+    }
+
+    // ---- in-plot labels: vertical lines, then markers ----
+    let (xr, yr) = chart.plotting_area().get_pixel_range();
+    let plot = BBox {
+        x0: xr.start,
+        y0: yr.start,
+        x1: xr.end,
+        y1: yr.end,
+    };
+    let label_style = TextStyle::from(font(LABEL_FONT))
+        .color(&RGBColor(50, 50, 50))
+        .pos(Pos::new(HPos::Left, VPos::Top));
+    let row_h = k(label_row_h);
+    let pad = k(2.0);
+    let fits = |b: &BBox, taken: &[BBox]| b.inside(&plot) && !taken.iter().any(|t| t.overlaps(b));
+    let mut texts: Vec<(String, BBox)> = Vec::new();
+    for (v, x) in vls.iter().filter(|(v, _)| !v.label.is_empty()) {
+        let px = chart.backend_coord(&(*x, ya.hi)).0;
+        let w = k(text_width(&v.label, LABEL_FONT)) + 2 * pad;
+        let spot = (0..3)
+            .flat_map(|row| {
+                let y = plot.y0 + k(3.0) + row * row_h;
+                [(px + k(3.0), y), (px - k(3.0) - w, y)]
+            })
+            .map(|(x0, y0)| BBox {
+                x0,
+                y0,
+                x1: x0 + w,
+                y1: y0 + row_h,
+            })
+            .find(|b| fits(b, &taken));
+        match spot {
+            Some(b) => {
+                taken.push(b);
+                texts.push((v.label.clone(), b));
+            }
+            None => entries.push(LegendEntry {
+                label: v.label.clone(),
+                swatch: Swatch::Blank,
+            }),
         }
-        let Some(row) = row_iter.next().flatten() else {
-            continue;
-        };
-        let row = row as i32;
-        let dy = 3 + row * VLABEL_ROW_H;
-        let (dx, hpos) = if *right {
-            (-3, HPos::Right)
-        } else {
-            (3, HPos::Left)
-        };
-        let style = label_style.pos(Pos::new(hpos, VPos::Top));
-        let elem = EmptyElement::at((*x, ya.hi)) + Text::new(label.clone(), (dx, dy), style);
-        chart
-            .draw_series(std::iter::once(elem))
-            .map_err(draw_err("drawing vertical line label"))?;
+    }
+    let gap = r + k(3.0);
+    for (m, (mx, my)) in markers.iter().filter(|(m, _)| !m.label.is_empty()) {
+        let w = k(text_width(&m.label, LABEL_FONT)) + 2 * pad;
+        let spot = (0..12)
+            .flat_map(|step| {
+                let off = step * row_h;
+                [
+                    (mx + gap, my - gap / 2 - row_h - off),
+                    (mx - gap - w, my - gap / 2 - row_h - off),
+                    (mx + gap, my + gap / 2 + off),
+                    (mx - gap - w, my + gap / 2 + off),
+                ]
+            })
+            .map(|(x0, y0)| BBox {
+                x0,
+                y0,
+                x1: x0 + w,
+                y1: y0 + row_h,
+            })
+            .find(|b| fits(b, &taken));
+        match spot {
+            Some(b) => {
+                taken.push(b);
+                // A leader line when the label had to move away from its marker.
+                let near_y = if b.y1 <= *my { b.y1 } else { b.y0 };
+                let near_x = if b.x0 >= *mx { b.x0 } else { b.x1 };
+                if (near_y - my).abs() > gap + row_h / 2 {
+                    area.draw(&PathElement::new(
+                        vec![rel((*mx, *my)), rel((near_x, near_y))],
+                        palette(m.color).mix(0.6).stroke_width(kw(0.8)),
+                    ))
+                    .map_err(draw_err("drawing label leader"))?;
+                }
+                texts.push((m.label.clone(), b));
+            }
+            None => entries.push(LegendEntry {
+                label: m.label.clone(),
+                swatch: Swatch::Point(palette(m.color)),
+            }),
+        }
+    }
+    let err = draw_err("drawing label");
+    for (text, b) in texts {
+        area.draw(&Rectangle::new(
+            [rel((b.x0, b.y0)), rel((b.x1, b.y1))],
+            WHITE.mix(0.85).filled(),
+        ))
+        .map_err(&err)?;
+        area.draw(&Text::new(
+            text,
+            rel((b.x0 + pad, b.y0 + k(1.0))),
+            label_style.clone(),
+        ))
+        .map_err(&err)?;
     }
 
     // ---- legend ----
     if let Some(legend_area) = legend_area.filter(|_| !entries.is_empty()) {
-        let plot_top = chart.plotting_area().get_base_pixel().1;
-        let top = (plot_top - legend_area.get_base_pixel().1).max(0);
-        draw_legend(&legend_area, &entries, top, max_label_chars)?;
+        let top = (plot.y0 - legend_area.get_base_pixel().1).max(0);
+        draw_legend(&legend_area, &entries, top, legend_w)?;
     }
     Ok(())
 }
@@ -683,11 +1006,15 @@ fn draw_series(
             runs.push(Vec::new());
         }
     }
-    let line = color.stroke_width(SERIES_WIDTH);
+    let line = color.stroke_width(kw(SERIES_WIDTH));
     let dot = color.filled();
     for run in runs.into_iter().filter(|r| !r.is_empty()) {
         if s.style == LineStyle::Markers || run.len() == 1 {
-            let r = if s.style == LineStyle::Markers { 3 } else { 2 };
+            let r = if s.style == LineStyle::Markers {
+                k(3.5)
+            } else {
+                k(2.0)
+            };
             chart
                 .draw_series(run.into_iter().map(|p| Circle::new(p, r, dot)))
                 .map_err(&err)?;
@@ -701,13 +1028,13 @@ fn draw_series(
             }
             LineStyle::Dashed => {
                 chart
-                    .draw_series(DashedLineSeries::new(run, 9, 5, line))
+                    .draw_series(DashedLineSeries::new(run, kw(8.0), kw(4.0), line))
                     .map_err(&err)?;
             }
             LineStyle::Dotted => {
                 chart
-                    .draw_series(DottedLineSeries::new(run, 0, 5, move |c| {
-                        Circle::new(c, 1, dot)
+                    .draw_series(DottedLineSeries::new(run, 0, kw(4.0), move |c| {
+                        Circle::new(c, k(1.1), dot)
                     }))
                     .map_err(&err)?;
             }
@@ -716,28 +1043,51 @@ fn draw_series(
     Ok(())
 }
 
-/// Draws the legend box at the top of the legend strip.
+/// Draws the legend box at the top of the legend strip, `legend_w` nominal pixels wide;
+/// entries wider than the box are wrapped.
 fn draw_legend(
     area: &DrawingArea<SVGBackend, Shift>,
     entries: &[LegendEntry],
     top: i32,
-    max_chars: usize,
+    legend_w: f64,
 ) -> Result<(), PlotError> {
     let err = draw_err("drawing legend");
-    let (w, h) = area.dim_in_pixel();
-    let (w, h) = (w as i32, h as i32);
-    let left = 4;
-    let right = w - MARGIN as i32;
+    let (_, h) = area.dim_in_pixel();
+    let h = h as i32;
+    let left = k(4.0);
+    let right = k(legend_w - MARGIN);
     let top = top.min(h - 1);
-    let avail_rows = ((h - top - 2 * MARGIN as i32 - 8) / LEGEND_ROW_H).max(1) as usize;
-    let (shown, hidden) = if entries.len() <= avail_rows {
-        (entries.len(), 0)
-    } else {
-        let s = avail_rows.saturating_sub(1);
-        (s, entries.len() - s)
-    };
-    let rows = shown + usize::from(hidden > 0);
-    let bottom = top + 8 + rows as i32 * LEGEND_ROW_H;
+    let row_h = k(LINE_EM * LEGEND_FONT + 1.5);
+    let text_w = (legend_w - SWATCH - 3.0 * PAD - MARGIN).max(1.0);
+    let wrapped: Vec<(Vec<String>, Swatch)> = entries
+        .iter()
+        .map(|e| {
+            let lines = match e.swatch {
+                Swatch::Blank => wrap(&e.label, text_w + SWATCH + PAD, LEGEND_FONT),
+                _ => wrap(&e.label, text_w, LEGEND_FONT),
+            };
+            (lines, e.swatch)
+        })
+        .collect();
+    let avail_rows = ((h - top - k(2.0 * MARGIN + 8.0)) / row_h).max(1) as usize;
+    let total: usize = wrapped.iter().map(|(l, _)| l.len()).sum();
+    let mut shown = wrapped.len();
+    if total > avail_rows {
+        // Keep whole entries that fit, and one row saying how many are left out.
+        let mut used = 0;
+        shown = 0;
+        for (lines, _) in &wrapped {
+            if used + lines.len() + 1 > avail_rows {
+                break;
+            }
+            used += lines.len();
+            shown += 1;
+        }
+    }
+    let hidden = wrapped.len() - shown;
+    let rows: usize =
+        wrapped.iter().take(shown).map(|(l, _)| l.len()).sum::<usize>() + usize::from(hidden > 0);
+    let bottom = top + k(8.0) + rows as i32 * row_h;
     area.draw(&Rectangle::new(
         [(left, top), (right, bottom)],
         WHITE.filled(),
@@ -745,54 +1095,91 @@ fn draw_legend(
     .map_err(&err)?;
     area.draw(&Rectangle::new(
         [(left, top), (right, bottom)],
-        RGBColor(90, 90, 90).stroke_width(1),
+        RGBColor(90, 90, 90).stroke_width(kw(0.8)),
     ))
     .map_err(&err)?;
-    let font = TextStyle::from((FONT, LEGEND_FONT).into_font())
+    let font = TextStyle::from(font(LEGEND_FONT))
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
-    let x0 = left + 8;
-    let x1 = x0 + 24;
-    for (i, e) in entries.iter().take(shown).enumerate() {
-        let y = top + 4 + i as i32 * LEGEND_ROW_H + LEGEND_ROW_H / 2;
-        let line = e.color.stroke_width(SERIES_WIDTH);
-        let dot = e.color.filled();
-        match e.style {
-            LineStyle::Solid => area
-                .draw(&PathElement::new(vec![(x0, y), (x1, y)], line))
-                .map_err(&err)?,
-            LineStyle::Dashed => area
-                .draw(&DashedPathElement::new(vec![(x0, y), (x1, y)], 7, 4, line))
-                .map_err(&err)?,
-            LineStyle::Dotted => area
-                .draw(&DottedPathElement::new(
-                    vec![(x0, y), (x1, y)],
-                    0,
-                    5,
-                    move |c| Circle::new(c, 1, dot),
-                ))
-                .map_err(&err)?,
-            LineStyle::Markers => area
-                .draw(&Circle::new(((x0 + x1) / 2, y), 3, dot))
-                .map_err(&err)?,
+    let x0 = left + k(PAD);
+    let x1 = x0 + k(SWATCH - 4.0);
+    let mut row = 0i32;
+    for (lines, swatch) in wrapped.iter().take(shown) {
+        let y = top + k(4.0) + row * row_h + row_h / 2;
+        let text_x = match swatch {
+            Swatch::Blank => x0,
+            _ => x1 + k(PAD),
+        };
+        draw_swatch(area, *swatch, x0, x1, y, row_h).map_err(&err)?;
+        for (j, line) in lines.iter().enumerate() {
+            let yj = y + j as i32 * row_h;
+            area.draw(&Text::new(line.clone(), (text_x, yj), font.clone()))
+                .map_err(&err)?;
         }
-        area.draw(&Text::new(
-            truncate(&e.label, max_chars),
-            (x1 + 8, y),
-            font.clone(),
-        ))
-        .map_err(&err)?;
+        row += lines.len() as i32;
     }
     if hidden > 0 {
-        let y = top + 4 + shown as i32 * LEGEND_ROW_H + LEGEND_ROW_H / 2;
+        let y = top + k(4.0) + row * row_h + row_h / 2;
         area.draw(&Text::new(
-            format!("… {hidden} more"),
+            format!("(+{hidden} more not shown)"),
             (x0, y),
             font.clone(),
         ))
         .map_err(&err)?;
     }
     Ok(())
+}
+
+/// Draws a legend swatch between x0 and x1 at height y.
+fn draw_swatch(
+    area: &DrawingArea<SVGBackend, Shift>,
+    swatch: Swatch,
+    x0: i32,
+    x1: i32,
+    y: i32,
+    row_h: i32,
+) -> Result<(), DrawingAreaErrorKind<std::io::Error>> {
+    match swatch {
+        Swatch::Line(color, style) => {
+            let line = color.stroke_width(kw(SERIES_WIDTH));
+            let dot = color.filled();
+            match style {
+                LineStyle::Solid => area.draw(&PathElement::new(vec![(x0, y), (x1, y)], line)),
+                LineStyle::Dashed => area.draw(&DashedPathElement::new(
+                    vec![(x0, y), (x1, y)],
+                    kw(7.0),
+                    kw(4.0),
+                    line,
+                )),
+                LineStyle::Dotted => area.draw(&DottedPathElement::new(
+                    vec![(x0, y), (x1, y)],
+                    0,
+                    kw(4.0),
+                    move |c| Circle::new(c, k(1.1), dot),
+                )),
+                LineStyle::Markers => area.draw(&Circle::new(((x0 + x1) / 2, y), k(3.5), dot)),
+            }
+        }
+        Swatch::Ref(i) => {
+            let (color, dash, gap) = REF_STYLES[i % REF_STYLES.len()];
+            area.draw(&DashedPathElement::new(
+                vec![(x0, y), (x1, y)],
+                kw(dash),
+                kw(gap),
+                color.stroke_width(kw(SERIES_WIDTH)),
+            ))
+        }
+        Swatch::Block(color) => area.draw(&Rectangle::new(
+            [(x0, y - row_h * 2 / 5), (x1, y + row_h * 2 / 5)],
+            color.mix(0.25).filled(),
+        )),
+        Swatch::Point(color) => {
+            let c = ((x0 + x1) / 2, y);
+            area.draw(&Circle::new(c, k(MARKER_R), color.stroke_width(kw(1.6))))?;
+            area.draw(&Circle::new(c, k(1.5), color.filled()))
+        }
+        Swatch::Blank => Ok(()),
+    }
 }
 
 #[cfg(test)]

@@ -98,7 +98,17 @@ pub fn run(
         });
     }
     if let Some(path) = plot {
-        let svg = plot::render_svg(&figures::simulation(&runs))
+        let drawn: Vec<figures::Run> = runs
+            .iter()
+            .zip(&inputs)
+            .map(|((name, r), (_, i))| figures::Run {
+                name,
+                result: r,
+                thrust_n: i.params.thrust_n,
+                initial_tug_position_m: i.initial.tug_position_m,
+            })
+            .collect();
+        let svg = plot::render_svg(&figures::simulation(&drawn))
             .map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
