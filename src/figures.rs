@@ -62,7 +62,8 @@ fn at_time(traj: &[Sample], t: f64, f: impl Fn(&Sample) -> f64) -> f64 {
 /// Times in seconds as a list for a legend note: `13.2, 27.5 s`.
 fn time_list(ts: &[f64]) -> String {
     let list: Vec<String> = ts.iter().map(|t| format!("{t:.1}")).collect();
-    format!("{} s", list.join(", "))
+    // A no-break space keeps the unit with the last time when the legend wraps.
+    format!("{}\u{a0}s", list.join(", "))
 }
 
 /// The figure that fits a set of simulation runs (one per config, overlaid): with the rigid
@@ -77,9 +78,7 @@ fn time_list(ts: &[f64]) -> String {
 pub fn simulation(runs: &[Run<'_>]) -> Figure {
     let many = runs.len() > 1;
     let names: Vec<String> = runs.iter().map(|r| stem(r.name)).collect();
-    let rigid = runs
-        .iter()
-        .all(|r| r.result.summary.model == Model::Rigid);
+    let rigid = runs.iter().all(|r| r.result.summary.model == Model::Rigid);
     let tag = |i: usize, what: &str| {
         if many {
             format!("{what} ({})", names[i])
@@ -279,8 +278,13 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             })
             .collect();
         pos.extend((0..runs.len()).map(|i| {
-            series(i, &|s| s.debris_position_m, "x2 (debris)", LineStyle::Dashed)
-                .with_color(other_color(i))
+            series(
+                i,
+                &|s| s.debris_position_m,
+                "x2 (debris)",
+                LineStyle::Dashed,
+            )
+            .with_color(other_color(i))
         }));
         Panel {
             title: "Coordinates x1 (tug) and x2 (debris)".into(),
@@ -336,7 +340,10 @@ pub fn scenarios(title: &str, panels: &[(String, f64, Vec<(TensionForm, &SimResu
                 panel.series.push(
                     Series::new(
                         "L (commanded)",
-                        r.trajectory.iter().map(|s| (s.time_s, s.length_m)).collect(),
+                        r.trajectory
+                            .iter()
+                            .map(|s| (s.time_s, s.length_m))
+                            .collect(),
                         LineStyle::Dashed,
                     )
                     .with_color(2),
@@ -492,4 +499,240 @@ pub fn pareto(front: &[Solution]) -> Figure {
         ..Panel::default()
     };
     Figure::new("tether-opt pareto").panel(panel)
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use crate::plot::{render_svg, SCALE};
+    use tether_sim::{
+        InitialState, Integrator, LawSpec, LengthLaw, SimSettings, StopAt, SystemParams,
+    };
+
+    /// Fig. 5's case (F = 150 N, x1(0) = 26 m, law (8), RK4) or Fig. 4d's (F = 100 N, ε0 = 1.3).
+    fn run(thrust: f64, stretched: bool, form: TensionForm) -> SimResult {
+        let p = SystemParams::table1().with_thrust(thrust);
+        let law =
+            LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
+        let init = if stretched {
+            InitialState::stretched(p.initial_length_m, 1.3)
+        } else {
+            InitialState {
+                tug_position_m: 26.0,
+                debris_position_m: 0.0,
+                tug_velocity_mps: 0.0,
+                debris_velocity_mps: 0.0,
+            }
+        };
+        let set = SimSettings {
+            model: Model::Viscoelastic,
+            integrator: Integrator::Rk4,
+            step_s: 1e-3,
+            stop_at: StopAt::Docking,
+            ..SimSettings::default()
+        };
+        tether_sim::simulate(&p, form, &law, &init, &set).unwrap()
+    }
+
+    /// A `<text>` element: its content and estimated box in viewBox units.
+    #[derive(Debug)]
+    struct TextBox {
+        text: String,
+        x0: f64,
+        y0: f64,
+        x1: f64,
+        y1: f64,
+    }
+
+    fn attr(tag: &str, name: &str) -> Option<String> {
+        let key = format!(" {name}=\"");
+        let i = tag.find(&key)? + key.len();
+        let j = tag[i..].find('"')? + i;
+        Some(tag[i..j].to_string())
+    }
+
+    /// Every unrotated text of the SVG with a box estimated from its font size: 0.6 em per
+    /// character wide, 1 em high, placed by its anchor and `dy`.
+    fn texts(svg: &str) -> Vec<TextBox> {
+        let mut out = Vec::new();
+        for part in svg.split("<text").skip(1) {
+            let Some(end) = part.find('>') else { continue };
+            let tag = &part[..end];
+            let body = part[end + 1..].split("</text>").next().unwrap_or("").trim();
+            if tag.contains("transform") || body.is_empty() {
+                continue;
+            }
+            let num = |n: &str| attr(tag, n).and_then(|v| v.parse::<f64>().ok()).unwrap();
+            let (x, y, fs) = (num("x"), num("y"), num("font-size"));
+            let text = body
+                .replace("&amp;", "&")
+                .replace("&lt;", "<")
+                .replace("&gt;", ">");
+            let w = text.chars().count() as f64 * 0.6 * fs;
+            let x0 = match attr(tag, "text-anchor").as_deref() {
+                Some("middle") => x - w / 2.0,
+                Some("end") => x - w,
+                _ => x,
+            };
+            let y0 = match attr(tag, "dy").as_deref() {
+                Some("0.76em") => y,
+                Some("0.5ex") => y - 0.5 * fs,
+                _ => y - fs,
+            };
+            out.push(TextBox {
+                text,
+                x0,
+                y0,
+                x1: x0 + w,
+                y1: y0 + fs,
+            });
+        }
+        out
+    }
+
+    fn view_box(svg: &str) -> (f64, f64, f64, f64) {
+        let head = &svg[..svg.find('>').unwrap()];
+        let vb: Vec<f64> = attr(head, "viewBox")
+            .unwrap()
+            .split(' ')
+            .map(|v| v.parse().unwrap())
+            .collect();
+        let w: f64 = attr(head, "width").unwrap().parse().unwrap();
+        let h: f64 = attr(head, "height").unwrap().parse().unwrap();
+        (w, h, vb[2], vb[3])
+    }
+
+    fn assert_readable(svg: &str) {
+        let (_, _, vw, vh) = view_box(svg);
+        let boxes = texts(svg);
+        assert!(boxes.len() > 20, "too few texts: {}", boxes.len());
+        for b in &boxes {
+            assert!(!b.text.ends_with('…'), "cut text {:?}", b.text);
+            assert!(
+                b.x0 >= 0.0 && b.y0 >= 0.0 && b.x1 <= vw && b.y1 <= vh,
+                "text outside the figure: {b:?}"
+            );
+        }
+        for (i, a) in boxes.iter().enumerate() {
+            for b in &boxes[i + 1..] {
+                let overlap = a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
+                assert!(!overlap, "overlapping texts {a:?} and {b:?}");
+            }
+        }
+    }
+
+    #[test]
+    fn fig5_overlay_is_readable_and_marks_the_extrema() {
+        let paper = run(150.0, false, TensionForm::Paper);
+        let nc = run(150.0, false, TensionForm::NoCompression);
+        let runs = [
+            Run {
+                name: "configs/fig5.json",
+                result: &paper,
+                thrust_n: 150.0,
+                initial_tug_position_m: 26.0,
+            },
+            Run {
+                name: "configs/fig5-no-compression.json",
+                result: &nc,
+                thrust_n: 150.0,
+                initial_tug_position_m: 26.0,
+            },
+        ];
+        let fig = simulation(&runs);
+        assert!(fig.title.contains("F = 150 N") && fig.title.contains("x1(0) = 26 m"));
+        let svg = render_svg(&fig).unwrap();
+        assert_readable(&svg);
+        let all: String = texts(&svg).into_iter().map(|b| b.text + "\n").collect();
+        for r in [&paper, &nc] {
+            let s = &r.summary;
+            let peak = format!(
+                "peak {} at {:.2} s",
+                newtons(s.peak_tension_n),
+                s.peak_tension_time_s
+            );
+            let min = format!(
+                "min {} at {:.2} s",
+                newtons(s.min_tension_n),
+                s.min_tension_time_s
+            );
+            assert!(all.contains(&peak), "no {peak:?} in\n{all}");
+            assert!(all.contains(&min), "no {min:?} in\n{all}");
+        }
+        // The viewBox is SCALE times finer than the nominal size.
+        let (w, h, vw, vh) = view_box(&svg);
+        approx::assert_relative_eq!(vw, w * f64::from(SCALE), epsilon = 1e-9);
+        approx::assert_relative_eq!(vh, h * f64::from(SCALE), epsilon = 1e-9);
+        assert!(vw >= 8.0 * w && vh >= 8.0 * h);
+    }
+
+    #[test]
+    fn fig4d_overlay_marks_the_located_peak_not_the_sampled_one() {
+        let paper = run(100.0, true, TensionForm::Paper);
+        let nc = run(100.0, true, TensionForm::NoCompression);
+        let mk = |name, result| Run {
+            name,
+            result,
+            thrust_n: 100.0,
+            initial_tug_position_m: 26.0,
+        };
+        let runs = [mk("fig4d", &paper), mk("fig4d-no-compression", &nc)];
+        let svg = render_svg(&simulation(&runs)).unwrap();
+        assert_readable(&svg);
+        let s = &nc.summary;
+        let label = format!(
+            "peak {} at {:.2} s",
+            newtons(s.peak_tension_n),
+            s.peak_tension_time_s
+        );
+        assert!(svg.contains(&label), "no {label:?}");
+        // Every collision time of both runs is listed.
+        for r in [&paper, &nc] {
+            for e in r.events.iter().filter(|e| e.kind == EventKind::Collision) {
+                assert!(svg.contains(&format!("{:.1}", e.time_s)));
+            }
+        }
+    }
+
+    #[test]
+    fn slack_and_docking_are_marked() {
+        let r = run(150.0, false, TensionForm::Paper);
+        let fig = simulation(&[Run {
+            name: "fig5",
+            result: &r,
+            thrust_n: 150.0,
+            initial_tug_position_m: 26.0,
+        }]);
+        let tension = &fig.panels[1];
+        assert_eq!(tension.spans.len(), r.summary.slack_intervals.len());
+        assert!(!tension.spans.is_empty());
+        let d = r.summary.docking.unwrap();
+        let docked = fig.panels[0]
+            .markers
+            .iter()
+            .find(|m| m.label.starts_with("docked"))
+            .unwrap();
+        approx::assert_relative_eq!(docked.x, d.time_s, epsilon = 1e-12);
+        assert_readable(&render_svg(&fig).unwrap());
+    }
+
+    #[test]
+    fn at_time_interpolates_linearly() {
+        let s = |t: f64, x: f64| Sample {
+            time_s: t,
+            tug_position_m: x,
+            debris_position_m: 0.0,
+            tug_velocity_mps: 0.0,
+            debris_velocity_mps: 0.0,
+            length_m: 0.0,
+            tension_n: 0.0,
+        };
+        let traj = [s(0.0, 1.0), s(1.0, 3.0), s(2.0, 7.0)];
+        let x = |t| at_time(&traj, t, |s| s.tug_position_m);
+        approx::assert_relative_eq!(x(0.25), 1.5, epsilon = 1e-12);
+        approx::assert_relative_eq!(x(1.5), 5.0, epsilon = 1e-12);
+        approx::assert_relative_eq!(x(-1.0), 1.0, epsilon = 1e-12);
+        approx::assert_relative_eq!(x(9.0), 7.0, epsilon = 1e-12);
+    }
 }

@@ -13,7 +13,7 @@
 //!   coordinates). Strokes and fonts are scaled with it.
 //! - The legend sits in a strip to the right of each panel's plotting area,
 //!   top-aligned with it, so it never covers data. The strip is sized to its
-//!   text; an entry wider than the strip's cap (40 % of the panel) is wrapped
+//!   text; an entry wider than the strip's cap (32 % of the panel) is wrapped
 //!   onto several lines, never cut. Series, horizontal lines and spans with an
 //!   empty label are left out of the legend; a panel with nothing to list gets
 //!   no legend strip at all.
@@ -393,8 +393,12 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
                 .pos(Pos::new(HPos::Center, VPos::Top));
             for (i, line) in title_lines.iter().enumerate() {
                 let y = k(6.0 + i as f64 * title_line_h);
-                head.draw(&Text::new(line.clone(), (k(f64::from(width) / 2.0), y), &style))
-                    .map_err(draw_err("figure title"))?;
+                head.draw(&Text::new(
+                    line.clone(),
+                    (k(f64::from(width) / 2.0), y),
+                    &style,
+                ))
+                .map_err(draw_err("figure title"))?;
             }
             body
         };
@@ -584,6 +588,14 @@ fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }
 
+/// The colour a [`Span`] is tinted with: its palette colour, black shown as mid grey.
+fn tint(i: usize) -> RGBColor {
+    match palette(i) {
+        RGBColor(0, 0, 0) => RGBColor(110, 110, 110),
+        c => c,
+    }
+}
+
 /// What a panel needs before drawing: legend entries, axes, and the widths it
 /// would like for the legend strip and the y label area (nominal pixels).
 struct PanelPlan {
@@ -605,12 +617,7 @@ fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
             });
         }
     }
-    for (i, h) in panel
-        .hlines
-        .iter()
-        .filter(|h| h.y.is_finite())
-        .enumerate()
-    {
+    for (i, h) in panel.hlines.iter().filter(|h| h.y.is_finite()).enumerate() {
         if !h.label.is_empty() {
             entries.push(LegendEntry {
                 label: h.label.clone(),
@@ -618,11 +625,15 @@ fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
             });
         }
     }
-    for s in panel.spans.iter().filter(|s| s.start.is_finite() && s.end.is_finite()) {
+    for s in panel
+        .spans
+        .iter()
+        .filter(|s| s.start.is_finite() && s.end.is_finite())
+    {
         if !s.label.is_empty() && !entries.iter().any(|e| e.label == s.label) {
             entries.push(LegendEntry {
                 label: s.label.clone(),
-                swatch: Swatch::Block(palette(s.color)),
+                swatch: Swatch::Block(tint(s.color)),
             });
         }
     }
@@ -639,16 +650,15 @@ fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
         .map(|v| &v.label)
         .chain(panel.markers.iter().map(|m| &m.label))
         .filter(|l| !l.is_empty());
+    // (a panel whose legend would hold only those gets a narrow strip, wrapped as needed)
     let widest = entries
         .iter()
-        .map(|e| &e.label)
-        .chain(spill.clone())
-        .map(|l| text_width(l, LEGEND_FONT))
+        .map(|e| text_width(&e.label, LEGEND_FONT))
         .fold(0.0, f64::max);
     let legend_w = if entries.is_empty() && spill.count() == 0 {
         0.0
     } else {
-        (widest + SWATCH + 3.0 * PAD + MARGIN).min(area_w * 0.4)
+        (widest.max(120.0) + SWATCH + 3.0 * PAD + MARGIN).min(area_w * 0.32)
     };
 
     // ---- axis ranges ----
@@ -657,7 +667,14 @@ fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
             .series
             .iter()
             .flat_map(|s| s.points.iter())
-            .chain(panel.markers.iter().map(|m| (m.x, m.y)).collect::<Vec<_>>().iter())
+            .chain(
+                panel
+                    .markers
+                    .iter()
+                    .map(|m| (m.x, m.y))
+                    .collect::<Vec<_>>()
+                    .iter(),
+            )
             .filter(|(x, y)| x.is_finite() && y.is_finite())
             .copied()
             .collect::<Vec<_>>()
@@ -812,7 +829,7 @@ fn draw_panel(
         chart
             .draw_series(std::iter::once(Rectangle::new(
                 [(a, ya.lo), (b, ya.hi)],
-                palette(s.color).mix(0.13).filled(),
+                tint(s.color).mix(0.12).filled(),
             )))
             .map_err(draw_err("drawing span"))?;
     }
@@ -826,12 +843,7 @@ fn draw_panel(
             ))
             .map_err(draw_err("drawing vertical line"))?;
     }
-    for (i, h) in panel
-        .hlines
-        .iter()
-        .filter(|h| h.y.is_finite())
-        .enumerate()
-    {
+    for (i, h) in panel.hlines.iter().filter(|h| h.y.is_finite()).enumerate() {
         let y = h.y * ya.scale;
         let (color, dash, gap) = REF_STYLES[i % REF_STYLES.len()];
         chart
@@ -963,9 +975,11 @@ fn draw_panel(
     }
     let err = draw_err("drawing label");
     for (text, b) in texts {
+        // The background covers the text's likely width, not the generous estimate.
+        let likely = k(text.chars().count() as f64 * 0.56 * LABEL_FONT) + 2 * pad;
         area.draw(&Rectangle::new(
-            [rel((b.x0, b.y0)), rel((b.x1, b.y1))],
-            WHITE.mix(0.85).filled(),
+            [rel((b.x0, b.y0)), rel(((b.x0 + likely).min(b.x1), b.y1))],
+            WHITE.mix(0.8).filled(),
         ))
         .map_err(&err)?;
         area.draw(&Text::new(
@@ -1085,8 +1099,29 @@ fn draw_legend(
         }
     }
     let hidden = wrapped.len() - shown;
-    let rows: usize =
-        wrapped.iter().take(shown).map(|(l, _)| l.len()).sum::<usize>() + usize::from(hidden > 0);
+    // The box fits its widest line (the strip is shared with the other panels).
+    let widest = wrapped
+        .iter()
+        .take(shown)
+        .map(|(lines, sw)| {
+            let indent = if *sw == Swatch::Blank {
+                0.0
+            } else {
+                SWATCH + PAD
+            };
+            lines
+                .iter()
+                .map(|l| indent + text_width(l, LEGEND_FONT))
+                .fold(0.0, f64::max)
+        })
+        .fold(0.0, f64::max);
+    let right = right.min(left + k(widest + 2.0 * PAD));
+    let rows: usize = wrapped
+        .iter()
+        .take(shown)
+        .map(|(l, _)| l.len())
+        .sum::<usize>()
+        + usize::from(hidden > 0);
     let bottom = top + k(8.0) + rows as i32 * row_h;
     area.draw(&Rectangle::new(
         [(left, top), (right, bottom)],
@@ -1171,7 +1206,7 @@ fn draw_swatch(
         }
         Swatch::Block(color) => area.draw(&Rectangle::new(
             [(x0, y - row_h * 2 / 5), (x1, y + row_h * 2 / 5)],
-            color.mix(0.25).filled(),
+            color.mix(0.22).filled(),
         )),
         Swatch::Point(color) => {
             let c = ((x0 + x1) / 2, y);
@@ -1236,6 +1271,7 @@ mod tests {
                         x: 9.9,
                     },
                 ],
+                ..Panel::default()
             })
             .panel(Panel {
                 title: "Tension".into(),
@@ -1250,7 +1286,7 @@ mod tests {
                     label: "T_max".into(),
                     y: 2.1e4,
                 }],
-                vlines: vec![],
+                ..Panel::default()
             })
     }
 
@@ -1442,6 +1478,59 @@ mod tests {
             let svg = render_svg(&f).unwrap();
             assert!(svg.starts_with("<svg"));
         }
+    }
+
+    #[test]
+    fn long_legend_entries_are_wrapped_not_cut() {
+        let long = "physical lower bound on the peak tension of the optimal law: 34.61 N";
+        let fig = Figure::new("t").panel(Panel {
+            series: vec![Series::new("T", wave(f64::sin), LineStyle::Solid)],
+            hlines: vec![HLine {
+                label: long.into(),
+                y: 0.5,
+            }],
+            ..Panel::default()
+        });
+        let svg = render_svg(&fig).unwrap();
+        assert!(!svg.contains('…'));
+        // Every word of the label is written, in order, over one or more lines.
+        let texts: Vec<&str> = svg
+            .split("<text")
+            .skip(1)
+            .filter_map(|p| p.split('>').nth(1))
+            .map(|b| b.trim_end_matches("</text").trim())
+            .collect();
+        let joined = texts.join(" ");
+        assert!(joined.contains(long), "{joined}");
+        assert!(texts
+            .iter()
+            .all(|t| t.chars().count() < long.chars().count()));
+    }
+
+    #[test]
+    fn wrap_keeps_every_character() {
+        for text in ["", "a", "one two three four five six", &"x".repeat(50)] {
+            let lines = wrap(text, 60.0, 12.0);
+            assert!(!lines.is_empty());
+            assert_eq!(lines.join(" ").replace(' ', ""), text.replace(' ', ""));
+            assert!(lines
+                .iter()
+                .all(|l| l.chars().count() <= (60.0 / (CHAR_EM * 12.0)) as usize));
+        }
+    }
+
+    #[test]
+    fn markers_widen_the_x_range_and_viewbox_is_fine() {
+        let f = one_series(vec![(0.0, 1.0), (1.0, 2.0)], LineStyle::Markers);
+        let plan = plan_panel(&f.panels[0], 800.0).unwrap();
+        assert!(plan.xa.lo < 0.0 && plan.xa.hi > 1.0);
+        let svg = render_svg(&f).unwrap();
+        let expect = format!(
+            "<svg width=\"800\" height=\"{}\" viewBox=\"0 0 {} ",
+            svg.split('"').nth(3).unwrap(),
+            800 * SCALE
+        );
+        assert!(svg.starts_with(&expect), "{}", &svg[..80]);
     }
 
     #[test]
