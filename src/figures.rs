@@ -300,20 +300,35 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
     Figure::new(title).panel(top).panel(tension)
 }
 
-/// The capture-scenario figure of a viscoelastic `solve`/`verify`: one panel per scenario
-/// `(name, x1(0) in m, runs)`, each run `(tension form, result)`; the separation x1 − x2 of every
-/// form, the commanded length L of the first, the contact line x1 − x2 = 0, and collisions as
-/// rings on the separation curve with their times in the legend.
+/// One capture scenario to draw: its name, x1(0) and a run per tension form.
+#[derive(Debug, Clone)]
+pub struct ScenarioRuns<'a> {
+    /// The scenario's name.
+    pub name: String,
+    /// Its initial tug position x1(0) (m).
+    pub initial_tug_position_m: f64,
+    /// `(tension form, result)` per form, the first one drawn solid with the commanded L.
+    pub runs: Vec<(TensionForm, &'a SimResult)>,
+}
+
+/// The capture-scenario figure of a viscoelastic `solve`/`verify`: one panel per scenario,
+/// the separation x1 − x2 of every form, the commanded length L of the first, the contact
+/// line x1 − x2 = 0, and collisions as rings on the separation curve with their times in the
+/// legend.
 // Not called yet: `solve`/`verify` draw their scenario figure themselves for now.
 #[cfg_attr(not(test), allow(dead_code))]
-pub fn scenarios(title: &str, panels: &[(String, f64, Vec<(TensionForm, &SimResult)>)]) -> Figure {
+pub fn scenarios(title: &str, panels: &[ScenarioRuns<'_>]) -> Figure {
     let mut fig = Figure::new(title);
     fig.columns = 2;
     fig.panel_width = 560;
     fig.panel_height = 300;
-    for (name, x1_0, runs) in panels {
+    for sc in panels {
         let mut panel = Panel {
-            title: format!("scenario {name}: x1(0) = {} m", num(*x1_0, 3)),
+            title: format!(
+                "scenario {}: x1(0) = {} m",
+                sc.name,
+                num(sc.initial_tug_position_m, 3)
+            ),
             x_label: "t, s".into(),
             y_label: "separation x1 − x2 and L, m".into(),
             hlines: vec![HLine {
@@ -323,7 +338,7 @@ pub fn scenarios(title: &str, panels: &[(String, f64, Vec<(TensionForm, &SimResu
             ..Panel::default()
         };
         let sep = |s: &Sample| s.tug_position_m - s.debris_position_m;
-        for (k, (form, r)) in runs.iter().enumerate() {
+        for (k, (form, r)) in sc.runs.iter().enumerate() {
             panel.series.push(
                 Series::new(
                     format!("x1 − x2 ({})", form.name()),
@@ -714,6 +729,24 @@ mod tests {
             .find(|m| m.label.starts_with("docked"))
             .unwrap();
         approx::assert_relative_eq!(docked.x, d.time_s, epsilon = 1e-12);
+        assert_readable(&render_svg(&fig).unwrap());
+    }
+
+    #[test]
+    fn scenario_figure_is_readable() {
+        let paper = run(100.0, true, TensionForm::Paper);
+        let nc = run(100.0, true, TensionForm::NoCompression);
+        let sc = ScenarioRuns {
+            name: "nominal".into(),
+            initial_tug_position_m: 26.0,
+            runs: vec![
+                (TensionForm::Paper, &paper),
+                (TensionForm::NoCompression, &nc),
+            ],
+        };
+        let fig = scenarios("tether-opt solve: scenarios", &[sc.clone(), sc]);
+        assert_eq!(fig.panels.len(), 2);
+        assert!(fig.panels[0].y_label.contains("x1 − x2"));
         assert_readable(&render_svg(&fig).unwrap());
     }
 
