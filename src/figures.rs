@@ -74,7 +74,8 @@ fn time_list(ts: &[f64]) -> String {
 /// its own colour. On the tension panel the peak and the minimum tension of each run are marked
 /// with their values and times, taken from the run's summary (located extrema, not the output
 /// samples), and its slack intervals are shaded. Collisions are thin grey vertical lines with a
-/// ring where the bodies meet and their times in the legend; docking is a labelled ring.
+/// ring where the bodies meet and their times in the legend; docking is a ring, labelled (in
+/// the legend when more than two runs are overlaid).
 pub fn simulation(runs: &[Run<'_>]) -> Figure {
     let many = runs.len() > 1;
     let names: Vec<String> = runs.iter().map(|r| stem(r.name)).collect();
@@ -147,15 +148,23 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             });
         }
         if let Some(d) = &r.summary.docking {
-            top_markers.push(Marker {
-                label: tag(
-                    i,
-                    &format!(
-                        "docked {:.2} s, {} m/s",
-                        d.time_s,
-                        num(d.relative_speed_mps, 3)
-                    ),
+            let docked = tag(
+                i,
+                &format!(
+                    "docked {:.2} s, {} m/s",
+                    d.time_s,
+                    num(d.relative_speed_mps, 3)
                 ),
+            );
+            // More than two runs dock close together: list them rather than crowd the corner.
+            let label = if runs.len() > 2 {
+                notes.push(docked);
+                String::new()
+            } else {
+                docked
+            };
+            top_markers.push(Marker {
+                label,
                 x: d.time_s,
                 y: at_time(&r.trajectory, d.time_s, top_value),
                 color: run_color(i),

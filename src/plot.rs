@@ -979,7 +979,7 @@ fn draw_panel(
         let likely = k(text.chars().count() as f64 * 0.56 * LABEL_FONT) + 2 * pad;
         area.draw(&Rectangle::new(
             [rel((b.x0, b.y0)), rel(((b.x0 + likely).min(b.x1), b.y1))],
-            WHITE.mix(0.8).filled(),
+            WHITE.mix(0.65).filled(),
         ))
         .map_err(&err)?;
         area.draw(&Text::new(
