@@ -74,8 +74,8 @@ fn time_list(ts: &[f64]) -> String {
 /// its own colour. On the tension panel the peak and the minimum tension of each run are marked
 /// with their values and times, taken from the run's summary (located extrema, not the output
 /// samples), and its slack intervals are shaded. Collisions are thin grey vertical lines with a
-/// ring where the bodies meet and their times in the legend; docking is a ring, labelled (in
-/// the legend when more than two runs are overlaid).
+/// ring where the bodies meet, their times listed in the legend; docking is a ring, labelled
+/// (in the legend when more than two runs are overlaid).
 pub fn simulation(runs: &[Run<'_>]) -> Figure {
     let many = runs.len() > 1;
     let names: Vec<String> = runs.iter().map(|r| stem(r.name)).collect();
@@ -104,7 +104,6 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
     // ---- events: collisions, docking, slack, extrema ----
     let mut vlines = Vec::new();
     let mut top_markers = Vec::new();
-    let mut notes = Vec::new();
     let mut spans = Vec::new();
     let mut extrema = Vec::new();
     let top_value = |s: &Sample| {
@@ -122,29 +121,28 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             .filter(|e| e.kind == EventKind::Collision)
             .map(|e| e.time_s)
             .collect();
-        for &t in &collisions {
+        // The rings of a run's collisions share one legend entry listing their times.
+        let what = if collisions.len() == 1 {
+            "collision at"
+        } else {
+            "collisions at"
+        };
+        let listed = tag(i, &format!("{what} {}", time_list(&collisions)));
+        for (j, &t) in collisions.iter().enumerate() {
             vlines.push(VLine {
                 label: String::new(),
                 x: t,
             });
             top_markers.push(Marker {
-                label: String::new(),
+                label: if j == 0 {
+                    listed.clone()
+                } else {
+                    String::new()
+                },
                 x: t,
                 y: at_time(&r.trajectory, t, top_value),
                 color: run_color(i),
-            });
-        }
-        if !collisions.is_empty() {
-            let what = if collisions.len() == 1 {
-                "collision (ring) at"
-            } else {
-                "collisions (rings) at"
-            };
-            let note = format!("{what} {}", time_list(&collisions));
-            notes.push(if many {
-                format!("{}: {note}", names[i])
-            } else {
-                note
+                in_legend: true,
             });
         }
         if let Some(d) = &r.summary.docking {
@@ -156,18 +154,13 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
                     num(d.relative_speed_mps, 3)
                 ),
             );
-            // More than two runs dock close together: list them rather than crowd the corner.
-            let label = if runs.len() > 2 {
-                notes.push(docked);
-                String::new()
-            } else {
-                docked
-            };
             top_markers.push(Marker {
-                label,
+                label: docked,
                 x: d.time_s,
                 y: at_time(&r.trajectory, d.time_s, top_value),
                 color: run_color(i),
+                // More than two runs dock close together: list them rather than crowd the corner.
+                in_legend: runs.len() > 2,
             });
         }
         for iv in &r.summary.slack_intervals {
@@ -191,6 +184,7 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             x: s.peak_tension_time_s,
             y: s.peak_tension_n,
             color: run_color(i),
+            in_legend: false,
         });
         extrema.push(Marker {
             label: tag(
@@ -204,6 +198,7 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             x: s.min_tension_time_s,
             y: s.min_tension_n,
             color: run_color(i),
+            in_legend: false,
         });
     }
 
@@ -244,7 +239,6 @@ pub fn simulation(runs: &[Run<'_>]) -> Figure {
             run_notes.push(format!("{}: {}", names[i], parts.join(", ")));
         }
     }
-    run_notes.extend(notes);
 
     let tension = Panel {
         title: if rigid {
@@ -379,24 +373,23 @@ pub fn scenarios(title: &str, panels: &[ScenarioRuns<'_>]) -> Figure {
                 .filter(|e| e.kind == EventKind::Collision)
                 .map(|e| e.time_s)
                 .collect();
-            for &t in &collisions {
+            let listed = format!("collisions at {} ({})", time_list(&collisions), form.name());
+            for (j, &t) in collisions.iter().enumerate() {
                 panel.vlines.push(VLine {
                     label: String::new(),
                     x: t,
                 });
                 panel.markers.push(Marker {
-                    label: String::new(),
+                    label: if j == 0 {
+                        listed.clone()
+                    } else {
+                        String::new()
+                    },
                     x: t,
                     y: at_time(&r.trajectory, t, sep),
                     color: k,
+                    in_legend: true,
                 });
-            }
-            if !collisions.is_empty() {
-                panel.notes.push(format!(
-                    "{}: collisions at {}",
-                    form.name(),
-                    time_list(&collisions)
-                ));
             }
         }
         fig = fig.panel(panel);
@@ -468,6 +461,7 @@ pub fn solution(problem: &Problem, sol: &Solution) -> Result<Figure, tether_sim:
             x: t,
             y: pk,
             color: 2,
+            in_legend: false,
         });
     }
     if let (Some(m), Some(t)) = (sol.min_tension_n, sol.min_tension_time_s) {
@@ -476,6 +470,7 @@ pub fn solution(problem: &Problem, sol: &Solution) -> Result<Figure, tether_sim:
             x: t,
             y: m,
             color: 1,
+            in_legend: false,
         });
     }
     let tension = Panel {

@@ -20,7 +20,7 @@
 //! - Legend width and y-label-area width are shared by all panels, so the
 //!   plotting areas of stacked panels line up (same x pixel for the same x).
 //! - Labels inside the plot (vertical-line labels at the top of the plot,
-//!   marker labels next to their marker) are placed where they fit inside the
+//!   marker labels next to their marker, unless the marker asks for the legend) are placed where they fit inside the
 //!   plotting area without overlapping another label or marker; a label that
 //!   fits nowhere is listed in the legend instead. Text widths are estimated
 //!   from the font size ([`text_width`]), on the generous side.
@@ -135,6 +135,9 @@ pub struct Marker {
     pub y: f64,
     /// Palette index of the marker's colour.
     pub color: usize,
+    /// List the label in the legend (after a ring in the marker's colour) instead of writing it
+    /// next to the point: for a label that stands for several points, or crowded panels.
+    pub in_legend: bool,
 }
 
 /// One panel (a chart with its own axes).
@@ -637,6 +640,17 @@ fn plan_panel(panel: &Panel, area_w: f64) -> Result<PanelPlan, PlotError> {
             });
         }
     }
+    // Markers whose label goes to the legend (listed in order, once per distinct label).
+    for m in panel
+        .markers
+        .iter()
+        .filter(|m| m.in_legend && !m.label.is_empty() && m.x.is_finite() && m.y.is_finite())
+    {
+        entries.push(LegendEntry {
+            label: m.label.clone(),
+            swatch: Swatch::Point(palette(m.color)),
+        });
+    }
     for n in &panel.notes {
         entries.push(LegendEntry {
             label: n.clone(),
@@ -933,7 +947,10 @@ fn draw_panel(
         }
     }
     let gap = r + k(3.0);
-    for (m, (mx, my)) in markers.iter().filter(|(m, _)| !m.label.is_empty()) {
+    for (m, (mx, my)) in markers
+        .iter()
+        .filter(|(m, _)| !m.in_legend && !m.label.is_empty())
+    {
         let w = k(text_width(&m.label, LABEL_FONT)) + 2 * pad;
         let spot = (0..12)
             .flat_map(|step| {
