@@ -622,6 +622,16 @@ mod tests {
         (w, h, vb[2], vb[3])
     }
 
+    /// The first two texts whose boxes overlap, if any.
+    fn first_overlap(boxes: &[TextBox]) -> Option<(&TextBox, &TextBox)> {
+        boxes.iter().enumerate().find_map(|(i, a)| {
+            boxes[i + 1..]
+                .iter()
+                .find(|b| a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1)
+                .map(|b| (a, b))
+        })
+    }
+
     fn assert_readable(svg: &str) {
         let (_, _, vw, vh) = view_box(svg);
         let boxes = texts(svg);
@@ -633,12 +643,49 @@ mod tests {
                 "text outside the figure: {b:?}"
             );
         }
-        for (i, a) in boxes.iter().enumerate() {
-            for b in &boxes[i + 1..] {
-                let overlap = a.x0 < b.x1 && b.x0 < a.x1 && a.y0 < b.y1 && b.y0 < a.y1;
-                assert!(!overlap, "overlapping texts {a:?} and {b:?}");
-            }
+        if let Some((a, b)) = first_overlap(&boxes) {
+            panic!("overlapping texts {a:?} and {b:?}");
         }
+    }
+
+    #[test]
+    fn overlap_check_sees_stacked_labels() {
+        // Two labels written at the same spot, as the old renderer stacked collision labels.
+        let svg = r#"<svg width="10" height="10" viewBox="0 0 80 80">
+<text x="5" y="5" dy="0.76em" text-anchor="start" font-size="10">
+fig5: collision 13.2 s
+</text>
+<text x="9" y="9" dy="0.76em" text-anchor="start" font-size="10">
+fig5-no-compression: collision 13.2 s
+</text>
+<text x="5" y="60" dy="0.76em" text-anchor="start" font-size="10">
+apart
+</text>
+</svg>"#;
+        let boxes = texts(svg);
+        assert_eq!(boxes.len(), 3);
+        let (a, b) = first_overlap(&boxes).unwrap();
+        assert!(a.text.starts_with("fig5:") && b.text.starts_with("fig5-no"));
+        assert!(first_overlap(&boxes[1..]).is_none());
+    }
+
+    #[test]
+    fn differing_thrusts_are_named_per_run() {
+        let a = run(100.0, false, TensionForm::Paper);
+        let b = run(150.0, false, TensionForm::Paper);
+        let mk = |name, result, thrust_n| Run {
+            name,
+            result,
+            thrust_n,
+            initial_tug_position_m: 26.0,
+        };
+        let fig = simulation(&[mk("f100", &a, 100.0), mk("f150", &b, 150.0)]);
+        assert!(!fig.title.contains("F ="), "{}", fig.title);
+        assert!(fig.title.contains("x1(0) = 26 m"), "{}", fig.title);
+        let notes = &fig.panels[0].notes;
+        assert!(notes.contains(&"f100: F = 100 N".to_string()), "{notes:?}");
+        assert!(notes.contains(&"f150: F = 150 N".to_string()), "{notes:?}");
+        assert_readable(&render_svg(&fig).unwrap());
     }
 
     #[test]
