@@ -8,7 +8,6 @@ mod output;
 mod pareto;
 mod plot;
 mod progress;
-mod scenarios;
 mod simulate;
 mod solve;
 mod verify;

@@ -72,11 +72,18 @@ pub fn run(
         });
     }
     if let Some(path) = plot {
-        let named: Vec<(String, tether_sim::SimResult)> = runs
+        let results: Vec<tether_sim::SimResult> = runs.iter().map(|r| r.result()).collect();
+        let drawn: Vec<figures::Run> = runs
             .iter()
-            .map(|r| (r.config.clone(), r.result()))
+            .zip(&results)
+            .map(|(r, result)| figures::Run {
+                name: &r.config,
+                result,
+                thrust_n: r.input.system.thrust_n,
+                initial_tug_position_m: r.input.initial_state.tug_position_m,
+            })
             .collect();
-        let svg = plot::render_svg(&figures::simulation(&named))
+        let svg = plot::render_svg(&figures::simulation(&drawn))
             .map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,

@@ -8,7 +8,7 @@ use crate::input::{api_exit, load_config};
 use crate::output::{self, Output};
 use crate::plot::Figure;
 use crate::progress::{bar, Bar};
-use crate::{figures, plot, scenarios};
+use crate::{figures, plot};
 
 /// The figure of a solve: L, L̇ and T (rigid) or one panel per scenario (viscoelastic); a
 /// titled empty figure when there is no law to draw.
@@ -38,9 +38,17 @@ fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
                 SolveResponse::Threshold(_) => "min_thrust",
                 _ => "peak_tension",
             };
-            Ok(scenarios::figure(
+            let panels: Vec<figures::ScenarioRuns> = runs
+                .iter()
+                .map(|sc| figures::ScenarioRuns {
+                    name: sc.name.clone(),
+                    initial_tug_position_m: sc.tug_position_m,
+                    runs: sc.runs.iter().map(|(form, r)| (*form, r)).collect(),
+                })
+                .collect();
+            Ok(figures::scenarios(
                 &format!("tether-opt solve: {what} at F = {f:.2} N"),
-                &runs,
+                &panels,
             ))
         }
     }
