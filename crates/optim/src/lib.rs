@@ -43,3 +43,12 @@ pub use scenario::{
     ScenarioOutcome, Violation,
 };
 pub use threshold::{min_thrust, Threshold};
+
+// Monte Carlo dispersion: distributions and random streams, statistics, the engine.
+pub mod dispersion;
+pub mod distribution;
+pub mod stats;
+pub use dispersion::{
+    merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
+    DispersionSummary, Shard, ShardResult,
+};

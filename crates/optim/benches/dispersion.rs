@@ -1,0 +1,2 @@
+//! Criterion benchmark of the Monte Carlo dispersion engine.
+fn main() {}
