@@ -1,0 +1,442 @@
+//! Tests of the Monte Carlo dispersion engine: the exact statistics against independent
+//! computations, a one-parameter dispersion whose failure set is found by bisection on
+//! `simulate`, determinism over threads, shards and replay, and field-named errors.
+#![allow(clippy::unwrap_used)]
+
+use approx::assert_relative_eq;
+use tether_optim::dispersion::{
+    draw, merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
+    Mode, Outcome, Shard, ShardResult,
+};
+use tether_optim::distribution::{normal_cdf, normal_quantile, Distribution, Normal, SampleStream};
+use tether_optim::stats::{
+    beta_quantile, campi_garatti_bound, clopper_pearson, clopper_pearson_upper, nearest_rank,
+    regularized_beta, scenario_min_samples, scenario_sample_size,
+};
+use tether_optim::{OptimError, Silent};
+use tether_sim::{
+    simulate, InitialState, LawSpec, LengthLaw, SimSettings, StopAt, SystemParams, TensionForm,
+};
+
+/// P(X <= k) for X ~ Binomial(n, p), summed term by term with the ratio of successive terms
+/// (independent of the Beta-function code under test).
+fn binomial_cdf(k: u64, n: u64, p: f64) -> f64 {
+    let mut term = (1.0 - p).powf(n as f64); // P(X = 0)
+    let mut sum = term;
+    for i in 1..=k {
+        term *= (n - i + 1) as f64 / i as f64 * p / (1.0 - p);
+        sum += term;
+    }
+    sum
+}
+
+#[test]
+fn clopper_pearson_known_values() {
+    // k = 0, n = 1000, 95 %: upper 0.003682 (closed form 1 − 0.025^(1/n)).
+    let ci = clopper_pearson(0, 1000, 0.95).unwrap();
+    assert_eq!(ci.lower, 0.0);
+    assert_relative_eq!(ci.upper, 0.003682, epsilon = 5e-7);
+    assert_relative_eq!(ci.upper, 1.0 - 0.025f64.powf(1e-3), max_relative = 1e-14);
+    // One-sided at 95 %: 1 − 0.05^(1/n) = 0.002991.
+    let up = clopper_pearson_upper(0, 1000, 0.95).unwrap();
+    assert_relative_eq!(up, 0.002991, epsilon = 5e-7);
+    // k = n mirrors k = 0.
+    let full = clopper_pearson(1000, 1000, 0.95).unwrap();
+    assert_relative_eq!(full.lower, 1.0 - ci.upper, max_relative = 1e-12);
+    assert_eq!(full.upper, 1.0);
+}
+
+#[test]
+fn clopper_pearson_mid_value_solves_the_binomial_tails() {
+    // k = 5 of n = 100: the upper end p_U has P(X <= 5 | p_U) = 2.5 %, the lower end p_L has
+    // P(X >= 5 | p_L) = 2.5 %, with the binomial summed directly.
+    let (k, n) = (5, 100);
+    let ci = clopper_pearson(k, n, 0.95).unwrap();
+    assert_relative_eq!(binomial_cdf(k, n, ci.upper), 0.025, max_relative = 1e-9);
+    assert_relative_eq!(1.0 - binomial_cdf(k - 1, n, ci.lower), 0.025, max_relative = 1e-9);
+    // The published values (e.g. R's binom.test(5, 100)): [0.01643, 0.11284].
+    assert_relative_eq!(ci.lower, 0.01643, epsilon = 1e-5);
+    assert_relative_eq!(ci.upper, 0.11284, epsilon = 1e-5);
+    // Symmetry: the interval of n − k failures is the mirror image.
+    let mirror = clopper_pearson(n - k, n, 0.95).unwrap();
+    assert_relative_eq!(mirror.lower, 1.0 - ci.upper, max_relative = 1e-11);
+    assert_relative_eq!(mirror.upper, 1.0 - ci.lower, max_relative = 1e-11);
+    // A one-sided 99 % bound at larger n, again against the direct sum.
+    let u = clopper_pearson_upper(37, 2000, 0.99).unwrap();
+    assert_relative_eq!(binomial_cdf(37, 2000, u), 0.01, max_relative = 1e-8);
+}
+
+#[test]
+fn incomplete_beta_matches_closed_forms() {
+    // I_x(1, b) = 1 − (1 − x)^b and I_x(a, 1) = x^a.
+    for &x in &[1e-6, 0.01, 0.3, 0.5, 0.77, 0.999] {
+        assert_relative_eq!(
+            regularized_beta(x, 1.0, 7.5),
+            1.0 - (1.0 - x).powf(7.5),
+            max_relative = 1e-12
+        );
+        assert_relative_eq!(regularized_beta(x, 3.25, 1.0), x.powf(3.25), max_relative = 1e-12);
+    }
+    // The quantile inverts it.
+    let x = beta_quantile(0.3, 12.0, 40.0);
+    assert_relative_eq!(regularized_beta(x, 12.0, 40.0), 0.3, max_relative = 1e-11);
+    assert!(clopper_pearson(6, 5, 0.95).is_err());
+    assert!(clopper_pearson(1, 5, 1.5).is_err());
+}
+
+#[test]
+fn scenario_sample_sizes() {
+    // d = 1: the bound is (1 − ε)^N, and the least N with bound <= β is ⌈ln β / ln(1 − ε)⌉.
+    assert_eq!(scenario_min_samples(0.01, 1e-6, 1).unwrap(), 1375);
+    assert_relative_eq!(
+        campi_garatti_bound(1375, 0.01, 1).unwrap(),
+        0.99f64.powi(1375),
+        max_relative = 1e-12
+    );
+    assert!(campi_garatti_bound(1374, 0.01, 1).unwrap() > 1e-6);
+    // d = 3: the bound is the binomial CDF at 2, summed independently.
+    let n = scenario_min_samples(0.05, 1e-3, 3).unwrap();
+    assert_relative_eq!(
+        campi_garatti_bound(n, 0.05, 3).unwrap(),
+        binomial_cdf(2, n, 0.05),
+        max_relative = 1e-10
+    );
+    assert!(binomial_cdf(2, n, 0.05) <= 1e-3 && binomial_cdf(2, n - 1, 0.05) > 1e-3);
+    // The sufficient size (2/ε)(ln(1/β) + d) is enough, and not below the least one.
+    let suff = scenario_sample_size(0.05, 1e-3, 3).unwrap();
+    assert_eq!(suff, ((2.0 / 0.05) * (1e3f64.ln() + 3.0)).ceil() as u64);
+    assert!(suff >= n);
+}
+
+#[test]
+fn nearest_rank_quantiles() {
+    let v: Vec<f64> = (1..=10).map(f64::from).collect();
+    assert_eq!(nearest_rank(&v, 0.5), Some(5.0));
+    assert_eq!(nearest_rank(&v, 0.9), Some(9.0));
+    assert_eq!(nearest_rank(&v, 0.91), Some(10.0));
+    assert_eq!(nearest_rank(&v, 1.0), Some(10.0));
+    assert_eq!(nearest_rank(&v, 0.0), Some(1.0));
+    assert_eq!(nearest_rank(&[], 0.5), None);
+}
+
+#[test]
+fn inverse_cdfs() {
+    assert_relative_eq!(normal_quantile(0.975), 1.959_963_984_540_054, max_relative = 1e-14);
+    assert_relative_eq!(normal_quantile(1e-10), -6.361_340_902_404_056, max_relative = 1e-12);
+    for &p in &[1e-12, 0.01, 0.3, 0.5, 0.8, 0.999_999] {
+        assert_relative_eq!(normal_cdf(normal_quantile(p)), p, max_relative = 1e-13);
+    }
+    // A truncated normal maps u through its own CDF: (Φ(z) − Φ(α)) / (Φ(β) − Φ(α)) = u, also
+    // for a window far in the upper tail.
+    for (mean, std, lo, hi) in [(100.0, 2.0, 97.0, 101.0), (0.0, 1.0, 4.0, 9.0)] {
+        let d = Distribution::Normal(Normal {
+            mean,
+            std,
+            min: Some(lo),
+            max: Some(hi),
+        });
+        let (a, b) = ((lo - mean) / std, (hi - mean) / std);
+        for &u in &[1e-9, 0.1, 0.5, 0.9, 1.0 - 1e-9] {
+            let x = d.quantile(u);
+            assert!((lo..=hi).contains(&x));
+            // In the upper tail the survival function keeps the digits.
+            let (sa, sb, sz) = (normal_cdf(-a), normal_cdf(-b), normal_cdf(-(x - mean) / std));
+            assert_relative_eq!((sa - sz) / (sa - sb), u, max_relative = 1e-8, epsilon = 1e-12);
+        }
+    }
+    let ln = Distribution::Lognormal(tether_optim::distribution::Lognormal {
+        median: 6000.0,
+        sigma: 0.2,
+    });
+    assert_relative_eq!(ln.quantile(0.5), 6000.0, max_relative = 1e-14);
+    assert_relative_eq!(
+        ln.quantile(0.975),
+        6000.0 * (0.2 * 1.959_963_984_540_054f64).exp(),
+        max_relative = 1e-13
+    );
+    let v = Distribution::Values(vec![1.0, 2.0, 3.0]);
+    assert_eq!(
+        [0.1, 0.34, 0.5, 0.99].map(|u| v.quantile(u)),
+        [1.0, 2.0, 2.0, 3.0]
+    );
+    // The uniform numbers of a stream lie in (0, 1) and differ between streams.
+    let mut a = SampleStream::new(1, 0);
+    let mut b = SampleStream::new(1, 1);
+    let (ua, ub) = (a.uniform(), b.uniform());
+    assert!(ua > 0.0 && ua < 1.0 && ub > 0.0 && ub < 1.0);
+    assert_ne!(ua.to_bits(), ub.to_bits());
+}
+
+fn settings(json: &str) -> DispersionSettings {
+    serde_json::from_str(json).unwrap()
+}
+
+/// The example `dispersion` section of the documentation.
+const EXAMPLE: &str = r#"{"samples": 64, "seed": 7, "model": "viscoelastic", "tension": "paper",
+  "parameters": {"debris_mass_kg": {"uniform": [1500, 2000]},
+                 "tug_position_m": {"uniform": [20, 26]},
+                 "thrust_n": {"normal": {"mean": 100, "std": 2}},
+                 "stiffness_n": {"lognormal": {"median": 6000, "sigma": 0.2}}},
+  "requirements": {"docking_radius_m": 0.05, "max_docking_speed_mps": 0.1,
+                   "max_peak_tension_n": 2000}}"#;
+
+fn nominal() -> (SystemParams, InitialState) {
+    (SystemParams::table1(), InitialState::at_rest(20.0))
+}
+
+#[test]
+fn failure_probability_of_a_bisected_threshold() {
+    // Law (8) at F = 100 N, Table 1, viscoelastic, paper form: it collides when x1(0) is
+    // beyond a threshold between 25 and 26 m (26 m is Fig. 4d). Find it by bisection.
+    let (p, _) = nominal();
+    let law = LengthLaw::build(&LawSpec::paper_law8(), &p, &InitialState::at_rest(20.0)).unwrap();
+    let set = SimSettings {
+        stop_at: StopAt::Collision,
+        ..SimSettings::default()
+    };
+    let collides = |x: f64| {
+        simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(x), &set)
+            .unwrap()
+            .summary
+            .collided
+    };
+    let (mut lo, mut hi) = (20.0, 27.0);
+    assert!(!collides(lo) && collides(hi));
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        if collides(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    let threshold = 0.5 * (lo + hi);
+    let (a, b) = (23.0, 27.0);
+    let exact = (b - threshold) / (b - a);
+    assert!(exact > 0.1 && exact < 0.9, "threshold {threshold}");
+
+    let mut misses = 0;
+    for seed in 1..=5 {
+        let mut s = DispersionSettings {
+            samples: 400,
+            seed,
+            ..DispersionSettings::default()
+        };
+        s.requirements.max_docking_speed_mps = None;
+        s.parameters
+            .push("tug_position_m", Distribution::Uniform([a, b]));
+        let (p, init) = nominal();
+        let run = run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent)
+            .unwrap();
+        // Every sample is classified as the bisection says (away from the threshold itself).
+        for r in &run.samples {
+            let x = r.values[0];
+            assert!((a..=b).contains(&x));
+            if (x - threshold).abs() > 1e-6 {
+                let expect = if x > threshold {
+                    Outcome::Collision
+                } else {
+                    Outcome::Docked
+                };
+                assert_eq!(r.outcome, expect, "sample {} at x1(0) = {x}", r.index);
+            }
+        }
+        let sum = summarize(&run);
+        let col = sum.mode(Mode::Collision);
+        assert_eq!(col.count, sum.mode(Mode::Any).count);
+        assert_eq!(sum.mode(Mode::Error).count, 0);
+        assert_eq!(sum.mode(Mode::NoDocking).count, 0);
+        assert_relative_eq!(col.probability, col.count as f64 / 400.0, max_relative = 1e-15);
+        if !col.ci95.contains(exact) {
+            misses += 1;
+        }
+        // The parameter drives every failure: its quintile failure rates run from 0 to 1.
+        assert_eq!(sum.drivers, vec!["tug_position_m".to_string()]);
+        let q = &sum.sensitivity[0].failure_rates;
+        assert_eq!(q[0], Some(0.0));
+        assert_eq!(q[4], Some(1.0));
+    }
+    // Each seed misses with probability <= 5 %; two or more misses of five: < 2.3 %.
+    assert!(misses <= 1, "{misses} of 5 intervals missed {exact}");
+}
+
+#[test]
+fn same_result_for_any_thread_count_and_sharding() {
+    let s = settings(EXAMPLE);
+    let (p, init) = nominal();
+    let law = LawSpec::paper_law8();
+    let run_on = |threads: usize, shard: Shard| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| run_dispersion(&p, &law, &init, &s, shard, &Silent).unwrap())
+    };
+    let one = run_on(1, Shard::WHOLE);
+    let two = run_on(2, Shard::WHOLE);
+    assert_eq!(one, two);
+    assert_eq!(one.samples.len(), 64);
+    assert!(one.samples.iter().zip(0u64..).all(|(r, i)| r.index == i));
+    // The failures are a mix (the range of x1(0) straddles the collision threshold).
+    let single = summarize(&one);
+    let any = single.mode(Mode::Any);
+    assert!(any.count > 0 && any.count < 64, "{any:?}");
+
+    // Four shards, each through JSON, merged in a shuffled order.
+    let shards: Vec<ShardResult> = [2, 0, 3, 1]
+        .into_iter()
+        .map(|k| {
+            let r = run_on(2, Shard { index: k, count: 4 });
+            assert!(r.samples.iter().all(|x| x.index % 4 == k));
+            serde_json::from_str(&serde_json::to_string(&r).unwrap()).unwrap()
+        })
+        .collect();
+    assert_eq!(merge_shards(&shards).unwrap(), one);
+    let merged = merge(&shards).unwrap();
+    assert_eq!(merged, single);
+    // Bit for bit, also as written out.
+    assert_eq!(
+        serde_json::to_string(&merged).unwrap(),
+        serde_json::to_string(&single).unwrap()
+    );
+
+    // A missing, a repeated and a foreign shard are refused, naming the shard.
+    let e = merge(&shards[..3]).unwrap_err();
+    assert!(e.to_string().starts_with("shards: "), "{e}");
+    let dup = vec![shards[0].clone(), shards[0].clone()];
+    assert!(merge(&dup).unwrap_err().to_string().contains("shards[1].shard"));
+    let mut foreign = shards.clone();
+    foreign[2].settings.seed = 8;
+    let e = merge(&foreign).unwrap_err();
+    assert!(e.to_string().starts_with("shards[2].settings"), "{e}");
+}
+
+#[test]
+fn replay_reproduces_a_sample_of_the_full_run() {
+    let s = settings(EXAMPLE);
+    let (p, init) = nominal();
+    let law = LawSpec::paper_law8();
+    let run = run_dispersion(&p, &law, &init, &s, Shard::WHOLE, &Silent).unwrap();
+    for i in [0u64, 17, 63] {
+        let rec = &run.samples[i as usize];
+        assert_eq!(draw(&s, i), rec.values);
+        let (sys, x0) = replay(&p, &init, &s, i).unwrap();
+        // The drawn values landed in the right fields, in the order of `parameters`.
+        assert_eq!(sys.debris_mass_kg, rec.values[0]);
+        assert_eq!(x0.tug_position_m, rec.values[1]);
+        assert_eq!(sys.thrust_n, rec.values[2]);
+        assert_eq!(sys.tether.stiffness_n, rec.values[3]);
+        assert_eq!(sys.tug_mass_kg, p.tug_mass_kg);
+        // Simulating it alone gives the same scalars.
+        let l = LengthLaw::build(&law, &sys, &x0).unwrap();
+        let r = simulate(&sys, TensionForm::Paper, &l, &x0, &SimSettings::default()).unwrap();
+        assert_relative_eq!(
+            r.summary.peak_tension_n,
+            rec.peak_tension_n.unwrap(),
+            max_relative = 1e-12
+        );
+        assert_eq!(r.summary.collided, rec.outcome == Outcome::Collision);
+    }
+    assert!(replay(&p, &init, &s, 64).is_err());
+    // The scatter points carry the same values and outcomes.
+    let pts = scatter(&run, "tug_position_m", "debris_mass_kg").unwrap();
+    assert_eq!(pts.len(), 64);
+    assert_eq!(pts[17].x, run.samples[17].values[1]);
+    assert_eq!(pts[17].y, run.samples[17].values[0]);
+    assert!(scatter(&run, "tug_position_m", "nope").is_err());
+    // Peak tension limit 2000 N: the summary's worst samples are failures first.
+    let sum = summarize(&run);
+    assert_eq!(sum.worst.len(), 10);
+    let failing = sum.mode(Mode::Any).count as usize;
+    assert!(sum.worst.iter().take(failing.min(10)).all(|w| !w.failures.is_empty()));
+}
+
+fn error_of(json: &str) -> String {
+    let (p, init) = nominal();
+    settings(json).validate(&p, &init).unwrap_err().to_string()
+}
+
+#[test]
+fn invalid_distributions_are_named() {
+    let e = error_of(r#"{"parameters": {"thrust_n": {"normal": {"mean": 100, "std": -1}}}}"#);
+    assert_eq!(e, "parameters.thrust_n.normal.std: must be > 0, got -1");
+    let e = error_of(
+        r#"{"parameters": {"thrust_n": {"normal": {"mean": 100, "std": 2, "min": 110, "max": 90}}}}"#,
+    );
+    assert!(e.starts_with("parameters.thrust_n.normal.min: must be < max"), "{e}");
+    let e = error_of(r#"{"parameters": {"thrust": {"uniform": [90, 110]}}}"#);
+    assert!(e.starts_with("parameters.thrust: "), "{e}");
+    assert!(e.contains("tug_mass_kg") && e.contains("debris_velocity_mps"), "{e}");
+    let e = error_of(r#"{"parameters": {"stiffness_n": {"lognormal": {"median": 0, "sigma": 0.2}}}}"#);
+    assert_eq!(e, "parameters.stiffness_n.lognormal.median: must be > 0, got 0");
+    let e = error_of(r#"{"parameters": {"debris_mass_kg": {"uniform": [-1, 5]}}}"#);
+    assert!(e.starts_with("parameters.debris_mass_kg: every draw must be > 0"), "{e}");
+    let e = error_of(r#"{"parameters": {"debris_mass_kg": {"normal": {"mean": 1700, "std": 50}}}}"#);
+    assert!(e.starts_with("parameters.debris_mass_kg: every draw must be > 0"), "{e}");
+    // Truncated above zero, the same normal is allowed.
+    let (p, init) = nominal();
+    settings(
+        r#"{"parameters": {"debris_mass_kg": {"normal": {"mean": 1700, "std": 50, "min": 1}}}}"#,
+    )
+    .validate(&p, &init)
+    .unwrap();
+    let e = error_of(r#"{"parameters": {"thrust_n": {"uniform": [110, 90]}}}"#);
+    assert!(e.starts_with("parameters.thrust_n.uniform: must be [a, b] with a < b"), "{e}");
+    let e = error_of(r#"{"parameters": {"thrust_n": {"values": []}}}"#);
+    assert!(e.starts_with("parameters.thrust_n.values: must not be empty"), "{e}");
+    let e = error_of(r#"{"parameters": {"debris_position_m": {"uniform": [-1, 21]}}}"#);
+    assert!(e.starts_with("parameters.debris_position_m: every tug position"), "{e}");
+    let e = error_of(r#"{"samples": 0}"#);
+    assert!(e.starts_with("samples: "), "{e}");
+    let e = error_of(r#"{"integrator": {"rtol": -1}}"#);
+    assert!(e.starts_with("integrator.rtol: "), "{e}");
+    // Unknown keys and repeated parameters are refused when parsing.
+    assert!(serde_json::from_str::<DispersionSettings>(r#"{"sample": 3}"#).is_err());
+    assert!(serde_json::from_str::<DispersionSettings>(
+        r#"{"parameters": {"thrust_n": {"uniform": [1, 2]}, "thrust_n": {"uniform": [1, 2]}}}"#
+    )
+    .is_err());
+    assert!(serde_json::from_str::<DispersionSettings>(
+        r#"{"parameters": {"thrust_n": {"normal": {"mean": 1, "std": 2, "sd": 1}}}}"#
+    )
+    .is_err());
+    // run_dispersion validates too, and a bad shard is refused.
+    let (p, init) = nominal();
+    let bad = settings(r#"{"parameters": {"thrust_n": {"normal": {"mean": 100, "std": -1}}}}"#);
+    let r = run_dispersion(&p, &LawSpec::paper_law8(), &init, &bad, Shard::WHOLE, &Silent);
+    assert!(matches!(r, Err(OptimError::InvalidSetting { .. })));
+    assert!("4/4".parse::<Shard>().is_err());
+    assert_eq!("3/4".parse::<Shard>().unwrap(), Shard { index: 3, count: 4 });
+}
+
+#[test]
+fn settings_round_trip_and_keep_the_parameter_order() {
+    let s = settings(EXAMPLE);
+    assert_eq!(
+        s.parameters.names(),
+        ["debris_mass_kg", "tug_position_m", "thrust_n", "stiffness_n"]
+    );
+    let back: DispersionSettings =
+        serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
+    assert_eq!(back, s);
+    let d = DispersionSettings::default();
+    assert_eq!((d.samples, d.seed, d.worst), (1000, 1, 10));
+    assert_eq!(d.requirements.max_docking_speed_mps, Some(0.1));
+    assert_eq!(d.requirements.max_peak_tension_n, None);
+}
+
+#[test]
+fn cancellation_stops_the_run() {
+    let tracker = tether_optim::Tracker::new();
+    tracker.cancel();
+    let (p, init) = nominal();
+    let r = run_dispersion(
+        &p,
+        &LawSpec::paper_law8(),
+        &init,
+        &settings(EXAMPLE),
+        Shard::WHOLE,
+        &tracker,
+    );
+    assert_eq!(r.unwrap_err(), OptimError::Cancelled);
+}
