@@ -412,12 +412,12 @@ impl DispersionSettings {
             let lognormal = matches!(dist, Distribution::Lognormal(_));
             let requirement = match field {
                 Field::TugMass | Field::DebrisMass | Field::InitialLength | Field::Duration => {
-                    (!(lo > 0.0 || lognormal)).then_some(
+                    (lo <= 0.0 && !lognormal).then_some(
                         "every draw must be > 0: the support reaches <= 0 \
                          (truncate a normal with min > 0, or use a lognormal)",
                     )
                 }
-                Field::Stiffness | Field::Damping => (!(lo >= 0.0)).then_some(
+                Field::Stiffness | Field::Damping => (lo < 0.0).then_some(
                     "every draw must be >= 0: the support reaches below 0 \
                      (truncate a normal with min >= 0, or use a lognormal)",
                 ),

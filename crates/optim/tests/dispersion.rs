@@ -53,7 +53,11 @@ fn clopper_pearson_mid_value_solves_the_binomial_tails() {
     let (k, n) = (5, 100);
     let ci = clopper_pearson(k, n, 0.95).unwrap();
     assert_relative_eq!(binomial_cdf(k, n, ci.upper), 0.025, max_relative = 1e-9);
-    assert_relative_eq!(1.0 - binomial_cdf(k - 1, n, ci.lower), 0.025, max_relative = 1e-9);
+    assert_relative_eq!(
+        1.0 - binomial_cdf(k - 1, n, ci.lower),
+        0.025,
+        max_relative = 1e-9
+    );
     // The published values (e.g. R's binom.test(5, 100)): [0.01643, 0.11284].
     assert_relative_eq!(ci.lower, 0.01643, epsilon = 1e-5);
     assert_relative_eq!(ci.upper, 0.11284, epsilon = 1e-5);
@@ -75,7 +79,11 @@ fn incomplete_beta_matches_closed_forms() {
             1.0 - (1.0 - x).powf(7.5),
             max_relative = 1e-12
         );
-        assert_relative_eq!(regularized_beta(x, 3.25, 1.0), x.powf(3.25), max_relative = 1e-12);
+        assert_relative_eq!(
+            regularized_beta(x, 3.25, 1.0),
+            x.powf(3.25),
+            max_relative = 1e-12
+        );
     }
     // The quantile inverts it.
     let x = beta_quantile(0.3, 12.0, 40.0);
@@ -121,8 +129,16 @@ fn nearest_rank_quantiles() {
 
 #[test]
 fn inverse_cdfs() {
-    assert_relative_eq!(normal_quantile(0.975), 1.959_963_984_540_054, max_relative = 1e-14);
-    assert_relative_eq!(normal_quantile(1e-10), -6.361_340_902_404_056, max_relative = 1e-12);
+    assert_relative_eq!(
+        normal_quantile(0.975),
+        1.959_963_984_540_054,
+        max_relative = 1e-14
+    );
+    assert_relative_eq!(
+        normal_quantile(1e-10),
+        -6.361_340_902_404_056,
+        max_relative = 1e-12
+    );
     for &p in &[1e-12, 0.01, 0.3, 0.5, 0.8, 0.999_999] {
         assert_relative_eq!(normal_cdf(normal_quantile(p)), p, max_relative = 1e-13);
     }
@@ -140,8 +156,17 @@ fn inverse_cdfs() {
             let x = d.quantile(u);
             assert!((lo..=hi).contains(&x));
             // In the upper tail the survival function keeps the digits.
-            let (sa, sb, sz) = (normal_cdf(-a), normal_cdf(-b), normal_cdf(-(x - mean) / std));
-            assert_relative_eq!((sa - sz) / (sa - sb), u, max_relative = 1e-8, epsilon = 1e-12);
+            let (sa, sb, sz) = (
+                normal_cdf(-a),
+                normal_cdf(-b),
+                normal_cdf(-(x - mean) / std),
+            );
+            assert_relative_eq!(
+                (sa - sz) / (sa - sb),
+                u,
+                max_relative = 1e-8,
+                epsilon = 1e-12
+            );
         }
     }
     let ln = Distribution::Lognormal(tether_optim::distribution::Lognormal {
@@ -195,10 +220,16 @@ fn failure_probability_of_a_bisected_threshold() {
         ..SimSettings::default()
     };
     let collides = |x: f64| {
-        simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(x), &set)
-            .unwrap()
-            .summary
-            .collided
+        simulate(
+            &p,
+            TensionForm::Paper,
+            &law,
+            &InitialState::at_rest(x),
+            &set,
+        )
+        .unwrap()
+        .summary
+        .collided
     };
     let (mut lo, mut hi) = (20.0, 27.0);
     assert!(!collides(lo) && collides(hi));
@@ -226,8 +257,8 @@ fn failure_probability_of_a_bisected_threshold() {
         s.parameters
             .push("tug_position_m", Distribution::Uniform([a, b]));
         let (p, init) = nominal();
-        let run = run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent)
-            .unwrap();
+        let run =
+            run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent).unwrap();
         // Every sample is classified as the bisection says (away from the threshold itself).
         for r in &run.samples {
             let x = r.values[0];
@@ -246,7 +277,11 @@ fn failure_probability_of_a_bisected_threshold() {
         assert_eq!(col.count, sum.mode(Mode::Any).count);
         assert_eq!(sum.mode(Mode::Error).count, 0);
         assert_eq!(sum.mode(Mode::NoDocking).count, 0);
-        assert_relative_eq!(col.probability, col.count as f64 / 400.0, max_relative = 1e-15);
+        assert_relative_eq!(
+            col.probability,
+            col.count as f64 / 400.0,
+            max_relative = 1e-15
+        );
         if !col.ci95.contains(exact) {
             misses += 1;
         }
@@ -304,7 +339,10 @@ fn same_result_for_any_thread_count_and_sharding() {
     let e = merge(&shards[..3]).unwrap_err();
     assert!(e.to_string().starts_with("shards: "), "{e}");
     let dup = vec![shards[0].clone(), shards[0].clone()];
-    assert!(merge(&dup).unwrap_err().to_string().contains("shards[1].shard"));
+    assert!(merge(&dup)
+        .unwrap_err()
+        .to_string()
+        .contains("shards[1].shard"));
     let mut foreign = shards.clone();
     foreign[2].settings.seed = 8;
     let e = merge(&foreign).unwrap_err();
@@ -348,7 +386,11 @@ fn replay_reproduces_a_sample_of_the_full_run() {
     let sum = summarize(&run);
     assert_eq!(sum.worst.len(), 10);
     let failing = sum.mode(Mode::Any).count as usize;
-    assert!(sum.worst.iter().take(failing.min(10)).all(|w| !w.failures.is_empty()));
+    assert!(sum
+        .worst
+        .iter()
+        .take(failing.min(10))
+        .all(|w| !w.failures.is_empty()));
 }
 
 fn error_of(json: &str) -> String {
@@ -363,16 +405,33 @@ fn invalid_distributions_are_named() {
     let e = error_of(
         r#"{"parameters": {"thrust_n": {"normal": {"mean": 100, "std": 2, "min": 110, "max": 90}}}}"#,
     );
-    assert!(e.starts_with("parameters.thrust_n.normal.min: must be < max"), "{e}");
+    assert!(
+        e.starts_with("parameters.thrust_n.normal.min: must be < max"),
+        "{e}"
+    );
     let e = error_of(r#"{"parameters": {"thrust": {"uniform": [90, 110]}}}"#);
     assert!(e.starts_with("parameters.thrust: "), "{e}");
-    assert!(e.contains("tug_mass_kg") && e.contains("debris_velocity_mps"), "{e}");
-    let e = error_of(r#"{"parameters": {"stiffness_n": {"lognormal": {"median": 0, "sigma": 0.2}}}}"#);
-    assert_eq!(e, "parameters.stiffness_n.lognormal.median: must be > 0, got 0");
+    assert!(
+        e.contains("tug_mass_kg") && e.contains("debris_velocity_mps"),
+        "{e}"
+    );
+    let e =
+        error_of(r#"{"parameters": {"stiffness_n": {"lognormal": {"median": 0, "sigma": 0.2}}}}"#);
+    assert_eq!(
+        e,
+        "parameters.stiffness_n.lognormal.median: must be > 0, got 0"
+    );
     let e = error_of(r#"{"parameters": {"debris_mass_kg": {"uniform": [-1, 5]}}}"#);
-    assert!(e.starts_with("parameters.debris_mass_kg: every draw must be > 0"), "{e}");
-    let e = error_of(r#"{"parameters": {"debris_mass_kg": {"normal": {"mean": 1700, "std": 50}}}}"#);
-    assert!(e.starts_with("parameters.debris_mass_kg: every draw must be > 0"), "{e}");
+    assert!(
+        e.starts_with("parameters.debris_mass_kg: every draw must be > 0"),
+        "{e}"
+    );
+    let e =
+        error_of(r#"{"parameters": {"debris_mass_kg": {"normal": {"mean": 1700, "std": 50}}}}"#);
+    assert!(
+        e.starts_with("parameters.debris_mass_kg: every draw must be > 0"),
+        "{e}"
+    );
     // Truncated above zero, the same normal is allowed.
     let (p, init) = nominal();
     settings(
@@ -381,11 +440,20 @@ fn invalid_distributions_are_named() {
     .validate(&p, &init)
     .unwrap();
     let e = error_of(r#"{"parameters": {"thrust_n": {"uniform": [110, 90]}}}"#);
-    assert!(e.starts_with("parameters.thrust_n.uniform: must be [a, b] with a < b"), "{e}");
+    assert!(
+        e.starts_with("parameters.thrust_n.uniform: must be [a, b] with a < b"),
+        "{e}"
+    );
     let e = error_of(r#"{"parameters": {"thrust_n": {"values": []}}}"#);
-    assert!(e.starts_with("parameters.thrust_n.values: must not be empty"), "{e}");
+    assert!(
+        e.starts_with("parameters.thrust_n.values: must not be empty"),
+        "{e}"
+    );
     let e = error_of(r#"{"parameters": {"debris_position_m": {"uniform": [-1, 21]}}}"#);
-    assert!(e.starts_with("parameters.debris_position_m: every tug position"), "{e}");
+    assert!(
+        e.starts_with("parameters.debris_position_m: every tug position"),
+        "{e}"
+    );
     let e = error_of(r#"{"samples": 0}"#);
     assert!(e.starts_with("samples: "), "{e}");
     let e = error_of(r#"{"integrator": {"rtol": -1}}"#);
@@ -403,10 +471,20 @@ fn invalid_distributions_are_named() {
     // run_dispersion validates too, and a bad shard is refused.
     let (p, init) = nominal();
     let bad = settings(r#"{"parameters": {"thrust_n": {"normal": {"mean": 100, "std": -1}}}}"#);
-    let r = run_dispersion(&p, &LawSpec::paper_law8(), &init, &bad, Shard::WHOLE, &Silent);
+    let r = run_dispersion(
+        &p,
+        &LawSpec::paper_law8(),
+        &init,
+        &bad,
+        Shard::WHOLE,
+        &Silent,
+    );
     assert!(matches!(r, Err(OptimError::InvalidSetting { .. })));
     assert!("4/4".parse::<Shard>().is_err());
-    assert_eq!("3/4".parse::<Shard>().unwrap(), Shard { index: 3, count: 4 });
+    assert_eq!(
+        "3/4".parse::<Shard>().unwrap(),
+        Shard { index: 3, count: 4 }
+    );
 }
 
 #[test]
@@ -414,7 +492,12 @@ fn settings_round_trip_and_keep_the_parameter_order() {
     let s = settings(EXAMPLE);
     assert_eq!(
         s.parameters.names(),
-        ["debris_mass_kg", "tug_position_m", "thrust_n", "stiffness_n"]
+        [
+            "debris_mass_kg",
+            "tug_position_m",
+            "thrust_n",
+            "stiffness_n"
+        ]
     );
     let back: DispersionSettings =
         serde_json::from_str(&serde_json::to_string(&s).unwrap()).unwrap();
