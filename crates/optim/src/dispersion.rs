@@ -31,11 +31,12 @@ use tether_sim::{
     SimSettings, StopAt, SystemParams, TensionForm,
 };
 
-/// Most samples one dispersion may have. A complete result keeps a record of a few dozen bytes
-/// plus 8 bytes per parameter for every sample, and its JSON file some 200 bytes a sample, so
-/// 10⁷ samples are about 1 GiB in memory and 2 GB on disk at a merge — the most one machine
-/// should be asked to hold. At 10⁷ samples a Clopper–Pearson interval already resolves
-/// probabilities of 10⁻⁶.
+/// Most samples one dispersion may have. A result keeps one record per sample — 128 bytes
+/// plus 8 bytes per parameter on the heap, about 180 bytes with four parameters — and its JSON
+/// file about 200 bytes a sample, so 10⁷ samples are about 1.8 GB in memory and 2 GB on disk,
+/// twice that in memory while a merge holds the shards and their union: the most one machine
+/// (24 GiB here) should be asked to merge. At 10⁷ samples a Clopper–Pearson interval already
+/// resolves failure probabilities of 10⁻⁶, the scale of a mission's collision budget.
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
 /// Samples simulated between two checks of [`Observer::cancelled`] and two progress reports.
@@ -641,14 +642,19 @@ pub struct SampleRecord {
     /// How the run ended.
     pub outcome: Outcome,
     /// Largest tension over the run (N); `null` for an error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub peak_tension_n: Option<f64>,
     /// Docking time (s), when docked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub docking_time_s: Option<f64>,
     /// Relative speed at docking (m/s), when docked.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub docking_speed_mps: Option<f64>,
     /// Time of the collision (s), when collided.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub collision_time_s: Option<f64>,
     /// The error message, for an error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
 }
 
