@@ -326,8 +326,11 @@ fn positive_setting(field: &str, v: f64) -> Result<()> {
 }
 
 impl DispersionSettings {
-    /// Checks the settings against the nominal system and initial state; errors name the path
-    /// inside the section (`parameters.thrust_n.normal.std`, `samples`, …).
+    /// Checks the settings against the nominal system and initial state. Setting errors
+    /// ([`OptimError::InvalidSetting`]) name the path inside the section
+    /// (`parameters.thrust_n.normal.std`, `samples`, …); errors of the nominal system or state
+    /// ([`OptimError::Sim`]) carry full config paths (`system.…`, `initial_state.…`), as
+    /// `LengthLaw::build`'s do.
     ///
     /// Besides each distribution's own numbers, the support of every distribution must be
     /// physically valid for its field: masses, L0 and t_k > 0 (a lognormal qualifies; a normal
@@ -384,8 +387,8 @@ impl DispersionSettings {
                 ));
             }
         }
-        system.validate()?;
-        initial.validate()?;
+        system.validate().map_err(|e| e.within("system"))?;
+        initial.validate().map_err(|e| e.within("initial_state"))?;
         let base = FieldPath::from("parameters");
         let mut seen: Vec<Field> = Vec::new();
         for (name, dist) in &self.parameters.0 {
@@ -813,7 +816,15 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
         return Err(OptimError::invalid("shards", "[]", "must not be empty"));
     };
     let count = first.shard.count;
-    let mut seen = vec![false; usize::try_from(count).unwrap_or(0)];
+    if shards.len() as u64 != count {
+        return Err(OptimError::invalid(
+            "shards",
+            format!("{} shard results", shards.len()),
+            format!("must be all {count} shards of shards[0] ({})", first.shard),
+        ));
+    }
+    let mut seen = vec![false; shards.len()];
+    let width = first.settings.parameters.len();
     for (k, sh) in shards.iter().enumerate() {
         let here = FieldPath::from("shards").index(k);
         let differs = |key: &str| {
@@ -845,6 +856,13 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
         sh.shard.validate().map_err(|_| {
             OptimError::invalid(here.clone().key("shard"), sh.shard, "index must be < count")
         })?;
+        if let Some(r) = sh.samples.iter().find(|r| r.values.len() != width) {
+            return Err(OptimError::invalid(
+                here.key("samples"),
+                format!("sample {} with {} values", r.index, r.values.len()),
+                format!("must have one value per parameter ({width})"),
+            ));
+        }
         let slot = usize::try_from(sh.shard.index)
             .ok()
             .and_then(|i| seen.get_mut(i));
@@ -1074,7 +1092,8 @@ pub fn summarize(result: &ShardResult) -> DispersionSummary {
                 mode,
                 count,
                 probability: if n > 0 { count as f64 / n as f64 } else { 0.0 },
-                ci95: clopper_pearson(count, n.max(1), 0.95).unwrap_or(Interval {
+                // No samples (an empty shard): nothing is known, [0, 1].
+                ci95: clopper_pearson(count, n, 0.95).unwrap_or(Interval {
                     lower: 0.0,
                     upper: 1.0,
                 }),

@@ -338,7 +338,12 @@ fn same_result_for_any_thread_count_and_sharding() {
     // A missing, a repeated and a foreign shard are refused, naming the shard.
     let e = merge(&shards[..3]).unwrap_err();
     assert!(e.to_string().starts_with("shards: "), "{e}");
-    let dup = vec![shards[0].clone(), shards[0].clone()];
+    let dup = vec![
+        shards[0].clone(),
+        shards[0].clone(),
+        shards[2].clone(),
+        shards[3].clone(),
+    ];
     assert!(merge(&dup)
         .unwrap_err()
         .to_string()
@@ -347,6 +352,14 @@ fn same_result_for_any_thread_count_and_sharding() {
     foreign[2].settings.seed = 8;
     let e = merge(&foreign).unwrap_err();
     assert!(e.to_string().starts_with("shards[2].settings"), "{e}");
+
+    // A shard with no samples summarises to nothing known.
+    let mut few = s.clone();
+    few.samples = 4;
+    let empty = run_dispersion(&p, &law, &init, &few, "5/8".parse().unwrap(), &Silent).unwrap();
+    assert!(empty.samples.is_empty());
+    let any = summarize(&empty).mode(Mode::Any);
+    assert_eq!((any.count, any.ci95.lower, any.ci95.upper), (0, 0.0, 1.0));
 }
 
 #[test]
