@@ -519,6 +519,131 @@ pub fn pareto(front: &[Solution]) -> Figure {
     Figure::new("tether-opt pareto").panel(panel)
 }
 
+/// Most samples a dispersion scatter draws (the first ones by index: an unbiased subsample,
+/// since every sample's draws are independent).
+pub const MAX_SCATTER_POINTS: usize = 5000;
+
+/// A step-line histogram of `values` in `bins` bins: (x, count) corners.
+fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
+    let (lo, hi) = values
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+            (a.min(*v), b.max(*v))
+        });
+    if !(lo.is_finite() && hi.is_finite()) {
+        return Vec::new();
+    }
+    let width = if hi > lo {
+        (hi - lo) / bins as f64
+    } else {
+        1.0
+    };
+    let mut counts = vec![0u64; bins];
+    for v in values {
+        let k = (((v - lo) / width) as usize).min(bins - 1);
+        counts[k] += 1;
+    }
+    let mut pts = vec![(lo, 0.0)];
+    for (k, c) in counts.iter().enumerate() {
+        let x0 = lo + width * k as f64;
+        pts.push((x0, *c as f64));
+        pts.push((x0 + width, *c as f64));
+    }
+    pts.push((lo + width * bins as f64, 0.0));
+    pts
+}
+
+/// The figure of a dispersion: histograms of peak tension and docking speed with their limits
+/// marked, and a scatter of the two parameters that drive failures most, by outcome.
+pub fn dispersion(
+    run: &tether_optim::ShardResult,
+    summary: &tether_optim::DispersionSummary,
+) -> Figure {
+    let req = &run.settings.requirements;
+    let peaks: Vec<f64> = run
+        .samples
+        .iter()
+        .filter_map(|r| r.peak_tension_n)
+        .collect();
+    let speeds: Vec<f64> = run
+        .samples
+        .iter()
+        .filter_map(|r| r.docking_speed_mps)
+        .collect();
+    let mut peak = Panel {
+        title: format!("peak tension over {} samples", peaks.len()),
+        x_label: "peak tension T, N".into(),
+        y_label: "samples".into(),
+        series: vec![Series::new(
+            "samples per bin",
+            histogram(&peaks, 40),
+            LineStyle::Solid,
+        )],
+        ..Panel::default()
+    };
+    if let Some(l) = req.max_peak_tension_n {
+        peak.vlines.push(VLine {
+            label: format!("limit {l} N"),
+            x: l,
+        });
+    }
+    let mut speed = Panel {
+        title: format!("docking speed over {} docked samples", speeds.len()),
+        x_label: "docking speed, m/s".into(),
+        y_label: "samples".into(),
+        series: vec![Series::new(
+            "samples per bin",
+            histogram(&speeds, 40),
+            LineStyle::Solid,
+        )],
+        ..Panel::default()
+    };
+    if let Some(l) = req.max_docking_speed_mps {
+        speed.vlines.push(VLine {
+            label: format!("limit {l} m/s"),
+            x: l,
+        });
+    }
+    let mut fig = Figure::new(format!(
+        "tether-opt dispersion: {} samples, P(any failure) = {:.4}",
+        summary.samples,
+        summary
+            .mode(tether_optim::dispersion::Mode::Any)
+            .probability
+    ))
+    .panel(peak)
+    .panel(speed);
+    let drivers = &summary.drivers;
+    if let Some(x) = drivers.first() {
+        let y = drivers.get(1).unwrap_or(x);
+        if let Ok(points) = tether_optim::scatter(run, x, y) {
+            let shown = &points[..points.len().min(MAX_SCATTER_POINTS)];
+            let part = |failed: bool| -> Vec<(f64, f64)> {
+                shown
+                    .iter()
+                    .filter(|p| p.failed == failed)
+                    .map(|p| (p.x, p.y))
+                    .collect()
+            };
+            fig = fig.panel(Panel {
+                title: format!(
+                    "the two parameters that drive failures most ({} of {} samples)",
+                    shown.len(),
+                    points.len()
+                ),
+                x_label: x.clone(),
+                y_label: y.clone(),
+                series: vec![
+                    Series::new("passed", part(false), LineStyle::Markers).with_color(1),
+                    Series::new("failed", part(true), LineStyle::Markers).with_color(2),
+                ],
+                ..Panel::default()
+            });
+        }
+    }
+    fig
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {

@@ -1,6 +1,8 @@
-//! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto` and `schema`, a thin
+//! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto`, `dispersion` and
+//! `schema`, a thin
 //! shell over `tether-api` (arguments, files, exit codes, plots).
 
+mod dispersion;
 mod exit;
 mod figures;
 mod input;
@@ -90,11 +92,63 @@ enum Command {
         #[arg(long)]
         plot: Option<String>,
     },
+    /// Monte Carlo dispersion of a law over uncertain parameters (the config's `dispersion`
+    /// section): failure probabilities with exact 95 % intervals, quantiles, worst samples.
+    ///
+    /// `--shard K/N` runs only shard K's samples and writes a shard file;
+    /// `dispersion merge FILES…` gives exactly the single run's summary.
+    #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+    Dispersion {
+        #[command(subcommand)]
+        merge: Option<DispersionCommand>,
+        /// Config file (JSON), or `-` for stdin.
+        config: Option<String>,
+        /// Number of samples (overrides `dispersion.samples`).
+        #[arg(long)]
+        samples: Option<u64>,
+        /// Seed (overrides `dispersion.seed`).
+        #[arg(long)]
+        seed: Option<u64>,
+        /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records.
+        #[arg(long)]
+        shard: Option<String>,
+        /// Write the summary (or the shard file) here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+        /// Write every sample as a JSON line (index, drawn values, outcome).
+        #[arg(long)]
+        samples_out: Option<String>,
+        /// Draw histograms of peak tension and docking speed and a scatter of the drivers.
+        #[arg(long)]
+        plot: Option<String>,
+        /// Print sample INDEX as a `simulate` config instead of running the dispersion.
+        #[arg(long)]
+        replay: Option<u64>,
+    },
     /// Print the JSON Schema of a config (for editors and pre-flight validation).
     Schema {
         /// Write it here instead of stdout.
         #[arg(long)]
         out: Option<String>,
+    },
+}
+
+#[derive(Debug, Subcommand)]
+enum DispersionCommand {
+    /// Merge shard files into the summary of a single run over all samples.
+    Merge {
+        /// Shard files written by `dispersion --shard K/N --out FILE`.
+        #[arg(required = true)]
+        files: Vec<String>,
+        /// Write the summary here instead of stdout.
+        #[arg(long)]
+        out: Option<String>,
+        /// Write every sample as a JSON line.
+        #[arg(long)]
+        samples_out: Option<String>,
+        /// Draw the dispersion figure.
+        #[arg(long)]
+        plot: Option<String>,
     },
 }
 
@@ -139,6 +193,36 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             out,
             plot,
         } => pareto::run(config.as_deref(), points, out, plot),
+        Command::Dispersion {
+            merge:
+                Some(DispersionCommand::Merge {
+                    files,
+                    out,
+                    samples_out,
+                    plot,
+                }),
+            ..
+        } => dispersion::merge(&files, out, samples_out, plot),
+        Command::Dispersion {
+            merge: None,
+            config,
+            samples,
+            seed,
+            shard,
+            out,
+            samples_out,
+            plot,
+            replay,
+        } => dispersion::run(dispersion::Args {
+            config,
+            samples,
+            seed,
+            shard,
+            out,
+            samples_out,
+            plot,
+            replay,
+        }),
         Command::Schema { out } => {
             output::write_all(&[output::Output {
                 path: out.unwrap_or_else(|| "-".into()),

@@ -39,6 +39,9 @@ pub struct Config {
     /// Requirements for `verify` of a cosine-series law against the rigid tether.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub verify: Option<Requirements>,
+    /// A Monte Carlo dispersion of the law over uncertain parameters, for `dispersion`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<tether_optim::DispersionSettings>,
 }
 
 /// The `optimise` section: which settings it holds is decided by its `model` key (absent or

@@ -2,10 +2,11 @@
 //! and the HTTP service are thin shells over it.
 //!
 //! - [`Config`] / [`Document`]: the one config schema (sections `system`, `law`,
-//!   `initial_state`, `simulation`, `optimise`, `verify`), its defaults, strict parsing
+//!   `initial_state`, `simulation`, `optimise`, `verify`, `dispersion`), its defaults, strict parsing
 //!   ([`parse::document`]: one JSON object, no duplicate keys, nothing after it) and a `solve`
 //!   result read back as an input.
-//! - Operations, request in, response out: [`simulate`], [`solve`], [`verify`], [`pareto`].
+//! - Operations, request in, response out: [`simulate`], [`solve`], [`verify`], [`pareto`],
+//!   [`dispersion_run`] (with [`dispersion_merge`], [`dispersion_summary`], [`dispersion_replay`]).
 //!   Each response serialises to exactly the JSON the CLI prints.
 //! - [`ApiError`]: invalid input with the JSON path of the bad value, a failed run, or a
 //!   cancelled call. An infeasible optimisation is a response, not an error.
@@ -22,6 +23,7 @@
 //! ```
 
 mod config;
+mod dispersion;
 mod error;
 mod input;
 pub mod limits;
@@ -33,6 +35,10 @@ mod solve;
 mod verify;
 
 pub use config::{Config, Document, Optimise, SolveResult};
+pub use dispersion::{
+    dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
+    DispersionOptions,
+};
 pub use error::{ApiError, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};

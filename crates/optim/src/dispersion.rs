@@ -472,7 +472,7 @@ impl DispersionSettings {
     /// The simulation settings of every sample: the model, the integrator, the docking radius,
     /// stop at the first collision, and one output interval of `output_step_s` (no trajectory
     /// is kept).
-    fn sim_settings(&self, output_step_s: f64) -> SimSettings {
+    pub fn sim_settings(&self, output_step_s: f64) -> SimSettings {
         SimSettings {
             model: self.model,
             integrator: self.integrator.method,

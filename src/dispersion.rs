@@ -1,0 +1,172 @@
+//! `tether-opt dispersion`: the Monte Carlo dispersion of a law (a summary, or one shard's
+//! records with `--shard K/N`), `dispersion merge` of shard files, `--replay` of one sample as
+//! a `simulate` config, and the figure.
+
+use std::fmt::Write as _;
+use std::str::FromStr;
+
+use tether_api::DispersionOptions;
+use tether_optim::{Shard, ShardResult};
+
+use crate::exit::{say, Exit};
+use crate::input::{api_exit, load_config, name_of, read_source};
+use crate::output::{self, Output};
+use crate::progress::{bar, Bar};
+use crate::{figures, plot};
+
+/// The command-line options of a dispersion run.
+pub struct Args {
+    /// The config.
+    pub config: Option<String>,
+    /// `--samples`.
+    pub samples: Option<u64>,
+    /// `--seed`.
+    pub seed: Option<u64>,
+    /// `--shard K/N`.
+    pub shard: Option<String>,
+    /// `--out`.
+    pub out: Option<String>,
+    /// `--samples-out` (JSON lines, one per sample).
+    pub samples_out: Option<String>,
+    /// `--plot`.
+    pub plot: Option<String>,
+    /// `--replay INDEX`.
+    pub replay: Option<u64>,
+}
+
+/// One JSON line per sample: its index, drawn values by name, outcome and numbers.
+fn samples_jsonl(run: &ShardResult) -> Result<String, Exit> {
+    let names = run.settings.parameters.names();
+    let mut s = String::new();
+    for r in &run.samples {
+        let values: serde_json::Map<String, serde_json::Value> = names
+            .iter()
+            .cloned()
+            .zip(r.values.iter().map(|v| serde_json::json!(v)))
+            .collect();
+        let mut doc = serde_json::to_value(r)
+            .map_err(|e| Exit::failed(format!("could not serialise a sample: {e}")))?;
+        doc["values"] = serde_json::Value::Object(values);
+        doc["failures"] = serde_json::json!(r.failures(&run.settings.requirements));
+        let _ = writeln!(s, "{doc}");
+    }
+    Ok(s)
+}
+
+fn summary_outputs(
+    run: &ShardResult,
+    out: Option<String>,
+    samples_out: Option<String>,
+    plot: Option<String>,
+) -> Result<Vec<Output>, Exit> {
+    let summary = tether_api::dispersion_summary(run);
+    let mut outputs = vec![Output {
+        path: out.unwrap_or_else(|| "-".into()),
+        contents: output::json(&summary)?,
+    }];
+    if let Some(path) = samples_out {
+        outputs.push(Output {
+            path,
+            contents: samples_jsonl(run)?,
+        });
+    }
+    if let Some(path) = plot {
+        let svg = plot::render_svg(&figures::dispersion(run, &summary))
+            .map_err(|e| Exit::failed(e.to_string()))?;
+        outputs.push(Output {
+            path,
+            contents: svg,
+        });
+    }
+    Ok(outputs)
+}
+
+/// Runs a dispersion (or a replay) and returns the exit code: 0 when the run completes —
+/// failures of samples are statistics, not errors.
+pub fn run(a: Args) -> anyhow::Result<u8> {
+    output::check_targets(&[
+        ("--out", a.out.as_deref()),
+        ("--samples-out", a.samples_out.as_deref()),
+        ("--plot", a.plot.as_deref()),
+    ])?;
+    let shard = a
+        .shard
+        .as_deref()
+        .map(Shard::from_str)
+        .transpose()
+        .map_err(|e| Exit::input(format!("--shard: {e}")))?;
+    let (name, cfg) = load_config(a.config.as_deref())?;
+    let opts = DispersionOptions {
+        samples: a.samples,
+        seed: a.seed,
+        shard,
+    };
+    if let Some(index) = a.replay {
+        let replay = tether_api::dispersion_replay(&cfg, &opts, index).map_err(|e| {
+            if e.path().is_some_and(|p| *p == "index") {
+                Exit::input(format!("--replay: {}", e.message()))
+            } else {
+                api_exit(&name, e)
+            }
+        })?;
+        output::write_all(&[Output {
+            path: a.out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&replay)?,
+        }])?;
+        return Ok(0);
+    }
+    let observer = Bar(bar(
+        "dispersion {bar:40} {pos}/{len} samples {elapsed} {msg}",
+    ));
+    let run = tether_api::dispersion_run(&cfg, &opts, &observer).map_err(|e| api_exit(&name, e))?;
+    drop(observer);
+    let whole = shard.is_none_or(|s| s.count == 1);
+    let outputs = if whole {
+        summary_outputs(&run, a.out, a.samples_out, a.plot)?
+    } else {
+        if a.samples_out.is_some() || a.plot.is_some() {
+            return Err(Exit::input(
+                "--samples-out and --plot go with a whole run or `dispersion merge`, not --shard",
+            )
+            .into());
+        }
+        vec![Output {
+            path: a.out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&run)?,
+        }]
+    };
+    output::write_all(&outputs)?;
+    if !whole {
+        say(format_args!(
+            "{name}: shard {} done: {} samples",
+            run.shard,
+            run.samples.len()
+        ));
+    }
+    Ok(0)
+}
+
+/// `dispersion merge FILES…`: the summary of all shards, identical to a single run's.
+pub fn merge(
+    files: &[String],
+    out: Option<String>,
+    samples_out: Option<String>,
+    plot: Option<String>,
+) -> anyhow::Result<u8> {
+    output::check_targets(&[
+        ("--out", out.as_deref()),
+        ("--samples-out", samples_out.as_deref()),
+        ("--plot", plot.as_deref()),
+    ])?;
+    let mut shards = Vec::new();
+    for f in files {
+        let name = name_of(f);
+        let bytes = read_source(f)?;
+        let v = tether_api::parse::document(&bytes).map_err(|e| api_exit(&name, e))?;
+        let shard: ShardResult = tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
+        shards.push(shard);
+    }
+    let run = tether_api::dispersion_merge(&shards).map_err(|e| api_exit("merge", e))?;
+    output::write_all(&summary_outputs(&run, out, samples_out, plot)?)?;
+    Ok(0)
+}

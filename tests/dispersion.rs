@@ -1,0 +1,197 @@
+//! `tether-opt dispersion` end to end: shards run as separate processes and merged equal one
+//! run byte for byte; a replayed sample simulates; invalid distributions exit 2 naming the path.
+#![allow(clippy::unwrap_used)]
+
+use std::process::{Command, Output};
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tether-opt"))
+}
+
+fn config(samples: u64) -> String {
+    format!(
+        r#"{{"law": {{"family": "odd_cosine", "coefficients": [1.0]}},
+        "dispersion": {{"samples": {samples}, "seed": 7,
+          "parameters": {{"debris_mass_kg": {{"uniform": [1500, 2000]}},
+                         "tug_position_m": {{"uniform": [20, 26]}},
+                         "thrust_n": {{"normal": {{"mean": 100, "std": 2}}}},
+                         "stiffness_n": {{"lognormal": {{"median": 6000, "sigma": 0.2}}}}}},
+          "requirements": {{"max_docking_speed_mps": 0.1, "max_peak_tension_n": 2000}}}}}}"#
+    )
+}
+
+fn ok(o: &Output) {
+    assert_eq!(
+        o.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+#[test]
+fn four_shards_in_separate_processes_merge_to_the_single_run() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("d.json");
+    std::fs::write(&cfg, config(203)).unwrap();
+    let whole = dir.path().join("whole.json");
+    let o = bin()
+        .args([
+            "dispersion",
+            cfg.to_str().unwrap(),
+            "--out",
+            whole.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    ok(&o);
+    let children: Vec<_> = (0..4)
+        .map(|k| {
+            let out = dir.path().join(format!("shard-{k}.json"));
+            let child = bin()
+                .args([
+                    "dispersion",
+                    cfg.to_str().unwrap(),
+                    "--shard",
+                    &format!("{k}/4"),
+                    "--out",
+                    out.to_str().unwrap(),
+                ])
+                .stderr(std::process::Stdio::null())
+                .spawn()
+                .unwrap();
+            (child, out)
+        })
+        .collect();
+    let mut shards = Vec::new();
+    for (mut child, out) in children {
+        assert!(child.wait().unwrap().success());
+        shards.push(out.to_str().unwrap().to_string());
+    }
+    // Merge in a shuffled order: the result does not depend on it.
+    shards.reverse();
+    let merged = dir.path().join("merged.json");
+    let mut args = vec!["dispersion", "merge", "--out", merged.to_str().unwrap()];
+    args.extend(shards.iter().map(String::as_str));
+    ok(&bin().args(&args).output().unwrap());
+    assert_eq!(
+        std::fs::read(&whole).unwrap(),
+        std::fs::read(&merged).unwrap(),
+        "merged shards differ from the single run"
+    );
+    let summary: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&whole).unwrap()).unwrap();
+    assert_eq!(summary["samples"], 203);
+    // A shard missing is refused.
+    let o = bin()
+        .args(["dispersion", "merge", &shards[0], &shards[1], &shards[2]])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+}
+
+#[test]
+fn a_replayed_sample_is_a_simulate_config_with_the_same_outcome() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("d.json");
+    std::fs::write(&cfg, config(50)).unwrap();
+    let lines = dir.path().join("s.jsonl");
+    let o = bin()
+        .args([
+            "dispersion",
+            cfg.to_str().unwrap(),
+            "--samples-out",
+            lines.to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    ok(&o);
+    let text = std::fs::read_to_string(&lines).unwrap();
+    let recs: Vec<serde_json::Value> = text
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    assert_eq!(recs.len(), 50);
+    for index in [0usize, 17, 49] {
+        let o = bin()
+            .args([
+                "dispersion",
+                cfg.to_str().unwrap(),
+                "--replay",
+                &index.to_string(),
+            ])
+            .output()
+            .unwrap();
+        ok(&o);
+        let replay = dir.path().join("replay.json");
+        std::fs::write(&replay, &o.stdout).unwrap();
+        let o = bin()
+            .args(["simulate", replay.to_str().unwrap()])
+            .output()
+            .unwrap();
+        ok(&o);
+        let run: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let rec = &recs[index];
+        let collided = run["summary"]["collided"].as_bool().unwrap();
+        assert_eq!(collided, rec["outcome"] == "collision", "sample {index}");
+        let peak = run["summary"]["peak_tension_n"].as_f64().unwrap();
+        approx::assert_relative_eq!(
+            peak,
+            rec["peak_tension_n"].as_f64().unwrap(),
+            max_relative = 1e-9
+        );
+    }
+    let o = bin()
+        .args(["dispersion", cfg.to_str().unwrap(), "--replay", "50"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--replay"));
+}
+
+#[test]
+fn invalid_distributions_exit_2_naming_the_path() {
+    let base = config(10);
+    for (from, to, path) in [
+        (
+            r#""std": 2"#,
+            r#""std": -1"#,
+            "dispersion.parameters.thrust_n.normal.std",
+        ),
+        (
+            r#""uniform": [1500, 2000]"#,
+            r#""uniform": [2000, 1500]"#,
+            "dispersion.parameters.debris_mass_kg",
+        ),
+        (
+            r#""median": 6000"#,
+            r#""median": 0"#,
+            "dispersion.parameters.stiffness_n.lognormal.median",
+        ),
+        (
+            r#""debris_mass_kg": {"uniform""#,
+            r#""debris_mass": {"uniform""#,
+            "dispersion.parameters.debris_mass",
+        ),
+        (
+            r#""seed": 7"#,
+            r#""seed": 7, "bogus": 1"#,
+            "dispersion.bogus",
+        ),
+    ] {
+        let text = base.replace(from, to);
+        assert_ne!(text, base, "{from}");
+        let mut child = bin()
+            .args(["dispersion", "-"])
+            .stdin(std::process::Stdio::piped())
+            .stdout(std::process::Stdio::piped())
+            .stderr(std::process::Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::io::Write::write_all(child.stdin.as_mut().unwrap(), text.as_bytes()).unwrap();
+        let o = child.wait_with_output().unwrap();
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(path), "{to}: {err}");
+    }
+}
