@@ -143,3 +143,13 @@ pub(crate) fn non_negative(field: &str, value: f64) -> Result<f64> {
         Err(SimError::invalid(field, value, "must be >= 0"))
     }
 }
+
+/// Checks that an optional value is finite and > 0 (`must be finite and > 0, got -1`).
+pub(crate) fn optional_positive(field: &str, value: Option<f64>) -> Result<()> {
+    match value {
+        Some(v) if !(v.is_finite() && v > 0.0) => {
+            Err(SimError::invalid(field, v, "must be finite and > 0"))
+        }
+        _ => Ok(()),
+    }
+}

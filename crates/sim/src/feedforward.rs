@@ -33,11 +33,12 @@
 //! See docs/elastic.md.
 
 use crate::error::{Result, SimError};
-use crate::law::{LawEval, LawSpec, SeriesLaw};
+use crate::initial::InitialState;
+use crate::series::{LawEval, SeriesLaw};
+pub use crate::spec::FeedforwardOptions;
+use crate::spec::LawSpec;
 use crate::params::SystemParams;
-use crate::simulate::InitialState;
-use crate::winch::{optional_positive, track, WinchLimits, WinchProfile, WinchReport};
-use serde::{Deserialize, Serialize};
+use crate::winch::{track, WinchProfile, WinchReport};
 
 /// Intervals of the uniform grid over [0, t_k] on which the strain's lower bound and the rate
 /// extrema are checked.
@@ -47,37 +48,6 @@ pub const TRANSIENT_GRID_INTERVALS: usize = 1000;
 /// Length of the transient grid, in time constants C/EA.
 pub const TRANSIENT_GRID_TIME_CONSTANTS: f64 = 20.0;
 
-/// The optional shaping and winch limits of an elastic feedforward law: the keys of
-/// `{"family": "elastic_feedforward", …}` beside `reference`. All `null` (the default) gives the
-/// plain feedforward law.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(default, deny_unknown_fields)]
-pub struct FeedforwardOptions {
-    /// Duration τ (s) of the smooth transition from the capture strain to the periodic
-    /// solution, replacing the natural transient e^{−EA t/C}; default `null` (natural).
-    pub shaping_time_s: Option<f64>,
-    /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
-    pub max_reel_speed_mps: Option<f64>,
-    /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
-    pub max_reel_accel_mps2: Option<f64>,
-}
-
-impl FeedforwardOptions {
-    /// Checks each option (finite and > 0 when given), naming it relative to the law
-    /// (`shaping_time_s`, `max_reel_speed_mps`, `max_reel_accel_mps2`).
-    pub fn validate(&self) -> Result<()> {
-        optional_positive("shaping_time_s", self.shaping_time_s)?;
-        self.limits().validate()
-    }
-
-    /// The winch limits.
-    pub fn limits(&self) -> WinchLimits {
-        WinchLimits {
-            max_reel_speed_mps: self.max_reel_speed_mps,
-            max_reel_accel_mps2: self.max_reel_accel_mps2,
-        }
-    }
-}
 
 /// The quintic smoothstep blend φ(s) = 1 − s³(10 − 15 s + 6 s²) on [0, 1) and its first three
 /// derivatives in s; (0, 0, 0, 0) for s >= 1.

@@ -14,22 +14,28 @@
 //! ```
 
 pub mod chebyshev;
+mod driver;
 pub mod error;
 pub mod events;
 pub mod feedforward;
+pub mod initial;
 pub mod integrate;
 pub mod law;
 pub mod params;
 pub mod path;
+pub mod result;
 pub mod rigid;
+pub mod series;
+pub mod settings;
 pub mod simulate;
+pub mod spec;
 pub mod viscoelastic;
 pub mod winch;
 
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
-pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw};
+pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
 pub use rigid::{Rigid, TensionExtrema};

@@ -1,7 +1,7 @@
-//! The two-body system's parameters (the paper's Table 1) and their validation.
+//! The two-body system's parameters (the paper's Table 1), the tether's tension form, and
+//! their validation.
 
 use crate::error::{finite, non_negative, positive, Result};
-use crate::viscoelastic::TensionForm;
 use serde::{Deserialize, Serialize};
 
 /// The tether's material and its tension form (the `system.tether` section of a config).
@@ -108,5 +108,29 @@ impl SystemParams {
     pub fn with_thrust(mut self, thrust_n: f64) -> Self {
         self.thrust_n = thrust_n;
         self
+    }
+}
+
+/// How the tension of a taut tether is formed from strain and strain rate.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum TensionForm {
+    /// As printed, eqs. (24)–(26): T = H_v (EA ε + C ε̇). When taut, a large negative ε̇ makes T
+    /// negative, i.e. the tether pushes. This form reproduces the paper's figures.
+    #[default]
+    Paper,
+    /// T = H_v · max(0, EA ε + C ε̇): a tether cannot push.
+    NoCompression,
+}
+
+impl TensionForm {
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::Paper => "paper",
+            Self::NoCompression => "no_compression",
+        }
     }
 }

@@ -6,9 +6,9 @@ use crate::error::{Result, SimError};
 use crate::events::{Event, EventKind};
 use crate::law::{LengthLaw, SeriesLaw};
 use crate::params::SystemParams;
-use crate::simulate::{
-    finish, EndReason, Extremes, InitialState, Model, Sample, SimResult, SimSettings, StopAt,
-};
+use crate::initial::InitialState;
+use crate::result::{finish, EndReason, Extremes, Sample, SimResult};
+use crate::settings::{Model, SimSettings, StopAt};
 
 /// Exact extrema of the tension over an interval.
 #[derive(

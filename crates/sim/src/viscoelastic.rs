@@ -3,32 +3,9 @@
 
 use crate::integrate::System;
 use crate::law::{LawEval, LengthLaw};
+pub use crate::params::TensionForm;
 use crate::params::SystemParams;
-use serde::{Deserialize, Serialize};
 
-/// How the tension of a taut tether is formed from strain and strain rate.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, Default, schemars::JsonSchema,
-)]
-#[serde(rename_all = "snake_case")]
-pub enum TensionForm {
-    /// As printed, eqs. (24)–(26): T = H_v (EA ε + C ε̇). When taut, a large negative ε̇ makes T
-    /// negative, i.e. the tether pushes. This form reproduces the paper's figures.
-    #[default]
-    Paper,
-    /// T = H_v · max(0, EA ε + C ε̇): a tether cannot push.
-    NoCompression,
-}
-
-impl TensionForm {
-    /// The config name.
-    pub fn name(self) -> &'static str {
-        match self {
-            Self::Paper => "paper",
-            Self::NoCompression => "no_compression",
-        }
-    }
-}
 
 /// Index of each component of the viscoelastic state vector.
 pub mod idx {

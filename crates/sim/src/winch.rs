@@ -49,7 +49,8 @@
 //! time; after it L = 0 and the winch is stopped. See docs/elastic.md.
 
 use crate::error::{Result, SimError};
-use crate::law::LawEval;
+use crate::series::LawEval;
+pub use crate::spec::WinchLimits;
 use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
@@ -72,40 +73,6 @@ pub const DERIVED_ACCEL_FACTOR: f64 = 2.0;
 /// The limited law may run past t_k by at most this many durations before the build fails.
 pub const MAX_OVERRUN_DURATIONS: usize = 10;
 
-/// Optional limits of the winch that sets the unstretched length. `None` means unlimited.
-#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(default, deny_unknown_fields)]
-pub struct WinchLimits {
-    /// Largest reel speed |L̇| (m/s), pay-out and reel-in alike; default `null` (unlimited).
-    pub max_reel_speed_mps: Option<f64>,
-    /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited: the limiter then uses
-    /// [`DERIVED_ACCEL_FACTOR`] times the target's largest |L̈*|).
-    pub max_reel_accel_mps2: Option<f64>,
-}
-
-/// Checks that an optional value is finite and > 0 (`must be finite and > 0, got -1`).
-pub(crate) fn optional_positive(field: &str, value: Option<f64>) -> Result<()> {
-    match value {
-        Some(v) if !(v.is_finite() && v > 0.0) => {
-            Err(SimError::invalid(field, v, "must be finite and > 0"))
-        }
-        _ => Ok(()),
-    }
-}
-
-impl WinchLimits {
-    /// Checks both limits (finite and > 0 when given), naming the field
-    /// (`max_reel_speed_mps`, `max_reel_accel_mps2`).
-    pub fn validate(&self) -> Result<()> {
-        optional_positive("max_reel_speed_mps", self.max_reel_speed_mps)?;
-        optional_positive("max_reel_accel_mps2", self.max_reel_accel_mps2)
-    }
-
-    /// Whether any limit is set.
-    pub fn is_limited(&self) -> bool {
-        self.max_reel_speed_mps.is_some() || self.max_reel_accel_mps2.is_some()
-    }
-}
 
 /// What the limiter did, for the optimiser and the reports. Speeds and accelerations are those
 /// of the commanded (limited) length, exact: L̇ is piecewise linear, so its extrema are at the

@@ -383,9 +383,15 @@ fn invalid_inputs_name_the_field() {
             "{e}"
         );
     }
-    // Nested feedforward.
-    let e = LengthLaw::build(&ff_spec(spec.clone()), &p, &init).unwrap_err();
+    // Nested feedforward: the spec type cannot hold one (a feedforward reference contributes its
+    // series shape), a config naming one is rejected at `family`, and the law's own builder
+    // rejects a feedforward reference at `law.reference.family`.
+    assert_eq!(ff_spec(spec.clone()), spec);
+    let e = FeedforwardLaw::new(&spec, &p, &init).unwrap_err();
     assert_eq!(field_of(&e), "law.reference.family");
+    let nested = r#"{"family": "elastic_feedforward", "reference": {"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]}}}"#;
+    let e = serde_json::from_str::<LawSpec>(nested).unwrap_err().to_string();
+    assert!(e.starts_with("family: must be a cosine-series family"), "{e}");
     // A non-positive captured separation.
     for x1 in [0.0, -1.0] {
         let bad = InitialState {

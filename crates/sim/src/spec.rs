@@ -1,0 +1,315 @@
+//! How laws are written down in a config: [`LawSpec`] (any family), [`SeriesSpec`] (the two
+//! cosine-series families, the only ones a feedforward law's reference may take), and the
+//! feedforward law's optional shaping and winch limits ([`FeedforwardOptions`], [`WinchLimits`]).
+//! Plain data with validation; the laws built from them live in [`crate::series`],
+//! [`crate::feedforward`] and [`crate::law`].
+
+use crate::error::{optional_positive, Result, SimError};
+use serde::{Deserialize, Serialize};
+use std::ops::Deref;
+
+/// How a law is written down in a config: the family and its coefficients.
+///
+/// JSON: `{"family": "odd_cosine", "coefficients": [1.0]}`,
+/// `{"family": "cosine", "coefficients": [c0, c1, …, cK]}` or
+/// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+/// "shaping_time_s": null, "max_reel_speed_mps": null, "max_reel_accel_mps2": null}` (the last
+/// three optional).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
+pub enum LawSpec {
+    /// The paper's series (5): L = L0/2 (1 + Σ_{i=0}^{n} a_{2i+1} cos((2i+1)ωt)), with
+    /// coefficients `[a1, a3, …, a_{2n+1}]` summing to 1 (eq. (7), sum from i = 0).
+    OddCosine {
+        /// `[a1, a3, …]`.
+        coefficients: Vec<f64>,
+    },
+    /// A full cosine series L = L0/2 (c0 + Σ_{k=1}^{K} c_k cos kωt) with coefficients
+    /// `[c0, c1, …, cK]`, subject to L(0) = L0 (Σ c_k = 2) and L(t_k) = 0 (Σ (−1)^k c_k = 0).
+    Cosine {
+        /// `[c0, c1, …, cK]`.
+        coefficients: Vec<f64>,
+    },
+    /// The elastic feedforward law ([`FeedforwardLaw`]): the unstretched length that makes the
+    /// viscoelastic tether reproduce the rigid tension of `reference` (a cosine-series law,
+    /// scaled to start at the captured separation), optionally shaped and winch-limited
+    /// ([`FeedforwardOptions`]). Built with [`LengthLaw::build`], since it needs the system and
+    /// the capture state. Construct it in code with [`LawSpec::elastic_feedforward`].
+    ElasticFeedforward {
+        /// The rigid reference: an `odd_cosine` or `cosine` law ([`SeriesSpec`]: another
+        /// feedforward law cannot be a reference).
+        reference: SeriesSpec,
+        /// Shaping time τ (s) of the start transient; default `null` (the natural transient).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        shaping_time_s: Option<f64>,
+        /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_reel_speed_mps: Option<f64>,
+        /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
+        #[serde(default, skip_serializing_if = "Option::is_none")]
+        max_reel_accel_mps2: Option<f64>,
+    },
+}
+
+impl LawSpec {
+    /// The paper's law (8), L = L0/2 (1 + cos ωt).
+    pub fn paper_law8() -> Self {
+        Self::OddCosine {
+            coefficients: vec![1.0],
+        }
+    }
+
+    /// The elastic feedforward law on `reference` with `options` (shaping and winch limits;
+    /// `FeedforwardOptions::default()` for the plain law). `reference` is a [`SeriesSpec`] or
+    /// anything that converts into one (a `LawSpec` contributes its series shape: see
+    /// [`SeriesSpec::series_of`]).
+    pub fn elastic_feedforward(reference: impl Into<SeriesSpec>, options: FeedforwardOptions) -> Self {
+        Self::ElasticFeedforward {
+            reference: reference.into(),
+            shaping_time_s: options.shaping_time_s,
+            max_reel_speed_mps: options.max_reel_speed_mps,
+            max_reel_accel_mps2: options.max_reel_accel_mps2,
+        }
+    }
+
+    /// The shaping and winch limits of an `elastic_feedforward` spec (`None` for the series
+    /// families).
+    pub fn feedforward_options(&self) -> Option<FeedforwardOptions> {
+        match self {
+            Self::ElasticFeedforward {
+                shaping_time_s,
+                max_reel_speed_mps,
+                max_reel_accel_mps2,
+                ..
+            } => Some(FeedforwardOptions {
+                shaping_time_s: *shaping_time_s,
+                max_reel_speed_mps: *max_reel_speed_mps,
+                max_reel_accel_mps2: *max_reel_accel_mps2,
+            }),
+            _ => None,
+        }
+    }
+
+    /// The coefficients as written; for `elastic_feedforward`, those of its reference (the
+    /// shape of the rigid reference, not of the commanded length).
+    pub fn coefficients(&self) -> &[f64] {
+        match self {
+            Self::OddCosine { coefficients } | Self::Cosine { coefficients } => coefficients,
+            Self::ElasticFeedforward { reference, .. } => reference.coefficients(),
+        }
+    }
+
+    /// The family's config name.
+    pub fn family_name(&self) -> &'static str {
+        match self {
+            Self::OddCosine { .. } => "odd_cosine",
+            Self::Cosine { .. } => "cosine",
+            Self::ElasticFeedforward { .. } => "elastic_feedforward",
+        }
+    }
+
+    /// Whether this is a cosine-series family (`odd_cosine` or `cosine`), which
+    /// [`SeriesLaw::new`] and [`LengthLaw::from_spec`] accept.
+    pub fn is_series(&self) -> bool {
+        !matches!(self, Self::ElasticFeedforward { .. })
+    }
+
+    /// Full cosine coefficients c_k (k = 0..K) with L = L0/2 Σ c_k cos kωt, before validation.
+    /// For `elastic_feedforward`, those of its reference (whose L0 is the captured separation).
+    pub fn full_cosine_coefficients(&self) -> Vec<f64> {
+        match self {
+            Self::ElasticFeedforward { reference, .. } => reference.full_cosine_coefficients(),
+            Self::OddCosine { coefficients } => {
+                let n = coefficients.len();
+                let mut c = vec![0.0; 2 * n.max(1)];
+                c[0] = 1.0;
+                for (i, a) in coefficients.iter().enumerate() {
+                    c[2 * i + 1] = *a;
+                }
+                c
+            }
+            Self::Cosine { coefficients } => coefficients.clone(),
+        }
+    }
+}
+
+/// A cosine-series spec: a [`LawSpec`] of family `odd_cosine` or `cosine`, never
+/// `elastic_feedforward` (checked when it is made). The reference of a feedforward law.
+///
+/// JSON: the same as the series families of [`LawSpec`]; any other family is rejected with an
+/// error naming `family` (so `law.reference.family` in a config).
+///
+/// ```
+/// use tether_sim::{LawSpec, SeriesSpec};
+/// let s = SeriesSpec::new(LawSpec::paper_law8())?;
+/// assert_eq!(s.family_name(), "odd_cosine"); // reads through to the LawSpec
+/// let nested = LawSpec::elastic_feedforward(s.clone(), Default::default());
+/// let e = SeriesSpec::new(nested).unwrap_err();
+/// assert_eq!(e.field().map(|f| f.to_string()).as_deref(), Some("family"));
+/// # Ok::<(), tether_sim::SimError>(())
+/// ```
+#[derive(Debug, Clone, PartialEq, Serialize)]
+#[serde(transparent)]
+pub struct SeriesSpec(Box<LawSpec>);
+
+/// The error text for a feedforward law where a series spec is needed.
+const SERIES_FAMILY_NEEDED: &str =
+    "must be a cosine-series family (odd_cosine or cosine); a feedforward law's reference \
+     cannot itself be elastic_feedforward";
+
+impl SeriesSpec {
+    /// The series spec `spec`, or [`SimError::UnsupportedLaw`] naming `family` if it is an
+    /// `elastic_feedforward` law.
+    pub fn new(spec: LawSpec) -> Result<Self> {
+        if spec.is_series() {
+            Ok(Self(Box::new(spec)))
+        } else {
+            Err(SimError::unsupported_law(
+                "family",
+                spec.family_name(),
+                SERIES_FAMILY_NEEDED,
+            ))
+        }
+    }
+
+    /// The paper's law (8) as a series spec.
+    pub fn paper_law8() -> Self {
+        Self(Box::new(LawSpec::paper_law8()))
+    }
+
+    /// The series shape `spec` carries: itself if it is a series family, its reference if it
+    /// is a feedforward law (whose shaping and limits are then dropped). Never fails, so a
+    /// nested feedforward law cannot be formed.
+    pub fn series_of(spec: LawSpec) -> Self {
+        match spec {
+            LawSpec::ElasticFeedforward { reference, .. } => reference,
+            other => Self(Box::new(other)),
+        }
+    }
+
+    /// The spec as a [`LawSpec`].
+    pub fn as_law_spec(&self) -> &LawSpec {
+        &self.0
+    }
+
+    /// The spec as an owned [`LawSpec`].
+    pub fn into_law_spec(self) -> LawSpec {
+        *self.0
+    }
+}
+
+impl Deref for SeriesSpec {
+    type Target = LawSpec;
+    fn deref(&self) -> &LawSpec {
+        &self.0
+    }
+}
+
+impl AsRef<LawSpec> for SeriesSpec {
+    fn as_ref(&self) -> &LawSpec {
+        &self.0
+    }
+}
+
+impl From<LawSpec> for SeriesSpec {
+    /// [`SeriesSpec::series_of`].
+    fn from(spec: LawSpec) -> Self {
+        Self::series_of(spec)
+    }
+}
+
+impl From<SeriesSpec> for LawSpec {
+    fn from(spec: SeriesSpec) -> Self {
+        spec.into_law_spec()
+    }
+}
+
+impl<'de> Deserialize<'de> for SeriesSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        let spec = LawSpec::deserialize(d)?;
+        Self::new(spec).map_err(serde::de::Error::custom)
+    }
+}
+
+/// The JSON shape of a [`SeriesSpec`], for its schema only.
+#[derive(schemars::JsonSchema)]
+#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(dead_code)]
+enum SeriesSpecSchema {
+    /// The paper's series (5), coefficients `[a1, a3, …]` summing to 1.
+    OddCosine {
+        /// `[a1, a3, …]`.
+        coefficients: Vec<f64>,
+    },
+    /// A full cosine series, coefficients `[c0, c1, …, cK]`.
+    Cosine {
+        /// `[c0, c1, …, cK]`.
+        coefficients: Vec<f64>,
+    },
+}
+
+impl schemars::JsonSchema for SeriesSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "SeriesSpec".into()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        SeriesSpecSchema::json_schema(generator)
+    }
+}
+
+/// The optional shaping and winch limits of an elastic feedforward law: the keys of
+/// `{"family": "elastic_feedforward", …}` beside `reference`. All `null` (the default) gives the
+/// plain feedforward law.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct FeedforwardOptions {
+    /// Duration τ (s) of the smooth transition from the capture strain to the periodic
+    /// solution, replacing the natural transient e^{−EA t/C}; default `null` (natural).
+    pub shaping_time_s: Option<f64>,
+    /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
+    pub max_reel_speed_mps: Option<f64>,
+    /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
+    pub max_reel_accel_mps2: Option<f64>,
+}
+
+impl FeedforwardOptions {
+    /// Checks each option (finite and > 0 when given), naming it relative to the law
+    /// (`shaping_time_s`, `max_reel_speed_mps`, `max_reel_accel_mps2`).
+    pub fn validate(&self) -> Result<()> {
+        optional_positive("shaping_time_s", self.shaping_time_s)?;
+        self.limits().validate()
+    }
+
+    /// The winch limits.
+    pub fn limits(&self) -> WinchLimits {
+        WinchLimits {
+            max_reel_speed_mps: self.max_reel_speed_mps,
+            max_reel_accel_mps2: self.max_reel_accel_mps2,
+        }
+    }
+}
+
+/// Optional limits of the winch that sets the unstretched length. `None` means unlimited.
+#[derive(Debug, Clone, Copy, PartialEq, Default, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct WinchLimits {
+    /// Largest reel speed |L̇| (m/s), pay-out and reel-in alike; default `null` (unlimited).
+    pub max_reel_speed_mps: Option<f64>,
+    /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited: the limiter then uses
+    /// [`crate::winch::DERIVED_ACCEL_FACTOR`] times the target's largest |L̈*|).
+    pub max_reel_accel_mps2: Option<f64>,
+}
+
+impl WinchLimits {
+    /// Checks both limits (finite and > 0 when given), naming the field
+    /// (`max_reel_speed_mps`, `max_reel_accel_mps2`).
+    pub fn validate(&self) -> Result<()> {
+        optional_positive("max_reel_speed_mps", self.max_reel_speed_mps)?;
+        optional_positive("max_reel_accel_mps2", self.max_reel_accel_mps2)
+    }
+
+    /// Whether any limit is set.
+    pub fn is_limited(&self) -> bool {
+        self.max_reel_speed_mps.is_some() || self.max_reel_accel_mps2.is_some()
+    }
+}
