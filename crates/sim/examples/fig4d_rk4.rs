@@ -2,8 +2,12 @@
 //! N times (first argument, default 1): the run `docs/performance.md` counts instructions of.
 //!
 //! `cargo run --release -p tether-sim --example fig4d_rk4 -- 200` prints the mean time per run;
-//! `valgrind --tool=callgrind target/release/examples/fig4d_rk4` counts instructions.
+//! `valgrind --tool=callgrind target/release/examples/fig4d_rk4` counts instructions. A second
+//! argument `bare` runs the benchmarks' reference bare loop instead, over the same span.
 #![allow(clippy::print_stdout)]
+
+#[path = "../benches/bare_rk4.rs"]
+mod bare_rk4;
 
 use tether_sim::{
     simulate, InitialState, Integrator, LawSpec, LengthLaw, SimError, SimSettings, StopAt,
@@ -25,12 +29,26 @@ fn main() -> Result<(), SimError> {
         .and_then(|s| s.parse().ok())
         .unwrap_or(1)
         .max(1);
+    let bare = std::env::args().nth(2).is_some_and(|a| a == "bare");
+    let end = if bare {
+        simulate(&p, TensionForm::Paper, &law, &init, &set)?
+            .summary
+            .end_time_s
+    } else {
+        0.0
+    };
     let mut steps = 0;
     let t0 = std::time::Instant::now();
     for _ in 0..n {
-        steps = simulate(&p, TensionForm::Paper, &law, &init, &set)?
-            .summary
-            .steps;
+        steps = if bare {
+            let n = (end / set.step_s).floor() as u64;
+            std::hint::black_box(bare_rk4::bare_rk4(&p, init.tug_position_m, set.step_s, n));
+            n
+        } else {
+            simulate(&p, TensionForm::Paper, &law, &init, &set)?
+                .summary
+                .steps
+        };
     }
     let per_run = t0.elapsed().as_secs_f64() / f64::from(n);
     println!(

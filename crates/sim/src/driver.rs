@@ -1,5 +1,8 @@
-//! The viscoelastic run: steps of RK4 or Dormand–Prince in a fixed slack/taut mode, event
-//! location on each step's interpolant, output samples and the run's extremes.
+//! The viscoelastic run as a [`Driver`] with named steps: [`Driver::start`] sets up the state at
+//! t = 0; each [`Driver::advance`] takes one step in a fixed slack/taut mode (RK4's plain steps
+//! committed on a fast path), cuts it at a mode switch, [`Driver::locate_events`] on the step's
+//! interpolant, writes the output samples and [`Driver::commit`]s; [`Driver::finish`] assembles
+//! the result. Tension extremes are updated in one place, [`Driver::note_tension`].
 
 use crate::error::{Result, SimError};
 use crate::events::{crossings, may_cross, Event, EventKind};
@@ -8,34 +11,76 @@ use crate::integrate::{
     dopri_factor, dopri_step, initial_step, rk4_step_with, Dense, DopriSettings, System,
 };
 use crate::law::{LawEval, SeriesLaw};
-use crate::result::{finish, EndReason, Extremes, Sample, SimResult};
+use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
 use crate::viscoelastic::{idx, InMode, Viscoelastic, STATE_LEN};
 
-/// The event functions of the viscoelastic run, with their slopes.
+/// The event functions of the viscoelastic run, in the order of [`EventValues`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum EventFn {
+    /// x1 − x2: a collision where it crosses zero.
+    Collision = 0,
+    /// |x1 − x2| − L: the slack/taut switch H_v of eq. (24).
+    Switch = 1,
+    /// max(|x1 − x2|, L) − r: docking where it falls through zero.
+    Docking = 2,
+    /// L − floor: the length floor where it falls through zero.
+    Floor = 3,
+}
+
+impl EventFn {
+    /// The functions that end or mark a run inside a step (all but the switch, which cuts the
+    /// step instead).
+    const LOCATED: [Self; 3] = [Self::Collision, Self::Docking, Self::Floor];
+}
+
+/// (value, slope) of each [`EventFn`] at one state.
+#[derive(Debug, Clone, Copy)]
+struct EventValues([(f64, f64); 4]);
+
+impl EventValues {
+    /// Value of function `e`.
+    #[inline]
+    fn value(&self, e: EventFn) -> f64 {
+        self.0[e as usize].0
+    }
+
+    /// Could function `e` cross zero between `self` (step start) and `end`, a step `h` later?
+    #[inline]
+    fn may_cross(&self, end: &Self, e: EventFn, h: f64) -> bool {
+        let (g0, s0) = self.0[e as usize];
+        let (g1, s1) = end.0[e as usize];
+        may_cross(g0, g1, s0, s1, h)
+    }
+}
+
+/// The parameters of the event functions.
+#[derive(Debug, Clone, Copy)]
 struct EventFns {
     r_dock: f64,
     floor: f64,
 }
 
 impl EventFns {
-    /// (value, slope) of: collision d; switch |d| − L; docking max(|d|, L) − r; floor L − floor.
+    /// The event functions and their slopes at state `y` with inputs `u`.
     #[inline]
-    fn eval(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> [(f64, f64); 4] {
+    fn eval(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> EventValues {
         let d = y[idx::X1] - y[idx::X2];
         let dv = y[idx::V1] - y[idx::V2];
         let ad = d.abs();
         let sd = if d >= 0.0 { dv } else { -dv };
         let dock = if ad > u.l { (ad, sd) } else { (u.l, u.ldot) };
-        [
+        EventValues([
             (d, dv),
             (ad - u.l, sd - u.ldot),
             (dock.0 - self.r_dock, dock.1),
             (u.l - self.floor, u.ldot),
-        ]
+        ])
     }
 }
 
+/// A trajectory point at state `y`, inputs `u`, tension `tension`.
+#[inline]
 fn sample(t: f64, y: &[f64; STATE_LEN], u: &LawEval, tension: f64) -> Sample {
     Sample {
         time_s: t,
@@ -45,8 +90,34 @@ fn sample(t: f64, y: &[f64; STATE_LEN], u: &LawEval, tension: f64) -> Sample {
         debris_velocity_mps: y[idx::V2],
         length_m: u.l,
         tension_n: tension,
+        kind: SampleKind::Output,
     }
 }
+
+/// An event of `kind` at state `y`, inputs `u`.
+fn event(kind: EventKind, t: f64, y: &[f64; STATE_LEN], u: &LawEval) -> Event {
+    Event {
+        kind,
+        time_s: t,
+        separation_m: y[idx::X1] - y[idx::X2],
+        relative_speed_mps: (y[idx::V1] - y[idx::V2]).abs(),
+        length_m: u.l,
+    }
+}
+
+/// How and where a run ended.
+#[derive(Debug, Clone, Copy)]
+struct End {
+    reason: EndReason,
+    t: f64,
+    y: [f64; STATE_LEN],
+    u: LawEval,
+}
+
+/// Relative slack (of t_k) with which an output time counts as inside a step.
+const OUTPUT_SLACK: f64 = 1e-12;
+/// Most mode flips in place (without advancing) before the run is declared stuck.
+const MAX_FLIPS_IN_PLACE: u32 = 8;
 
 /// The law's inputs at the RK4 stage times t + h/2 and t + h. For a cosine series the phase
 /// (cos ωt, sin ωt) is advanced by rotation through ωh/2 — two complex multiplications a step
@@ -132,6 +203,564 @@ impl<'a> Rotor<'a> {
         (uh, series.eval_length_rate_cs(c1, s1))
     }
 }
+
+/// The viscoelastic run in progress.
+struct Driver<'a> {
+    model: &'a Viscoelastic,
+    set: &'a SimSettings,
+    ev: EventFns,
+    dopri: DopriSettings,
+    /// The law's duration.
+    tk: f64,
+    /// Sub-intervals of the event scan inside a step.
+    n_sub: usize,
+    /// Debris mass m2: m2·ẍ2 = ±T carries the tension out of the slope.
+    m2: f64,
+    /// Below this L (twice the docking radius) docking and the floor are tested.
+    near_end_l: f64,
+    // The state at the start of the next step.
+    t: f64,
+    y: [f64; STATE_LEN],
+    f: [f64; STATE_LEN],
+    u: LawEval,
+    g: EventValues,
+    taut: bool,
+    /// Dormand–Prince's proposal for the next step.
+    h: f64,
+    /// RK4's next grid point is `grid_k · step_s`.
+    grid_k: u64,
+    rotor: Rotor<'a>,
+    flips_in_place: u32,
+    // What the run has recorded.
+    steps: u64,
+    rejected: u64,
+    next_out: f64,
+    samples: Vec<Sample>,
+    events: Vec<Event>,
+    event_points: Vec<Sample>,
+    slack_start: Option<f64>,
+    slack_intervals: Vec<[f64; 2]>,
+    ext: Extremes,
+    /// Events found in the current step (reused).
+    found: Vec<(f64, EventKind)>,
+}
+
+/// Runs the viscoelastic model from `init` with `set` (validated by the caller).
+pub(crate) fn run_viscoelastic(
+    model: &Viscoelastic,
+    init: &InitialState,
+    set: &SimSettings,
+) -> Result<SimResult> {
+    let mut driver = Driver::start(model, init, set);
+    loop {
+        if let Some(end) = driver.advance()? {
+            return Ok(driver.finish(end));
+        }
+    }
+}
+
+impl<'a> Driver<'a> {
+    /// The state at t = 0. Exactly at its length (|d| = L) the tether starts in the taut mode
+    /// (ε = 0 there, so the tension is C·ε̇ and the two modes agree on the spring part).
+    fn start(model: &'a Viscoelastic, init: &InitialState, set: &'a SimSettings) -> Self {
+        let tk = model.law.duration();
+        let dopri = DopriSettings {
+            rtol: set.rtol,
+            atol: set.atol,
+            max_step: set.max_step_s.unwrap_or(tk / 100.0),
+            min_step: 1e-13 * tk,
+        };
+        let ev = EventFns {
+            r_dock: set.docking_radius_m,
+            floor: set.length_floor_m,
+        };
+        let y = [
+            init.tug_position_m,
+            init.debris_position_m,
+            init.tug_velocity_mps,
+            init.debris_velocity_mps,
+            0.0,
+            0.0,
+        ];
+        let u = model.inputs(0.0);
+        let taut = (y[idx::X1] - y[idx::X2]).abs() >= u.l;
+        let sys = InMode { model, taut };
+        let f = sys.rhs(0.0, &u, &y);
+        let first = sample(0.0, &y, &u, model.force_in(&u, &y, taut).tension);
+        let h = match set.integrator {
+            Integrator::Rk4 => set.step_s,
+            Integrator::Dopri5 => initial_step(&sys, 0.0, &y, &f, &dopri),
+        };
+        Self {
+            model,
+            set,
+            ev,
+            dopri,
+            tk,
+            n_sub: match set.integrator {
+                Integrator::Rk4 => 4,
+                Integrator::Dopri5 => 16,
+            },
+            m2: model.params.debris_mass_kg,
+            near_end_l: 2.0 * set.docking_radius_m,
+            t: 0.0,
+            y,
+            f,
+            u,
+            g: ev.eval(&u, &y),
+            taut,
+            h,
+            grid_k: 1,
+            rotor: Rotor::new(model, set.step_s),
+            flips_in_place: 0,
+            steps: 0,
+            rejected: 0,
+            next_out: set.output_step_s,
+            samples: vec![first],
+            events: Vec::new(),
+            event_points: Vec::new(),
+            slack_start: if taut { None } else { Some(0.0) },
+            slack_intervals: Vec::new(),
+            ext: Extremes::new(first),
+            found: Vec::new(),
+        }
+    }
+
+    /// The one place the tension extremes are updated: tension `v` at (t, y, u).
+    #[inline]
+    fn note_tension(&mut self, t: f64, y: &[f64; STATE_LEN], u: &LawEval, v: f64) {
+        self.ext.add(v, || sample(t, y, u, v));
+    }
+
+    /// The tension in the current mode at (y, u).
+    #[inline]
+    fn tension(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> f64 {
+        self.model.force_in(u, y, self.taut).tension
+    }
+
+    /// The tension read from the slope `f` of the current mode: m2·ẍ2 = ±T (sign of x1 − x2).
+    #[inline]
+    fn tension_from_slope(&self, y: &[f64; STATE_LEN], f: &[f64; STATE_LEN]) -> f64 {
+        let pull = f[idx::V2] * self.m2;
+        if y[idx::X1] >= y[idx::X2] {
+            pull
+        } else {
+            -pull
+        }
+    }
+
+    /// Moves RK4's grid on once the step end has reached its next point.
+    #[inline]
+    fn advance_grid(&mut self) {
+        if self.set.integrator == Integrator::Rk4
+            && self.t >= self.grid_k as f64 * self.set.step_s - 1e-9 * self.set.step_s
+        {
+            self.grid_k += 1;
+        }
+    }
+
+    /// Commits a step that needs nothing located and writes no output: the new state, its
+    /// slope and event values, and the tension (from the slope) into the extremes.
+    #[inline]
+    fn commit_plain(&mut self, t1: f64, step: &Step, g1: EventValues) {
+        self.steps += 1;
+        self.t = t1;
+        self.y = step.y1;
+        self.f = step.f1;
+        self.u = step.u1;
+        self.g = g1;
+        let v = self.tension_from_slope(&self.y, &self.f);
+        let (y, u) = (self.y, self.u);
+        self.note_tension(t1, &y, &u, v);
+    }
+
+    /// RK4's fast path: plain steps on the grid committed without building an interpolant,
+    /// until one needs more (an event may lie inside, an output is due, the run is at t_k or
+    /// out of steps); that step is returned for the general path.
+    #[inline]
+    fn rk4_fast_steps(&mut self) -> Result<(Step, EventValues)> {
+        let set = self.set;
+        let sys = InMode {
+            model: self.model,
+            taut: self.taut,
+        };
+        loop {
+            let h = self.grid_k as f64 * set.step_s - self.t;
+            let (uh, u1) = self.rotor.advance(self.model, self.t, h);
+            let (y1, f1) = rk4_step_with(&sys, self.t, &self.y, &self.f, h, &uh, &u1);
+            let step = Step {
+                y1,
+                f1,
+                u1,
+                dense: None,
+                h,
+            };
+            let g1 = self.ev.eval(&u1, &y1);
+            let t1 = self.t + h;
+            // Docking and the floor need L within the docking radius (g >= L − r > 0
+            // otherwise), so far from the end only collision and the switch are tested.
+            let near_end = u1.l <= self.near_end_l || self.u.l <= self.near_end_l;
+            let g0 = &self.g;
+            let plain = self.steps < set.max_steps
+                && y1.iter().all(|v| v.is_finite())
+                && self.next_out > t1 + OUTPUT_SLACK * self.tk
+                && t1 <= self.tk
+                && !g0.may_cross(&g1, EventFn::Collision, h)
+                && !g0.may_cross(&g1, EventFn::Switch, h)
+                && !(near_end
+                    && (g0.may_cross(&g1, EventFn::Docking, h)
+                        || g0.may_cross(&g1, EventFn::Floor, h)));
+            if !plain {
+                if self.steps < set.max_steps && y1.iter().any(|v| !v.is_finite()) {
+                    return Err(non_finite(self.t));
+                }
+                return Ok((step, g1));
+            }
+            self.commit_plain(t1, &step, g1);
+            self.grid_k += 1;
+        }
+    }
+
+    /// Flips the mode at the current time (the trajectory leaves it right at the step start),
+    /// recording the switch event.
+    fn flip_in_place(&mut self) -> Result<()> {
+        self.flips_in_place += 1;
+        if self.flips_in_place > MAX_FLIPS_IN_PLACE {
+            return Err(SimError::IntegrationFailed {
+                time_s: self.t,
+                reason: "the tether switches between slack and taut without advancing".into(),
+            });
+        }
+        let (t, y, u) = (self.t, self.y, self.u);
+        // The event point carries the tension of the mode being left, as at a switch found
+        // inside a step.
+        let v = self.tension(&u, &y);
+        self.taut = !self.taut;
+        let kind = if self.taut {
+            EventKind::Taut
+        } else {
+            EventKind::Slack
+        };
+        self.record_event(kind, t, &y, &u, v);
+        self.update_slack(t);
+        self.f = self.sys().rhs(t, &u, &y);
+        Ok(())
+    }
+
+    /// The model in the current mode.
+    #[inline]
+    fn sys(&self) -> InMode<'a> {
+        InMode {
+            model: self.model,
+            taut: self.taut,
+        }
+    }
+
+    /// Records an event and its point (with `tension`), and notes the tension.
+    fn record_event(&mut self, kind: EventKind, t: f64, y: &[f64; STATE_LEN], u: &LawEval, v: f64) {
+        self.events.push(event(kind, t, y, u));
+        self.event_points.push(sample(t, y, u, v).marked(kind.into()));
+        self.note_tension(t, y, u, v);
+    }
+
+    /// Opens or closes a slack interval at `t` for the (new) mode.
+    fn update_slack(&mut self, t: f64) {
+        if self.taut {
+            if let Some(s) = self.slack_start.take() {
+                self.slack_intervals.push([s, t]);
+            }
+        } else {
+            self.slack_start = Some(t);
+        }
+    }
+
+    /// One step of the run: returns how it ended, if it did.
+    fn advance(&mut self) -> Result<Option<End>> {
+        if self.steps >= self.set.max_steps {
+            return Err(SimError::IntegrationFailed {
+                time_s: self.t,
+                reason: format!("max_steps ({}) reached", self.set.max_steps),
+            });
+        }
+        let (mut step, mut g1) = if self.set.integrator == Integrator::Rk4 {
+            let pending = self.rk4_fast_steps()?;
+            if self.steps >= self.set.max_steps {
+                return Ok(None);
+            }
+            pending
+        } else {
+            let (h0, t) = (self.h, self.t);
+            let st = self.take_step(t, h0, false)?;
+            let g1 = self.ev.eval(&st.u1, &st.y1);
+            (st, g1)
+        };
+        // Does the trajectory leave the current mode inside the step? Then end the step there.
+        let switched = match self.mode_exit(&step, &g1) {
+            Some(te) if te - self.t <= 1e-12 * self.tk.max(1.0) => {
+                self.flip_in_place()?;
+                return Ok(None);
+            }
+            Some(te) => {
+                let t = self.t;
+                step = self.take_step(t, te - t, true)?;
+                g1 = self.ev.eval(&step.u1, &step.y1);
+                true
+            }
+            None => false,
+        };
+        self.flips_in_place = 0;
+        let t1 = self.t + step.h;
+        let needs_interp = EventFn::LOCATED
+            .iter()
+            .any(|&e| self.g.may_cross(&g1, e, step.h))
+            || self.next_out <= t1 + OUTPUT_SLACK * self.tk;
+        if !needs_interp && !switched {
+            self.commit_plain(t1, &step, g1);
+            self.advance_grid();
+            return Ok(None);
+        }
+        let dense = step.interp(self.t, &self.y, &self.f);
+        let end = self.locate_events(&step, &dense, &g1, switched);
+        self.write_outputs(&dense, end.map_or(t1, |e| e.t));
+        self.steps += 1;
+        if end.is_some() {
+            return Ok(end);
+        }
+        self.commit(t1, &step, g1, switched);
+        if self.t > self.tk {
+            // Unreachable when the floor event works (L(t_k) = 0 < floor); kept so a run can
+            // never loop past the law.
+            return Ok(Some(End {
+                reason: EndReason::LengthFloor,
+                t: self.t,
+                y: self.y,
+                u: self.u,
+            }));
+        }
+        Ok(None)
+    }
+
+    /// The time the trajectory leaves the current mode inside `step`, if it does.
+    fn mode_exit(&self, step: &Step, g1: &EventValues) -> Option<f64> {
+        if !self.g.may_cross(g1, EventFn::Switch, step.h) {
+            return None;
+        }
+        let dense = step.interp(self.t, &self.y, &self.f);
+        self.scan(&dense, g1, EventFn::Switch)
+            .into_iter()
+            .find(|&(_, pos_before)| pos_before == self.taut)
+            .map(|(te, _)| te)
+    }
+
+    /// All crossings of event function `e` over the step with interpolant `dense`, with the
+    /// side before each.
+    fn scan(&self, dense: &Dense<STATE_LEN>, g1: &EventValues, e: EventFn) -> Vec<(f64, bool)> {
+        let gfun = |tt: f64| {
+            let yy = dense.eval(tt);
+            let uu = self.model.law.eval(tt);
+            self.ev.eval(&uu, &yy).value(e)
+        };
+        crossings(
+            gfun,
+            self.t,
+            dense.t1(),
+            self.g.value(e),
+            g1.value(e),
+            self.n_sub,
+        )
+    }
+
+    /// Locates the events inside the step (and the switch at its end, if `switched`), records
+    /// them in time order, and returns the end of the run if one of them ends it.
+    fn locate_events(
+        &mut self,
+        step: &Step,
+        dense: &Dense<STATE_LEN>,
+        g1: &EventValues,
+        switched: bool,
+    ) -> Option<End> {
+        let t1 = self.t + step.h;
+        let mut found = std::mem::take(&mut self.found);
+        found.clear();
+        for e in EventFn::LOCATED {
+            if !self.g.may_cross(g1, e, step.h) {
+                continue;
+            }
+            for (te, pos_before) in self.scan(dense, g1, e) {
+                let kind = match (e, pos_before) {
+                    (EventFn::Collision, _) => Some(EventKind::Collision),
+                    (EventFn::Docking, true) => Some(EventKind::Docking),
+                    (EventFn::Floor, true) => Some(EventKind::LengthFloor),
+                    _ => None,
+                };
+                if let Some(kind) = kind {
+                    found.push((te, kind));
+                }
+            }
+        }
+        if switched {
+            let kind = if self.taut {
+                EventKind::Slack
+            } else {
+                EventKind::Taut
+            };
+            found.push((t1, kind));
+        }
+        found.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut end = None;
+        for &(te, kind) in &found {
+            let (ye, ue) = if te == t1 {
+                (step.y1, step.u1)
+            } else {
+                (dense.eval(te), self.model.law.eval(te))
+            };
+            let v = self.tension(&ue, &ye);
+            self.record_event(kind, te, &ye, &ue, v);
+            let reason = match kind {
+                EventKind::Collision if self.set.stop_at == StopAt::Collision => {
+                    Some(EndReason::Collision)
+                }
+                EventKind::Docking => Some(EndReason::Docking),
+                EventKind::LengthFloor => Some(EndReason::LengthFloor),
+                _ => None,
+            };
+            if let Some(reason) = reason {
+                end = Some(End {
+                    reason,
+                    t: te,
+                    y: ye,
+                    u: ue,
+                });
+                break;
+            }
+        }
+        self.found = found;
+        end
+    }
+
+    /// Writes the output samples due up to `t_cut` from the step's interpolant.
+    fn write_outputs(&mut self, dense: &Dense<STATE_LEN>, t_cut: f64) {
+        while self.next_out <= t_cut + OUTPUT_SLACK * self.tk {
+            let t = self.next_out;
+            let (y, u) = (dense.eval(t), self.model.law.eval(t));
+            let v = self.tension(&u, &y);
+            self.samples.push(sample(t, &y, &u, v));
+            self.note_tension(t, &y, &u, v);
+            self.next_out += self.set.output_step_s;
+        }
+    }
+
+    /// Commits a step that went through the general path: the new state, its tension, and,
+    /// if the step ended on a switch, the new mode and its tension.
+    fn commit(&mut self, t1: f64, step: &Step, g1: EventValues, switched: bool) {
+        self.t = t1;
+        self.y = step.y1;
+        self.u = step.u1;
+        self.g = g1;
+        let (y, u) = (self.y, self.u);
+        self.note_tension(t1, &y, &u, self.tension(&u, &y));
+        if switched {
+            self.taut = !self.taut;
+            self.update_slack(t1);
+            self.f = self.sys().rhs(t1, &u, &y);
+            self.note_tension(t1, &y, &u, self.tension(&u, &y));
+        } else {
+            self.f = step.f1;
+        }
+        self.advance_grid();
+    }
+
+    /// Takes one step in the current mode from (t, y, f): RK4 with size `h`, or Dormand–Prince
+    /// with error control starting from `h` (rejections shrink it; unless `fixed`, the proposal
+    /// for the next step is kept). With `fixed`, Dormand–Prince takes exactly `h` (used to end
+    /// a step on a switching time).
+    #[inline(always)]
+    fn take_step(&mut self, t: f64, h: f64, fixed: bool) -> Result<Step> {
+        let sys = self.sys();
+        let (y, f) = (&self.y, &self.f);
+        let step = match self.set.integrator {
+            Integrator::Rk4 => {
+                let (uh, u1) = self.rotor.advance(self.model, t, h);
+                let (y1, f1) = rk4_step_with(&sys, t, y, f, h, &uh, &u1);
+                Step {
+                    y1,
+                    f1,
+                    u1,
+                    dense: None,
+                    h,
+                }
+            }
+            Integrator::Dopri5 => {
+                let dopri = &self.dopri;
+                let mut hh = h.min(dopri.max_step);
+                let mut reject_run = false;
+                loop {
+                    let a = dopri_step(&sys, t, y, f, hh, dopri);
+                    if a.err <= 1.0 || (fixed && a.err.is_finite()) {
+                        let fac = dopri_factor(a.err);
+                        if !fixed {
+                            self.h = hh * if reject_run { fac.min(1.0) } else { fac };
+                        }
+                        break Step {
+                            y1: a.y1,
+                            f1: a.f1,
+                            u1: a.u1,
+                            dense: Some(a.dense),
+                            h: hh,
+                        };
+                    }
+                    self.rejected += 1;
+                    reject_run = true;
+                    hh *= dopri_factor(a.err).min(0.9);
+                    if hh < dopri.min_step {
+                        return Err(SimError::IntegrationFailed {
+                            time_s: t,
+                            reason: format!("step size fell below {:e} s", dopri.min_step),
+                        });
+                    }
+                }
+            }
+        };
+        if step.y1.iter().any(|v| !v.is_finite()) {
+            return Err(non_finite(t));
+        }
+        Ok(step)
+    }
+
+    /// The result of the run that ended at `end`.
+    fn finish(mut self, end: End) -> SimResult {
+        if let Some(s) = self.slack_start.take() {
+            self.slack_intervals.push([s, end.t]);
+        }
+        let final_state = sample(end.t, &end.y, &end.u, self.tension(&end.u, &end.y));
+        let record = Record {
+            model: Model::Viscoelastic,
+            integrator: Some(self.set.integrator),
+            tension_form: Some(self.model.form),
+            extremes: self.ext,
+            events: self.events,
+            event_points: self.event_points,
+            samples: self.samples,
+            slack_intervals: self.slack_intervals,
+            steps: (self.steps, self.rejected),
+        };
+        record.finish(
+            end.reason,
+            final_state,
+            end.y[idx::W_TETHER],
+            Some(end.y[idx::W_WINCH]),
+        )
+    }
+}
+
+/// The error of a step whose state became non-finite.
+fn non_finite(t: f64) -> SimError {
+    SimError::IntegrationFailed {
+        time_s: t,
+        reason: "the state became non-finite (step too large for the tether's stiffness?)".into(),
+    }
+}
+
 /// One accepted step of the driver.
 struct Step {
     y1: [f64; STATE_LEN],
@@ -154,483 +783,5 @@ impl Step {
             y1: self.y1,
             f1: self.f1,
         })
-    }
-}
-
-/// Takes one step in a fixed mode: RK4 with size `h`, or Dormand–Prince with error control
-/// starting from `h` (rejections shrink it; `h_next` receives the proposal for the next step).
-/// With `fixed`, Dormand–Prince takes exactly `h` (used to end a step on a switching time).
-#[allow(clippy::too_many_arguments)]
-#[inline(always)]
-fn take_step(
-    sys: &InMode<'_>,
-    rotor: &mut Rotor<'_>,
-    set: &SimSettings,
-    dopri: &DopriSettings,
-    t: f64,
-    y: &[f64; STATE_LEN],
-    f: &[f64; STATE_LEN],
-    h: f64,
-    fixed: bool,
-    h_next: &mut f64,
-    rejected: &mut u64,
-) -> Result<Step> {
-    let step = match set.integrator {
-        Integrator::Rk4 => {
-            let (uh, u1) = rotor.advance(sys.model, t, h);
-            let (y1, f1) = rk4_step_with(sys, t, y, f, h, &uh, &u1);
-            Step {
-                y1,
-                f1,
-                u1,
-                dense: None,
-                h,
-            }
-        }
-        Integrator::Dopri5 => {
-            let mut hh = h.min(dopri.max_step);
-            let mut reject_run = false;
-            loop {
-                let a = dopri_step(sys, t, y, f, hh, dopri);
-                if a.err <= 1.0 || (fixed && a.err.is_finite()) {
-                    let fac = dopri_factor(a.err);
-                    if !fixed {
-                        *h_next = hh * if reject_run { fac.min(1.0) } else { fac };
-                    }
-                    break Step {
-                        y1: a.y1,
-                        f1: a.f1,
-                        u1: a.u1,
-                        dense: Some(a.dense),
-                        h: hh,
-                    };
-                }
-                *rejected += 1;
-                reject_run = true;
-                hh *= dopri_factor(a.err).min(0.9);
-                if hh < dopri.min_step {
-                    return Err(SimError::IntegrationFailed {
-                        time_s: t,
-                        reason: format!("step size fell below {:e} s", dopri.min_step),
-                    });
-                }
-            }
-        }
-    };
-    if step.y1.iter().any(|v| !v.is_finite()) {
-        return Err(SimError::IntegrationFailed {
-            time_s: t,
-            reason: "the state became non-finite (step too large for the tether's stiffness?)"
-                .into(),
-        });
-    }
-    Ok(step)
-}
-
-/// Index of the switching function among [`EventFns::eval`]'s outputs.
-const SWITCH: usize = 1;
-
-/// Could event function `k` cross zero inside a step of size `h`?
-#[inline]
-fn flagged(g0: &[(f64, f64); 4], g1: &[(f64, f64); 4], k: usize, h: f64) -> bool {
-    may_cross(g0[k].0, g1[k].0, g0[k].1, g1[k].1, h)
-}
-
-/// All crossings of event function `k` over a step (interpolant `dense` from t), with the
-/// side before each.
-#[allow(clippy::too_many_arguments)]
-fn scan(
-    model: &Viscoelastic,
-    ev: &EventFns,
-    dense: &Dense<STATE_LEN>,
-    t: f64,
-    g0: &[(f64, f64); 4],
-    g1: &[(f64, f64); 4],
-    k: usize,
-    n_sub: usize,
-) -> Vec<(f64, bool)> {
-    let gfun = |tt: f64| {
-        let yy = dense.eval(tt);
-        let uu = model.law.eval(tt);
-        ev.eval(&uu, &yy)[k].0
-    };
-    crossings(gfun, t, dense.t1(), g0[k].0, g1[k].0, n_sub)
-}
-
-pub(crate) fn run_viscoelastic(
-    model: &Viscoelastic,
-    init: &InitialState,
-    set: &SimSettings,
-) -> Result<SimResult> {
-    let tk = model.law.duration();
-    let ev = EventFns {
-        r_dock: set.docking_radius_m,
-        floor: set.length_floor_m,
-    };
-    let dopri = DopriSettings {
-        rtol: set.rtol,
-        atol: set.atol,
-        max_step: set.max_step_s.unwrap_or(tk / 100.0),
-        min_step: 1e-13 * tk,
-    };
-    let mut t = 0.0;
-    let mut y = [
-        init.tug_position_m,
-        init.debris_position_m,
-        init.tug_velocity_mps,
-        init.debris_velocity_mps,
-        0.0,
-        0.0,
-    ];
-    let mut u = model.inputs(0.0);
-    // Exactly at its length (|d| = L) the tether starts in the taut mode (ε = 0 there, so the
-    // tension is C·ε̇ and the two modes agree on the spring part).
-    let mut taut = (y[idx::X1] - y[idx::X2]).abs() >= u.l;
-    let mut f = InMode { model, taut }.rhs(0.0, &u, &y);
-    let t0_tension = model.force_in(&u, &y, taut).tension;
-    let mut slack_start = if taut { None } else { Some(0.0) };
-    let mut slack_intervals = Vec::new();
-    let mut ext = Extremes::new(0.0, t0_tension);
-    let mut events: Vec<Event> = Vec::new();
-    let mut trajectory = vec![sample(0.0, &y, &u, t0_tension)];
-    let mut next_out = set.output_step_s;
-    let mut h = match set.integrator {
-        Integrator::Rk4 => set.step_s,
-        Integrator::Dopri5 => initial_step(&InMode { model, taut }, t, &y, &f, &dopri),
-    };
-    let mut grid_k: u64 = 1;
-    let (mut steps, mut rejected) = (0u64, 0u64);
-    let mut g_prev = ev.eval(&u, &y);
-    let n_sub = match set.integrator {
-        Integrator::Rk4 => 4,
-        Integrator::Dopri5 => 16,
-    };
-    let mut end: Option<(EndReason, f64, [f64; STATE_LEN], LawEval)> = None;
-    let mut rotor = Rotor::new(model, set.step_s);
-    let mut found: Vec<(f64, EventKind)> = Vec::new();
-    let mut flips_in_place = 0u32;
-    let m2 = model.params.debris_mass_kg;
-    while end.is_none() {
-        if steps >= set.max_steps {
-            return Err(SimError::IntegrationFailed {
-                time_s: t,
-                reason: format!("max_steps ({}) reached", set.max_steps),
-            });
-        }
-        let sys = InMode { model, taut };
-        let mut pending: Option<(Step, [(f64, f64); 4])> = None;
-        if set.integrator == Integrator::Rk4 {
-            // Fast path: RK4 steps with nothing to locate and nothing to output, committed
-            // here without building an interpolant. The first step that needs more is handed
-            // to the general path below.
-            loop {
-                let h_try = grid_k as f64 * set.step_s - t;
-                let (uh, u1) = rotor.advance(model, t, h_try);
-                let (y1, f1) = rk4_step_with(&sys, t, &y, &f, h_try, &uh, &u1);
-                let g1 = ev.eval(&u1, &y1);
-                let t1 = t + h_try;
-                // Docking and the floor need L within the docking radius (g >= L − r > 0
-                // otherwise), so far from the end only collision and the switch are tested.
-                let near_end =
-                    u1.l <= 2.0 * set.docking_radius_m || u.l <= 2.0 * set.docking_radius_m;
-                let plain = steps < set.max_steps
-                    && y1.iter().all(|v| v.is_finite())
-                    && next_out > t1 + 1e-12 * tk
-                    && t1 <= tk
-                    && !flagged(&g_prev, &g1, 0, h_try)
-                    && !flagged(&g_prev, &g1, SWITCH, h_try)
-                    && !(near_end
-                        && (flagged(&g_prev, &g1, 2, h_try) || flagged(&g_prev, &g1, 3, h_try)));
-                if !plain {
-                    let step = Step {
-                        y1,
-                        f1,
-                        u1,
-                        dense: None,
-                        h: h_try,
-                    };
-                    pending = Some((step, g1));
-                    break;
-                }
-                steps += 1;
-                t = t1;
-                y = y1;
-                f = f1;
-                u = u1;
-                g_prev = g1;
-                let pull = f[idx::V2] * m2;
-                ext.add(
-                    t,
-                    if y[idx::X1] >= y[idx::X2] {
-                        pull
-                    } else {
-                        -pull
-                    },
-                );
-                grid_k += 1;
-            }
-            if steps >= set.max_steps {
-                continue;
-            }
-            if let Some((st, _)) = &pending {
-                if st.y1.iter().any(|v| !v.is_finite()) {
-                    return Err(SimError::IntegrationFailed {
-                        time_s: t,
-                        reason: "the state became non-finite (step too large for the tether's stiffness?)".into(),
-                    });
-                }
-            }
-        }
-        let (mut step, mut g1) = match pending {
-            Some(p) => p,
-            None => {
-                let st = take_step(
-                    &sys,
-                    &mut rotor,
-                    set,
-                    &dopri,
-                    t,
-                    &y,
-                    &f,
-                    h,
-                    false,
-                    &mut h,
-                    &mut rejected,
-                )?;
-                let g1 = ev.eval(&st.u1, &st.y1);
-                (st, g1)
-            }
-        };
-        // Does the trajectory leave the current mode inside the step? Then end the step there.
-        let leave = if flagged(&g_prev, &g1, SWITCH, step.h) {
-            scan(
-                model,
-                &ev,
-                &step.interp(t, &y, &f),
-                t,
-                &g_prev,
-                &g1,
-                SWITCH,
-                n_sub,
-            )
-            .into_iter()
-            .find(|&(_, pos_before)| pos_before == taut)
-        } else {
-            None
-        };
-        let mut switched = false;
-        if let Some((te, _)) = leave {
-            if te - t <= 1e-12 * tk.max(1.0) {
-                // The mode is left right at the step start: flip without stepping.
-                flips_in_place += 1;
-                if flips_in_place > 8 {
-                    return Err(SimError::IntegrationFailed {
-                        time_s: t,
-                        reason: "the tether switches between slack and taut without advancing"
-                            .into(),
-                    });
-                }
-                taut = !taut;
-                events.push(event(
-                    if taut {
-                        EventKind::Taut
-                    } else {
-                        EventKind::Slack
-                    },
-                    t,
-                    &y,
-                    &u,
-                ));
-                update_slack(&mut slack_start, &mut slack_intervals, taut, t);
-                f = InMode { model, taut }.rhs(t, &u, &y);
-                continue;
-            }
-            let mut unused = h;
-            step = take_step(
-                &sys,
-                &mut rotor,
-                set,
-                &dopri,
-                t,
-                &y,
-                &f,
-                te - t,
-                true,
-                &mut unused,
-                &mut rejected,
-            )?;
-            g1 = ev.eval(&step.u1, &step.y1);
-            switched = true;
-        }
-        flips_in_place = 0;
-        let t1 = t + step.h;
-        found.clear();
-        let needs_interp = [0, 2, 3].iter().any(|&k| flagged(&g_prev, &g1, k, step.h))
-            || next_out <= t1 + 1e-12 * tk;
-        if !needs_interp && !switched {
-            // The common step: nothing to locate, nothing to output.
-            steps += 1;
-            t = t1;
-            y = step.y1;
-            u = step.u1;
-            g_prev = g1;
-            f = step.f1;
-            // The debris' acceleration carries the tension: m2·ẍ2 = ±T (sign of x1 − x2).
-            let pull = f[idx::V2] * m2;
-            ext.add(
-                t,
-                if y[idx::X1] >= y[idx::X2] {
-                    pull
-                } else {
-                    -pull
-                },
-            );
-            if set.integrator == Integrator::Rk4
-                && t >= grid_k as f64 * set.step_s - 1e-9 * set.step_s
-            {
-                grid_k += 1;
-            }
-            continue;
-        }
-        let dense = step.interp(t, &y, &f);
-        for k in [0, 2, 3] {
-            if !flagged(&g_prev, &g1, k, step.h) {
-                continue;
-            }
-            for (te, pos_before) in scan(model, &ev, &dense, t, &g_prev, &g1, k, n_sub) {
-                let kind = match (k, pos_before) {
-                    (0, _) => Some(EventKind::Collision),
-                    (2, true) => Some(EventKind::Docking),
-                    (3, true) => Some(EventKind::LengthFloor),
-                    _ => None,
-                };
-                if let Some(kind) = kind {
-                    found.push((te, kind));
-                }
-            }
-        }
-        if switched {
-            found.push((
-                t1,
-                if taut {
-                    EventKind::Slack
-                } else {
-                    EventKind::Taut
-                },
-            ));
-        }
-        found.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut t_cut = t1;
-        for &(te, kind) in &found {
-            let (ye, ue) = if te == t1 {
-                (step.y1, step.u1)
-            } else {
-                (dense.eval(te), model.law.eval(te))
-            };
-            events.push(event(kind, te, &ye, &ue));
-            ext.add(te, model.force_in(&ue, &ye, taut).tension);
-            match kind {
-                EventKind::Collision if set.stop_at == StopAt::Collision => {
-                    end = Some((EndReason::Collision, te, ye, ue));
-                }
-                EventKind::Docking => end = Some((EndReason::Docking, te, ye, ue)),
-                EventKind::LengthFloor => end = Some((EndReason::LengthFloor, te, ye, ue)),
-                _ => {}
-            }
-            if end.is_some() {
-                t_cut = te;
-                break;
-            }
-        }
-        while next_out <= t_cut + 1e-12 * tk {
-            let yo = dense.eval(next_out);
-            let uo = model.law.eval(next_out);
-            trajectory.push(sample(
-                next_out,
-                &yo,
-                &uo,
-                model.force_in(&uo, &yo, taut).tension,
-            ));
-            next_out += set.output_step_s;
-        }
-        steps += 1;
-        if end.is_some() {
-            break;
-        }
-        t = t1;
-        y = step.y1;
-        u = step.u1;
-        g_prev = g1;
-        ext.add(t, model.force_in(&u, &y, taut).tension);
-        if switched {
-            taut = !taut;
-            update_slack(&mut slack_start, &mut slack_intervals, taut, t);
-            f = InMode { model, taut }.rhs(t, &u, &y);
-            ext.add(t, model.force_in(&u, &y, taut).tension);
-        } else {
-            f = step.f1;
-        }
-        if set.integrator == Integrator::Rk4 && t >= grid_k as f64 * set.step_s - 1e-9 * set.step_s
-        {
-            grid_k += 1;
-        }
-        if t > tk {
-            // Unreachable when the floor event works (L(t_k) = 0 < floor); kept so a run can
-            // never loop past the law.
-            end = Some((EndReason::LengthFloor, t, y, u));
-        }
-    }
-    let Some((reason, t_end, y_end, u_end)) = end else {
-        return Err(SimError::IntegrationFailed {
-            time_s: t,
-            reason: "run ended without a reason".into(),
-        });
-    };
-    if let Some(s) = slack_start.take() {
-        slack_intervals.push([s, t_end]);
-    }
-    let final_state = sample(
-        t_end,
-        &y_end,
-        &u_end,
-        model.force_in(&u_end, &y_end, taut).tension,
-    );
-    if trajectory.last().is_none_or(|s| s.time_s < t_end) {
-        trajectory.push(final_state);
-    }
-    let mut r = finish(
-        Model::Viscoelastic,
-        Some(set.integrator),
-        Some(model.form),
-        ext,
-        y_end[idx::W_TETHER],
-        slack_intervals,
-        events,
-        reason,
-        final_state,
-        trajectory,
-        (steps, rejected),
-    );
-    r.summary.winch_work_j = Some(y_end[idx::W_WINCH]);
-    Ok(r)
-}
-
-fn event(kind: EventKind, t: f64, y: &[f64; STATE_LEN], u: &LawEval) -> Event {
-    Event {
-        kind,
-        time_s: t,
-        separation_m: y[idx::X1] - y[idx::X2],
-        relative_speed_mps: (y[idx::V1] - y[idx::V2]).abs(),
-        length_m: u.l,
-    }
-}
-
-fn update_slack(slack_start: &mut Option<f64>, intervals: &mut Vec<[f64; 2]>, taut: bool, t: f64) {
-    if taut {
-        if let Some(s) = slack_start.take() {
-            intervals.push([s, t]);
-        }
-    } else {
-        *slack_start = Some(t);
     }
 }

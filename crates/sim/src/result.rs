@@ -6,7 +6,54 @@ use crate::params::TensionForm;
 use crate::settings::{Integrator, Model};
 use serde::{Deserialize, Serialize};
 
-/// One trajectory sample.
+/// What a trajectory point is: a regular output sample, an event, a located tension extremum
+/// or the end of the run.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Hash, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum SampleKind {
+    /// A sample at the output interval (`output_step_s`), or the run's start.
+    #[default]
+    Output,
+    /// A collision.
+    Collision,
+    /// The tether went slack.
+    Slack,
+    /// The tether went taut.
+    Taut,
+    /// The bodies docked.
+    Docking,
+    /// The commanded length reached the floor.
+    LengthFloor,
+    /// The run's largest tension ([`Summary::peak_tension_n`]).
+    PeakTension,
+    /// The run's smallest tension ([`Summary::min_tension_n`]).
+    MinTension,
+    /// The end of a run that did not end at an event.
+    End,
+}
+
+impl SampleKind {
+    /// Whether this is a regular output sample (the kind left out of the JSON).
+    pub fn is_output(&self) -> bool {
+        *self == Self::Output
+    }
+}
+
+impl From<EventKind> for SampleKind {
+    fn from(kind: EventKind) -> Self {
+        match kind {
+            EventKind::Collision => Self::Collision,
+            EventKind::Slack => Self::Slack,
+            EventKind::Taut => Self::Taut,
+            EventKind::Docking => Self::Docking,
+            EventKind::LengthFloor => Self::LengthFloor,
+        }
+    }
+}
+
+/// One trajectory point: the state, the commanded length and the tension at one time.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Sample {
     /// t (s).
@@ -23,6 +70,19 @@ pub struct Sample {
     pub length_m: f64,
     /// Tension T (N).
     pub tension_n: f64,
+    /// What the point is; left out of the JSON (and absent from the CSV columns) for a
+    /// regular output sample.
+    #[serde(default, skip_serializing_if = "SampleKind::is_output")]
+    pub kind: SampleKind,
+}
+
+impl Sample {
+    /// The same point marked as `kind`.
+    #[must_use]
+    pub fn marked(mut self, kind: SampleKind) -> Self {
+        self.kind = kind;
+        self
+    }
 }
 
 /// Where and how the bodies docked.
@@ -58,7 +118,7 @@ pub struct Summary {
     /// The tension form (`null` for the rigid model).
     pub tension_form: Option<TensionForm>,
     /// Largest tension over the run (N): exact for the rigid model; for the viscoelastic model
-    /// the largest at step ends and events.
+    /// the largest at step ends, events and output samples. The trajectory holds it as a point.
     pub peak_tension_n: f64,
     /// When it occurred (s).
     pub peak_tension_time_s: f64,
@@ -102,87 +162,137 @@ pub struct SimResult {
     pub summary: Summary,
     /// Events in time order.
     pub events: Vec<Event>,
-    /// Samples at the output interval, plus the final state.
+    /// In time order: samples at the output interval, every event, the run's peak and minimum
+    /// tension (the [`Summary`] values, so plots and CSV show them however coarse the output
+    /// interval), and the final state. Each point's [`Sample::kind`] says which it is.
     pub trajectory: Vec<Sample>,
 }
 
 
 
-/// Running extremes of the tension.
+/// Running extremes of the tension, with the state at each.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Extremes {
-    pub max: (f64, f64),
-    pub min: (f64, f64),
+    /// The point of largest tension so far.
+    pub peak: Sample,
+    /// The point of smallest tension so far.
+    pub min: Sample,
 }
 
 impl Extremes {
-    pub(crate) fn new(t: f64, v: f64) -> Self {
+    /// Both extremes at one point.
+    pub(crate) fn new(s: Sample) -> Self {
         Self {
-            max: (v, t),
-            min: (v, t),
+            peak: s.marked(SampleKind::PeakTension),
+            min: s.marked(SampleKind::MinTension),
         }
     }
+
+    /// Takes tension `v` into account; `point` makes its sample, only when `v` is a new extreme.
     #[inline]
-    pub(crate) fn add(&mut self, t: f64, v: f64) {
-        if v > self.max.0 {
-            self.max = (v, t);
-        }
-        if v < self.min.0 {
-            self.min = (v, t);
+    pub(crate) fn add(&mut self, v: f64, point: impl FnOnce() -> Sample) {
+        if v > self.peak.tension_n {
+            self.peak = point().marked(SampleKind::PeakTension);
+            self.peak.tension_n = v;
+        } else if v < self.min.tension_n {
+            self.min = point().marked(SampleKind::MinTension);
+            self.min.tension_n = v;
         }
     }
 }
 
-/// Assembles a [`SimResult`] from a run's pieces (shared by the rigid and viscoelastic runs).
-#[allow(clippy::too_many_arguments)]
-pub(crate) fn finish(
-    model: Model,
-    integrator: Option<Integrator>,
-    tension_form: Option<TensionForm>,
-    ext: Extremes,
-    tether_work_j: f64,
-    slack_intervals: Vec<[f64; 2]>,
-    events: Vec<Event>,
-    end_reason: EndReason,
-    final_state: Sample,
-    trajectory: Vec<Sample>,
-    (steps, rejected_steps): (u64, u64),
-) -> SimResult {
-    let collisions: Vec<&Event> = events
-        .iter()
-        .filter(|e| e.kind == EventKind::Collision)
-        .collect();
-    let docking = events
-        .iter()
-        .find(|e| e.kind == EventKind::Docking)
-        .map(|e| Docking {
-            time_s: e.time_s,
-            relative_speed_mps: e.relative_speed_mps,
-            separation_m: e.separation_m,
-        });
-    SimResult {
-        summary: Summary {
+/// What a run has recorded, assembled into a [`SimResult`] by [`Record::finish`] (shared by
+/// the rigid and viscoelastic runs).
+#[derive(Debug)]
+pub(crate) struct Record {
+    /// `rigid` or `viscoelastic`.
+    pub model: Model,
+    /// The integrator, if any.
+    pub integrator: Option<Integrator>,
+    /// The tension form, if any.
+    pub tension_form: Option<TensionForm>,
+    /// The tension extremes.
+    pub extremes: Extremes,
+    /// Events in time order.
+    pub events: Vec<Event>,
+    /// The state at each event, in the same order.
+    pub event_points: Vec<Sample>,
+    /// Regular output samples in time order.
+    pub samples: Vec<Sample>,
+    /// Slack intervals.
+    pub slack_intervals: Vec<[f64; 2]>,
+    /// Accepted and rejected steps.
+    pub steps: (u64, u64),
+}
+
+impl Record {
+    /// The result of a run that ended for `end_reason` in `final_state`, with tether work
+    /// `tether_work_j` and winch work `winch_work_j`.
+    pub(crate) fn finish(
+        self,
+        end_reason: EndReason,
+        final_state: Sample,
+        tether_work_j: f64,
+        winch_work_j: Option<f64>,
+    ) -> SimResult {
+        let Self {
             model,
             integrator,
             tension_form,
-            peak_tension_n: ext.max.0,
-            peak_tension_time_s: ext.max.1,
-            min_tension_n: ext.min.0,
-            min_tension_time_s: ext.min.1,
-            tether_work_j,
-            winch_work_j: None,
-            collided: !collisions.is_empty(),
-            first_collision_s: collisions.first().map(|e| e.time_s),
-            collisions: collisions.len(),
+            extremes,
+            events,
+            event_points,
+            mut samples,
             slack_intervals,
-            docking,
-            end_reason,
-            end_time_s: final_state.time_s,
-            final_state,
-            steps,
-            rejected_steps,
-        },
-        events,
-        trajectory,
+            steps: (steps, rejected_steps),
+        } = self;
+        let collisions: Vec<&Event> = events
+            .iter()
+            .filter(|e| e.kind == EventKind::Collision)
+            .collect();
+        let docking = events
+            .iter()
+            .find(|e| e.kind == EventKind::Docking)
+            .map(|e| Docking {
+                time_s: e.time_s,
+                relative_speed_mps: e.relative_speed_mps,
+                separation_m: e.separation_m,
+            });
+        let (first_collision_s, n_collisions) =
+            (collisions.first().map(|e| e.time_s), collisions.len());
+        // Merge the marked points into the output samples; the sort is stable, so at equal
+        // times a regular sample comes first, then events, then the extremes.
+        samples.extend(event_points);
+        samples.push(extremes.peak);
+        samples.push(extremes.min);
+        samples.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
+        if samples.last().is_none_or(|s| s.time_s < final_state.time_s) {
+            samples.push(final_state.marked(SampleKind::End));
+        }
+        SimResult {
+            summary: Summary {
+                model,
+                integrator,
+                tension_form,
+                peak_tension_n: extremes.peak.tension_n,
+                peak_tension_time_s: extremes.peak.time_s,
+                min_tension_n: extremes.min.tension_n,
+                min_tension_time_s: extremes.min.time_s,
+                tether_work_j,
+                winch_work_j,
+                collided: n_collisions > 0,
+                first_collision_s,
+                collisions: n_collisions,
+                slack_intervals,
+                docking,
+                end_reason,
+                end_time_s: final_state.time_s,
+                final_state,
+                steps,
+                rejected_steps,
+            },
+            events,
+            trajectory: samples,
+        }
     }
 }

@@ -7,7 +7,7 @@ use crate::events::{Event, EventKind};
 use crate::law::{LengthLaw, SeriesLaw};
 use crate::params::SystemParams;
 use crate::initial::InitialState;
-use crate::result::{finish, EndReason, Extremes, Sample, SimResult};
+use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Model, SimSettings, StopAt};
 
 /// Exact extrema of the tension over an interval.
@@ -288,7 +288,21 @@ pub(crate) fn simulate_rigid(
         found.push((t, EventKind::Docking));
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let mk = |t: f64| {
+        let s = rigid.state(t, initial);
+        Sample {
+            time_s: t,
+            tug_position_m: s[0],
+            debris_position_m: s[1],
+            tug_velocity_mps: s[2],
+            debris_velocity_mps: s[3],
+            length_m: series.eval(t).l,
+            tension_n: rigid.tension(t),
+            kind: SampleKind::Output,
+        }
+    };
     let mut events = Vec::new();
+    let mut event_points = Vec::new();
     let mut end: Option<(EndReason, f64)> = None;
     let mut slack_start = if rigid.tension(0.0) < 0.0 {
         Some(0.0)
@@ -305,6 +319,7 @@ pub(crate) fn simulate_rigid(
             relative_speed_mps: e.ldot.abs(),
             length_m: e.l,
         });
+        event_points.push(mk(t).marked(kind.into()));
         match kind {
             EventKind::Slack => slack_start = Some(t),
             EventKind::Taut => {
@@ -327,46 +342,39 @@ pub(crate) fn simulate_rigid(
     if let Some(s) = slack_start.take() {
         slack_intervals.push([s, t_end]);
     }
+    // The exact extrema, as points whose tension is the exact value.
     let ex = rigid.tension_extrema_until(t_end);
-    let ext = Extremes {
-        max: (ex.max_n, ex.max_time_s),
-        min: (ex.min_n, ex.min_time_s),
-    };
-    let mk = |t: f64| {
-        let s = rigid.state(t, initial);
-        Sample {
-            time_s: t,
-            tug_position_m: s[0],
-            debris_position_m: s[1],
-            tug_velocity_mps: s[2],
-            debris_velocity_mps: s[3],
-            length_m: series.eval(t).l,
-            tension_n: rigid.tension(t),
-        }
-    };
-    let mut trajectory = Vec::new();
+    let mut peak = mk(ex.max_time_s);
+    peak.tension_n = ex.max_n;
+    let mut min = mk(ex.min_time_s);
+    min.tension_n = ex.min_n;
+    let mut extremes = Extremes::new(peak);
+    extremes.min = min.marked(SampleKind::MinTension);
+    let mut samples = Vec::new();
     let mut i = 0u64;
     loop {
         let t = i as f64 * set.output_step_s;
         if t >= t_end {
             break;
         }
-        trajectory.push(mk(t));
+        samples.push(mk(t));
         i += 1;
     }
-    let final_state = mk(t_end);
-    trajectory.push(final_state);
-    Ok(finish(
-        Model::Rigid,
-        None,
-        None,
-        ext,
-        rigid.work_quadrature(t_end, 400),
-        slack_intervals,
+    let record = Record {
+        model: Model::Rigid,
+        integrator: None,
+        tension_form: None,
+        extremes,
         events,
+        event_points,
+        samples,
+        slack_intervals,
+        steps: (0, 0),
+    };
+    Ok(record.finish(
         reason,
-        final_state,
-        trajectory,
-        (0, 0),
+        mk(t_end),
+        rigid.work_quadrature(t_end, 400),
+        None,
     ))
 }
