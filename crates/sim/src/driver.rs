@@ -13,7 +13,7 @@ use crate::integrate::{
 use crate::law::{LawEval, SeriesLaw};
 use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
-use crate::viscoelastic::{idx, InMode, Viscoelastic, STATE_LEN};
+use crate::viscoelastic::{idx, Coefficients, Fixed, InMode, Viscoelastic, STATE_LEN};
 
 /// The event functions of the viscoelastic run, in the order of [`EventValues`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -173,7 +173,7 @@ impl<'a> Rotor<'a> {
     /// Inputs at t + h/2 and t + h. Rotation is used when this step continues the previous
     /// one with the rotor's step size; otherwise (a step split at a switch) the phase is
     /// computed afresh.
-    #[inline]
+    #[inline(always)]
     fn advance(&mut self, model: &Viscoelastic, t: f64, h: f64) -> (LawEval, LawEval) {
         let Some(series) = self.series.filter(|_| t + h <= self.tk) else {
             return (model.inputs(t + 0.5 * h), model.inputs(t + h));
@@ -208,6 +208,8 @@ impl<'a> Rotor<'a> {
 struct Driver<'a> {
     model: &'a Viscoelastic,
     set: &'a SimSettings,
+    /// The model's constants.
+    k: Coefficients,
     ev: EventFns,
     dopri: DopriSettings,
     /// The law's duration.
@@ -294,6 +296,7 @@ impl<'a> Driver<'a> {
         Self {
             model,
             set,
+            k: Coefficients::new(&model.params, model.form),
             ev,
             dopri,
             tk,
@@ -335,7 +338,16 @@ impl<'a> Driver<'a> {
     /// The tension in the current mode at (y, u).
     #[inline]
     fn tension(&self, u: &LawEval, y: &[f64; STATE_LEN]) -> f64 {
-        self.model.force_in(u, y, self.taut).tension
+        self.k.force(u, y, self.taut).tension
+    }
+
+    /// The model in mode `TAUT`.
+    #[inline]
+    fn fixed<const TAUT: bool>(&self) -> Fixed<'a, TAUT> {
+        Fixed {
+            model: self.model,
+            k: self.k,
+        }
     }
 
     /// The tension read from the slope `f` of the current mode: m2·ẍ2 = ±T (sign of x1 − x2).
@@ -377,13 +389,19 @@ impl<'a> Driver<'a> {
     /// RK4's fast path: plain steps on the grid committed without building an interpolant,
     /// until one needs more (an event may lie inside, an output is due, the run is at t_k or
     /// out of steps); that step is returned for the general path.
-    #[inline]
     fn rk4_fast_steps(&mut self) -> Result<(Step, EventValues)> {
+        if self.taut {
+            self.rk4_fast_steps_in::<true>()
+        } else {
+            self.rk4_fast_steps_in::<false>()
+        }
+    }
+
+    /// [`Self::rk4_fast_steps`] in mode `TAUT` (the current one).
+    #[inline(always)]
+    fn rk4_fast_steps_in<const TAUT: bool>(&mut self) -> Result<(Step, EventValues)> {
         let set = self.set;
-        let sys = InMode {
-            model: self.model,
-            taut: self.taut,
-        };
+        let sys = self.fixed::<TAUT>();
         loop {
             let h = self.grid_k as f64 * set.step_s - self.t;
             let (uh, u1) = self.rotor.advance(self.model, self.t, h);
@@ -443,17 +461,8 @@ impl<'a> Driver<'a> {
         };
         self.record_event(kind, t, &y, &u, v);
         self.update_slack(t);
-        self.f = self.sys().rhs(t, &u, &y);
+        self.f = self.k.rhs(&u, &y, self.taut);
         Ok(())
-    }
-
-    /// The model in the current mode.
-    #[inline]
-    fn sys(&self) -> InMode<'a> {
-        InMode {
-            model: self.model,
-            taut: self.taut,
-        }
     }
 
     /// Records an event and its point (with `tension`), and notes the tension.
@@ -662,7 +671,7 @@ impl<'a> Driver<'a> {
         if switched {
             self.taut = !self.taut;
             self.update_slack(t1);
-            self.f = self.sys().rhs(t1, &u, &y);
+            self.f = self.k.rhs(&u, &y, self.taut);
             self.note_tension(t1, &y, &u, self.tension(&u, &y));
         } else {
             self.f = step.f1;
@@ -674,9 +683,18 @@ impl<'a> Driver<'a> {
     /// with error control starting from `h` (rejections shrink it; unless `fixed`, the proposal
     /// for the next step is kept). With `fixed`, Dormand–Prince takes exactly `h` (used to end
     /// a step on a switching time).
-    #[inline(always)]
     fn take_step(&mut self, t: f64, h: f64, fixed: bool) -> Result<Step> {
-        let sys = self.sys();
+        if self.taut {
+            self.take_step_in::<true>(t, h, fixed)
+        } else {
+            self.take_step_in::<false>(t, h, fixed)
+        }
+    }
+
+    /// [`Self::take_step`] in mode `TAUT` (the current one).
+    #[inline(always)]
+    fn take_step_in<const TAUT: bool>(&mut self, t: f64, h: f64, fixed: bool) -> Result<Step> {
+        let sys = self.fixed::<TAUT>();
         let (y, f) = (&self.y, &self.f);
         let step = match self.set.integrator {
             Integrator::Rk4 => {

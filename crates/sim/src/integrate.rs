@@ -124,7 +124,7 @@ pub fn rk4_step<S: System<N>, const N: usize>(
 
 /// [`rk4_step`] with the inputs at t + h/2 (`uh`) and t + h (`u1`) supplied by the caller, who
 /// may compute them more cheaply than [`System::inputs`] (for instance by rotating cos ωt).
-#[inline]
+#[inline(always)]
 pub fn rk4_step_with<S: System<N>, const N: usize>(
     sys: &S,
     t: f64,

@@ -70,55 +70,13 @@ impl Viscoelastic {
     /// side.
     #[inline]
     pub fn force_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> TetherForce {
-        let d = y[idx::X1] - y[idx::X2];
-        let ad = d.abs();
-        let l = u.l.max(L_GUARD);
-        let inv_l = 1.0 / l;
-        let strain = ad * inv_l - 1.0;
-        let rel_v = y[idx::V1] - y[idx::V2];
-        let dd = if ad > 0.0 { d.signum() * rel_v } else { 0.0 };
-        let strain_rate = (dd - u.ldot * (1.0 + strain)) * inv_l;
-        let mut tension = if taut {
-            self.params.tether.stiffness_n * strain + self.params.tether.damping_ns * strain_rate
-        } else {
-            0.0
-        };
-        if self.form == TensionForm::NoCompression && tension < 0.0 {
-            tension = 0.0;
-        }
-        TetherForce {
-            tension,
-            taut,
-            strain,
-            strain_rate,
-        }
+        Coefficients::new(&self.params, self.form).force(u, y, taut)
     }
 
     /// The right-hand side of eqs. (24)–(28) with the switch given (see [`Self::force_in`]).
     #[inline]
     pub fn rhs_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> [f64; STATE_LEN] {
-        let p = &self.params;
-        let fo = self.force_in(u, y, taut);
-        // The tether pulls each body toward the other, whichever side it is on: with x1 > x2
-        // (always, before a collision) this is eq. (24) as printed; after the 1-D bodies pass
-        // through each other (runs told to continue through collisions) the force follows the
-        // line, as the |x1 − x2| in eqs. (27)–(28) implies.
-        let d = y[idx::X1] - y[idx::X2];
-        let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
-        let rel_v = y[idx::V1] - y[idx::V2];
-        let winch = if taut {
-            -p.tether.stiffness_n * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain)
-        } else {
-            0.0
-        };
-        [
-            y[idx::V1],
-            y[idx::V2],
-            (p.thrust_n - pull) / p.tug_mass_kg,
-            pull / p.debris_mass_kg,
-            -pull * rel_v,
-            winch,
-        ]
+        Coefficients::new(&self.params, self.form).rhs(u, y, taut)
     }
 
     /// Mechanical energy: kinetic energy plus the tether's elastic energy EA·L·ε²/2 while taut.
@@ -173,5 +131,111 @@ impl System<STATE_LEN> for InMode<'_> {
     #[inline]
     fn rhs(&self, _t: f64, u: &LawEval, y: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
         self.model.rhs_in(u, y, self.taut)
+    }
+}
+
+/// The constants of eqs. (24)–(28) for one system and tension form, with the reciprocal masses
+/// precomputed: the one implementation of the tether force and the right-hand side.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(crate) struct Coefficients {
+    stiffness: f64,
+    damping: f64,
+    thrust: f64,
+    inv_m1: f64,
+    inv_m2: f64,
+    no_compression: bool,
+}
+
+impl Coefficients {
+    /// The constants of `params` under `form`.
+    #[inline]
+    pub(crate) fn new(params: &SystemParams, form: TensionForm) -> Self {
+        Self {
+            stiffness: params.tether.stiffness_n,
+            damping: params.tether.damping_ns,
+            thrust: params.thrust_n,
+            inv_m1: 1.0 / params.tug_mass_kg,
+            inv_m2: 1.0 / params.debris_mass_kg,
+            no_compression: form == TensionForm::NoCompression,
+        }
+    }
+
+    /// Tension T = H_v (EA ε + C ε̇) of eqs. (24)–(26) (clamped at zero for `no_compression`),
+    /// strain (27) and strain rate (28), with the switch H_v given as `taut`.
+    #[inline(always)]
+    pub(crate) fn force(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> TetherForce {
+        let d = y[idx::X1] - y[idx::X2];
+        let ad = d.abs();
+        let l = u.l.max(L_GUARD);
+        let inv_l = 1.0 / l;
+        let strain = ad * inv_l - 1.0;
+        let rel_v = y[idx::V1] - y[idx::V2];
+        let dd = if ad > 0.0 { d.signum() * rel_v } else { 0.0 };
+        let strain_rate = (dd - u.ldot * (1.0 + strain)) * inv_l;
+        let mut tension = if taut {
+            self.stiffness * strain + self.damping * strain_rate
+        } else {
+            0.0
+        };
+        if self.no_compression && tension < 0.0 {
+            tension = 0.0;
+        }
+        TetherForce {
+            tension,
+            taut,
+            strain,
+            strain_rate,
+        }
+    }
+
+    /// The right-hand side of eqs. (24)–(28) and the two work quadratures, with the switch
+    /// given as `taut`.
+    #[inline(always)]
+    pub(crate) fn rhs(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> [f64; STATE_LEN] {
+        if !taut {
+            // H_v = 0: no tension, no winch work; the tug coasts under its thrust.
+            return [y[idx::V1], y[idx::V2], self.thrust * self.inv_m1, 0.0, 0.0, 0.0];
+        }
+        let rel_v = y[idx::V1] - y[idx::V2];
+        let fo = self.force(u, y, true);
+        // The tether pulls each body toward the other, whichever side it is on: with x1 > x2
+        // (always, before a collision) this is eq. (24) as printed; after the 1-D bodies pass
+        // through each other (runs told to continue through collisions) the force follows the
+        // line, as the |x1 − x2| in eqs. (27)–(28) implies.
+        let d = y[idx::X1] - y[idx::X2];
+        let pull = if d >= 0.0 { fo.tension } else { -fo.tension };
+        let winch = -self.stiffness * u.ldot * (fo.strain + 0.5 * fo.strain * fo.strain);
+        [
+            y[idx::V1],
+            y[idx::V2],
+            (self.thrust - pull) * self.inv_m1,
+            pull * self.inv_m2,
+            -pull * rel_v,
+            winch,
+        ]
+    }
+}
+
+/// The model in one mode with its [`Coefficients`] precomputed, the mode a type parameter so
+/// each mode's right-hand side compiles to its own code: what the run's driver steps.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Fixed<'a, const TAUT: bool> {
+    /// The model (for its law).
+    pub model: &'a Viscoelastic,
+    /// Its constants.
+    pub k: Coefficients,
+}
+
+impl<const TAUT: bool> System<STATE_LEN> for Fixed<'_, TAUT> {
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.model.law.eval(t)
+    }
+
+    #[inline(always)]
+    fn rhs(&self, _t: f64, u: &LawEval, y: &[f64; STATE_LEN]) -> [f64; STATE_LEN] {
+        self.k.rhs(u, y, TAUT)
     }
 }
