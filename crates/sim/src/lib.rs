@@ -40,8 +40,8 @@ pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
 pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
-    simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SimResult, SimSettings,
-    StopAt, Summary,
+    simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SampleKind, SimResult,
+    SimSettings, StopAt, Summary,
 };
 pub use viscoelastic::{TensionForm, TetherForce, Viscoelastic};
 pub use winch::{WinchLimits, WinchProfile, WinchReport};

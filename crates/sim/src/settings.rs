@@ -2,6 +2,7 @@
 //! (the `simulation` section of a config), and the limits that keep every run finite.
 
 use crate::error::{positive, Result, SimError};
+use crate::params::SystemParams;
 use serde::{Deserialize, Serialize};
 
 /// Which tether model to run.
@@ -101,8 +102,22 @@ impl SimSettings {
         }
         positive("atol", self.atol)?;
         positive("step_s", self.step_s)?;
+        if self.step_s < MIN_STEP_S {
+            return Err(SimError::invalid(
+                "step_s",
+                self.step_s,
+                "must be >= 1e-9 s (MIN_STEP_S)",
+            ));
+        }
         if let Some(m) = self.max_step_s {
             positive("max_step_s", m)?;
+            if m < MIN_STEP_S {
+                return Err(SimError::invalid(
+                    "max_step_s",
+                    m,
+                    "must be >= 1e-9 s (MIN_STEP_S)",
+                ));
+            }
         }
         positive("output_step_s", self.output_step_s)?;
         positive("docking_radius_m", self.docking_radius_m)?;
@@ -117,9 +132,77 @@ impl SimSettings {
         if self.max_steps == 0 {
             return Err(SimError::invalid("max_steps", 0.0, "must be > 0"));
         }
+        if self.max_steps > MAX_STEPS {
+            return Err(SimError::invalid(
+                "max_steps",
+                self.max_steps as f64,
+                "must be <= 1e9 (MAX_STEPS)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// [`Self::validate`], then the checks that need the system and the law's duration
+    /// `duration_s` (t_k, or longer for a winch-limited feedforward law), made before anything
+    /// is allocated or integrated:
+    ///
+    /// - `docking_radius_m` below the initial length L0 (at or above it the docking condition
+    ///   holds from the start and the run would be a docking at t = 0, not a manoeuvre);
+    /// - `output_step_s` giving at most [`MAX_OUTPUT_SAMPLES`] samples over `duration_s`;
+    /// - for RK4 on the viscoelastic model, `duration_s / step_s` at most `max_steps`.
+    ///
+    /// Fields are named relative to the settings (`docking_radius_m`, …).
+    ///
+    /// ```
+    /// use tether_sim::{SimSettings, SystemParams};
+    /// let p = SystemParams::table1();
+    /// let set = SimSettings { docking_radius_m: 25.0, ..SimSettings::default() };
+    /// let e = set.validate_for(&p, p.duration_s).unwrap_err();
+    /// assert_eq!(e.field().unwrap().to_string(), "docking_radius_m");
+    /// ```
+    pub fn validate_for(&self, system: &SystemParams, duration_s: f64) -> Result<()> {
+        self.validate()?;
+        if self.docking_radius_m >= system.initial_length_m {
+            return Err(SimError::invalid(
+                "docking_radius_m",
+                self.docking_radius_m,
+                "must be below the system's initial_length_m (the bodies would dock at once)",
+            ));
+        }
+        if duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES {
+            return Err(SimError::invalid(
+                "output_step_s",
+                self.output_step_s,
+                "must give at most 1e7 trajectory samples over the manoeuvre \
+                 (duration / output_step_s <= MAX_OUTPUT_SAMPLES)",
+            ));
+        }
+        if self.model == Model::Viscoelastic
+            && self.integrator == Integrator::Rk4
+            && duration_s / self.step_s > self.max_steps as f64
+        {
+            return Err(SimError::invalid(
+                "step_s",
+                self.step_s,
+                "must give at most max_steps RK4 steps over the manoeuvre \
+                 (duration / step_s <= max_steps)",
+            ));
+        }
         Ok(())
     }
 }
+
+/// Smallest step (s) accepted for `step_s` and `max_step_s`. Below it a manoeuvre of seconds
+/// needs more than 10⁹ steps, beyond [`MAX_STEPS`], and the step is close to the resolution of
+/// the clock itself: at t = 50 s one ulp of t is 7·10⁻¹⁵ s, so t + h carries h only to about
+/// 10⁻⁵ relative, while events are located to 10⁻¹⁰ s ([`crate::events::TIME_TOLERANCE`]).
+/// An absolute floor, not one relative to t_k, because it guards the clock, whose resolution
+/// is absolute for a given t.
+pub const MIN_STEP_S: f64 = 1e-9;
+
+/// Largest `max_steps` accepted: 10⁹ steps, about a minute of RK4 at the measured speed
+/// (docs/performance.md), so a run cannot be told to go on for hours.
+pub const MAX_STEPS: u64 = 1_000_000_000;
 
 /// Most trajectory samples a run may produce (duration / `output_step_s`): about 1 GB of
 /// samples, far beyond any plot or CSV, and a guard against an output step typed too small.

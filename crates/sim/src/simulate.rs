@@ -10,8 +10,10 @@ use crate::rigid::simulate_rigid;
 use crate::viscoelastic::Viscoelastic;
 pub use crate::initial::InitialState;
 pub use crate::params::TensionForm;
-pub use crate::result::{Docking, EndReason, Sample, SimResult, Summary};
-pub use crate::settings::{Integrator, Model, SimSettings, StopAt, MAX_OUTPUT_SAMPLES};
+pub use crate::result::{Docking, EndReason, Sample, SampleKind, SimResult, Summary};
+pub use crate::settings::{
+    Integrator, Model, SimSettings, StopAt, MAX_OUTPUT_SAMPLES, MAX_STEPS, MIN_STEP_S,
+};
 
 /// Runs one simulation: the rigid closed form or the viscoelastic model, from `initial`.
 ///
@@ -34,16 +36,9 @@ pub fn simulate(
 ) -> Result<SimResult> {
     params.validate()?;
     initial.validate().map_err(|e| e.within("initial_state"))?;
-    settings.validate().map_err(|e| e.within("simulation"))?;
-    let samples = law.duration() / settings.output_step_s;
-    if samples > MAX_OUTPUT_SAMPLES {
-        return Err(SimError::invalid(
-            "simulation.output_step_s",
-            settings.output_step_s,
-            "must give at most 1e7 trajectory samples over the manoeuvre \
-             (duration / output_step_s <= MAX_OUTPUT_SAMPLES)",
-        ));
-    }
+    settings
+        .validate_for(params, law.duration())
+        .map_err(|e| e.within("simulation"))?;
     if settings.model == Model::Viscoelastic && settings.integrator == Integrator::Rk4 {
         // Classic RK4 is stable for |h·λ| up to about 2.8 on the real and imaginary axes. At the
         // start the tether's fastest rates are its natural frequency √(EA/(L M)) and its
@@ -61,7 +56,7 @@ pub fn simulate(
             ));
         }
     }
-    match settings.model {
+    let result = match settings.model {
         Model::Rigid => simulate_rigid(params, law, initial, settings),
         Model::Viscoelastic => run_viscoelastic(
             &Viscoelastic {
@@ -72,5 +67,67 @@ pub fn simulate(
             initial,
             settings,
         ),
+    }?;
+    check_finite(&result)?;
+    Ok(result)
+}
+
+/// [`SimError::IntegrationFailed`] if any number of `r` is not finite: finite inputs can still
+/// overflow (masses near `f64::MAX` give an infinite reduced mass, a huge thrust an infinite
+/// position), and such a run is a failure, not a result. The error's time is the first
+/// non-finite point's, or the end of the run for a non-finite summary value.
+fn check_finite(r: &SimResult) -> Result<()> {
+    let point = |s: &Sample| {
+        [
+            s.time_s,
+            s.tug_position_m,
+            s.debris_position_m,
+            s.tug_velocity_mps,
+            s.debris_velocity_mps,
+            s.length_m,
+            s.tension_n,
+        ]
+        .iter()
+        .all(|v| v.is_finite())
+    };
+    let fail = |time_s: f64, what: &str| {
+        Err(SimError::IntegrationFailed {
+            time_s,
+            reason: format!("the result holds a non-finite {what} (the inputs overflow)"),
+        })
+    };
+    if let Some(s) = r.trajectory.iter().find(|s| !point(s)) {
+        return fail(s.time_s, "trajectory sample");
     }
+    if let Some(e) = r.events.iter().find(|e| {
+        ![e.time_s, e.separation_m, e.relative_speed_mps, e.length_m]
+            .iter()
+            .all(|v| v.is_finite())
+    }) {
+        return fail(e.time_s, "event");
+    }
+    let s = &r.summary;
+    let t_end = s.end_time_s;
+    let scalars = [
+        ("peak tension", s.peak_tension_n),
+        ("peak tension time", s.peak_tension_time_s),
+        ("minimum tension", s.min_tension_n),
+        ("minimum tension time", s.min_tension_time_s),
+        ("tether work", s.tether_work_j),
+        ("winch work", s.winch_work_j.unwrap_or(0.0)),
+        ("end time", t_end),
+    ];
+    if let Some((what, _)) = scalars.iter().find(|(_, v)| !v.is_finite()) {
+        return fail(t_end, what);
+    }
+    if !point(&s.final_state) {
+        return fail(t_end, "final state");
+    }
+    if let Some(d) = &s.docking {
+        if !(d.time_s.is_finite() && d.relative_speed_mps.is_finite() && d.separation_m.is_finite())
+        {
+            return fail(t_end, "docking");
+        }
+    }
+    Ok(())
 }
