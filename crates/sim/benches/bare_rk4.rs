@@ -50,4 +50,3 @@ pub fn bare_rk4(p: &SystemParams, x1_0: f64, h: f64, n: u64) -> [f64; 4] {
     }
     y
 }
-

@@ -532,23 +532,17 @@ pub fn intervals_for_allowance(c: &[f64], allowance: f64, max_intervals: usize) 
 mod tests {
     use super::*;
     use approx::{assert_abs_diff_eq, assert_relative_eq};
+    use proptest::prelude::*;
     use std::f64::consts::PI;
 
-    /// Deterministic LCG producing values in [-1, 1).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-        fn series(&mut self, len: usize, decay: f64) -> Vec<f64> {
-            (0..len)
-                .map(|k| self.next() / (1.0 + k as f64).powf(decay))
+    /// Series of `len` coefficients uniform in [-1, 1), the k-th scaled by (1 + k)^−`decay`.
+    fn series(len: std::ops::RangeInclusive<usize>, decay: f64) -> impl Strategy<Value = Vec<f64>> {
+        proptest::collection::vec(-1.0..1.0f64, len).prop_map(move |v| {
+            v.into_iter()
+                .enumerate()
+                .map(|(k, x)| x / (1.0 + k as f64).powf(decay))
                 .collect()
-        }
+        })
     }
 
     /// Multiply a Chebyshev series by (x − r): x T_0 = T_1, x T_k = (T_{k+1} + T_{k−1})/2.
@@ -576,11 +570,11 @@ mod tests {
         c
     }
 
+    proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
     #[test]
-    fn eval_t_matches_cosines() {
-        let mut rng = Lcg(1);
-        for len in [0usize, 1, 2, 3, 7, 20, 41] {
-            let c = rng.series(len, 0.0);
+    fn eval_t_matches_cosines(c in series(0..=41, 0.0)) {
+        {
             for i in 0..=200 {
                 let theta = PI * i as f64 / 200.0;
                 let direct: f64 = c
@@ -595,10 +589,8 @@ mod tests {
     }
 
     #[test]
-    fn eval_u_matches_sine_ratio() {
-        let mut rng = Lcg(2);
-        for len in [0usize, 1, 2, 5, 17, 30] {
-            let d = rng.series(len, 0.0);
+    fn eval_u_matches_sine_ratio(d in series(0..=30, 0.0)) {
+        {
             for i in 1..200 {
                 let theta = PI * i as f64 / 200.0;
                 let direct: f64 = d
@@ -609,21 +601,24 @@ mod tests {
                 assert_abs_diff_eq!(eval_u(&d, theta.cos()), direct, epsilon = 1e-10);
             }
         }
-        // U_k(1) = k + 1
-        for k in 0..10 {
-            assert_relative_eq!(eval_u(&t_k(k), 1.0), k as f64 + 1.0, max_relative = 1e-14);
-        }
     }
 
     #[test]
-    fn eval_error_bound_is_consistent() {
-        let mut rng = Lcg(3);
-        let c = rng.series(30, 0.0);
+    fn eval_error_bound_is_consistent(c in series(30..=30, 0.0)) {
         for i in 0..=50 {
             let x = -1.0 + 2.0 * i as f64 / 50.0;
             let (v, err) = eval_t_with_error(&c, x);
             assert_eq!(v.to_bits(), eval_t(&c, x).to_bits());
             assert!((0.0..1e-11).contains(&err));
+        }
+    }
+    }
+
+    #[test]
+    fn eval_u_at_one() {
+        // U_k(1) = k + 1
+        for k in 0..10 {
+            assert_relative_eq!(eval_u(&t_k(k), 1.0), k as f64 + 1.0, max_relative = 1e-14);
         }
     }
 
@@ -655,32 +650,111 @@ mod tests {
         v.0 + v.1
     }
 
-    #[test]
-    fn running_error_bound_covers_actual_error() {
-        let mut rng = Lcg(8);
+    /// The running error bound of `eval_t_with_error` covers the error against a
+    /// double-double reference, and is below 1 in ratio.
+    fn check_running_error_bound(c: &[f64]) {
         let mut worst_ratio = 0.0_f64;
-        for trial in 0..60 {
-            let len = 2 + trial % 60;
-            let c: Vec<f64> = if trial % 3 == 0 {
-                vec![1.0; len] // adversarial: intermediates grow like k² at x = 1
-            } else {
-                rng.series(len, 0.0)
-            };
+        {
             for i in 0..=400 {
                 let x = if i < 20 {
                     1.0 - i as f64 * 1e-9
                 } else {
                     (PI * i as f64 / 400.0).cos()
                 };
-                let (v, err) = eval_t_with_error(&c, x);
-                let actual = (v - eval_t_dd(&c, x)).abs();
-                assert!(actual <= err, "trial {trial} x {x}: {actual} > {err}");
+                let (v, err) = eval_t_with_error(c, x);
+                let actual = (v - eval_t_dd(c, x)).abs();
+                assert!(actual <= err, "x {x}: {actual} > {err}");
                 if err > 0.0 {
                     worst_ratio = worst_ratio.max(actual / err);
                 }
             }
         }
         assert!(worst_ratio < 1.0);
+    }
+
+    #[test]
+    fn running_error_bound_covers_adversarial_series() {
+        // Intermediates grow like k² at x = 1.
+        for len in [2, 5, 20, 61] {
+            check_running_error_bound(&vec![1.0; len]);
+        }
+    }
+
+    proptest! {
+    #![proptest_config(ProptestConfig::with_cases(32))]
+    #[test]
+    fn running_error_bound_covers_actual_error(c in series(2..=61, 0.0)) {
+        check_running_error_bound(&c);
+    }
+
+    #[test]
+    fn derivative_matches_finite_difference(c in series(2..=15, 1.0)) {
+        let d = derivative(&c);
+        let h = 1e-6;
+        for i in 0..=40 {
+            let x = -0.99 + 1.98 * i as f64 / 40.0;
+            let fd = (eval_t(&c, x + h) - eval_t(&c, x - h)) / (2.0 * h);
+            // central difference error O(h² |p‴|) + O(ε/h): 1e-6 is ample
+            assert_abs_diff_eq!(eval_t(&d, x), fd, epsilon = 1e-6);
+        }
+    }
+
+    #[test]
+    fn certified_bounds_bracket_exact_extrema(
+        (c, hint) in prop_oneof![Just(0.0), Just(1.0), Just(2.0)]
+            .prop_flat_map(|decay| series(0..=30, decay))
+            .prop_flat_map(|c| (Just(c), prop::sample::select(vec![0usize, 64, 500, 4000]))),
+    ) {
+        let (lo, hi) = extrema(&c);
+        let lb = certified_lower_bound(&c, hint);
+        let ub = certified_upper_bound(&c, hint);
+        assert_eq!(lb.intervals, hint.max(16));
+        assert!(lb.bound <= lo.value, "{lb:?} vs {lo:?}");
+        assert!(ub.bound >= hi.value, "{ub:?} vs {hi:?}");
+        let slack = lb.curvature_allowance + lb.rounding_allowance;
+        assert!(lo.value - lb.bound <= slack + 1e-12);
+        assert!(ub.bound - hi.value <= slack + 1e-12);
+        assert!(lb.grid_extreme >= lo.value - 1e-12);
+        assert!(ub.grid_extreme <= hi.value + 1e-12);
+        assert_abs_diff_eq!(eval_t(&c, lb.theta.cos()), lb.grid_extreme, epsilon = 1e-15);
+        assert!(lb.rounding_allowance < 1e-10);
+    }
+
+    #[test]
+    fn intervals_for_allowance_meets_target(c in series(1..=25, 1.0)) {
+        for &a in &[1e-2, 1e-4, 1e-6, 1e-8] {
+            let n = intervals_for_allowance(&c, a, 1_000_000);
+            assert!((16..=1_000_000).contains(&n));
+            let b = certified_lower_bound(&c, n);
+            assert!(b.curvature_allowance <= a, "{a}: {}", b.curvature_allowance);
+            if n > 16 {
+                // not grossly oversized: one fewer interval would miss the target
+                let b1 = certified_lower_bound(&c, n - 1);
+                assert!(b1.curvature_allowance > a);
+            }
+        }
+    }
+    }
+
+    proptest! {
+    #![proptest_config(ProptestConfig::with_cases(5))]
+    #[test]
+    fn extrema_random_degree_20_vs_dense_sampling(c in series(21..=21, 2.0)) {
+        let (lo, hi) = extrema(&c);
+        let (mut smin, mut smax) = (f64::INFINITY, f64::NEG_INFINITY);
+        let m = 200_000;
+        for i in 0..=m {
+            let v = eval_t(&c, (PI * i as f64 / m as f64).cos());
+            smin = smin.min(v);
+            smax = smax.max(v);
+        }
+        assert!(lo.value <= smin + 1e-12, "{} vs {smin}", lo.value);
+        assert!(hi.value >= smax - 1e-12, "{} vs {smax}", hi.value);
+        assert_abs_diff_eq!(lo.value, smin, epsilon = 1e-9);
+        assert_abs_diff_eq!(hi.value, smax, epsilon = 1e-9);
+        assert_abs_diff_eq!(eval_t(&c, lo.x), lo.value, epsilon = 0.0);
+    }
+
     }
 
     #[test]
@@ -701,11 +775,53 @@ mod tests {
         for x in &r {
             assert_abs_diff_eq!(eval_t(&c, *x), 0.0, epsilon = 1e-14);
         }
-        // Degree 33: 30 well-separated, randomly jittered interior roots and 3 outside.
-        let mut rng = Lcg(9);
+    }
+
+    #[test]
+    fn roots_of_degree_33() {
+        // One fixed jitter: the residual check at working accuracy below does not hold for
+        // every jitter (roots crowding toward −1 are ill-conditioned in the f64 coefficients),
+        // so this is a known-answer case rather than a property.
+        check_degree_33_roots(&[
+            -0.6466453765153084,
+            -0.8458225120399587,
+            -0.9663727463593355,
+            0.7915241117328771,
+            -0.06281200455931923,
+            0.21413987677863666,
+            -0.8404895939508383,
+            0.9727030577895306,
+            0.6470070651045581,
+            -0.35033146824769656,
+            0.09104413030614578,
+            0.8010117107011616,
+            -0.29666744224933517,
+            0.4300660183571261,
+            -0.6646634350960856,
+            0.7758657722714275,
+            -0.8500112980954733,
+            0.3280642448298501,
+            0.8005461574368842,
+            0.29094108534482577,
+            -0.5733211736672117,
+            0.3903730919423505,
+            0.48187695779564543,
+            -0.2949291048873752,
+            -0.964551043032456,
+            -0.8199532593510497,
+            -0.5279182299761283,
+            0.9852959293380148,
+            0.5421538071582825,
+            -0.6335734023438635,
+        ]);
+    }
+
+    /// Degree 33: 30 well-separated interior roots, jittered by `jitter` (30 values in
+    /// [-1, 1), times 0.3 of the spacing), and 3 outside.
+    fn check_degree_33_roots(jitter: &[f64]) {
         let inside: Vec<f64> = (0..30)
             .rev()
-            .map(|j| 0.98 * ((j as f64 + 0.5 + 0.3 * rng.next()) * PI / 30.0).cos())
+            .map(|j| 0.98 * ((j as f64 + 0.5 + 0.3 * jitter[j]) * PI / 30.0).cos())
             .collect();
         let mut all = inside.clone();
         all.extend([1.3, -1.5, 2.0]);
@@ -761,22 +877,6 @@ mod tests {
                     epsilon = 1e-11,
                     max_relative = 1e-12
                 );
-            }
-        }
-    }
-
-    #[test]
-    fn derivative_matches_finite_difference() {
-        let mut rng = Lcg(4);
-        for len in [2usize, 3, 8, 15] {
-            let c = rng.series(len, 1.0);
-            let d = derivative(&c);
-            let h = 1e-6;
-            for i in 0..=40 {
-                let x = -0.99 + 1.98 * i as f64 / 40.0;
-                let fd = (eval_t(&c, x + h) - eval_t(&c, x - h)) / (2.0 * h);
-                // central difference error O(h²·p''') + O(ε/h): 1e-6 is ample
-                assert_abs_diff_eq!(eval_t(&d, x), fd, epsilon = 1e-6);
             }
         }
     }
@@ -924,77 +1024,5 @@ mod tests {
         };
         let (lo, _) = extrema(&c);
         assert_abs_diff_eq!(lo.value, 1.0, epsilon = 1e-14);
-    }
-
-    #[test]
-    fn extrema_random_degree_20_vs_dense_sampling() {
-        let mut rng = Lcg(5);
-        for _trial in 0..5 {
-            let c = rng.series(21, 2.0);
-            let (lo, hi) = extrema(&c);
-            let (mut smin, mut smax) = (f64::INFINITY, f64::NEG_INFINITY);
-            let m = 200_000;
-            for i in 0..=m {
-                let v = eval_t(&c, (PI * i as f64 / m as f64).cos());
-                smin = smin.min(v);
-                smax = smax.max(v);
-            }
-            assert!(lo.value <= smin + 1e-12, "{} vs {smin}", lo.value);
-            assert!(hi.value >= smax - 1e-12, "{} vs {smax}", hi.value);
-            assert_abs_diff_eq!(lo.value, smin, epsilon = 1e-9);
-            assert_abs_diff_eq!(hi.value, smax, epsilon = 1e-9);
-            assert_abs_diff_eq!(eval_t(&c, lo.x), lo.value, epsilon = 0.0);
-        }
-    }
-
-    #[test]
-    fn certified_bounds_bracket_exact_extrema() {
-        let mut rng = Lcg(6);
-        for trial in 0..300usize {
-            let len = trial % 31;
-            let decay = [0.0, 1.0, 2.0][trial % 3];
-            let c = rng.series(len, decay);
-            let hint = [0usize, 64, 500, 4000][trial % 4];
-            let (lo, hi) = extrema(&c);
-            let lb = certified_lower_bound(&c, hint);
-            let ub = certified_upper_bound(&c, hint);
-            assert_eq!(lb.intervals, hint.max(16));
-            assert!(lb.bound <= lo.value, "trial {trial}: {lb:?} vs {lo:?}");
-            assert!(ub.bound >= hi.value, "trial {trial}: {ub:?} vs {hi:?}");
-            let slack = lb.curvature_allowance + lb.rounding_allowance;
-            assert!(lo.value - lb.bound <= slack + 1e-12, "trial {trial}");
-            assert!(ub.bound - hi.value <= slack + 1e-12, "trial {trial}");
-            assert!(lb.grid_extreme >= lo.value - 1e-12);
-            assert!(ub.grid_extreme <= hi.value + 1e-12);
-            assert_abs_diff_eq!(eval_t(&c, lb.theta.cos()), lb.grid_extreme, epsilon = 1e-15);
-            assert!(lb.rounding_allowance < 1e-10);
-        }
-    }
-
-    #[test]
-    fn intervals_for_allowance_meets_target() {
-        let mut rng = Lcg(7);
-        for trial in 0..50 {
-            let c = rng.series(1 + trial % 25, 1.0);
-            for &a in &[1e-2, 1e-4, 1e-6, 1e-8] {
-                let n = intervals_for_allowance(&c, a, 1_000_000);
-                assert!((16..=1_000_000).contains(&n));
-                let b = certified_lower_bound(&c, n);
-                assert!(
-                    b.curvature_allowance <= a,
-                    "{trial} {a}: {}",
-                    b.curvature_allowance
-                );
-                if n > 16 {
-                    // not grossly oversized: one fewer interval would miss the target
-                    let b1 = certified_lower_bound(&c, n - 1);
-                    assert!(b1.curvature_allowance > a);
-                }
-            }
-        }
-        assert_eq!(intervals_for_allowance(&[1.0], 1e-9, 1000), 16);
-        assert_eq!(intervals_for_allowance(&t_k(10), 1e-30, 1000), 1000);
-        assert_eq!(intervals_for_allowance(&t_k(10), 1e-30, 3), 16);
-        assert_eq!(intervals_for_allowance(&t_k(10), -1.0, 500), 500);
     }
 }

@@ -468,7 +468,8 @@ impl<'a> Driver<'a> {
     /// Records an event and its point (with `tension`), and notes the tension.
     fn record_event(&mut self, kind: EventKind, t: f64, y: &[f64; STATE_LEN], u: &LawEval, v: f64) {
         self.events.push(event(kind, t, y, u));
-        self.event_points.push(sample(t, y, u, v).marked(kind.into()));
+        self.event_points
+            .push(sample(t, y, u, v).marked(kind.into()));
         self.note_tension(t, y, u, v);
     }
 

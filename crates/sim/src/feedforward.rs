@@ -34,10 +34,10 @@
 
 use crate::error::{Result, SimError};
 use crate::initial::InitialState;
+use crate::params::SystemParams;
 use crate::series::{LawEval, SeriesLaw};
 pub use crate::spec::FeedforwardOptions;
 use crate::spec::LawSpec;
-use crate::params::SystemParams;
 use crate::winch::{track, WinchProfile, WinchReport};
 
 /// Intervals of the uniform grid over [0, t_k] on which the strain's lower bound and the rate
@@ -47,7 +47,6 @@ pub const GRID_INTERVALS: usize = 4000;
 pub const TRANSIENT_GRID_INTERVALS: usize = 1000;
 /// Length of the transient grid, in time constants C/EA.
 pub const TRANSIENT_GRID_TIME_CONSTANTS: f64 = 20.0;
-
 
 /// The quintic smoothstep blend φ(s) = 1 − s³(10 − 15 s + 6 s²) on [0, 1) and its first three
 /// derivatives in s; (0, 0, 0, 0) for s >= 1.

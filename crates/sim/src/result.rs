@@ -168,8 +168,6 @@ pub struct SimResult {
     pub trajectory: Vec<Sample>,
 }
 
-
-
 /// Running extremes of the tension, with the state at each.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Extremes {

@@ -4,9 +4,9 @@
 use crate::chebyshev;
 use crate::error::{Result, SimError};
 use crate::events::{Event, EventKind};
+use crate::initial::InitialState;
 use crate::law::{LengthLaw, SeriesLaw};
 use crate::params::SystemParams;
-use crate::initial::InitialState;
 use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Model, SimSettings, StopAt};
 
@@ -371,10 +371,5 @@ pub(crate) fn simulate_rigid(
         slack_intervals,
         steps: (0, 0),
     };
-    Ok(record.finish(
-        reason,
-        mk(t_end),
-        rigid.work_quadrature(t_end, 400),
-        None,
-    ))
+    Ok(record.finish(reason, mk(t_end), rigid.work_quadrature(t_end, 400), None))
 }

@@ -4,16 +4,16 @@
 
 use crate::driver::run_viscoelastic;
 use crate::error::{Result, SimError};
+pub use crate::initial::InitialState;
 use crate::law::LengthLaw;
 use crate::params::SystemParams;
-use crate::rigid::simulate_rigid;
-use crate::viscoelastic::Viscoelastic;
-pub use crate::initial::InitialState;
 pub use crate::params::TensionForm;
 pub use crate::result::{Docking, EndReason, Sample, SampleKind, SimResult, Summary};
+use crate::rigid::simulate_rigid;
 pub use crate::settings::{
     Integrator, Model, SimSettings, StopAt, MAX_OUTPUT_SAMPLES, MAX_STEPS, MIN_STEP_S,
 };
+use crate::viscoelastic::Viscoelastic;
 
 /// Runs one simulation: the rigid closed form or the viscoelastic model, from `initial`.
 ///

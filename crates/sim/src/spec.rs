@@ -63,7 +63,10 @@ impl LawSpec {
     /// `FeedforwardOptions::default()` for the plain law). `reference` is a [`SeriesSpec`] or
     /// anything that converts into one (a `LawSpec` contributes its series shape: see
     /// [`SeriesSpec::series_of`]).
-    pub fn elastic_feedforward(reference: impl Into<SeriesSpec>, options: FeedforwardOptions) -> Self {
+    pub fn elastic_feedforward(
+        reference: impl Into<SeriesSpec>,
+        options: FeedforwardOptions,
+    ) -> Self {
         Self::ElasticFeedforward {
             reference: reference.into(),
             shaping_time_s: options.shaping_time_s,

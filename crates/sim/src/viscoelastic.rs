@@ -3,9 +3,8 @@
 
 use crate::integrate::System;
 use crate::law::{LawEval, LengthLaw};
-pub use crate::params::TensionForm;
 use crate::params::SystemParams;
-
+pub use crate::params::TensionForm;
 
 /// Index of each component of the viscoelastic state vector.
 pub mod idx {
@@ -194,7 +193,14 @@ impl Coefficients {
     pub(crate) fn rhs(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> [f64; STATE_LEN] {
         if !taut {
             // H_v = 0: no tension, no winch work; the tug coasts under its thrust.
-            return [y[idx::V1], y[idx::V2], self.thrust * self.inv_m1, 0.0, 0.0, 0.0];
+            return [
+                y[idx::V1],
+                y[idx::V2],
+                self.thrust * self.inv_m1,
+                0.0,
+                0.0,
+                0.0,
+            ];
         }
         let rel_v = y[idx::V1] - y[idx::V2];
         let fo = self.force(u, y, true);

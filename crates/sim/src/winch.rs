@@ -73,7 +73,6 @@ pub const DERIVED_ACCEL_FACTOR: f64 = 2.0;
 /// The limited law may run past t_k by at most this many durations before the build fails.
 pub const MAX_OVERRUN_DURATIONS: usize = 10;
 
-
 /// What the limiter did, for the optimiser and the reports. Speeds and accelerations are those
 /// of the commanded (limited) length, exact: L̇ is piecewise linear, so its extrema are at the
 /// grid nodes, and L̈ is the cells' constant accelerations.

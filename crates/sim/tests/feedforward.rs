@@ -390,8 +390,13 @@ fn invalid_inputs_name_the_field() {
     let e = FeedforwardLaw::new(&spec, &p, &init).unwrap_err();
     assert_eq!(field_of(&e), "law.reference.family");
     let nested = r#"{"family": "elastic_feedforward", "reference": {"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]}}}"#;
-    let e = serde_json::from_str::<LawSpec>(nested).unwrap_err().to_string();
-    assert!(e.starts_with("family: must be a cosine-series family"), "{e}");
+    let e = serde_json::from_str::<LawSpec>(nested)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.starts_with("family: must be a cosine-series family"),
+        "{e}"
+    );
     // A non-positive captured separation.
     for x1 in [0.0, -1.0] {
         let bad = InitialState {

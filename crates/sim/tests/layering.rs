@@ -7,7 +7,10 @@ use std::path::Path;
 
 /// The layers, lowest first. A module may use modules of its own layer or below.
 const LAYERS: &[(&str, &[&str])] = &[
-    ("base maths", &["path", "error", "chebyshev", "integrate", "events"]),
+    (
+        "base maths",
+        &["path", "error", "chebyshev", "integrate", "events"],
+    ),
     ("inputs", &["params", "initial", "settings", "spec"]),
     ("laws", &["series", "winch", "feedforward", "law"]),
     ("run results", &["result"]),

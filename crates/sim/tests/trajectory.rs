@@ -11,7 +11,8 @@ fn fig4d_no_compression() -> (SystemParams, LengthLaw, InitialState, SimSettings
     let mut p = SystemParams::table1();
     p.thrust_n = 100.0;
     p.tether.tension = TensionForm::NoCompression;
-    let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
+    let law =
+        LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
     let init = InitialState {
         tug_position_m: 26.0,
         debris_position_m: 0.0,
@@ -29,11 +30,17 @@ fn fig4d_no_compression() -> (SystemParams, LengthLaw, InitialState, SimSettings
 }
 
 fn max_tension(r: &SimResult) -> f64 {
-    r.trajectory.iter().map(|s| s.tension_n).fold(f64::MIN, f64::max)
+    r.trajectory
+        .iter()
+        .map(|s| s.tension_n)
+        .fold(f64::MIN, f64::max)
 }
 
 fn min_tension(r: &SimResult) -> f64 {
-    r.trajectory.iter().map(|s| s.tension_n).fold(f64::MAX, f64::min)
+    r.trajectory
+        .iter()
+        .map(|s| s.tension_n)
+        .fold(f64::MAX, f64::min)
 }
 
 #[test]
@@ -48,7 +55,11 @@ fn fig4d_no_compression_trajectory_reaches_the_summary_peak() {
         .filter(|x| x.kind == SampleKind::Output)
         .map(|x| x.tension_n)
         .fold(f64::MIN, f64::max);
-    assert!(regular < 0.8 * s.peak_tension_n, "{regular} vs {}", s.peak_tension_n);
+    assert!(
+        regular < 0.8 * s.peak_tension_n,
+        "{regular} vs {}",
+        s.peak_tension_n
+    );
     assert_relative_eq!(max_tension(&r), s.peak_tension_n, max_relative = 1e-12);
     assert_relative_eq!(min_tension(&r), s.min_tension_n, max_relative = 1e-12);
     let peak = r
@@ -71,7 +82,9 @@ fn trajectory_is_in_time_order_and_holds_every_event() {
             let point = r
                 .trajectory
                 .iter()
-                .find(|x| x.kind == SampleKind::from(e.kind) && (x.time_s - e.time_s).abs() <= 1e-12)
+                .find(|x| {
+                    x.kind == SampleKind::from(e.kind) && (x.time_s - e.time_s).abs() <= 1e-12
+                })
                 .unwrap();
             assert_relative_eq!(
                 point.tug_position_m - point.debris_position_m,
@@ -95,13 +108,21 @@ fn trajectory_is_in_time_order_and_holds_every_event() {
 #[test]
 fn rigid_trajectory_holds_the_exact_extrema() {
     let p = SystemParams::table1();
-    let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
+    let law =
+        LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
     let set = SimSettings {
         model: Model::Rigid,
         output_step_s: 0.7,
         ..SimSettings::default()
     };
-    let r = simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(20.0), &set).unwrap();
+    let r = simulate(
+        &p,
+        TensionForm::Paper,
+        &law,
+        &InitialState::at_rest(20.0),
+        &set,
+    )
+    .unwrap();
     // Law (8): T = M (F/m1 + L0 ω²/2 cos ωt), largest at t = 0 and smallest at docking.
     let m = p.reduced_mass();
     let w = p.omega();
@@ -110,8 +131,16 @@ fn rigid_trajectory_holds_the_exact_extrema() {
         m * (p.thrust_n / p.tug_mass_kg + 10.0 * w * w),
         max_relative = 1e-12
     );
-    assert_relative_eq!(max_tension(&r), r.summary.peak_tension_n, max_relative = 1e-12);
-    assert_relative_eq!(min_tension(&r), r.summary.min_tension_n, max_relative = 1e-12);
+    assert_relative_eq!(
+        max_tension(&r),
+        r.summary.peak_tension_n,
+        max_relative = 1e-12
+    );
+    assert_relative_eq!(
+        min_tension(&r),
+        r.summary.min_tension_n,
+        max_relative = 1e-12
+    );
 }
 
 #[test]
