@@ -62,7 +62,7 @@ impl SeriesLaw {
     /// Builds and validates a law for initial length `l0` (m) and duration `tk` (s). The
     /// coefficients must be finite and meet the boundary conditions (4) to
     /// [`BOUNDARY_TOLERANCE`]·L0; otherwise the error names the condition and its residual.
-    /// An `elastic_feedforward` spec is rejected (field `family`): use [`LengthLaw::build`].
+    /// An `elastic_feedforward` spec is rejected (field `family`): use [`LengthLaw::build`](crate::law::LengthLaw::build).
     pub fn new(spec: &LawSpec, l0: f64, tk: f64) -> Result<Self> {
         if !spec.is_series() {
             return Err(SimError::unsupported_law(

@@ -30,10 +30,10 @@ pub enum LawSpec {
         /// `[c0, c1, …, cK]`.
         coefficients: Vec<f64>,
     },
-    /// The elastic feedforward law ([`FeedforwardLaw`]): the unstretched length that makes the
+    /// The elastic feedforward law ([`FeedforwardLaw`](crate::feedforward::FeedforwardLaw)): the unstretched length that makes the
     /// viscoelastic tether reproduce the rigid tension of `reference` (a cosine-series law,
     /// scaled to start at the captured separation), optionally shaped and winch-limited
-    /// ([`FeedforwardOptions`]). Built with [`LengthLaw::build`], since it needs the system and
+    /// ([`FeedforwardOptions`]). Built with [`LengthLaw::build`](crate::law::LengthLaw::build), since it needs the system and
     /// the capture state. Construct it in code with [`LawSpec::elastic_feedforward`].
     ElasticFeedforward {
         /// The rigid reference: an `odd_cosine` or `cosine` law ([`SeriesSpec`]: another
@@ -112,7 +112,7 @@ impl LawSpec {
     }
 
     /// Whether this is a cosine-series family (`odd_cosine` or `cosine`), which
-    /// [`SeriesLaw::new`] and [`LengthLaw::from_spec`] accept.
+    /// [`SeriesLaw::new`](crate::series::SeriesLaw::new) and [`LengthLaw::from_spec`](crate::law::LengthLaw::from_spec) accept.
     pub fn is_series(&self) -> bool {
         !matches!(self, Self::ElasticFeedforward { .. })
     }
