@@ -3,7 +3,8 @@
 //!
 //! `cargo run --release -p tether-sim --example fig4d_rk4 -- 200` prints the mean time per run;
 //! `valgrind --tool=callgrind target/release/examples/fig4d_rk4` counts instructions. A second
-//! argument `bare` runs the benchmarks' reference bare loop instead, over the same span.
+//! argument `bare` runs the benchmarks' reference bare loop instead, over the same span;
+//! `dopri` runs Dormand–Prince at the default tolerances instead of RK4.
 #![allow(clippy::print_stdout)]
 
 #[path = "../benches/bare_rk4.rs"]
@@ -29,7 +30,16 @@ fn main() -> Result<(), SimError> {
         .and_then(|s| s.parse().ok())
         .unwrap_or(1)
         .max(1);
-    let bare = std::env::args().nth(2).is_some_and(|a| a == "bare");
+    let mode = std::env::args().nth(2).unwrap_or_default();
+    let bare = mode == "bare";
+    let set = if mode == "dopri" {
+        SimSettings {
+            integrator: Integrator::Dopri5,
+            ..set
+        }
+    } else {
+        set
+    };
     let end = if bare {
         simulate(&p, TensionForm::Paper, &law, &init, &set)?
             .summary
