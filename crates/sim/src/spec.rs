@@ -316,3 +316,32 @@ impl WinchLimits {
         self.max_reel_speed_mps.is_some() || self.max_reel_accel_mps2.is_some()
     }
 }
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn series_spec_schema_has_only_the_series_families() {
+        let schema = serde_json::to_string(&schemars::schema_for!(SeriesSpec)).unwrap();
+        assert!(schema.contains("odd_cosine") && schema.contains("\"cosine\""), "{schema}");
+        assert!(!schema.contains("elastic_feedforward"), "{schema}");
+        // The reference inside a feedforward law's schema is the series spec.
+        let law = serde_json::to_string(&schemars::schema_for!(LawSpec)).unwrap();
+        assert!(law.contains("SeriesSpec"), "{law}");
+    }
+
+    #[test]
+    fn series_spec_json_is_the_law_spec_json() {
+        let text = r#"{"family":"cosine","coefficients":[1.0,1.0]}"#;
+        let s: SeriesSpec = serde_json::from_str(text).unwrap();
+        assert_eq!(serde_json::to_string(&s).unwrap(), text);
+        assert_eq!(s.family_name(), "cosine");
+        let ff = LawSpec::elastic_feedforward(s, FeedforwardOptions::default());
+        let back: LawSpec = serde_json::from_str(&serde_json::to_string(&ff).unwrap()).unwrap();
+        assert_eq!(back, ff);
+        // A feedforward law given where a series is taken contributes its series shape.
+        assert_eq!(SeriesSpec::series_of(ff).as_law_spec().family_name(), "cosine");
+    }
+}
