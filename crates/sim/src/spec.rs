@@ -140,7 +140,7 @@ impl LawSpec {
 /// `elastic_feedforward` (checked when it is made). The reference of a feedforward law.
 ///
 /// JSON: the same as the series families of [`LawSpec`]; any other family is rejected with an
-/// error naming `family` (so `law.reference.family` in a config).
+/// error naming `reference.family` (so `law.reference.family` in a config).
 ///
 /// ```
 /// use tether_sim::{LawSpec, SeriesSpec};
@@ -229,8 +229,10 @@ impl From<SeriesSpec> for LawSpec {
 
 impl<'de> Deserialize<'de> for SeriesSpec {
     fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        // A series spec is read as a feedforward law's `reference`; serde's own path stops at
+        // the enclosing (internally tagged) law, so the message names the field from there.
         let spec = LawSpec::deserialize(d)?;
-        Self::new(spec).map_err(serde::de::Error::custom)
+        Self::new(spec).map_err(|e| serde::de::Error::custom(e.within("reference")))
     }
 }
 
@@ -325,7 +327,10 @@ mod tests {
     #[test]
     fn series_spec_schema_has_only_the_series_families() {
         let schema = serde_json::to_string(&schemars::schema_for!(SeriesSpec)).unwrap();
-        assert!(schema.contains("odd_cosine") && schema.contains("\"cosine\""), "{schema}");
+        assert!(
+            schema.contains("odd_cosine") && schema.contains("\"cosine\""),
+            "{schema}"
+        );
         assert!(!schema.contains("elastic_feedforward"), "{schema}");
         // The reference inside a feedforward law's schema is the series spec.
         let law = serde_json::to_string(&schemars::schema_for!(LawSpec)).unwrap();
@@ -342,6 +347,9 @@ mod tests {
         let back: LawSpec = serde_json::from_str(&serde_json::to_string(&ff).unwrap()).unwrap();
         assert_eq!(back, ff);
         // A feedforward law given where a series is taken contributes its series shape.
-        assert_eq!(SeriesSpec::series_of(ff).as_law_spec().family_name(), "cosine");
+        assert_eq!(
+            SeriesSpec::series_of(ff).as_law_spec().family_name(),
+            "cosine"
+        );
     }
 }

@@ -394,7 +394,7 @@ fn invalid_inputs_name_the_field() {
         .unwrap_err()
         .to_string();
     assert!(
-        e.starts_with("family: must be a cosine-series family"),
+        e.starts_with("reference.family: must be a cosine-series family"),
         "{e}"
     );
     // A non-positive captured separation.
