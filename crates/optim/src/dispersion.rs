@@ -732,7 +732,9 @@ impl Context<'_> {
             error: None,
         };
         let run = LengthLaw::build(self.law, &sys, &init).and_then(|law| {
-            let set = self.s.sim_settings(law.duration());
+            // The output interval of a default `simulate`: the run's extrema include its
+            // output samples, so a replayed sample reproduces its record exactly.
+            let set = self.s.sim_settings(SimSettings::default().output_step_s);
             simulate(&sys, self.s.tension, &law, &init, &set)
         });
         match run {
