@@ -65,6 +65,19 @@ fn clopper_pearson_mid_value_solves_the_binomial_tails() {
     let mirror = clopper_pearson(n - k, n, 0.95).unwrap();
     assert_relative_eq!(mirror.lower, 1.0 - ci.upper, max_relative = 1e-11);
     assert_relative_eq!(mirror.upper, 1.0 - ci.lower, max_relative = 1e-11);
+    // At the sample limit the interval still solves its tails (ln Γ of 10⁷ limits the
+    // accuracy to about 1e-9 relative).
+    let big = clopper_pearson(5, 10_000_000, 0.95).unwrap();
+    assert_relative_eq!(
+        binomial_cdf(5, 10_000_000, big.upper),
+        0.025,
+        max_relative = 1e-6
+    );
+    assert_relative_eq!(
+        1.0 - binomial_cdf(4, 10_000_000, big.lower),
+        0.025,
+        max_relative = 1e-6
+    );
     // A one-sided 99 % bound at larger n, again against the direct sum.
     let u = clopper_pearson_upper(37, 2000, 0.99).unwrap();
     assert_relative_eq!(binomial_cdf(37, 2000, u), 0.01, max_relative = 1e-8);
