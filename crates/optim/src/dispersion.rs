@@ -445,7 +445,12 @@ impl DispersionSettings {
         };
         let (tug_lo, _) = range(Field::TugPosition);
         let (_, debris_hi) = range(Field::DebrisPosition);
-        if tug_lo <= debris_hi {
+        // A lognormal's support (0, ∞) is open at 0: it may touch a debris position of 0.
+        let open = matches!(
+            self.dist(Field::TugPosition),
+            Some(Distribution::Lognormal(_))
+        ) && tug_lo == debris_hi;
+        if tug_lo <= debris_hi && !open {
             let field = if self.dist(Field::TugPosition).is_some() {
                 Field::TugPosition
             } else {

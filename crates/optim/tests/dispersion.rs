@@ -480,6 +480,10 @@ fn invalid_distributions_are_named() {
         e.starts_with("parameters.debris_position_m: every tug position"),
         "{e}"
     );
+    // A lognormal tug position stays above a debris at 0.
+    settings(r#"{"parameters": {"tug_position_m": {"lognormal": {"median": 20, "sigma": 0.1}}}}"#)
+        .validate(&p, &init)
+        .unwrap();
     let e = error_of(r#"{"samples": 0}"#);
     assert!(e.starts_with("samples: "), "{e}");
     let e = error_of(r#"{"integrator": {"rtol": -1}}"#);
