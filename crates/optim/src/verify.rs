@@ -4,7 +4,7 @@
 
 use crate::basis::Scales;
 use crate::error::{OptimError, Result};
-use crate::series::u_to_t;
+use crate::series::{multiply, u_to_t};
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev::{self, eval_t};
 use tether_sim::law::BOUNDARY_TOLERANCE;
@@ -67,6 +67,30 @@ pub struct Verification {
 
 fn time_of(x: f64, omega: f64) -> f64 {
     x.clamp(-1.0, 1.0).acos() / omega
+}
+
+/// The earliest t in [0, π/ω] at which the T-series `p` (in x = cos ωt) is positive on an
+/// interval, `None` if it never is: t = 0 when p(1) > 0, else the root of p (from the
+/// colleague matrix) that opens the first sub-interval between roots with p > 0 at its middle.
+/// This is how every "first fails at" time is found.
+fn first_time_above(p: &[f64], omega: f64) -> Option<f64> {
+    if eval_t(p, 1.0) > 0.0 {
+        return Some(0.0);
+    }
+    let mut ts: Vec<f64> = chebyshev::roots_in_unit_interval(p)
+        .into_iter()
+        .map(|x| time_of(x, omega))
+        .collect();
+    ts.sort_by(f64::total_cmp);
+    let t_end = std::f64::consts::PI / omega;
+    for (i, &t) in ts.iter().enumerate() {
+        let next = ts.get(i + 1).copied().unwrap_or(t_end);
+        let mid = if next > t { 0.5 * (t + next) } else { t };
+        if eval_t(p, (omega * mid).cos()) > 0.0 {
+            return Some(t);
+        }
+    }
+    None
 }
 
 /// Checks `law` for `system` (with `system.thrust_n`) against `req` over the whole of
@@ -136,16 +160,14 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     let (lo, _) = chebyshev::extrema(&ts);
     let tmin_ok = lo.value > req.min_tension_n;
     let first_t = (!tmin_ok).then(|| {
-        let mut shifted = ts.clone();
-        shifted[0] -= req.min_tension_n;
-        let mut t_first = time_of(lo.x, w);
-        if eval_t(&ts, 1.0) <= req.min_tension_n {
-            t_first = 0.0;
-        }
-        for x in chebyshev::roots_in_unit_interval(&shifted) {
-            t_first = t_first.min(time_of(x, w));
-        }
-        t_first
+        // T ≤ T_min ⇔ T_min − T ≥ 0; a mere touch (no interval) fails at the minimum.
+        let deficit: Vec<f64> = ts
+            .iter()
+            .enumerate()
+            .map(|(k, v)| if k == 0 { req.min_tension_n - v } else { -v })
+            .collect();
+        let at_min = time_of(lo.x, w);
+        first_time_above(&deficit, w).map_or(at_min, |t| t.min(at_min))
     });
     checks.push(Check {
         requirement: format!("tension T(t) > {} N (eq. 10, 17)", req.min_tension_n),
@@ -228,13 +250,18 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                     (1.0, f64::NEG_INFINITY),
                     |a, b| if b.1 > a.1 { b } else { a },
                 );
+        // |L̇| > v_max ⇔ L̇² − v_max² = rate²(1 − x²)Q(x)² − v_max² > 0, a polynomial in x.
+        let qs: Vec<f64> = q.iter().map(|v| sc.rate * v).collect();
+        let mut excess = multiply(&[0.5, 0.0, -0.5], &multiply(&qs, &qs));
+        excess[0] -= vmax * vmax;
         checks.push(Check {
             requirement: format!("reel speed |L̇(t)| ≤ {vmax} m/s"),
             ok: vm <= vmax,
             value: vm,
             limit: vmax,
             time_s: time_of(xm, w),
-            first_failure_s: (vm > vmax).then(|| time_of(xm, w)),
+            first_failure_s: (vm > vmax)
+                .then(|| first_time_above(&excess, w).unwrap_or(time_of(xm, w))),
         });
     }
     if let Some(amax) = req.max_reel_accel_mps2 {
@@ -245,13 +272,24 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             a_lo
         };
         let vm = worst.value.abs();
+        // |L̈| > a_max: L̈ − a_max > 0 or −L̈ − a_max > 0; the earlier crossing counts.
+        let first = (vm > amax).then(|| {
+            let mut up = acc.clone();
+            up[0] -= amax;
+            let mut down: Vec<f64> = acc.iter().map(|v| -v).collect();
+            down[0] -= amax;
+            [first_time_above(&up, w), first_time_above(&down, w)]
+                .into_iter()
+                .flatten()
+                .fold(time_of(worst.x, w), f64::min)
+        });
         checks.push(Check {
             requirement: format!("reel acceleration |L̈(t)| ≤ {amax} m/s²"),
             ok: vm <= amax,
             value: vm,
             limit: amax,
             time_s: time_of(worst.x, w),
-            first_failure_s: (vm > amax).then(|| time_of(worst.x, w)),
+            first_failure_s: first,
         });
     }
     // Failing checks first, by the time they first fail (stable for the passing ones).

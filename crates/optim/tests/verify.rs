@@ -120,3 +120,80 @@ fn early_zero_length_is_a_collision() {
     );
     assert!(e.is_err());
 }
+
+/// |L̇| of law (8) at time t, from tether-sim's own evaluation of the law.
+fn law8_speed(t: f64) -> f64 {
+    let p = SystemParams::table1();
+    let law =
+        tether_sim::SeriesLaw::new(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)
+            .unwrap();
+    law.eval(t).ldot.abs()
+}
+
+#[test]
+fn reel_speed_first_fails_at_its_first_crossing_not_at_its_worst() {
+    // Law (8): L̇ = −(L0ω/2) sin ωt, |L̇| peaks at 0.628 m/s at t_k/2 = 25 s and first
+    // exceeds 0.5 m/s where sin ωt = 0.5/(L0ω/2), i.e. t = asin(0.5·50/(10π))/ω = 14.647 s.
+    let req = Requirements {
+        max_reel_speed_mps: Some(0.5),
+        ..Requirements::default()
+    };
+    let v = verify(&SystemParams::table1(), &LawSpec::paper_law8(), &req).unwrap();
+    let c = v.first_violation.unwrap();
+    assert!(c.requirement.contains("reel speed"), "{c:?}");
+    assert_relative_eq!(c.time_s, 25.0, max_relative = 1e-9);
+    let w = std::f64::consts::PI / 50.0;
+    let expected = (0.5 / (10.0 * w)).asin() / w;
+    let first = c.first_failure_s.unwrap();
+    assert_relative_eq!(first, expected, max_relative = 1e-9);
+    assert_relative_eq!(first, 14.647, epsilon = 5e-4);
+    // Independently: the law's own L̇ is at the limit there and below it just before.
+    assert_relative_eq!(law8_speed(first), 0.5, max_relative = 1e-9);
+    assert!((0..1000).all(|i| law8_speed(first * i as f64 / 1000.0) < 0.5));
+}
+
+#[test]
+fn reel_accel_first_fails_at_its_first_crossing_and_checks_are_ordered_by_time() {
+    // Law (8): L̈ = −(L0ω²/2) cos ωt, |L̈| = 0.0395 m/s² at both ends; 0.03 m/s² is first
+    // exceeded at t = 0 and the speed limit 0.5 m/s at 14.647 s: acceleration comes first.
+    let req = Requirements {
+        max_reel_speed_mps: Some(0.5),
+        max_reel_accel_mps2: Some(0.03),
+        ..Requirements::default()
+    };
+    let v = verify(&SystemParams::table1(), &LawSpec::paper_law8(), &req).unwrap();
+    let first = v.first_violation.unwrap();
+    assert!(first.requirement.contains("acceleration"), "{first:?}");
+    assert_relative_eq!(first.first_failure_s.unwrap(), 0.0, epsilon = 1e-12);
+    let times: Vec<f64> = v.checks.iter().filter_map(|c| c.first_failure_s).collect();
+    assert_eq!(times.len(), 2);
+    assert!(times.windows(2).all(|p| p[0] <= p[1]), "{times:?}");
+    // L = L0/2 (1.1 + cos θ − 0.1 cos 2θ): L̈ = −(L0ω²/2)(cos θ − 0.4 cos 2θ), |L̈| is 0.6 and
+    // 1.4 (units of L0ω²/2) at the ends, so a limit of 1.0 is first crossed inside, where
+    // −cos θ + 0.4 cos 2θ = 1 (bisected here independently).
+    let w = std::f64::consts::PI / 50.0;
+    let a_scale = 10.0 * w * w;
+    let law = LawSpec::Cosine {
+        coefficients: vec![1.1, 1.0, -0.1],
+    };
+    let req = Requirements {
+        max_reel_accel_mps2: Some(a_scale),
+        ..Requirements::default()
+    };
+    let v = verify(&SystemParams::table1(), &law, &req).unwrap();
+    let c = v.first_violation.unwrap();
+    assert!(c.requirement.contains("acceleration"), "{c:?}");
+    assert_relative_eq!(c.value, 1.4 * a_scale, max_relative = 1e-12);
+    assert_relative_eq!(c.time_s, 50.0, max_relative = 1e-12);
+    let h = |th: f64| -th.cos() + 0.4 * (2.0 * th).cos() - 1.0;
+    let (mut a, mut b) = (0.0, std::f64::consts::PI);
+    for _ in 0..100 {
+        let m = 0.5 * (a + b);
+        if h(m) < 0.0 {
+            a = m;
+        } else {
+            b = m;
+        }
+    }
+    assert_relative_eq!(c.first_failure_s.unwrap(), a / w, max_relative = 1e-9);
+}
