@@ -4,6 +4,11 @@
 use crate::problem::Family;
 use tether_sim::{LawSpec, SystemParams};
 
+/// Relative size (to the largest free coefficient) below which the free even coefficients
+/// c_2, c_4, … of a cosine law are the zeros the reflection symmetry makes them (see
+/// [`Basis::snap_symmetric`]); the LP returns such zeros as rounding noise of order 1e-18.
+pub(crate) const SYMMETRY_ZERO_REL: f64 = 1e-12;
+
 /// Full cosine coefficients `c = base + Σ_j v_j·cols[j]` (L = L0/2 Σ c_k cos kωt).
 ///
 /// * `cosine`, coefficients `[c0..cK]`: the free variables are `c2..cK`; L(0) = L0 and
@@ -90,6 +95,38 @@ impl Basis {
             c[p] -= x;
         }
         c
+    }
+
+    /// Sets the free even coefficients of a cosine law to exactly zero when every one of them is
+    /// below [`SYMMETRY_ZERO_REL`] of the largest free coefficient; returns whether it did.
+    ///
+    /// The reflection L(t) ↦ L0 − L(t_k − t) (c_k ↦ (−1)^(k+1) c_k for k ≥ 1) maps a law meeting
+    /// the boundary conditions (4) to another, with the same reel speed and acceleration
+    /// magnitudes and the mirrored tension 2T̄ − T(t_k − t), whose range has the same width; so
+    /// problems with that symmetry have a symmetric optimal set, centred on c_2 = c_4 = … = 0.
+    /// The caller certifies the snapped law, so nothing unchecked is reported. The odd-cosine
+    /// family has no free even coefficient.
+    pub fn snap_symmetric(&self, v: &mut [f64]) -> bool {
+        if self.family != Family::Cosine {
+            return false;
+        }
+        let largest = v.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+        let even = |k: usize| k % 2 == 0;
+        let tiny = self
+            .free_k
+            .iter()
+            .zip(v.iter())
+            .all(|(&k, x)| !even(k) || x.abs() <= SYMMETRY_ZERO_REL * largest);
+        let any = self.free_k.iter().any(|&k| even(k));
+        if !(tiny && any && largest > 0.0) {
+            return false;
+        }
+        for (&k, x) in self.free_k.iter().zip(v.iter_mut()) {
+            if even(k) {
+                *x = 0.0;
+            }
+        }
+        true
     }
 
     /// The law as a [`LawSpec`] in its family's own coefficients.

@@ -176,15 +176,18 @@ pub(crate) enum LpOutcome {
 /// Rows `A z + s = b` collected row by row (dense, n columns), converted to CSC at the end.
 struct Rows {
     n: usize,
+    /// Scale of each coefficient column (the LP's variable j is `v_j / col[j]`).
+    col: Vec<f64>,
     a: Vec<f64>,
     b: Vec<f64>,
     tags: Vec<RowTag>,
 }
 
 impl Rows {
-    fn new(n: usize, capacity: usize) -> Self {
+    fn new(n: usize, col: Vec<f64>, capacity: usize) -> Self {
         Self {
             n,
+            col,
             a: Vec::with_capacity(capacity * n),
             b: Vec::with_capacity(capacity),
             tags: Vec::with_capacity(capacity),
@@ -197,8 +200,8 @@ impl Rows {
         let start = self.a.len();
         self.a.resize(start + self.n, 0.0);
         let r = &mut self.a[start..];
-        for (dst, v) in r.iter_mut().zip(a) {
-            *dst = scale * v;
+        for ((dst, v), c) in r.iter_mut().zip(a).zip(&self.col) {
+            *dst = scale * v * c;
         }
         for &(j, v) in extra {
             r[j] += v;
@@ -250,8 +253,15 @@ pub(crate) fn solve_lp(
     let st = sc.tension;
     let phi_per_n = sc.m / (sc.m1 * st);
 
-    let mut zero = Rows::new(n, 1);
-    let mut rows = Rows::new(n, 2 * points.len() + 2);
+    // Column scaling: coefficient k enters the tension rows with weight k², so the LP works
+    // in w_j = k_j² v_j, which keeps every column O(1) for many terms.
+    let col: Vec<f64> = basis
+        .free_k
+        .iter()
+        .map(|&k| 1.0 / (k * k) as f64)
+        .collect();
+    let mut zero = Rows::new(n, col.clone(), 1);
+    let mut rows = Rows::new(n, col.clone(), 2 * points.len() + 2);
     match lv.thrust_max {
         Some(hi) if hi == lv.thrust_min => {
             zero.push(
@@ -354,7 +364,7 @@ pub(crate) fn solve_lp(
     let sol = &solver.solution;
     Ok(match sol.status {
         SolverStatus::Solved | SolverStatus::AlmostSolved => LpOutcome::Solved {
-            v: sol.x[..p].to_vec(),
+            v: sol.x[..p].iter().zip(&col).map(|(x, c)| x * c).collect(),
             thrust: sol.x[i_phi] / phi_per_n,
             tau: if with_tau {
                 sol.x[i_tau] * st

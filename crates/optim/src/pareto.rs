@@ -1,6 +1,7 @@
 //! The Pareto front between peak tension and thrust (∝ work, W = (m2/m) L0 F): one certified
-//! fixed-thrust peak solve per thrust, from just above the family's least thrust up to the
-//! peak-optimal thrust F*, evaluated in parallel with rayon and collected in order.
+//! fixed-thrust peak solve per thrust, from the family's least certified thrust (the work
+//! optimum) up to the peak-optimal thrust F*, evaluated in parallel with rayon and collected in
+//! order.
 
 use crate::error::{OptimError, Result};
 use crate::problem::{Objective, Problem, ThrustSpec};
@@ -14,6 +15,13 @@ use rayon::prelude::*;
 pub const START_FRACTION: f64 = 0.01;
 
 /// The thrusts of a front of `points` points: linear from F_least + 1 %·(F* − F_least) to F*.
+///
+/// F_least is the thrust of the certified work optimum, not the exact least thrust of the
+/// auxiliary law: the solves run with T_min raised by the tightening δ, so thrusts within
+/// δ·m1/M of the exact least thrust are infeasible for them, and with few terms (one law in
+/// the family, or nearly) F* − F_least is of that order. Both ends are then certified solves
+/// of the same fixed-δ LP, and every thrust between them is feasible for it (its feasible
+/// set in coefficients × thrust is convex).
 fn thrusts(f_least: f64, f_star: f64, points: usize) -> Vec<f64> {
     let lo = f_least + START_FRACTION * (f_star - f_least);
     (0..points)
@@ -37,27 +45,32 @@ pub fn pareto(problem: &Problem, points: usize, observer: &dyn Observer) -> Resu
     let ThrustSpec::Range(range) = problem.settings.thrust_n else {
         return Err(OptimError::invalid(
             "settings.thrust_n",
-            format!("{:?}", problem.settings.thrust_n),
+            format!("{}", problem.settings.thrust_n.bounds().0),
             "must be a range {\"min\": …, \"max\": …} for a Pareto front",
         ));
     };
     let mut peak = problem.clone();
     peak.settings.objective = Objective::PeakTension;
+    let mut work = peak.clone();
+    work.settings.objective = Objective::Work;
     // The two ends of the front are independent solves: run them side by side.
-    let (best, least) = rayon::join(
-        || solve(&peak),
-        || {
-            let ctx = Ctx::new(&peak)?;
-            let mut k = Counters::default();
-            least_thrust(&ctx, range.min, &mut k)
-        },
-    );
+    let (best, least) = rayon::join(|| solve(&peak), || solve(&work));
     let best = best?;
     let Some(f_star) = best.thrust_n.filter(|_| best.status == Status::Optimal) else {
         return Ok(vec![best]);
     };
-    let Some((_, f_least)) = least? else {
-        return Ok(vec![best]);
+    let least = least?;
+    let f_least = match least.thrust_n.filter(|_| least.status == Status::Optimal) {
+        Some(f) => f,
+        // The work solve did not converge: fall back to the auxiliary law's exact least thrust.
+        None => {
+            let ctx = Ctx::new(&peak)?;
+            let mut k = Counters::default();
+            match least_thrust(&ctx, range.min, &mut k)? {
+                Some((_, f)) => f,
+                None => return Ok(vec![best]),
+            }
+        }
     };
     let f_least = f_least.min(f_star);
     let counter = Counter::new(observer, points as u64);

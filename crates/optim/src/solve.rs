@@ -791,13 +791,14 @@ pub(crate) fn certified(
     let mut last = None;
     for _ in 0..MAX_TIGHTENING_ROUNDS {
         let lv = d.levels(ctx, thrust_min, thrust_max);
-        let it = match exchange(ctx, &mut grid, objective, &lv, &d, k)? {
+        let mut it = match exchange(ctx, &mut grid, objective, &lv, &d, k)? {
             Exchange::Done(it) => it,
             Exchange::Infeasible => return Ok(Certified::Infeasible),
             Exchange::NotConverged(m, it) => {
                 return Ok(Certified::NotConverged(m, it.map(|i| (i, None))))
             }
         };
+        ctx.basis.snap_symmetric(&mut it.v);
         let c = ctx.basis.full(&it.v);
         let cert = certify(&ctx.sc, &c, it.thrust, &ctx.limits, d.t);
         if cert.certified {

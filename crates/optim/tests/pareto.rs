@@ -2,7 +2,7 @@
 #![allow(clippy::unwrap_used)]
 
 use std::sync::atomic::{AtomicUsize, Ordering};
-use tether_optim::{pareto, Observer, Problem, Silent, Solution, Status, ThrustSpec};
+use tether_optim::{pareto, Family, Observer, Problem, Silent, Solution, Status, ThrustSpec};
 
 /// Counts the points reported finished.
 struct Count(AtomicUsize);
@@ -63,4 +63,31 @@ fn front_needs_a_range() {
     p.settings.thrust_n = ThrustSpec::Fixed(100.0);
     assert!(pareto(&p, 5, &Silent).is_err());
     assert!(pareto(&Problem::table1(), 1, &Silent).is_err());
+}
+
+#[test]
+fn few_term_fronts_are_feasible_where_solve_is() {
+    // With one odd term the family is the single law (8); with a few terms it is nearly so.
+    for (family, terms) in [
+        (Family::OddCosine, 1),
+        (Family::OddCosine, 2),
+        (Family::OddCosine, 3),
+        (Family::Cosine, 2),
+    ] {
+        let mut p = Problem::table1();
+        p.settings.family = family;
+        p.settings.terms = terms;
+        let best = tether_optim::solve(&p).unwrap();
+        assert_eq!(best.status, Status::Optimal, "{family:?} {terms}");
+        let f = pareto(&p, 3, &Silent).unwrap();
+        assert_eq!(f.len(), 3);
+        for s in &f {
+            assert_eq!(s.status, Status::Optimal, "{family:?} {terms}: {:?}", s.message);
+        }
+        approx::assert_relative_eq!(
+            f[2].thrust_n.unwrap(),
+            best.thrust_n.unwrap(),
+            max_relative = 1e-12
+        );
+    }
 }

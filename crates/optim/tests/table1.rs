@@ -116,3 +116,19 @@ fn work_objective_minimises_thrust() {
     let peak = solve(&Problem::table1()).unwrap();
     assert!(peak.thrust_n.unwrap() > f);
 }
+
+#[test]
+fn coefficients_the_reflection_symmetry_makes_zero_are_exactly_zero() {
+    // Free thrust, cosine family: the optimal set is symmetric under L(t) ↦ L0 − L(t_k − t),
+    // so c_2 = c_4 = … = 0 (docs/optimisation.md). Exactly, not as rounding noise.
+    let s = tether_optim::solve(&Problem::table1()).unwrap();
+    assert_eq!(s.status, tether_optim::Status::Optimal);
+    let Some(tether_sim::LawSpec::Cosine { coefficients: c }) = s.law else {
+        panic!("a cosine law");
+    };
+    for (k, v) in c.iter().enumerate().skip(2).step_by(2) {
+        assert!(*v == 0.0, "c_{k} = {v:e}, not exactly 0");
+    }
+    assert!(c[0] == 1.0, "c_0 = 1 − Σ even = {}", c[0]);
+    assert!(s.certificate.unwrap().certified);
+}
