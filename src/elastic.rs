@@ -4,7 +4,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
-use tether_optim::scenario::{first_violation, ElasticObjective, ElasticSettings};
+use tether_optim::scenario::{first_violation, ElasticObjective, ElasticProblem, ElasticSettings};
 
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams};
 
@@ -29,8 +29,12 @@ pub fn settings(name: &str, cfg: &Config) -> Result<(SystemParams, ElasticSettin
         .params()
         .map_err(|e| Exit::input(format!("{name}: {e}")))?;
     let s: ElasticSettings = section(cfg.optimise.as_ref(), "optimise", name)?;
-    s.validate(&system).map_err(|e| optim_exit(name, e))?;
-    Ok((system, s))
+    let problem = ElasticProblem {
+        system,
+        settings: s,
+    };
+    problem.validate().map_err(|e| optim_exit(name, e))?;
+    Ok((problem.system, problem.settings))
 }
 
 /// An indicatif bar as the libraries' progress observer: position/length and the last line.
@@ -146,8 +150,17 @@ pub fn solve(
                 ))
                 .into());
             };
-            let t = tether_optim::min_thrust(&system, &law, &s, &progress)
-                .map_err(|e| optim_exit(name, e))?;
+            let problem = ElasticProblem {
+                system,
+                settings: s.clone(),
+            };
+            // The law argument is the section's own `optimise.law`.
+            let t = tether_optim::min_thrust(&problem, &law, &progress).map_err(|e| {
+                let law_error = e.field().is_some_and(|f| {
+                    f.starts_with(&tether_sim::FieldPath::root().key("law"))
+                });
+                optim_exit(name, if law_error { e.within("optimise") } else { e })
+            })?;
             let mut doc = serde_json::to_value(&t).unwrap_or(Value::Null);
             if let Value::Object(m) = &mut doc {
                 m.insert("law".into(), json!(law));
@@ -155,10 +168,20 @@ pub fn solve(
             (doc, t.status, t.message.clone(), Some(law), t.thrust_n)
         }
         ElasticObjective::PeakTension => {
-            let d =
-                tether_optim::design(&system, &s, &progress).map_err(|e| optim_exit(name, e))?;
+            let problem = ElasticProblem {
+                system,
+                settings: s.clone(),
+            };
+            let d = tether_optim::design(&problem, &progress).map_err(|e| optim_exit(name, e))?;
             let doc = serde_json::to_value(&d).unwrap_or(Value::Null);
             (doc, d.status, d.message.clone(), d.law.clone(), d.thrust_n)
+        }
+        other => {
+            return Err(Exit::input(format!(
+                "{name}: optimise.objective: {:?} is not supported by this CLI",
+                other.name()
+            ))
+            .into())
         }
     };
     bar.finish_and_clear();
@@ -209,7 +232,11 @@ pub fn verify(
     law_path: &str,
     out: Option<String>,
 ) -> anyhow::Result<u8> {
-    let outcomes = tether_optim::scenario::evaluate(system, law, s).map_err(|e| {
+    let problem = ElasticProblem {
+        system: *system,
+        settings: s.clone(),
+    };
+    let outcomes = tether_optim::evaluate(&problem, law, &tether_optim::Silent).map_err(|e| {
         let x = optim_exit(name, e);
         // The library names the law `law.…`; say where it was written.
         let message =

@@ -74,6 +74,10 @@ pub fn status_exit(name: &str, status: Status, message: Option<&str>) -> u8 {
             eprintln!("tether-opt: {name}: not converged: {why}");
             exit::FAILED
         }
+        _ => {
+            eprintln!("tether-opt: {name}: {why}");
+            exit::FAILED
+        }
     }
 }
 

@@ -31,6 +31,7 @@ is halved until its bound clears the target (half the exact slack) or its width 
 pi/2^21; the rounding in forming the series' coefficients is included";
 
 /// Which side a bound is on.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Side {

@@ -60,7 +60,7 @@
 //!
 //! ```
 //! use tether_optim::scenario::{ElasticSettings, Forms, Scenario};
-//! use tether_optim::{design, Status};
+//! use tether_optim::{design, ElasticProblem, Status};
 //! use tether_sim::SystemParams;
 //! let mut s = ElasticSettings {
 //!     tension: Forms::both(),
@@ -73,7 +73,7 @@
 //! s.design.starts = 1; // a short search for the example
 //! s.design.max_iterations = 2;
 //! s.design.rigid_seeds = false;
-//! let d = design(&SystemParams::table1(), &s, &tether_optim::Silent)?;
+//! let d = design(&ElasticProblem { system: SystemParams::table1(), settings: s }, &tether_optim::Silent)?;
 //! assert!(matches!(d.status, Status::Optimal | Status::NotConverged));
 //! assert!(d.scenarios.iter().all(|o| o.ok)); // simulated: every scenario × form passes
 //! # Ok::<(), tether_optim::OptimError>(())
@@ -83,8 +83,8 @@ use crate::error::{OptimError, Result};
 use crate::problem::{Family, OptimiseSettings, Problem, ThrustSpec};
 use crate::progress::Observer;
 use crate::scenario::{
-    evaluate_candidates, first_violation, ElasticObjective, ElasticSettings, Scenario,
-    ScenarioOutcome,
+    evaluate_candidates, first_violation, ElasticObjective, ElasticProblem, ElasticSettings,
+    Scenario, ScenarioOutcome,
 };
 use crate::solution::Status;
 use clarabel::algebra::CscMatrix;
@@ -867,28 +867,26 @@ fn search(
 /// `observer` hears of each iteration (done of starts × max iterations) and may cancel between
 /// iterations ([`OptimError::Cancelled`]).
 ///
-/// Errors: invalid settings (`optimise.…`), or every seed failing to build or integrate (the
-/// first such error). A problem with no passing design found is not an error: status
-/// `infeasible`, with the closest candidate.
-pub fn design(
-    system: &SystemParams,
-    s: &ElasticSettings,
-    observer: &dyn Observer,
-) -> Result<Design> {
-    s.validate(system)?;
+/// Errors: an invalid problem (`system.…`, `settings.…`; the settings' starting law that
+/// cannot be built: `settings.law.…`), or every seed failing to build or integrate (the first
+/// such error). A problem with no passing design found is not an error: status `infeasible`,
+/// with the closest candidate.
+pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Design> {
+    problem.validate()?;
+    let (system, s) = (&problem.system, &problem.settings);
     if s.objective != ElasticObjective::PeakTension {
         return Err(OptimError::invalid(
-            "optimise.objective",
-            s.objective.name(),
-            "must be peak_tension for a design (min_thrust is threshold::min_thrust)",
+            "settings.objective",
+            format!("{:?}", s.objective.name()),
+            "must be \"peak_tension\" for a design (min_thrust is threshold::min_thrust)",
         ));
     }
-    let scenarios = s.scenario_list(system);
+    let scenarios = problem.scenarios();
     if let (Some(law), Some(first)) = (&s.law, scenarios.first()) {
-        // The settings' starting law must build (its errors name `optimise.law.…`).
+        // The settings' starting law must build.
         let sys = first.system(system).with_thrust(s.thrust_n.bounds().1);
         tether_sim::LengthLaw::build(law, &sys, &first.initial_state())
-            .map_err(|e| crate::scenario::optimise_law_path(OptimError::Sim(e)))?;
+            .map_err(|e| crate::scenario::settings_law_path(OptimError::Sim(e)))?;
     }
     let ctx = Ctx {
         system,

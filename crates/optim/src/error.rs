@@ -45,5 +45,36 @@ impl OptimError {
     }
 }
 
+impl OptimError {
+    /// The field the error is about, relative to the input of the call that reported it
+    /// (`None` for solver failures and cancellation, and for simulation errors without one).
+    pub fn field(&self) -> Option<&FieldPath> {
+        match self {
+            Self::InvalidSetting { field, .. } => Some(field),
+            Self::Sim(e) => e.field(),
+            _ => None,
+        }
+    }
+
+    /// The same error seen from a document that holds the call's input at `prefix`
+    /// (`terms` within `optimise` → `optimise.terms`); errors without a field are unchanged.
+    #[must_use]
+    pub fn within(self, prefix: impl Into<FieldPath>) -> Self {
+        match self {
+            Self::InvalidSetting {
+                field,
+                value,
+                requirement,
+            } => Self::InvalidSetting {
+                field: field.within(prefix),
+                value,
+                requirement,
+            },
+            Self::Sim(e) => Self::Sim(e.within(prefix)),
+            other => other,
+        }
+    }
+}
+
 /// Result alias for this crate.
 pub type Result<T, E = OptimError> = std::result::Result<T, E>;

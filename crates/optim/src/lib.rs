@@ -21,6 +21,7 @@ mod progress;
 pub mod series;
 pub mod solution;
 pub mod solve;
+mod validate;
 pub mod verify;
 
 pub use bound::PeakBound;
@@ -39,7 +40,7 @@ pub mod scenario;
 pub mod threshold;
 pub use design::{design, Design};
 pub use scenario::{
-    evaluate, first_violation, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
-    ScenarioOutcome, Violation,
+    evaluate, first_violation, ElasticObjective, ElasticProblem, ElasticSettings, Forms,
+    Requirement, Scenario, ScenarioOutcome, Violation,
 };
 pub use threshold::{min_thrust, Threshold};

@@ -2,10 +2,12 @@
 //! thrust (fixed or free in a range), the constraints, and the numerical settings.
 
 use crate::error::{OptimError, Result};
+use crate::validate::{at_most, count_in, non_negative, num, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::SystemParams;
 
 /// What to minimise.
+#[non_exhaustive]
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
 )]
@@ -30,6 +32,7 @@ impl Objective {
 }
 
 /// The family of length laws searched.
+#[non_exhaustive]
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
 )]
@@ -182,27 +185,39 @@ impl Default for OptimiseSettings {
     }
 }
 
-fn finite_positive(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(OptimError::invalid(field, v, "must be finite and > 0"))
-    }
-}
+/// Largest `samples` accepted: the initial grid's rows are dense in the coefficients, and the
+/// exchange converges from 16–64 points anyway (docs/optimisation.md).
+pub const MAX_SAMPLES: usize = 10_000;
+
+/// Largest `samples × terms` accepted: the LP's dense constraint matrix holds about
+/// 2·samples·(terms + 2) entries (plus Clarabel's factorisation of them), so this caps its
+/// memory at a few hundred MB (120 terms with 1000 samples, 12 terms with 10000).
+pub const MAX_LP_SIZE: usize = 120_000;
+
+/// Largest reel-speed limit accepted (m/s): far beyond any winch, and small enough that
+/// the certificate's L̇² = v² products stay finite.
+pub const MAX_REEL_SPEED_MPS: f64 = 1e4;
+
+/// Largest reel-acceleration limit accepted (m/s²), for the same reasons.
+pub const MAX_REEL_ACCEL_MPS2: f64 = 1e4;
+
+/// Largest thrust or tension accepted (N): far beyond any tug, and small enough that the
+/// tension series and their certified bounds stay finite.
+pub const MAX_FORCE_N: f64 = 1e9;
 
 impl OptimiseSettings {
-    /// Checks every field; the error names it (prefixed `settings.`).
+    /// Checks every field; the error names it relative to these settings (`terms`).
     ///
     /// ```
     /// let mut s = tether_optim::OptimiseSettings::default();
     /// s.terms = 0;
     /// assert_eq!(s.validate().unwrap_err().to_string(),
-    ///            "settings.terms: must be >= 2 for family cosine, got 0");
+    ///            "terms: must be >= 2 for family cosine, got 0");
     /// ```
     pub fn validate(&self) -> Result<()> {
         if self.model != "rigid" {
             return Err(OptimError::invalid(
-                "settings.model",
+                "model",
                 format!("{:?}", self.model),
                 "must be \"rigid\" (the only model the optimiser supports so far)",
             ));
@@ -213,66 +228,81 @@ impl OptimiseSettings {
         };
         if self.terms < least {
             return Err(OptimError::invalid(
-                "settings.terms",
+                "terms",
                 self.terms,
                 format!("must be >= {least} for family {}", self.family.name()),
             ));
         }
         if self.terms > MAX_TERMS {
             return Err(OptimError::invalid(
-                "settings.terms",
+                "terms",
                 self.terms,
                 format!("must be <= {MAX_TERMS}"),
             ));
         }
-        match self.thrust_n {
-            ThrustSpec::Fixed(f) => finite_positive("settings.thrust_n", f)?,
-            ThrustSpec::Range(r) => {
-                if !(r.min.is_finite() && r.min >= 0.0) {
-                    return Err(OptimError::invalid(
-                        "settings.thrust_n.min",
-                        r.min,
-                        "must be finite and >= 0",
-                    ));
-                }
-                if !(r.max.is_finite() && r.max > 0.0) {
-                    return Err(OptimError::invalid(
-                        "settings.thrust_n.max",
-                        r.max,
-                        "must be finite and > 0",
-                    ));
-                }
-                if r.min > r.max {
-                    return Err(OptimError::invalid(
-                        "settings.thrust_n.min",
-                        r.min,
-                        format!("must be <= settings.thrust_n.max ({})", r.max),
-                    ));
-                }
-            }
-        }
-        if !(self.min_tension_n.is_finite() && self.min_tension_n >= 0.0) {
-            return Err(OptimError::invalid(
-                "settings.min_tension_n",
-                self.min_tension_n,
-                "must be finite and >= 0",
-            ));
-        }
+        self.thrust_n.validate()?;
+        non_negative("min_tension_n", self.min_tension_n, "N")?;
+        at_most("min_tension_n", self.min_tension_n, MAX_FORCE_N, "N", "MAX_FORCE_N")?;
         if let Some(v) = self.max_reel_speed_mps {
-            finite_positive("settings.max_reel_speed_mps", v)?;
+            positive("max_reel_speed_mps", v, "m/s")?;
+            at_most(
+                "max_reel_speed_mps",
+                v,
+                MAX_REEL_SPEED_MPS,
+                "m/s",
+                "beyond any winch; omit the key for no limit",
+            )?;
         }
         if let Some(a) = self.max_reel_accel_mps2 {
-            finite_positive("settings.max_reel_accel_mps2", a)?;
+            positive("max_reel_accel_mps2", a, "m/s²")?;
+            at_most(
+                "max_reel_accel_mps2",
+                a,
+                MAX_REEL_ACCEL_MPS2,
+                "m/s²",
+                "beyond any winch; omit the key for no limit",
+            )?;
         }
-        if !(8..=100_000).contains(&self.samples) {
+        count_in("samples", self.samples, 8, MAX_SAMPLES)?;
+        if self.samples * self.terms > MAX_LP_SIZE {
             return Err(OptimError::invalid(
-                "settings.samples",
+                "samples",
                 self.samples,
-                "must be in 8..=100000",
+                format!(
+                    "must be <= {} with {} terms (samples × terms <= {MAX_LP_SIZE}: the LP is \
+                     dense, and the exchange adds the points it needs)",
+                    MAX_LP_SIZE / self.terms,
+                    self.terms
+                ),
             ));
         }
-        finite_positive("settings.tolerance_n", self.tolerance_n)?;
+        positive("tolerance_n", self.tolerance_n, "N")?;
         Ok(())
+    }
+}
+
+impl ThrustSpec {
+    /// Checks the thrust; errors name `thrust_n` or `thrust_n.min` / `thrust_n.max`.
+    pub fn validate(&self) -> Result<()> {
+        match *self {
+            ThrustSpec::Fixed(f) => {
+                positive("thrust_n", f, "N")?;
+                at_most("thrust_n", f, MAX_FORCE_N, "N", "MAX_FORCE_N")
+            }
+            ThrustSpec::Range(r) => {
+                non_negative("thrust_n.min", r.min, "N")?;
+                positive("thrust_n.max", r.max, "N")?;
+                at_most("thrust_n.max", r.max, MAX_FORCE_N, "N", "MAX_FORCE_N")?;
+                if r.min > r.max {
+                    return Err(OptimError::invalid(
+                        "thrust_n.min",
+                        num(r.min),
+                        format!("must be <= thrust_n.max ({} N)", num(r.max)),
+                    ));
+                }
+                Ok(())
+            }
+        }
     }
 }
 
@@ -299,12 +329,20 @@ impl Problem {
         }
     }
 
-    /// Validates the system (errors prefixed `system.`) and the settings.
+    /// Validates the problem; errors name `system.…` or `settings.…` (the two parts of its
+    /// input).
+    ///
+    /// ```
+    /// let mut p = tether_optim::Problem::table1();
+    /// p.settings.samples = 4;
+    /// let e = p.validate().unwrap_err();
+    /// assert_eq!(e.field().unwrap().to_string(), "settings.samples");
+    /// ```
     pub fn validate(&self) -> Result<()> {
         self.system
             .validate()
             .map_err(|e| OptimError::from(e.within("system")))?;
-        self.settings.validate()
+        self.settings.validate().map_err(|e| e.within("settings"))
     }
 }
 
@@ -327,7 +365,7 @@ mod tests {
         assert!(serde_json::from_str::<OptimiseSettings>(r#"{"bogus": 1}"#).is_err());
         let s: OptimiseSettings = serde_json::from_str(r#"{"model": "viscoelastic"}"#).unwrap();
         let e = s.validate().unwrap_err().to_string();
-        assert!(e.starts_with("settings.model: must be \"rigid\""), "{e}");
+        assert!(e.starts_with("model: must be \"rigid\""), "{e}");
         let p: Problem = serde_json::from_str(
             r#"{"system": {"tug_mass_kg": 756, "debris_mass_kg": 1720, "thrust_n": 100,
                 "initial_length_m": 20, "duration_s": 50,

@@ -9,7 +9,8 @@
 //! use tether_sim::{LawSpec, SystemParams, TensionForm};
 //! let mut s = ElasticSettings::default(); // the paper's cases (29) a–d
 //! s.tension = Forms::Many(vec![TensionForm::Paper, TensionForm::NoCompression]);
-//! let out = evaluate(&SystemParams::table1(), &LawSpec::paper_law8(), &s)?; // F = 100 N
+//! let p = tether_optim::ElasticProblem { system: SystemParams::table1(), settings: s };
+//! let out = evaluate(&p, &LawSpec::paper_law8(), &tether_optim::Silent)?; // F = 100 N
 //! assert_eq!(out.len(), 8);
 //! // Fig. 4d: law (8) at 100 N collides in case d, under either form; a–c dock.
 //! assert!(out.iter().all(|o| o.ok == (o.scenario != "d")));
@@ -17,6 +18,7 @@
 //! ```
 
 use crate::error::{OptimError, Result};
+use crate::validate::{count_in, finite, non_negative, num, positive};
 use crate::problem::ThrustSpec;
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -112,12 +114,11 @@ impl Scenario {
         }
     }
 
-    /// Checks the fields; errors are named `{path}.field` (e.g.
-    /// `optimise.scenarios[2].tug_position_m`).
-    pub fn validate(&self, path: &str) -> Result<()> {
+    /// Checks the fields; errors name them relative to the scenario (`tug_position_m`).
+    pub fn validate(&self) -> Result<()> {
         if self.name.trim().is_empty() {
             return Err(OptimError::invalid(
-                format!("{path}.name"),
+                "name",
                 format!("{:?}", self.name),
                 "must not be empty",
             ));
@@ -128,82 +129,76 @@ impl Scenario {
             ("tug_velocity_mps", self.tug_velocity_mps),
             ("debris_velocity_mps", self.debris_velocity_mps),
         ] {
-            if !v.is_finite() {
-                return Err(OptimError::invalid(
-                    format!("{path}.{key}"),
-                    v,
-                    "must be finite",
-                ));
-            }
+            finite(key, v, if key.ends_with("_m") { "m" } else { "m/s" })?;
         }
         if self.tug_position_m <= self.debris_position_m {
             return Err(OptimError::invalid(
-                format!("{path}.tug_position_m"),
-                self.tug_position_m,
+                "tug_position_m",
+                num(self.tug_position_m),
                 format!(
-                    "must be > {path}.debris_position_m ({}): the tug leads",
-                    self.debris_position_m
+                    "must be > debris_position_m ({} m): the tug leads",
+                    num(self.debris_position_m)
                 ),
             ));
         }
-        for (key, v, strict) in [
-            ("stiffness_n", self.stiffness_n, false),
-            ("damping_ns", self.damping_ns, false),
-            ("tug_mass_kg", self.tug_mass_kg, true),
-            ("debris_mass_kg", self.debris_mass_kg, true),
+        for (key, v, unit) in [
+            ("stiffness_n", self.stiffness_n, "N"),
+            ("damping_ns", self.damping_ns, "N·s"),
         ] {
             if let Some(v) = v {
-                let ok = v.is_finite() && if strict { v > 0.0 } else { v >= 0.0 };
-                if !ok {
-                    return Err(OptimError::invalid(
-                        format!("{path}.{key}"),
-                        v,
-                        if strict {
-                            "must be finite and > 0"
-                        } else {
-                            "must be finite and >= 0"
-                        },
-                    ));
-                }
+                non_negative(key, v, unit)?;
+            }
+        }
+        for (key, v) in [
+            ("tug_mass_kg", self.tug_mass_kg),
+            ("debris_mass_kg", self.debris_mass_kg),
+        ] {
+            if let Some(v) = v {
+                positive(key, v, "kg")?;
             }
         }
         Ok(())
     }
 
-    /// Config path of a `tether-sim` error raised while building or running this scenario
-    /// (scenario index `i`): `initial_state.x` and the overridden `system.…` fields become
-    /// `optimise.scenarios[i].x`; other paths are kept.
-    fn remap(&self, i: usize, e: SimError) -> OptimError {
-        let here = format!("optimise.scenarios[{i}]");
-        let rename = |field: &str| -> Option<String> {
-            if let Some(rest) = field.strip_prefix("initial_state.") {
-                return Some(format!("{here}.{rest}"));
-            }
-            let rest = field
-                .strip_prefix("system.tether.")
-                .or_else(|| field.strip_prefix("system."))?;
-            let overridden = match rest {
-                "stiffness_n" => self.stiffness_n.is_some(),
-                "damping_ns" => self.damping_ns.is_some(),
-                "tug_mass_kg" => self.tug_mass_kg.is_some(),
-                "debris_mass_kg" => self.debris_mass_kg.is_some(),
-                _ => false,
-            };
-            overridden.then(|| format!("{here}.{rest}"))
+    /// A `tether-sim` error raised while building or running this scenario (index `i`), named
+    /// relative to an [`ElasticProblem`]: the simulation's `initial_state.x` and the system
+    /// fields this scenario overrides are `settings.scenarios[i].x`; other system fields stay
+    /// `system.…`, law fields `law.…`.
+    fn sim_error(&self, i: usize, e: SimError) -> OptimError {
+        let here = FieldPath::root().key("settings").key("scenarios").index(i);
+        let overridden = |key: &str| match key {
+            "stiffness_n" => self.stiffness_n.is_some(),
+            "damping_ns" => self.damping_ns.is_some(),
+            "tug_mass_kg" => self.tug_mass_kg.is_some(),
+            "debris_mass_kg" => self.debris_mass_kg.is_some(),
+            _ => false,
         };
-        let e = match e {
+        let rename = |field: &FieldPath| -> Option<FieldPath> {
+            let segs = field.segments();
+            let key = |j: usize| match segs.get(j) {
+                Some(tether_sim::Segment::Key(k)) => Some(k.as_str()),
+                _ => None,
+            };
+            let last = match (key(0), key(1), key(2)) {
+                (Some("initial_state"), Some(k), None) => k,
+                (Some("system"), Some("tether"), Some(k)) if overridden(k) => k,
+                (Some("system"), Some(k), None) if overridden(k) => k,
+                _ => return None,
+            };
+            Some(here.clone().key(last))
+        };
+        OptimError::Sim(match e {
             SimError::InvalidParameter {
                 field,
                 value,
                 requirement,
             } => SimError::InvalidParameter {
-                field: rename(&field.to_string()).map_or(field, FieldPath::from),
+                field: rename(&field).unwrap_or(field),
                 value,
                 requirement,
             },
             other => other,
-        };
-        OptimError::Sim(e)
+        })
     }
 }
 
@@ -267,6 +262,7 @@ impl Forms {
 }
 
 /// What a `"model": "viscoelastic"` problem asks for.
+#[non_exhaustive]
 #[derive(
     Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
 )]
@@ -425,14 +421,6 @@ impl Default for ElasticSettings {
     }
 }
 
-fn positive(field: &str, v: f64) -> Result<()> {
-    if v.is_finite() && v > 0.0 {
-        Ok(())
-    } else {
-        Err(OptimError::invalid(field, v, "must be finite and > 0"))
-    }
-}
-
 impl ElasticSettings {
     /// The scenarios to check: the listed ones, or the paper's cases (29) for `system`'s L0.
     pub fn scenario_list(&self, system: &SystemParams) -> Vec<Scenario> {
@@ -459,8 +447,9 @@ impl ElasticSettings {
         }
     }
 
-    /// Checks every field against `system` (for the default scenarios and the simulation
-    /// settings), naming the first bad one with its full path, `optimise.…`.
+    /// Checks every field, naming the first bad one relative to these settings
+    /// (`scenarios[2].tug_position_m`). `system` gives L0 for the default scenarios; it is
+    /// validated by [`ElasticProblem::validate`], not here.
     ///
     /// ```
     /// use tether_optim::scenario::{ElasticSettings, Scenario};
@@ -469,22 +458,19 @@ impl ElasticSettings {
     /// sc[2].tug_position_m = -1.0;
     /// s.scenarios = Some(sc);
     /// let e = s.validate(&tether_sim::SystemParams::table1()).unwrap_err().to_string();
-    /// assert!(e.starts_with("optimise.scenarios[2].tug_position_m: must be > optimise.scenarios[2].debris_position_m"), "{e}");
+    /// assert!(e.starts_with("scenarios[2].tug_position_m: must be > debris_position_m (0 m)"), "{e}");
     /// ```
     pub fn validate(&self, system: &SystemParams) -> Result<()> {
-        system
-            .validate()
-            .map_err(|e| OptimError::from(e.within("system")))?;
         if self.model != "viscoelastic" {
             return Err(OptimError::invalid(
-                "optimise.model",
+                "model",
                 format!("{:?}", self.model),
                 "must be \"viscoelastic\" for these settings",
             ));
         }
         if self.objective == ElasticObjective::MinThrust && self.law.is_none() {
             return Err(OptimError::invalid(
-                "optimise.law",
+                "law",
                 "null",
                 "is required for objective min_thrust",
             ));
@@ -492,7 +478,7 @@ impl ElasticSettings {
         let forms = self.tension.list();
         if forms.is_empty() {
             return Err(OptimError::invalid(
-                "optimise.tension",
+                "tension",
                 "[]",
                 "must name at least one form",
             ));
@@ -500,123 +486,70 @@ impl ElasticSettings {
         for (i, f) in forms.iter().enumerate() {
             if forms[..i].contains(f) {
                 return Err(OptimError::invalid(
-                    format!("optimise.tension[{i}]"),
-                    f.name(),
+                    FieldPath::root().key("tension").index(i),
+                    format!("{:?}", f.name()),
                     "is listed twice",
                 ));
             }
         }
-        match self.thrust_n {
-            ThrustSpec::Fixed(f) => positive("optimise.thrust_n", f)?,
-            ThrustSpec::Range(r) => {
-                if !(r.min.is_finite() && r.min >= 0.0) {
-                    return Err(OptimError::invalid(
-                        "optimise.thrust_n.min",
-                        r.min,
-                        "must be finite and >= 0",
-                    ));
-                }
-                positive("optimise.thrust_n.max", r.max)?;
-                if r.min > r.max {
-                    return Err(OptimError::invalid(
-                        "optimise.thrust_n.min",
-                        r.min,
-                        format!("must be <= optimise.thrust_n.max ({})", r.max),
-                    ));
-                }
-            }
-        }
-        positive("optimise.docking_radius_m", self.docking_radius_m)?;
-        for (key, v) in [
-            ("optimise.max_docking_speed_mps", self.max_docking_speed_mps),
-            ("optimise.max_peak_tension_n", self.max_peak_tension_n),
-            ("optimise.max_reel_speed_mps", self.max_reel_speed_mps),
-            ("optimise.max_reel_accel_mps2", self.max_reel_accel_mps2),
+        self.thrust_n.validate()?;
+        positive("docking_radius_m", self.docking_radius_m, "m")?;
+        for (key, v, unit) in [
+            ("max_docking_speed_mps", self.max_docking_speed_mps, "m/s"),
+            ("max_peak_tension_n", self.max_peak_tension_n, "N"),
+            ("max_reel_speed_mps", self.max_reel_speed_mps, "m/s"),
+            ("max_reel_accel_mps2", self.max_reel_accel_mps2, "m/s²"),
         ] {
             if let Some(v) = v {
-                positive(key, v)?;
+                positive(key, v, unit)?;
             }
         }
         if let Some(t) = self.settle_time_s {
-            if !(t.is_finite() && t >= 0.0) {
-                return Err(OptimError::invalid(
-                    "optimise.settle_time_s",
-                    t,
-                    "must be finite and >= 0",
-                ));
-            }
+            non_negative("settle_time_s", t, "s")?;
         }
         if !(self.thrust_tolerance_n.is_finite()
             && self.thrust_tolerance_n >= MIN_THRUST_TOLERANCE_N)
         {
             return Err(OptimError::invalid(
-                "optimise.thrust_tolerance_n",
-                self.thrust_tolerance_n,
+                "thrust_tolerance_n",
+                num(self.thrust_tolerance_n),
                 format!("must be finite and >= {MIN_THRUST_TOLERANCE_N} N"),
             ));
         }
-        if !(1..=MAX_THRESHOLD_CANDIDATES).contains(&self.threshold_candidates) {
-            return Err(OptimError::invalid(
-                "optimise.threshold_candidates",
-                self.threshold_candidates,
-                format!("must be in 1..={MAX_THRESHOLD_CANDIDATES}"),
-            ));
-        }
-        self.sim_settings().validate().map_err(|e| {
-            OptimError::from(match e {
-                SimError::InvalidParameter {
-                    field,
-                    value,
-                    requirement,
-                } if field == "docking_radius_m" || field == "length_floor_m" => {
-                    SimError::InvalidParameter {
-                        field: field.within("optimise"),
-                        value,
-                        requirement,
-                    }
-                }
-                other => other.within("optimise"),
-            })
-        })?;
+        count_in(
+            "threshold_candidates",
+            self.threshold_candidates,
+            1,
+            MAX_THRESHOLD_CANDIDATES,
+        )?;
+        // The simulation settings' fields are this section's own keys of the same names.
+        self.sim_settings().validate().map_err(OptimError::from)?;
         let d = &self.design;
-        if d.max_iterations == 0 {
-            return Err(OptimError::invalid(
-                "optimise.design.max_iterations",
-                0,
-                "must be >= 1",
-            ));
-        }
-        if d.starts == 0 {
-            return Err(OptimError::invalid(
-                "optimise.design.starts",
-                0,
-                "must be >= 1",
-            ));
-        }
-        if d.extra_harmonics > MAX_EXTRA_HARMONICS {
-            return Err(OptimError::invalid(
-                "optimise.design.extra_harmonics",
-                d.extra_harmonics,
-                format!("must be <= {MAX_EXTRA_HARMONICS}"),
-            ));
-        }
-        positive("optimise.design.tolerance_n", d.tolerance_n)?;
+        count_in("design.max_iterations", d.max_iterations, 1, usize::MAX)?;
+        count_in("design.starts", d.starts, 1, usize::MAX)?;
+        count_in(
+            "design.extra_harmonics",
+            d.extra_harmonics,
+            0,
+            MAX_EXTRA_HARMONICS,
+        )?;
+        positive("design.tolerance_n", d.tolerance_n, "N")?;
         let list = self.scenario_list(system);
         if list.is_empty() {
             return Err(OptimError::invalid(
-                "optimise.scenarios",
+                "scenarios",
                 "[]",
                 "must list at least one scenario",
             ));
         }
         for (i, sc) in list.iter().enumerate() {
-            let path = format!("optimise.scenarios[{i}]");
-            sc.validate(&path)?;
+            let path = FieldPath::root().key("scenarios").index(i);
+            sc.validate().map_err(|e| e.within(path.clone()))?;
             if let Some(j) = list[..i].iter().position(|o| o.name == sc.name) {
                 return Err(OptimError::invalid(
-                    format!("{path}.name"),
+                    path.key("name"),
                     format!("{:?}", sc.name),
-                    format!("must be unique (also optimise.scenarios[{j}].name)"),
+                    format!("must be unique (also scenarios[{j}].name)"),
                 ));
             }
         }
@@ -624,18 +557,62 @@ impl ElasticSettings {
     }
 }
 
-/// Errors about a law name it `optimise.law.…` (for the `optimise` section's own law).
-pub(crate) fn optimise_law_path(e: OptimError) -> OptimError {
-    match e {
-        OptimError::Sim(se) => {
-            let field = se.field();
-            if field.is_some_and(|f| f.starts_with(&FieldPath::parse("law"))) {
-                OptimError::Sim(se.within("optimise"))
-            } else {
-                OptimError::Sim(se)
-            }
+/// A viscoelastic capture problem, mirroring [`crate::Problem`]: the system and the
+/// `"model": "viscoelastic"` settings. Errors of the calls that take it name `system.…` and
+/// `settings.…` (a law passed separately: `law.…`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticProblem {
+    /// The two-body system; its `thrust_n` is the thrust [`ElasticProblem::evaluate`] uses.
+    pub system: SystemParams,
+    /// Scenarios, requirements, thrust range, integrator and design settings.
+    #[serde(default)]
+    pub settings: ElasticSettings,
+}
+
+impl ElasticProblem {
+    /// Table 1 with the default settings (the paper's cases (29), the paper's tension form).
+    pub fn table1() -> Self {
+        Self {
+            system: SystemParams::table1(),
+            settings: ElasticSettings::default(),
         }
-        other => other,
+    }
+
+    /// Validates the system (`system.…`) and the settings (`settings.…`).
+    ///
+    /// ```
+    /// let mut p = tether_optim::ElasticProblem::table1();
+    /// p.settings.docking_radius_m = 0.0;
+    /// let e = p.validate().unwrap_err();
+    /// assert_eq!(e.field().unwrap().to_string(), "settings.docking_radius_m");
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        self.system
+            .validate()
+            .map_err(|e| OptimError::from(e.within("system")))?;
+        self.settings
+            .validate(&self.system)
+            .map_err(|e| e.within("settings"))
+    }
+
+    /// The scenarios checked: the listed ones, or the paper's cases (29).
+    pub fn scenarios(&self) -> Vec<Scenario> {
+        self.settings.scenario_list(&self.system)
+    }
+
+    /// [`evaluate`] of `law` at `system.thrust_n`.
+    pub fn evaluate(&self, law: &LawSpec) -> Result<Vec<ScenarioOutcome>> {
+        evaluate_observed(self, law, &crate::Silent)
+    }
+}
+
+/// An error about the settings' own law (`law.…` from `tether-sim`) named `settings.law.…`.
+pub(crate) fn settings_law_path(e: OptimError) -> OptimError {
+    let law = FieldPath::root().key("law");
+    match e.field() {
+        Some(f) if f.starts_with(&law) => e.within("settings"),
+        _ => e,
     }
 }
 
@@ -646,6 +623,7 @@ pub const OUTPUT_STEP_S: f64 = 0.1;
 pub const REEL_LIMIT_REL_TOL: f64 = 1e-9;
 
 /// Which requirement of issue 4, item 5, a violation breaks.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Requirement {
@@ -868,13 +846,13 @@ pub(crate) fn run_job(
     let sys = job.scenario.system(&job.system);
     let init = job.scenario.initial_state();
     let law =
-        LengthLaw::build(job.law, &sys, &init).map_err(|e| job.scenario.remap(job.index, e))?;
+        LengthLaw::build(job.law, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
     let set = s.sim_settings();
     forms
         .iter()
         .map(|&form| {
             let run = simulate(&sys, form, &law, &init, &set)
-                .map_err(|e| job.scenario.remap(job.index, e))?;
+                .map_err(|e| job.scenario.sim_error(job.index, e))?;
             Ok(outcome(job.scenario, sys.thrust_n, form, &law, &run, s))
         })
         .collect()
@@ -1112,22 +1090,59 @@ pub(crate) fn evaluate_at(
         .collect()
 }
 
-/// Simulates `law` at `system.thrust_n` in every scenario × form of `s` (scenario-major, then
-/// the forms in the order written), in parallel with rayon and collected in input order, and
-/// checks the requirements of issue 4, item 5 on each run. The settings are validated first
-/// (errors name `optimise.…`); law errors keep the paths `tether-sim` gives them (`law.…`).
+/// Simulates `law` at `system.thrust_n` in every scenario × form of the problem
+/// (scenario-major, then the forms in the order written), in parallel with rayon and collected
+/// in input order, and checks the requirements of docs/elastic.md on each run. The problem is
+/// validated first (errors name `system.…` / `settings.…`; the law's `law.…`; a scenario's
+/// own field `settings.scenarios[i].…`).
 ///
-/// Each run uses [`ElasticSettings::sim_settings`]: it continues through collisions to docking
-/// (or the length floor), so a failing run reports every collision.
+/// `observer` hears of each finished scenario (all its forms) and may cancel between them
+/// ([`OptimError::Cancelled`]). Each run uses [`ElasticSettings::sim_settings`]: it continues
+/// through collisions to docking (or the length floor), so a failing run reports every
+/// collision.
+///
+/// ```
+/// use tether_optim::{evaluate, ElasticProblem, Silent};
+/// use tether_sim::LawSpec;
+/// let out = evaluate(&ElasticProblem::table1(), &LawSpec::paper_law8(), &Silent)?;
+/// assert_eq!(out.len(), 4); // cases (29) a–d under the paper's form
+/// # Ok::<(), tether_optim::OptimError>(())
+/// ```
 pub fn evaluate(
-    system: &SystemParams,
+    problem: &ElasticProblem,
     law: &LawSpec,
-    s: &ElasticSettings,
+    observer: &dyn crate::Observer,
 ) -> Result<Vec<ScenarioOutcome>> {
-    s.validate(system)?;
-    let scenarios = s.scenario_list(system);
-    let mut all = evaluate_at(system, law, s, &scenarios, &[system.thrust_n])?;
-    Ok(all.pop().unwrap_or_default())
+    evaluate_observed(problem, law, observer)
+}
+
+fn evaluate_observed(
+    problem: &ElasticProblem,
+    law: &LawSpec,
+    observer: &dyn crate::Observer,
+) -> Result<Vec<ScenarioOutcome>> {
+    problem.validate()?;
+    let s = &problem.settings;
+    let scenarios = problem.scenarios();
+    let forms = s.tension.list();
+    let counter = crate::progress::Counter::new(observer, scenarios.len() as u64);
+    let runs: Vec<Vec<ScenarioOutcome>> = scenarios
+        .par_iter()
+        .enumerate()
+        .map(|(i, sc)| {
+            counter.check()?;
+            let job = Job {
+                system: problem.system,
+                law,
+                index: i,
+                scenario: sc,
+            };
+            let r = run_job(&job, &forms, s);
+            counter.tick();
+            r
+        })
+        .collect::<Result<_>>()?;
+    Ok(runs.into_iter().flatten().collect())
 }
 
 #[cfg(test)]
@@ -1210,24 +1225,24 @@ mod tests {
         };
         check(
             &|s| s.objective = ElasticObjective::MinThrust,
-            "optimise.law: is required",
+            "law: is required",
         );
-        check(&|s| s.model = "rigid".into(), "optimise.model");
-        check(&|s| s.tension = Forms::Many(vec![]), "optimise.tension");
+        check(&|s| s.model = "rigid".into(), "model");
+        check(&|s| s.tension = Forms::Many(vec![]), "tension");
         check(
             &|s| s.tension = Forms::Many(vec![TensionForm::Paper, TensionForm::Paper]),
-            "optimise.tension[1]: is listed twice",
+            "tension[1]: is listed twice",
         );
-        check(&|s| s.docking_radius_m = 0.0, "optimise.docking_radius_m");
-        check(&|s| s.rtol = -1.0, "optimise.rtol");
-        check(&|s| s.settle_time_s = Some(-1.0), "optimise.settle_time_s");
+        check(&|s| s.docking_radius_m = 0.0, "docking_radius_m");
+        check(&|s| s.rtol = -1.0, "rtol");
+        check(&|s| s.settle_time_s = Some(-1.0), "settle_time_s");
         check(
             &|s| {
                 let mut v = Scenario::paper_cases(20.0);
                 v[1].damping_ns = Some(-3.0);
                 s.scenarios = Some(v);
             },
-            "optimise.scenarios[1].damping_ns: must be finite and >= 0, got -3",
+            "scenarios[1].damping_ns: must be finite and >= 0 N·s, got -3",
         );
         check(
             &|s| {
@@ -1235,11 +1250,11 @@ mod tests {
                 v[3].name = "a".into();
                 s.scenarios = Some(v);
             },
-            "optimise.scenarios[3].name: must be unique (also optimise.scenarios[0].name)",
+            "scenarios[3].name: must be unique (also scenarios[0].name)",
         );
         check(
             &|s| s.scenarios = Some(vec![]),
-            "optimise.scenarios: must list",
+            "scenarios: must list",
         );
     }
 }

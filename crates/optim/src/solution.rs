@@ -7,6 +7,7 @@ use serde::{Deserialize, Serialize};
 use tether_sim::LawSpec;
 
 /// How the optimisation ended.
+#[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
 pub enum Status {

@@ -45,7 +45,7 @@
 //!
 //! ```
 //! use tether_optim::scenario::{ElasticObjective, ElasticSettings, Forms};
-//! use tether_optim::{min_thrust, Status};
+//! use tether_optim::{min_thrust, ElasticProblem, Status};
 //! use tether_sim::{LawSpec, SystemParams};
 //! let s = ElasticSettings {
 //!     objective: ElasticObjective::MinThrust,
@@ -53,7 +53,8 @@
 //!     tension: Forms::both(),
 //!     ..ElasticSettings::default()
 //! };
-//! let th = min_thrust(&SystemParams::table1(), &LawSpec::paper_law8(), &s, &tether_optim::Silent)?;
+//! let problem = ElasticProblem { system: SystemParams::table1(), settings: s };
+//! let th = min_thrust(&problem, &LawSpec::paper_law8(), &tether_optim::Silent)?;
 //! assert_eq!(th.status, Status::Optimal);
 //! let (f, below) = (th.thrust_n.unwrap(), th.failing_below_n.unwrap());
 //! assert!(f - below <= 0.5 && th.scenarios.iter().all(|o| o.ok));
@@ -64,7 +65,9 @@
 use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
 use crate::progress::Observer;
-use crate::scenario::{evaluate_at, first_violation, ElasticSettings, Scenario, ScenarioOutcome};
+use crate::scenario::{
+    evaluate_at, first_violation, ElasticProblem, ElasticSettings, Scenario, ScenarioOutcome,
+};
 use crate::solution::Status;
 use serde::{Deserialize, Serialize};
 use tether_sim::{LawSpec, SystemParams};
@@ -155,23 +158,18 @@ fn describe_failure(outs: &[ScenarioOutcome]) -> String {
 /// reference tension depends on it). `observer` hears of each bisection round (done of the
 /// rounds the tolerance needs) and may cancel between rounds ([`OptimError::Cancelled`]).
 ///
-/// Errors: invalid settings (`optimise.…`), a law that cannot be built (`law.…`, or
-/// `optimise.law.…` when `law` is `s.law`), a run that fails to integrate. A range in which
-/// nothing passes is not an error: status `infeasible`.
+/// Errors: an invalid problem (`system.…`, `settings.…`), a law that cannot be built
+/// (`law.…`: `law` is this call's own argument, even when it equals `settings.law`), a run
+/// that fails to integrate. A range in which nothing passes is not an error: status
+/// `infeasible`.
 pub fn min_thrust(
-    system: &SystemParams,
+    problem: &ElasticProblem,
     law: &LawSpec,
-    s: &ElasticSettings,
     observer: &dyn Observer,
 ) -> Result<Threshold> {
-    s.validate(system)?;
-    let scenarios = s.scenario_list(system);
-    let r = threshold_of(system, law, s, &scenarios, observer);
-    if s.law.as_ref() == Some(law) {
-        r.map_err(crate::scenario::optimise_law_path)
-    } else {
-        r
-    }
+    problem.validate()?;
+    let scenarios = problem.scenarios();
+    threshold_of(&problem.system, law, &problem.settings, &scenarios, observer)
 }
 
 /// [`min_thrust`] for a given law and scenario list (settings already validated).

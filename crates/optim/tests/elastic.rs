@@ -7,8 +7,15 @@ use approx::assert_relative_eq;
 use tether_optim::scenario::{
     evaluate, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
 };
-use tether_optim::{design, min_thrust, OptimError, Silent, Status};
+use tether_optim::{design, min_thrust, ElasticProblem, Observer, OptimError, Silent, Status};
 use tether_sim::{LawSpec, SystemParams, TensionForm};
+
+fn ep(system: &SystemParams, settings: &ElasticSettings) -> ElasticProblem {
+    ElasticProblem {
+        system: *system,
+        settings: settings.clone(),
+    }
+}
 
 fn threshold_settings() -> ElasticSettings {
     ElasticSettings {
@@ -40,7 +47,7 @@ fn in_pool<T: Send>(threads: usize, f: impl FnOnce() -> T + Send) -> T {
 fn threshold_of_law8_is_a_threshold() {
     let p = SystemParams::table1();
     let s = threshold_settings();
-    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap();
+    let th = min_thrust(&ep(&p, &s), &LawSpec::paper_law8(), &Silent).unwrap();
     assert_eq!(th.status, Status::Optimal, "{:?}", th.message);
     let f = th.thrust_n.unwrap();
     let below = th.failing_below_n.unwrap();
@@ -57,10 +64,10 @@ fn threshold_of_law8_is_a_threshold() {
         .iter()
         .all(|o| o.violations[0].requirement == Requirement::NoCollision && o.scenario == "d"));
     // Independently re-simulated with `evaluate` at both thrusts: the same verdicts.
-    let at = evaluate(&p.with_thrust(f), &LawSpec::paper_law8(), &s).unwrap();
+    let at = evaluate(&ep(&p.with_thrust(f), &s), &LawSpec::paper_law8(), &Silent).unwrap();
     assert!(at.iter().all(|o| o.ok));
     assert_eq!(at, th.scenarios);
-    let under = evaluate(&p.with_thrust(below), &LawSpec::paper_law8(), &s).unwrap();
+    let under = evaluate(&ep(&p.with_thrust(below), &s), &LawSpec::paper_law8(), &Silent).unwrap();
     assert!(under.iter().any(|o| !o.ok && o.collisions > 0));
     // The paper (Fig. 5): 150 N suffices for case d under its form. The paper-form threshold
     // alone must then be at most 150 N, and below the two-form one (no_compression cannot
@@ -69,7 +76,7 @@ fn threshold_of_law8_is_a_threshold() {
         tension: Forms::One(TensionForm::Paper),
         ..s.clone()
     };
-    let tp = min_thrust(&p, &LawSpec::paper_law8(), &paper_only, &Silent).unwrap();
+    let tp = min_thrust(&ep(&p, &paper_only), &LawSpec::paper_law8(), &Silent).unwrap();
     let fp = tp.thrust_n.unwrap();
     assert!(fp <= 150.0 && fp < f, "paper form {fp} N, both forms {f} N");
     // Threshold bookkeeping: every listed thrust was simulated once, in rounds.
@@ -87,7 +94,7 @@ fn fixed_thrust_and_infeasible_range() {
         min: 50.0,
         max: 120.0,
     });
-    let th = min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap();
+    let th = min_thrust(&ep(&p, &s), &LawSpec::paper_law8(), &Silent).unwrap();
     assert_eq!(th.status, Status::Infeasible);
     let m = th.message.unwrap();
     assert!(
@@ -103,23 +110,23 @@ fn results_do_not_depend_on_the_thread_count() {
     let p = SystemParams::table1();
     let s = coarse(threshold_settings());
     let one = in_pool(1, || {
-        min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap()
+        min_thrust(&ep(&p, &s), &LawSpec::paper_law8(), &Silent).unwrap()
     });
     let two = in_pool(2, || {
-        min_thrust(&p, &LawSpec::paper_law8(), &s, &Silent).unwrap()
+        min_thrust(&ep(&p, &s), &LawSpec::paper_law8(), &Silent).unwrap()
     });
     // Determinism, not accuracy: the same runs in the same order give bit-identical results.
     assert_eq!(one, two);
     let d = quick_design();
-    let one = in_pool(1, || design(&p, &d, &Silent).unwrap());
-    let two = in_pool(2, || design(&p, &d, &Silent).unwrap());
+    let one = in_pool(1, || design(&ep(&p, &d), &Silent).unwrap());
+    let two = in_pool(2, || design(&ep(&p, &d), &Silent).unwrap());
     assert_eq!(one, two);
 }
 
 #[test]
 fn invalid_scenarios_name_the_field() {
     let p = SystemParams::table1();
-    let field = |s: &ElasticSettings| match min_thrust(&p, &LawSpec::paper_law8(), s, &Silent)
+    let field = |s: &ElasticSettings| match min_thrust(&ep(&p, s), &LawSpec::paper_law8(), &Silent)
         .unwrap_err()
     {
         OptimError::InvalidSetting { field, .. } => field.to_string(),
@@ -130,15 +137,15 @@ fn invalid_scenarios_name_the_field() {
     let mut sc = Scenario::paper_cases(20.0);
     sc[2].tug_position_m = -1.0;
     s.scenarios = Some(sc.clone());
-    assert_eq!(field(&s), "optimise.scenarios[2].tug_position_m");
+    assert_eq!(field(&s), "settings.scenarios[2].tug_position_m");
     sc[2].tug_position_m = 23.0;
     sc[1].tug_mass_kg = Some(0.0);
     s.scenarios = Some(sc.clone());
-    assert_eq!(field(&s), "optimise.scenarios[1].tug_mass_kg");
+    assert_eq!(field(&s), "settings.scenarios[1].tug_mass_kg");
     sc[1].tug_mass_kg = None;
     sc[0].debris_velocity_mps = f64::NAN;
     s.scenarios = Some(sc);
-    assert_eq!(field(&s), "optimise.scenarios[0].debris_velocity_mps");
+    assert_eq!(field(&s), "settings.scenarios[0].debris_velocity_mps");
     // A bad key in JSON is a parse error naming it; a law that cannot be built names the law.
     let e = serde_json::from_str::<ElasticSettings>(
         r#"{"scenarios": [{"name": "a", "tug_position_m": 20, "tug_speed": 1}]}"#,
@@ -151,8 +158,14 @@ fn invalid_scenarios_name_the_field() {
         coefficients: vec![0.5],
     };
     s.law = Some(bad.clone());
-    let e = min_thrust(&p, &bad, &s, &Silent).unwrap_err().to_string();
-    assert!(e.starts_with("optimise.law.coefficients"), "{e}");
+    let e = min_thrust(&ep(&p, &s), &bad, &Silent).unwrap_err().to_string();
+    // The law is the call's own argument: `law.…` (the caller knows where it wrote it).
+    assert!(e.starts_with("law.coefficients"), "{e}");
+    // The settings' starting law of a design is `settings.law.…`.
+    let mut s = quick_design();
+    s.law = Some(bad);
+    let e = design(&ep(&p, &s), &Silent).unwrap_err().to_string();
+    assert!(e.starts_with("settings.law.coefficients"), "{e}");
 }
 
 /// A small design problem: two scenarios (the slack and the most stretched capture), both
@@ -180,7 +193,7 @@ fn quick_design() -> ElasticSettings {
 fn a_design_passes_its_own_evaluation() {
     let p = SystemParams::table1();
     let s = quick_design();
-    let d = design(&p, &s, &Silent).unwrap();
+    let d = design(&ep(&p, &s), &Silent).unwrap();
     assert!(
         matches!(d.status, Status::Optimal | Status::NotConverged),
         "{:?}",
@@ -196,7 +209,7 @@ fn a_design_passes_its_own_evaluation() {
         law.feedforward_options().unwrap().max_reel_speed_mps,
         Some(1.0)
     );
-    let out = evaluate(&p.with_thrust(f), &law, &s).unwrap();
+    let out = evaluate(&ep(&p.with_thrust(f), &s), &law, &Silent).unwrap();
     assert!(out.iter().all(|o| o.ok), "{out:#?}");
     assert_eq!(out, d.scenarios);
     // The winch limit holds on the commanded length, and the reported peak is the largest.
@@ -206,4 +219,41 @@ fn a_design_passes_its_own_evaluation() {
     }
     let peak = out.iter().map(|o| o.peak_tension_n).fold(0.0, f64::max);
     assert_relative_eq!(d.peak_tension_n.unwrap(), peak, max_relative = 1e-15);
+}
+
+/// Counts progress reports and cancels after `after` of them.
+struct CancelAfter {
+    after: u64,
+    seen: std::sync::atomic::AtomicU64,
+}
+
+impl Observer for CancelAfter {
+    fn progress(&self, done: u64, total: u64) {
+        assert!(done <= total);
+        self.seen.fetch_max(done, std::sync::atomic::Ordering::SeqCst);
+    }
+    fn cancelled(&self) -> bool {
+        self.seen.load(std::sync::atomic::Ordering::SeqCst) >= self.after
+    }
+}
+
+#[test]
+fn evaluate_ticks_per_scenario_and_cancels() {
+    let p = ep(&SystemParams::table1(), &coarse(ElasticSettings::default()));
+    let all = CancelAfter {
+        after: u64::MAX,
+        seen: 0.into(),
+    };
+    let out = evaluate(&p, &LawSpec::paper_law8(), &all).unwrap();
+    assert_eq!(out.len(), 4);
+    assert_eq!(all.seen.load(std::sync::atomic::Ordering::SeqCst), 4);
+    assert_eq!(out, p.evaluate(&LawSpec::paper_law8()).unwrap());
+    let stop = CancelAfter {
+        after: 0,
+        seen: 0.into(),
+    };
+    assert_eq!(
+        evaluate(&p, &LawSpec::paper_law8(), &stop),
+        Err(OptimError::Cancelled)
+    );
 }
