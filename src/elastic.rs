@@ -4,7 +4,7 @@
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Value};
-use tether_optim::scenario::{first_violation, ElasticObjective, ElasticProblem, ElasticSettings};
+use tether_optim::{first_violation, ElasticObjective, ElasticProblem, ElasticSettings};
 
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams};
 

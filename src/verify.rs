@@ -3,7 +3,7 @@
 
 use serde::Deserialize;
 use serde_json::{json, Value};
-use tether_optim::scenario::ElasticSettings;
+use tether_optim::ElasticSettings;
 use tether_optim::{OptimiseSettings, Requirements};
 use tether_sim::{LawSpec, SystemParams};
 

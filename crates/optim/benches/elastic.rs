@@ -8,7 +8,7 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
-use tether_optim::scenario::{ElasticObjective, ElasticSettings, Forms};
+use tether_optim::{ElasticObjective, ElasticSettings, Forms};
 use tether_optim::{design, min_thrust, ElasticProblem, Silent};
 use tether_sim::{LawSpec, SystemParams};
 

@@ -4,7 +4,7 @@
 //!
 //! `cargo run --release -p tether-optim --example sweep`
 
-use tether_optim::{bound, solve, Family, Problem, Status, ThrustSpec};
+use tether_optim::{peak_lower_bound_range, solve, Family, Problem, Status, ThrustSpec};
 use tether_sim::{LawSpec, Rigid, SeriesLaw, SystemParams};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
@@ -38,14 +38,14 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
 
     println!("\nAcceptance figures (Table 1, T_min = 0 unless stated):");
     let t1 = SystemParams::table1();
-    let b = bound::peak_lower_bound_fixed(&t1, 100.0, 0.0).ok_or("no bound")?;
+    let b = tether_optim::peak_lower_bound_fixed(&t1, 100.0, 0.0).ok_or("no bound")?;
     println!("  bound at F = 100 N:            {:.4} N", b.peak_tension_n);
-    let b = bound::peak_lower_bound_range(&t1, 0.0, 500.0, 0.0).ok_or("no bound")?;
+    let b = peak_lower_bound_range(&t1, 0.0, 500.0, 0.0).ok_or("no bound")?;
     println!(
         "  bound, F free:                 {:.4} N at F = {:.4} N",
         b.peak_tension_n, b.thrust_n
     );
-    let o = bound::odd_cosine_peak_limit(&t1, 100.0, 0.0).ok_or("no bound")?;
+    let o = tether_optim::odd_cosine_peak_limit(&t1, 100.0, 0.0).ok_or("no bound")?;
     println!("  odd-cosine limit at F = 100 N: {:.4} N", o.peak_tension_n);
     let law8 = SeriesLaw::new(&LawSpec::paper_law8(), 20.0, 50.0)?;
     println!(

@@ -32,7 +32,7 @@ fn a2_and_c(p: &SystemParams, thrust_n: f64, min_tension_n: f64) -> (f64, f64) {
 ///
 /// ```
 /// let p = tether_sim::SystemParams::table1();
-/// let b = tether_optim::bound::peak_lower_bound_fixed(&p, 100.0, 0.0).unwrap();
+/// let b = tether_optim::peak_lower_bound_fixed(&p, 100.0, 0.0).unwrap();
 /// approx::assert_relative_eq!(b.peak_tension_n, 79.03, max_relative = 1e-4);
 /// ```
 pub fn peak_lower_bound_fixed(
@@ -67,7 +67,7 @@ pub fn least_thrust_any_law(p: &SystemParams, min_tension_n: f64) -> f64 {
 ///
 /// ```
 /// let p = tether_sim::SystemParams::table1();
-/// let b = tether_optim::bound::peak_lower_bound_range(&p, 0.0, 500.0, 0.0).unwrap();
+/// let b = tether_optim::peak_lower_bound_range(&p, 0.0, 500.0, 0.0).unwrap();
 /// approx::assert_relative_eq!(b.peak_tension_n, 33.61, max_relative = 1e-3);
 /// approx::assert_relative_eq!(b.thrust_n, 24.19, max_relative = 1e-3);
 /// ```

@@ -450,41 +450,37 @@ mod tests {
     use std::f64::consts::PI;
     use tether_sim::chebyshev::eval_t;
 
-    /// Deterministic LCG in [-1, 1).
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6_364_136_223_846_793_005)
-                .wrapping_add(1_442_695_040_888_963_407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-    }
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig {
+            cases: 60,
+            ..proptest::prelude::ProptestConfig::default()
+        })]
 
-    #[test]
-    fn adaptive_bounds_bracket_dense_extrema() {
-        let mut rng = Lcg(11);
-        for trial in 0..60 {
-            let len = 2 + trial % 30;
-            let c: Vec<f64> = (0..len)
-                .map(|k| rng.next() / (1.0 + k as f64).powf((trial % 3) as f64))
+        /// The adaptive bounds are sound (below the exact minimum, above the exact maximum,
+        /// and a dense sweep never leaves them) and as close as asked, for random series of
+        /// 2–31 coefficients decaying like k^−decay.
+        #[test]
+        fn adaptive_bounds_bracket_dense_extrema(
+            raw in proptest::collection::vec(-1.0..1.0f64, 2..32),
+            decay in 0u32..3,
+        ) {
+            let c: Vec<f64> = raw
+                .iter()
+                .enumerate()
+                .map(|(k, v)| v / (1.0 + k as f64).powi(decay as i32))
                 .collect();
             let (lo, hi) = chebyshev::extrema(&c);
             for target_gap in [1e-2, 1e-5, 1e-8] {
                 let a = adaptive(&c, 1.0, lo.value - target_gap);
                 let b = adaptive(&c, -1.0, -(hi.value + target_gap));
-                // Sound: below the exact minimum / above the exact maximum ...
-                assert!(a.bound <= lo.value, "{trial}: {} > {}", a.bound, lo.value);
-                assert!(b.bound >= hi.value, "{trial}: {} < {}", b.bound, hi.value);
-                // ... and as close as asked (the target is met unless the depth cap binds).
+                proptest::prop_assert!(a.bound <= lo.value, "{} > {}", a.bound, lo.value);
+                proptest::prop_assert!(b.bound >= hi.value, "{} < {}", b.bound, hi.value);
                 if a.cells < MAX_CERT_INTERVALS {
-                    assert!(a.bound >= lo.value - target_gap - 1e-12, "{trial}");
+                    proptest::prop_assert!(a.bound >= lo.value - target_gap - 1e-12);
                 }
-                // A dense sweep never goes below the bound.
                 for i in 0..=2000 {
                     let v = eval_t(&c, (PI * i as f64 / 2000.0).cos());
-                    assert!(v >= a.bound && v <= b.bound);
+                    proptest::prop_assert!(v >= a.bound && v <= b.bound);
                 }
             }
         }

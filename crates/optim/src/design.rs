@@ -59,7 +59,7 @@
 //! between step ends may be slightly underestimated.
 //!
 //! ```
-//! use tether_optim::scenario::{ElasticSettings, Forms, Scenario};
+//! use tether_optim::{ElasticSettings, Forms, Scenario};
 //! use tether_optim::{design, ElasticProblem, Status};
 //! use tether_sim::SystemParams;
 //! let mut s = ElasticSettings {
@@ -588,21 +588,12 @@ fn solve_step(
         b.push(radius[i].min(x[i] - lo).max(0.0));
     }
     let m = b.len();
-    let mut colptr = vec![0usize];
-    let mut rowval = Vec::new();
-    let mut nzval = Vec::new();
-    for col in 0..nv {
-        for (r, row) in a.iter().enumerate() {
-            for &(c, v) in row {
-                if c == col && v != 0.0 && v.is_finite() {
-                    rowval.push(r);
-                    nzval.push(v);
-                }
-            }
-        }
-        colptr.push(rowval.len());
+    let mut trip = crate::sparse::Triplets::with_capacity(a.iter().map(Vec::len).sum());
+    for row in a {
+        // A non-finite sensitivity (a failed finite difference) carries no information.
+        trip.push_row(row.into_iter().filter(|(_, v)| v.is_finite()));
     }
-    let am = CscMatrix::new(m, nv, colptr, rowval, nzval);
+    let am = trip.csc(nv);
     let pm = CscMatrix::<f64>::zeros((nv, nv));
     let cones: Vec<SupportedConeT<f64>> = vec![NonnegativeConeT(m)];
     let settings = DefaultSettingsBuilder::default()

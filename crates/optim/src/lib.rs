@@ -1,46 +1,62 @@
 //! `tether-optim`: certified optimal tether length laws and thrust for the rigid tether of
 //! Aslanov & Pikalov §II — sampled LPs solved by Clarabel, an exchange of the exact violators,
-//! a rigorous certificate, the physical lower bound, Pareto fronts and a verifier.
+//! a rigorous certificate, the physical lower bound, Pareto fronts and a verifier — and, for the
+//! viscoelastic tether, capture scenarios: evaluation, thrust threshold and feedforward design.
+//!
+//! Every error names its field relative to the input of the call that reported it
+//! ([`OptimError::field`]); a caller that nested that input in a larger document extends the
+//! path with [`OptimError::within`].
 //!
 //! ```
 //! use tether_optim::{solve, Problem, Status};
 //! let s = solve(&Problem::table1())?; // cosine, 12 terms, F free in [0, 500] N, T_min 1 N
 //! assert_eq!(s.status, Status::Optimal);
-//! assert!(s.gap_to_bound_percent.unwrap() < 5.0);
+//! let law = s.optimal().expect("certified");
+//! assert!(law.gap_to_bound_percent < 5.0 && law.certificate.certified);
 //! # Ok::<(), tether_optim::OptimError>(())
 //! ```
 
 mod basis;
-pub mod bound;
-pub mod certificate;
-pub mod error;
+mod bound;
+mod certificate;
+mod design;
+mod error;
+mod exact;
 mod lp;
-pub mod pareto;
-pub mod problem;
+mod pareto;
+mod polish;
+mod problem;
 mod progress;
-pub mod series;
-pub mod solution;
-pub mod solve;
+mod scenario;
+mod series;
+mod solution;
+mod solve;
+mod sparse;
+mod threshold;
 mod validate;
-pub mod verify;
+mod verify;
 
-pub use bound::PeakBound;
-pub use certificate::{BoundCheck, Certificate, Side};
-pub use error::{OptimError, Result};
-pub use pareto::pareto;
-pub use problem::{Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec};
-pub use progress::{Observer, Silent, Tracker};
-pub use solution::{Solution, Status};
-pub use solve::{solve, solve_on_grid};
-pub use verify::{verify, Check, Requirements, Verification};
-
-// Viscoelastic capture scenarios (issue 4): evaluation, thrust threshold, feedforward design.
-pub mod design;
-pub mod scenario;
-pub mod threshold;
-pub use design::{design, Design};
-pub use scenario::{
-    evaluate, first_violation, ElasticObjective, ElasticProblem, ElasticSettings, Forms,
-    Requirement, Scenario, ScenarioOutcome, Violation,
+pub use bound::{
+    least_thrust_any_law, odd_cosine_peak_limit, peak_lower_bound_fixed, peak_lower_bound_range,
+    PeakBound,
 };
-pub use threshold::{min_thrust, Threshold};
+pub use certificate::{BoundCheck, Certificate, Side, MAX_CERT_INTERVALS};
+pub use design::{design, Design, DesignIteration};
+pub use error::{OptimError, Result};
+pub use pareto::{pareto, START_FRACTION};
+pub use problem::{
+    Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec, MAX_FORCE_N,
+    MAX_LP_SIZE, MAX_REEL_ACCEL_MPS2, MAX_REEL_SPEED_MPS, MAX_SAMPLES, MAX_TERMS,
+};
+pub use progress::{Observer, Silent, Tracker};
+pub use scenario::{
+    evaluate, first_violation, reel_extrema, DesignSettings, ElasticObjective, ElasticProblem,
+    ElasticSettings, Forms, ReelExtrema, Requirement, Scenario, ScenarioOutcome, Violation,
+    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
+    REEL_LIMIT_REL_TOL,
+};
+pub use solution::{Optimal, Solution, Status};
+pub use exact::TIGHTENING_REL;
+pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};
+pub use threshold::{min_thrust, NonMonotone, TestedThrust, Threshold};
+pub use verify::{verify, Check, Requirements, Verification};

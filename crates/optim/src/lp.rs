@@ -5,6 +5,7 @@
 use crate::basis::{Basis, Scales};
 use crate::error::{OptimError, Result};
 use crate::series::{t_values, u_values};
+use crate::sparse::Triplets;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
     DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
@@ -214,22 +215,11 @@ impl Rows {
     }
 
     fn csc(&self) -> CscMatrix<f64> {
-        let (m, n) = (self.len(), self.n);
-        let mut colptr = Vec::with_capacity(n + 1);
-        let mut rowval = Vec::with_capacity(self.a.len());
-        let mut nzval = Vec::with_capacity(self.a.len());
-        colptr.push(0);
-        for j in 0..n {
-            for i in 0..m {
-                let v = self.a[i * n + j];
-                if v != 0.0 {
-                    rowval.push(i);
-                    nzval.push(v);
-                }
-            }
-            colptr.push(rowval.len());
+        let mut t = Triplets::with_capacity(self.a.len());
+        for row in self.a.chunks(self.n.max(1)) {
+            t.push_row(row.iter().copied().enumerate());
         }
-        CscMatrix::new(m, n, colptr, rowval, nzval)
+        t.csc(self.n)
     }
 }
 

@@ -7,7 +7,8 @@ use crate::error::{OptimError, Result};
 use crate::problem::{Objective, Problem, ThrustSpec};
 use crate::progress::{Counter, Observer};
 use crate::solution::{Solution, Status};
-use crate::solve::{least_thrust, solve, Counters, Ctx};
+use crate::exact::{Counters, Ctx};
+use crate::solve::{least_thrust, solve};
 use rayon::prelude::*;
 
 /// Where the front starts: this fraction of (F* − F_least) above the least thrust F_least

@@ -34,7 +34,7 @@ pub(crate) fn u_values(x: f64, n: usize) -> Vec<f64> {
 /// Identity (from `sin((n+1)θ) = sin θ · (2 Σ' cos jθ)` summed over `j ≡ n (mod 2)`):
 /// `U_n = 2 Σ_{j ≤ n, j ≡ n (mod 2)} T_j − [n even]·T_0`, e.g. `U_2 = T_0 + 2T_2`, `U_3 = 2T_1 + 2T_3`.
 /// The result has the same length as `d`.
-pub fn u_to_t(d: &[f64]) -> Vec<f64> {
+pub(crate) fn u_to_t(d: &[f64]) -> Vec<f64> {
     let n = d.len();
     let mut c = vec![0.0; n];
     // Suffix sums over indices of equal parity: c_j = 2 Σ_{n ≥ j, n ≡ j} d_n.
@@ -51,7 +51,7 @@ pub fn u_to_t(d: &[f64]) -> Vec<f64> {
 }
 
 /// Product of two Chebyshev-T series: `T_i T_j = (T_{i+j} + T_{|i−j|}) / 2`.
-pub fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
+pub(crate) fn multiply(a: &[f64], b: &[f64]) -> Vec<f64> {
     if a.is_empty() || b.is_empty() {
         return Vec::new();
     }

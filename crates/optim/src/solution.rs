@@ -62,7 +62,72 @@ pub struct Solution {
     pub newton_steps: usize,
 }
 
+/// A certified optimal answer with plain fields: what [`Solution::optimal`] gives when the
+/// status is `optimal` and the solve was certified.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Optimal {
+    /// The optimal law (feeds back into `tether_sim` and [`crate::verify`]).
+    pub law: LawSpec,
+    /// Thrust F (N).
+    pub thrust_n: f64,
+    /// Exact max_t T (N).
+    pub peak_tension_n: f64,
+    /// Its time (s).
+    pub peak_tension_time_s: f64,
+    /// Exact min_t T (N).
+    pub min_tension_n: f64,
+    /// Its time (s).
+    pub min_tension_time_s: f64,
+    /// Work of the tension (J).
+    pub work_j: f64,
+    /// 100·(peak − bound)/bound against the physical limit (`NaN` if no bound applies).
+    pub gap_to_bound_percent: f64,
+    /// The certificate (it passed).
+    pub certificate: Certificate,
+}
+
 impl Solution {
+    /// The certified optimum with plain fields, or this solution back when it is not one
+    /// (status not `optimal`, or no passing certificate, e.g. [`crate::solve_on_grid`]).
+    ///
+    /// ```
+    /// let s = tether_optim::solve(&tether_optim::Problem::table1())?;
+    /// let o = s.optimal().expect("Table 1 solves");
+    /// assert!(o.peak_tension_n >= o.min_tension_n && o.certificate.certified);
+    /// # Ok::<(), tether_optim::OptimError>(())
+    /// ```
+    pub fn optimal(self) -> Result<Optimal, Solution> {
+        let certified = self.certificate.as_ref().is_some_and(|c| c.certified);
+        if self.status != Status::Optimal || !certified {
+            return Err(self);
+        }
+        match (
+            self.law.clone(),
+            self.thrust_n,
+            self.peak_tension_n,
+            self.peak_tension_time_s,
+            self.min_tension_n,
+            self.min_tension_time_s,
+            self.work_j,
+            self.certificate.clone(),
+        ) {
+            (Some(law), Some(f), Some(pk), Some(pt), Some(mn), Some(mt), Some(w), Some(c)) => {
+                Ok(Optimal {
+                    law,
+                    thrust_n: f,
+                    peak_tension_n: pk,
+                    peak_tension_time_s: pt,
+                    min_tension_n: mn,
+                    min_tension_time_s: mt,
+                    work_j: w,
+                    gap_to_bound_percent: self.gap_to_bound_percent.unwrap_or(f64::NAN),
+                    certificate: c,
+                })
+            }
+            _ => Err(self),
+        }
+    }
+
     /// An answer with no law.
     pub(crate) fn empty(status: Status, message: String) -> Self {
         Self {

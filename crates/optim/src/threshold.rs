@@ -44,7 +44,7 @@
 //! closest approach d_s − v_s² m1/(2F)).
 //!
 //! ```
-//! use tether_optim::scenario::{ElasticObjective, ElasticSettings, Forms};
+//! use tether_optim::{ElasticObjective, ElasticSettings, Forms};
 //! use tether_optim::{min_thrust, ElasticProblem, Status};
 //! use tether_sim::{LawSpec, SystemParams};
 //! let s = ElasticSettings {

@@ -4,6 +4,7 @@
 
 use crate::basis::Scales;
 use crate::error::{OptimError, Result};
+use crate::validate::{finite, positive};
 use crate::series::{multiply, u_to_t};
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev::{self, eval_t};
@@ -32,6 +33,29 @@ impl Default for Requirements {
             reel_in_only: false,
             max_reel_speed_mps: None,
             max_reel_accel_mps2: None,
+        }
+    }
+}
+
+/// What a solve was asked to meet, to verify its answer with: the same T_min, reel-in and
+/// reel limits (the verifier's check is T > T_min; the certified solve meets T ≥ T_min + δ).
+///
+/// ```
+/// use tether_optim::{solve, verify, Problem, Requirements};
+/// let p = Problem::table1();
+/// let s = solve(&p)?;
+/// let system = p.system.with_thrust(s.thrust_n.unwrap());
+/// let v = verify(&system, s.law.as_ref().unwrap(), &Requirements::from(&p.settings))?;
+/// assert!(v.ok);
+/// # Ok::<(), tether_optim::OptimError>(())
+/// ```
+impl From<&crate::problem::OptimiseSettings> for Requirements {
+    fn from(s: &crate::problem::OptimiseSettings) -> Self {
+        Self {
+            min_tension_n: s.min_tension_n,
+            reel_in_only: s.reel_in_only,
+            max_reel_speed_mps: s.max_reel_speed_mps,
+            max_reel_accel_mps2: s.max_reel_accel_mps2,
         }
     }
 }
@@ -107,21 +131,13 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     system
         .validate()
         .map_err(|e| OptimError::from(e.within("system")))?;
-    if !(req.min_tension_n.is_finite()) {
-        return Err(OptimError::invalid(
-            "requirements.min_tension_n",
-            req.min_tension_n,
-            "must be finite",
-        ));
-    }
-    for (f, v) in [
-        ("requirements.max_reel_speed_mps", req.max_reel_speed_mps),
-        ("requirements.max_reel_accel_mps2", req.max_reel_accel_mps2),
+    finite("requirements.min_tension_n", req.min_tension_n, "N")?;
+    for (f, v, unit) in [
+        ("requirements.max_reel_speed_mps", req.max_reel_speed_mps, "m/s"),
+        ("requirements.max_reel_accel_mps2", req.max_reel_accel_mps2, "m/s²"),
     ] {
         if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(OptimError::invalid(f, v, "must be finite and > 0"));
-            }
+            positive(f, v, unit)?;
         }
     }
     // Coefficient count and finiteness are input errors; a boundary-condition miss is a

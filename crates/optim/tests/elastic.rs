@@ -4,7 +4,7 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use approx::assert_relative_eq;
-use tether_optim::scenario::{
+use tether_optim::{
     evaluate, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
 };
 use tether_optim::{design, min_thrust, ElasticProblem, Observer, OptimError, Silent, Status};

@@ -17,7 +17,7 @@ fn thrust_max_below_family_need() {
     let least = s.least_thrust_n.unwrap();
     assert!(least > 14.0);
     // Measured: 15.17 N (the physical minimum for any law is 13.54 N).
-    assert!(least > tether_optim::bound::least_thrust_any_law(&p.system, 1.0));
+    assert!(least > tether_optim::least_thrust_any_law(&p.system, 1.0));
     assert!(
         msg.starts_with("infeasible: thrust max 14 N is below the")
             && msg.contains(&format!(
@@ -82,4 +82,55 @@ fn invalid_settings_name_the_field() {
     p.system.tug_mass_kg = -1.0;
     let e = solve(&p).unwrap_err();
     assert_eq!(e.to_string(), "system.tug_mass_kg: must be > 0, got -1");
+}
+
+#[test]
+fn the_largest_accepted_terms_solve() {
+    // Every accepted `terms` must work: the two largest (they ended in Clarabel's
+    // NumericalError before the LP's columns were scaled by 1/k²).
+    for terms in [tether_optim::MAX_TERMS - 1, tether_optim::MAX_TERMS] {
+        let mut p = Problem::table1();
+        p.settings.terms = terms;
+        let s = solve(&p).unwrap();
+        assert_eq!(s.status, Status::Optimal, "{terms}: {:?}", s.message);
+        assert!(s.certificate.unwrap().certified);
+        // Within 0.1 % of the physical limit 33.61 N (34.61 N with T_min = 1 N).
+        assert!(s.gap_to_bound_percent.unwrap() < 0.1, "{terms}");
+    }
+    let mut p = Problem::table1();
+    p.settings.terms = tether_optim::MAX_TERMS + 1;
+    assert_eq!(field(solve(&p).unwrap_err()), "settings.terms");
+}
+
+#[test]
+fn absurd_limits_and_lp_sizes_are_rejected_up_front() {
+    let mut p = Problem::table1();
+    p.settings.max_reel_speed_mps = Some(1e300);
+    let e = solve(&p).unwrap_err();
+    assert_eq!(field(e.clone()), "settings.max_reel_speed_mps");
+    assert!(e.to_string().contains("got 1e300"), "{e}");
+    let mut p = Problem::table1();
+    p.settings.max_reel_accel_mps2 = Some(1e300);
+    assert_eq!(field(solve(&p).unwrap_err()), "settings.max_reel_accel_mps2");
+    // The largest accepted limit gives a finite certificate.
+    let mut p = Problem::table1();
+    p.settings.max_reel_speed_mps = Some(tether_optim::MAX_REEL_SPEED_MPS);
+    p.settings.max_reel_accel_mps2 = Some(tether_optim::MAX_REEL_ACCEL_MPS2);
+    let s = solve(&p).unwrap();
+    let c = s.certificate.unwrap();
+    assert!(c.certified);
+    for b in [c.reel_speed.unwrap(), c.reel_accel_upper.unwrap()] {
+        assert!(b.bound.is_finite() && b.margin.is_finite(), "{b:?}");
+    }
+    // samples × terms beyond the LP size limit names samples, the limit and why.
+    let mut p = Problem::table1();
+    p.settings.terms = 120;
+    p.settings.samples = 100_000;
+    let e = solve(&p).unwrap_err();
+    assert_eq!(field(e.clone()), "settings.samples");
+    let m = e.to_string();
+    assert!(m.contains("must be in 8..=10000"), "{m}");
+    p.settings.samples = 5_000;
+    let m = solve(&p).unwrap_err().to_string();
+    assert!(m.contains("must be <= 1000 with 120 terms"), "{m}");
 }

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use approx::assert_relative_eq;
-use tether_optim::{bound, solve, solve_on_grid, Problem, Status, ThrustSpec};
+use tether_optim::{solve, solve_on_grid, Problem, Status, ThrustSpec};
 use tether_sim::SystemParams;
 
 fn system() -> SystemParams {
@@ -45,7 +45,7 @@ fn closed_form_bound_matches_independent_construction() {
     let p = system();
     let m = p.reduced_mass();
     for (f, t_min) in [(10.0, 0.0), (4.0, 1.0), (25.0, 0.5)] {
-        let b = bound::peak_lower_bound_fixed(&p, f, t_min).unwrap();
+        let b = tether_optim::peak_lower_bound_fixed(&p, f, t_min).unwrap();
         let a = b.peak_tension_n / m - f / p.tug_mass_kg;
         let brake = f / p.tug_mass_kg - t_min / m;
         // With the bound's closing acceleration the triangle covers exactly L0 (to the
@@ -53,11 +53,11 @@ fn closed_form_bound_matches_independent_construction() {
         assert_relative_eq!(distance(a, brake, 200.0), 50.0, max_relative = 1e-6);
     }
     // Free thrust: a scan over F never beats the closed-form minimum 4cM + T_min.
-    let best = bound::peak_lower_bound_range(&p, 0.0, 1000.0, 1.0).unwrap();
+    let best = tether_optim::peak_lower_bound_range(&p, 0.0, 1000.0, 1.0).unwrap();
     let c = 2.0 * 50.0 / (200.0 * 200.0);
     assert_relative_eq!(best.peak_tension_n, 4.0 * c * m + 1.0, max_relative = 1e-13);
     let scan = (1..4000)
-        .filter_map(|i| bound::peak_lower_bound_fixed(&p, 0.01 * i as f64, 1.0))
+        .filter_map(|i| tether_optim::peak_lower_bound_fixed(&p, 0.01 * i as f64, 1.0))
         .map(|b| b.peak_tension_n)
         .fold(f64::INFINITY, f64::min);
     assert!(scan >= best.peak_tension_n && scan < best.peak_tension_n * 1.001);

@@ -3,7 +3,7 @@
 #![allow(clippy::unwrap_used)]
 
 use approx::assert_relative_eq;
-use tether_optim::{bound, solve, Family, Problem, Solution, Status, ThrustSpec};
+use tether_optim::{solve, Family, Problem, Solution, Status, ThrustSpec};
 use tether_sim::{LawSpec, Rigid, SeriesLaw, SystemParams};
 
 fn run(family: Family, terms: usize, thrust: Option<f64>, t_min: f64) -> Solution {
@@ -24,12 +24,12 @@ fn run(family: Family, terms: usize, thrust: Option<f64>, t_min: f64) -> Solutio
 fn physical_limits_match_the_issue() {
     let p = SystemParams::table1();
     // The issue quotes 4 significant figures: 79.03, 33.61 at 24.19, 86.27.
-    let b = bound::peak_lower_bound_fixed(&p, 100.0, 0.0).unwrap();
+    let b = tether_optim::peak_lower_bound_fixed(&p, 100.0, 0.0).unwrap();
     assert_relative_eq!(b.peak_tension_n, 79.03, max_relative = 1e-4);
-    let b = bound::peak_lower_bound_range(&p, 0.0, 500.0, 0.0).unwrap();
+    let b = tether_optim::peak_lower_bound_range(&p, 0.0, 500.0, 0.0).unwrap();
     assert_relative_eq!(b.peak_tension_n, 33.61, max_relative = 1e-4);
     assert_relative_eq!(b.thrust_n, 24.19, max_relative = 1e-4);
-    let o = bound::odd_cosine_peak_limit(&p, 100.0, 0.0).unwrap();
+    let o = tether_optim::odd_cosine_peak_limit(&p, 100.0, 0.0).unwrap();
     assert_relative_eq!(o.peak_tension_n, 86.27, max_relative = 1e-4);
 }
 
@@ -63,7 +63,7 @@ fn cosine_20_terms_within_half_percent_of_79_03() {
 #[test]
 fn odd_cosine_approaches_symmetric_limit() {
     // Measured: 4 terms 86.757 N, 8 terms 86.416 N (0.17 % above 86.272 N).
-    let limit = bound::odd_cosine_peak_limit(&SystemParams::table1(), 100.0, 0.0)
+    let limit = tether_optim::odd_cosine_peak_limit(&SystemParams::table1(), 100.0, 0.0)
         .unwrap()
         .peak_tension_n;
     let s8 = run(Family::OddCosine, 8, Some(100.0), 0.0);
@@ -105,7 +105,7 @@ fn work_objective_minimises_thrust() {
     assert_eq!(s.status, Status::Optimal);
     let f = s.thrust_n.unwrap();
     // No law of any family needs less than m1(T_min/M + 2L0/t_k²).
-    assert!(f > bound::least_thrust_any_law(&p.system, 1.0));
+    assert!(f > tether_optim::least_thrust_any_law(&p.system, 1.0));
     // The law's own least thrust (eq. (20) generalised) is just below F: F is minimal to the
     // tightening δ·m1/M of the two-stage solve.
     let law = SeriesLaw::new(s.law.as_ref().unwrap(), 20.0, 50.0).unwrap();

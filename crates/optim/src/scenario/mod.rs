@@ -1,0 +1,148 @@
+//! Capture scenarios for the viscoelastic tether (issue 4, items 1 and 5): the scenario list,
+//! the tension forms, the `optimise` section of a `"model": "viscoelastic"` problem, and
+//! [`evaluate`], which simulates a law in every scenario × form (in parallel, collected in input
+//! order) and checks the requirements: no collision before docking, docking reached, docking
+//! speed, peak tension, taut after a settling time, and the reel limits of the commanded length.
+//!
+//! ```
+//! use tether_optim::{evaluate, ElasticSettings, Forms};
+//! use tether_sim::{LawSpec, SystemParams, TensionForm};
+//! let mut s = ElasticSettings::default(); // the paper's cases (29) a–d
+//! s.tension = Forms::Many(vec![TensionForm::Paper, TensionForm::NoCompression]);
+//! let p = tether_optim::ElasticProblem { system: SystemParams::table1(), settings: s };
+//! let out = evaluate(&p, &LawSpec::paper_law8(), &tether_optim::Silent)?; // F = 100 N
+//! assert_eq!(out.len(), 8);
+//! // Fig. 4d: law (8) at 100 N collides in case d, under either form; a–c dock.
+//! assert!(out.iter().all(|o| o.ok == (o.scenario != "d")));
+//! # Ok::<(), tether_optim::OptimError>(())
+//! ```
+
+mod outcome;
+mod run;
+mod settings;
+
+pub use outcome::{
+    first_violation, reel_extrema, ReelExtrema, Requirement, ScenarioOutcome, Violation,
+    REEL_LIMIT_REL_TOL,
+};
+pub(crate) use run::{evaluate_at, evaluate_candidates};
+pub use run::evaluate;
+pub(crate) use settings::settings_law_path;
+pub use settings::{
+    DesignSettings, ElasticObjective, ElasticProblem, ElasticSettings, Forms, Scenario,
+    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
+};
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// Law (8): L = L0/2 (1 + cos ωt), so max |L̇| = L0 ω/2 at t_k/2 and max |L̈| = L0 ω²/2
+    /// at t = 0; a three-term law's exact extrema bound a 100,000-point sampling from above and
+    /// meet it to the sampling's O(h²) (h = t_k/1e5).
+    #[test]
+    fn series_reel_extrema_are_exact() {
+        let p = SystemParams::table1();
+        let (l0, tk) = (p.initial_length_m, p.duration_s);
+        let w = std::f64::consts::PI / tk;
+        let law8 = LengthLaw::from_spec(&LawSpec::paper_law8(), l0, tk).unwrap();
+        let r = reel_extrema(&law8, tk);
+        approx::assert_relative_eq!(r.max_speed_mps, l0 * w / 2.0, max_relative = 1e-12);
+        approx::assert_relative_eq!(r.max_speed_time_s, tk / 2.0, max_relative = 1e-9);
+        approx::assert_relative_eq!(r.max_accel_mps2, l0 * w * w / 2.0, max_relative = 1e-12);
+        let spec = LawSpec::OddCosine {
+            coefficients: vec![0.8, 0.15, 0.05],
+        };
+        let law = LengthLaw::from_spec(&spec, l0, tk).unwrap();
+        let t_end = 0.7 * tk;
+        let r = reel_extrema(&law, t_end);
+        let (mut v, mut a) = (0.0_f64, 0.0_f64);
+        for i in 0..=100_000 {
+            let e = law.eval(t_end * i as f64 / 100_000.0);
+            v = v.max(e.ldot.abs());
+            a = a.max(e.lddot.abs());
+        }
+        assert!(r.max_speed_mps >= v * (1.0 - 1e-12) && r.max_accel_mps2 >= a * (1.0 - 1e-12));
+        approx::assert_relative_eq!(r.max_speed_mps, v, max_relative = 1e-8);
+        approx::assert_relative_eq!(r.max_accel_mps2, a, max_relative = 1e-8);
+        assert!(r.max_speed_time_s <= t_end && r.max_accel_time_s <= t_end);
+    }
+
+    #[test]
+    fn json_forms_and_defaults() {
+        let s: ElasticSettings = serde_json::from_str(
+            r#"{"model": "viscoelastic", "objective": "min_thrust",
+                "law": {"family": "odd_cosine", "coefficients": [1.0]},
+                "tension": "paper", "thrust_n": {"min": 0, "max": 500},
+                "docking_radius_m": 0.05, "max_docking_speed_mps": null,
+                "scenarios": [{"name": "d", "tug_position_m": 26, "debris_position_m": 0,
+                               "tug_velocity_mps": 0, "debris_velocity_mps": 0}]}"#,
+        )
+        .unwrap();
+        assert_eq!(s.objective, ElasticObjective::MinThrust);
+        assert_eq!(s.tension.list(), vec![TensionForm::Paper]);
+        assert_eq!(s.scenarios.as_ref().unwrap()[0].tug_position_m, 26.0);
+        s.validate(&SystemParams::table1()).unwrap();
+        let s: ElasticSettings =
+            serde_json::from_str(r#"{"tension": ["paper", "no_compression"]}"#).unwrap();
+        assert_eq!(s.tension, Forms::both());
+        let sc = s.scenario_list(&SystemParams::table1());
+        let x: Vec<f64> = sc.iter().map(|c| c.tug_position_m).collect();
+        approx::assert_relative_eq!(
+            x.as_slice(),
+            [20.0, 17.0, 23.0, 26.0].as_slice(),
+            max_relative = 1e-15
+        );
+        assert!(serde_json::from_str::<ElasticSettings>(r#"{"bogus": 1}"#).is_err());
+        assert!(serde_json::from_str::<Scenario>(r#"{"name": "x"}"#).is_err());
+        assert!(serde_json::from_str::<Scenario>(
+            r#"{"name": "x", "tug_position_m": 3, "mass": 1}"#
+        )
+        .is_err());
+    }
+
+    #[test]
+    fn validation_names_the_field() {
+        let sys = SystemParams::table1();
+        let check = |f: &dyn Fn(&mut ElasticSettings), want: &str| {
+            let mut s = ElasticSettings::default();
+            f(&mut s);
+            let e = s.validate(&sys).unwrap_err().to_string();
+            assert!(e.starts_with(want), "{e} (wanted {want})");
+        };
+        check(
+            &|s| s.objective = ElasticObjective::MinThrust,
+            "law: is required",
+        );
+        check(&|s| s.model = "rigid".into(), "model");
+        check(&|s| s.tension = Forms::Many(vec![]), "tension");
+        check(
+            &|s| s.tension = Forms::Many(vec![TensionForm::Paper, TensionForm::Paper]),
+            "tension[1]: is listed twice",
+        );
+        check(&|s| s.docking_radius_m = 0.0, "docking_radius_m");
+        check(&|s| s.rtol = -1.0, "rtol");
+        check(&|s| s.settle_time_s = Some(-1.0), "settle_time_s");
+        check(
+            &|s| {
+                let mut v = Scenario::paper_cases(20.0);
+                v[1].damping_ns = Some(-3.0);
+                s.scenarios = Some(v);
+            },
+            "scenarios[1].damping_ns: must be finite and >= 0 N·s, got -3",
+        );
+        check(
+            &|s| {
+                let mut v = Scenario::paper_cases(20.0);
+                v[3].name = "a".into();
+                s.scenarios = Some(v);
+            },
+            "scenarios[3].name: must be unique (also scenarios[0].name)",
+        );
+        check(
+            &|s| s.scenarios = Some(vec![]),
+            "scenarios: must list",
+        );
+    }
+}

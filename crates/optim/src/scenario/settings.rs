@@ -1,0 +1,605 @@
+//! The settings of a viscoelastic capture problem: the scenarios, the tension forms, the
+//! `ElasticSettings` section with its validation, and `ElasticProblem`.
+
+use crate::error::{OptimError, Result};
+use crate::problem::ThrustSpec;
+use crate::validate::{count_in, finite, non_negative, num, positive};
+use serde::{Deserialize, Serialize};
+use tether_sim::FieldPath;
+use tether_sim::{
+    InitialState, Integrator, LawSpec, Model, SimError, SimSettings, StopAt, SystemParams,
+    TensionForm,
+};
+
+use super::outcome::ScenarioOutcome;
+use super::run::evaluate_observed;
+
+/// One capture state: where the bodies are and how they move when the tether is attached, and
+/// optionally a variation of the tether and the masses. JSON:
+/// `{"name": "d", "tug_position_m": 26, "debris_position_m": 0, "tug_velocity_mps": 0,
+/// "debris_velocity_mps": 0, "stiffness_n": 5000}`.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Name shown in results and messages (required, unique).
+    pub name: String,
+    /// x1(0) (m), required: it cannot be guessed.
+    pub tug_position_m: f64,
+    /// x2(0) (m), default 0.
+    #[serde(default)]
+    pub debris_position_m: f64,
+    /// ẋ1(0) (m/s), default 0.
+    #[serde(default)]
+    pub tug_velocity_mps: f64,
+    /// ẋ2(0) (m/s), default 0.
+    #[serde(default)]
+    pub debris_velocity_mps: f64,
+    /// EA (N) in this scenario; default `null`: the system's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stiffness_n: Option<f64>,
+    /// C (N·s) in this scenario; default `null`: the system's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_ns: Option<f64>,
+    /// m1 (kg) in this scenario; default `null`: the system's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub tug_mass_kg: Option<f64>,
+    /// m2 (kg) in this scenario; default `null`: the system's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub debris_mass_kg: Option<f64>,
+}
+
+impl Scenario {
+    /// The paper's cases (29) for initial length `l0`: a, b, c, d with x1(0) = L0, 0.85 L0,
+    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: paper notes, item 5), both at
+    /// rest. For Table 1 (L0 = 20 m): 20, 17, 23 and 26 m.
+    pub fn paper_cases(l0: f64) -> Vec<Self> {
+        [("a", 1.0), ("b", 0.85), ("c", 1.15), ("d", 1.3)]
+            .into_iter()
+            .map(|(name, factor)| Self::at_rest(name, factor * l0))
+            .collect()
+    }
+
+    /// A scenario with the tug at `tug_position_m`, the debris at 0, both at rest, and the
+    /// system's tether and masses.
+    pub fn at_rest(name: &str, tug_position_m: f64) -> Self {
+        Self {
+            name: name.into(),
+            tug_position_m,
+            debris_position_m: 0.0,
+            tug_velocity_mps: 0.0,
+            debris_velocity_mps: 0.0,
+            stiffness_n: None,
+            damping_ns: None,
+            tug_mass_kg: None,
+            debris_mass_kg: None,
+        }
+    }
+
+    /// The capture state.
+    pub fn initial_state(&self) -> InitialState {
+        InitialState {
+            tug_position_m: self.tug_position_m,
+            debris_position_m: self.debris_position_m,
+            tug_velocity_mps: self.tug_velocity_mps,
+            debris_velocity_mps: self.debris_velocity_mps,
+        }
+    }
+
+    /// The system with this scenario's overrides applied.
+    pub fn system(&self, base: &SystemParams) -> SystemParams {
+        SystemParams {
+            tug_mass_kg: self.tug_mass_kg.unwrap_or(base.tug_mass_kg),
+            debris_mass_kg: self.debris_mass_kg.unwrap_or(base.debris_mass_kg),
+            tether: tether_sim::Tether {
+                stiffness_n: self.stiffness_n.unwrap_or(base.tether.stiffness_n),
+                damping_ns: self.damping_ns.unwrap_or(base.tether.damping_ns),
+                ..base.tether
+            },
+            ..*base
+        }
+    }
+
+    /// Checks the fields; errors name them relative to the scenario (`tug_position_m`).
+    pub fn validate(&self) -> Result<()> {
+        if self.name.trim().is_empty() {
+            return Err(OptimError::invalid(
+                "name",
+                format!("{:?}", self.name),
+                "must not be empty",
+            ));
+        }
+        for (key, v) in [
+            ("tug_position_m", self.tug_position_m),
+            ("debris_position_m", self.debris_position_m),
+            ("tug_velocity_mps", self.tug_velocity_mps),
+            ("debris_velocity_mps", self.debris_velocity_mps),
+        ] {
+            finite(key, v, if key.ends_with("_m") { "m" } else { "m/s" })?;
+        }
+        if self.tug_position_m <= self.debris_position_m {
+            return Err(OptimError::invalid(
+                "tug_position_m",
+                num(self.tug_position_m),
+                format!(
+                    "must be > debris_position_m ({} m): the tug leads",
+                    num(self.debris_position_m)
+                ),
+            ));
+        }
+        for (key, v, unit) in [
+            ("stiffness_n", self.stiffness_n, "N"),
+            ("damping_ns", self.damping_ns, "N·s"),
+        ] {
+            if let Some(v) = v {
+                non_negative(key, v, unit)?;
+            }
+        }
+        for (key, v) in [
+            ("tug_mass_kg", self.tug_mass_kg),
+            ("debris_mass_kg", self.debris_mass_kg),
+        ] {
+            if let Some(v) = v {
+                positive(key, v, "kg")?;
+            }
+        }
+        Ok(())
+    }
+
+    /// A `tether-sim` error raised while building or running this scenario (index `i`), named
+    /// relative to an [`ElasticProblem`]: the simulation's `initial_state.x` and the system
+    /// fields this scenario overrides are `settings.scenarios[i].x`; other system fields stay
+    /// `system.…`, law fields `law.…`.
+    pub(super) fn sim_error(&self, i: usize, e: SimError) -> OptimError {
+        let here = FieldPath::root().key("settings").key("scenarios").index(i);
+        let overridden = |key: &str| match key {
+            "stiffness_n" => self.stiffness_n.is_some(),
+            "damping_ns" => self.damping_ns.is_some(),
+            "tug_mass_kg" => self.tug_mass_kg.is_some(),
+            "debris_mass_kg" => self.debris_mass_kg.is_some(),
+            _ => false,
+        };
+        let rename = |field: &FieldPath| -> Option<FieldPath> {
+            let segs = field.segments();
+            let key = |j: usize| match segs.get(j) {
+                Some(tether_sim::Segment::Key(k)) => Some(k.as_str()),
+                _ => None,
+            };
+            let last = match (key(0), key(1), key(2)) {
+                (Some("initial_state"), Some(k), None) => k,
+                (Some("system"), Some("tether"), Some(k)) if overridden(k) => k,
+                (Some("system"), Some(k), None) if overridden(k) => k,
+                _ => return None,
+            };
+            Some(here.clone().key(last))
+        };
+        OptimError::Sim(match e {
+            SimError::InvalidParameter {
+                field,
+                value,
+                requirement,
+            } => SimError::InvalidParameter {
+                field: rename(&field).unwrap_or(field),
+                value,
+                requirement,
+            },
+            other => other,
+        })
+    }
+}
+
+/// The tension form(s) every scenario is checked under: JSON `"paper"`, `"no_compression"`, or
+/// a list such as `["paper", "no_compression"]`.
+///
+/// Deserialised by hand rather than as an untagged enum, so that a bad form is named
+/// (`tension: unknown variant "elastic", expected one of …`).
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(untagged)]
+pub enum Forms {
+    /// One form.
+    One(TensionForm),
+    /// Several forms, each checked.
+    Many(Vec<TensionForm>),
+}
+
+impl Default for Forms {
+    fn default() -> Self {
+        Self::One(TensionForm::Paper)
+    }
+}
+
+impl<'de> Deserialize<'de> for Forms {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        struct V;
+        impl<'de> serde::de::Visitor<'de> for V {
+            type Value = Forms;
+            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
+                f.write_str("\"paper\", \"no_compression\" or a list of them")
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Forms, E> {
+                TensionForm::deserialize(serde::de::value::StrDeserializer::<E>::new(v))
+                    .map(Forms::One)
+            }
+            fn visit_seq<A: serde::de::SeqAccess<'de>>(
+                self,
+                seq: A,
+            ) -> std::result::Result<Forms, A::Error> {
+                Vec::<TensionForm>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
+                    .map(Forms::Many)
+            }
+        }
+        d.deserialize_any(V)
+    }
+}
+
+impl Forms {
+    /// Both forms: `["paper", "no_compression"]`.
+    pub fn both() -> Self {
+        Self::Many(vec![TensionForm::Paper, TensionForm::NoCompression])
+    }
+
+    /// The forms in the order written.
+    pub fn list(&self) -> Vec<TensionForm> {
+        match self {
+            Self::One(f) => vec![*f],
+            Self::Many(v) => v.clone(),
+        }
+    }
+}
+
+/// What a `"model": "viscoelastic"` problem asks for.
+#[non_exhaustive]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum ElasticObjective {
+    /// The least thrust at which the given `law` passes every scenario × form
+    /// ([`crate::threshold::min_thrust`]).
+    MinThrust,
+    /// A feedforward design that passes every scenario × form with the least peak tension
+    /// ([`crate::design::design`]).
+    #[default]
+    PeakTension,
+}
+
+impl ElasticObjective {
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::MinThrust => "min_thrust",
+            Self::PeakTension => "peak_tension",
+        }
+    }
+}
+
+/// Settings of the design search (`optimise.design`, objective `peak_tension`). Every field
+/// has a default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct DesignSettings {
+    /// Most trust-region iterations per start (default 30).
+    pub max_iterations: usize,
+    /// Searches started from the best seeds (default 3).
+    pub starts: usize,
+    /// Whether the rigid optimiser's peak-optimal laws are among the seed references (default
+    /// true; false leaves law (8) and the settings' law).
+    pub rigid_seeds: bool,
+    /// Odd harmonics of the reference beyond a1 that the search may use: the reference is
+    /// `odd_cosine` with `1 + extra_harmonics` coefficients (default 1; 0 keeps law (8)'s shape).
+    pub extra_harmonics: usize,
+    /// Stop when the objective improves by less than this (N) over an iteration and the trust
+    /// region is this small (default 0.5 N).
+    pub tolerance_n: f64,
+}
+
+impl Default for DesignSettings {
+    fn default() -> Self {
+        Self {
+            max_iterations: 30,
+            starts: 3,
+            rigid_seeds: true,
+            extra_harmonics: 1,
+            tolerance_n: 0.5,
+        }
+    }
+}
+
+/// Finest thrust resolution a threshold may ask for (N): far below any thruster's resolution,
+/// and well above the floating-point spacing of thrusts of up to ~1e8 N, so the bisection
+/// always ends.
+pub const MIN_THRUST_TOLERANCE_N: f64 = 1e-6;
+
+/// Most harmonics the design search may add to its reference.
+pub const MAX_EXTRA_HARMONICS: usize = 6;
+
+/// Most candidate thrusts per threshold round.
+pub const MAX_THRESHOLD_CANDIDATES: usize = 16;
+
+/// The `optimise` section of a viscoelastic problem. Every field has a default; unknown keys
+/// are rejected. JSON (issue 4):
+/// `{"model": "viscoelastic", "objective": "min_thrust", "law": {"family": "odd_cosine",
+/// "coefficients": [1.0]}, "tension": ["paper", "no_compression"], "thrust_n": {"min": 0,
+/// "max": 500}, "docking_radius_m": 0.05, "max_docking_speed_mps": null, "scenarios": […]}`.
+///
+/// The simulation keys (`integrator`, `rtol`, `atol`, `step_s`, `max_step_s`) default to
+/// Dormand–Prince 5(4) at rtol 1e-9, atol 1e-12, the `simulate` defaults: a run of Table 1
+/// takes about 0.2 ms there (700 steps), so accuracy costs nothing worth saving, and a
+/// collision that only grazes (case d, `no_compression`, near 160 N) is decided by the
+/// separation to ~1e-8 m rather than by the step size; the same defaults make `simulate` and
+/// `verify` agree with what the optimiser saw.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct ElasticSettings {
+    /// Must be `"viscoelastic"` (default).
+    pub model: String,
+    /// `peak_tension` (default: design a law) or `min_thrust` (the threshold of `law`).
+    pub objective: ElasticObjective,
+    /// The law: required for `min_thrust`; for `peak_tension`, optional, a starting design (an
+    /// `elastic_feedforward` law or the series reference of one). Default `null`.
+    pub law: Option<LawSpec>,
+    /// Tension form(s): `"paper"` (default), `"no_compression"` or a list of both.
+    pub tension: Forms,
+    /// Thrust: a number (fixed) or `{"min", "max"}` (N); default `{"min": 0, "max": 500}`.
+    /// `system.thrust_n` is ignored by `min_thrust` and `peak_tension`.
+    pub thrust_n: ThrustSpec,
+    /// Docking radius (m, default 0.05): docked when separation and length are both within it.
+    pub docking_radius_m: f64,
+    /// Largest relative speed at docking (m/s); default `null`: any speed.
+    pub max_docking_speed_mps: Option<f64>,
+    /// Largest tension (N) allowed in any scenario; default `null`: no limit.
+    pub max_peak_tension_n: Option<f64>,
+    /// After this time (s) the tether must stay taut until docking; default `null`: slack
+    /// allowed.
+    pub settle_time_s: Option<f64>,
+    /// Largest |L̇| of the commanded length (m/s); default `null`: no limit.
+    pub max_reel_speed_mps: Option<f64>,
+    /// Largest |L̈| of the commanded length (m/s²); default `null`: no limit.
+    pub max_reel_accel_mps2: Option<f64>,
+    /// Capture scenarios; default `null`: the paper's cases (29) a–d for the system's L0
+    /// (20, 17, 23, 26 m for Table 1), x2(0) = 0, at rest.
+    pub scenarios: Option<Vec<Scenario>>,
+    /// Resolution of the thrust threshold (N, default 0.5).
+    pub thrust_tolerance_n: f64,
+    /// Candidate thrusts simulated together in each threshold round (default 3: each round
+    /// shrinks the bracket fourfold); any value gives the same kind of answer, and the answer
+    /// does not depend on the number of threads.
+    pub threshold_candidates: usize,
+    /// `dopri5` (default) or `rk4`.
+    pub integrator: Integrator,
+    /// Dormand–Prince relative tolerance (default 1e-9).
+    pub rtol: f64,
+    /// Dormand–Prince absolute tolerance (default 1e-12).
+    pub atol: f64,
+    /// RK4 step (s, default 1e-3).
+    pub step_s: f64,
+    /// Largest Dormand–Prince step (s); default `null`: t_k/100.
+    pub max_step_s: Option<f64>,
+    /// Design search settings (objective `peak_tension`).
+    pub design: DesignSettings,
+}
+
+impl Default for ElasticSettings {
+    fn default() -> Self {
+        let sim = SimSettings::default();
+        Self {
+            model: "viscoelastic".into(),
+            objective: ElasticObjective::default(),
+            law: None,
+            tension: Forms::default(),
+            thrust_n: ThrustSpec::default(),
+            docking_radius_m: 0.05,
+            max_docking_speed_mps: None,
+            max_peak_tension_n: None,
+            settle_time_s: None,
+            max_reel_speed_mps: None,
+            max_reel_accel_mps2: None,
+            scenarios: None,
+            thrust_tolerance_n: 0.5,
+            threshold_candidates: 3,
+            integrator: sim.integrator,
+            rtol: sim.rtol,
+            atol: sim.atol,
+            step_s: sim.step_s,
+            max_step_s: sim.max_step_s,
+            design: DesignSettings::default(),
+        }
+    }
+}
+
+impl ElasticSettings {
+    /// The scenarios to check: the listed ones, or the paper's cases (29) for `system`'s L0.
+    pub fn scenario_list(&self, system: &SystemParams) -> Vec<Scenario> {
+        self.scenarios
+            .clone()
+            .unwrap_or_else(|| Scenario::paper_cases(system.initial_length_m))
+    }
+
+    /// The simulation settings of every run: the viscoelastic model with this section's
+    /// integrator and docking radius, continuing through collisions to docking (so a failing
+    /// run still reports all its collisions and its docking speed).
+    pub fn sim_settings(&self) -> SimSettings {
+        SimSettings {
+            model: Model::Viscoelastic,
+            integrator: self.integrator,
+            rtol: self.rtol,
+            atol: self.atol,
+            step_s: self.step_s,
+            max_step_s: self.max_step_s,
+            output_step_s: OUTPUT_STEP_S,
+            docking_radius_m: self.docking_radius_m,
+            stop_at: StopAt::Docking,
+            ..SimSettings::default()
+        }
+    }
+
+    /// Checks every field, naming the first bad one relative to these settings
+    /// (`scenarios[2].tug_position_m`). `system` gives L0 for the default scenarios; it is
+    /// validated by [`ElasticProblem::validate`], not here.
+    ///
+    /// ```
+    /// use tether_optim::{ElasticSettings, Scenario};
+    /// let mut s = ElasticSettings::default();
+    /// let mut sc = Scenario::paper_cases(20.0);
+    /// sc[2].tug_position_m = -1.0;
+    /// s.scenarios = Some(sc);
+    /// let e = s.validate(&tether_sim::SystemParams::table1()).unwrap_err().to_string();
+    /// assert!(e.starts_with("scenarios[2].tug_position_m: must be > debris_position_m (0 m)"), "{e}");
+    /// ```
+    pub fn validate(&self, system: &SystemParams) -> Result<()> {
+        if self.model != "viscoelastic" {
+            return Err(OptimError::invalid(
+                "model",
+                format!("{:?}", self.model),
+                "must be \"viscoelastic\" for these settings",
+            ));
+        }
+        if self.objective == ElasticObjective::MinThrust && self.law.is_none() {
+            return Err(OptimError::invalid(
+                "law",
+                "null",
+                "is required for objective min_thrust",
+            ));
+        }
+        let forms = self.tension.list();
+        if forms.is_empty() {
+            return Err(OptimError::invalid(
+                "tension",
+                "[]",
+                "must name at least one form",
+            ));
+        }
+        for (i, f) in forms.iter().enumerate() {
+            if forms[..i].contains(f) {
+                return Err(OptimError::invalid(
+                    FieldPath::root().key("tension").index(i),
+                    format!("{:?}", f.name()),
+                    "is listed twice",
+                ));
+            }
+        }
+        self.thrust_n.validate()?;
+        positive("docking_radius_m", self.docking_radius_m, "m")?;
+        for (key, v, unit) in [
+            ("max_docking_speed_mps", self.max_docking_speed_mps, "m/s"),
+            ("max_peak_tension_n", self.max_peak_tension_n, "N"),
+            ("max_reel_speed_mps", self.max_reel_speed_mps, "m/s"),
+            ("max_reel_accel_mps2", self.max_reel_accel_mps2, "m/s²"),
+        ] {
+            if let Some(v) = v {
+                positive(key, v, unit)?;
+            }
+        }
+        if let Some(t) = self.settle_time_s {
+            non_negative("settle_time_s", t, "s")?;
+        }
+        if !(self.thrust_tolerance_n.is_finite()
+            && self.thrust_tolerance_n >= MIN_THRUST_TOLERANCE_N)
+        {
+            return Err(OptimError::invalid(
+                "thrust_tolerance_n",
+                num(self.thrust_tolerance_n),
+                format!("must be finite and >= {MIN_THRUST_TOLERANCE_N} N"),
+            ));
+        }
+        count_in(
+            "threshold_candidates",
+            self.threshold_candidates,
+            1,
+            MAX_THRESHOLD_CANDIDATES,
+        )?;
+        // The simulation settings' fields are this section's own keys of the same names.
+        self.sim_settings().validate().map_err(OptimError::from)?;
+        let d = &self.design;
+        count_in("design.max_iterations", d.max_iterations, 1, usize::MAX)?;
+        count_in("design.starts", d.starts, 1, usize::MAX)?;
+        count_in(
+            "design.extra_harmonics",
+            d.extra_harmonics,
+            0,
+            MAX_EXTRA_HARMONICS,
+        )?;
+        positive("design.tolerance_n", d.tolerance_n, "N")?;
+        let list = self.scenario_list(system);
+        if list.is_empty() {
+            return Err(OptimError::invalid(
+                "scenarios",
+                "[]",
+                "must list at least one scenario",
+            ));
+        }
+        for (i, sc) in list.iter().enumerate() {
+            let path = FieldPath::root().key("scenarios").index(i);
+            sc.validate().map_err(|e| e.within(path.clone()))?;
+            if let Some(j) = list[..i].iter().position(|o| o.name == sc.name) {
+                return Err(OptimError::invalid(
+                    path.key("name"),
+                    format!("{:?}", sc.name),
+                    format!("must be unique (also scenarios[{j}].name)"),
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// A viscoelastic capture problem, mirroring [`crate::Problem`]: the system and the
+/// `"model": "viscoelastic"` settings. Errors of the calls that take it name `system.…` and
+/// `settings.…` (a law passed separately: `law.…`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ElasticProblem {
+    /// The two-body system; its `thrust_n` is the thrust [`ElasticProblem::evaluate`] uses.
+    pub system: SystemParams,
+    /// Scenarios, requirements, thrust range, integrator and design settings.
+    #[serde(default)]
+    pub settings: ElasticSettings,
+}
+
+impl ElasticProblem {
+    /// Table 1 with the default settings (the paper's cases (29), the paper's tension form).
+    pub fn table1() -> Self {
+        Self {
+            system: SystemParams::table1(),
+            settings: ElasticSettings::default(),
+        }
+    }
+
+    /// Validates the system (`system.…`) and the settings (`settings.…`).
+    ///
+    /// ```
+    /// let mut p = tether_optim::ElasticProblem::table1();
+    /// p.settings.docking_radius_m = 0.0;
+    /// let e = p.validate().unwrap_err();
+    /// assert_eq!(e.field().unwrap().to_string(), "settings.docking_radius_m");
+    /// ```
+    pub fn validate(&self) -> Result<()> {
+        self.system
+            .validate()
+            .map_err(|e| OptimError::from(e.within("system")))?;
+        self.settings
+            .validate(&self.system)
+            .map_err(|e| e.within("settings"))
+    }
+
+    /// The scenarios checked: the listed ones, or the paper's cases (29).
+    pub fn scenarios(&self) -> Vec<Scenario> {
+        self.settings.scenario_list(&self.system)
+    }
+
+    /// [`evaluate`] of `law` at `system.thrust_n`.
+    pub fn evaluate(&self, law: &LawSpec) -> Result<Vec<ScenarioOutcome>> {
+        evaluate_observed(self, law, &crate::Silent)
+    }
+}
+
+/// An error about the settings' own law (`law.…` from `tether-sim`) named `settings.law.…`.
+pub(crate) fn settings_law_path(e: OptimError) -> OptimError {
+    let law = FieldPath::root().key("law");
+    match e.field() {
+        Some(f) if f.starts_with(&law) => e.within("settings"),
+        _ => e,
+    }
+}
+
+/// Interval of the trajectory samples each run keeps for [`ScenarioOutcome::min_stretch`] (s).
+pub const OUTPUT_STEP_S: f64 = 0.1;
