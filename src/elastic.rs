@@ -156,9 +156,9 @@ pub fn solve(
             };
             // The law argument is the section's own `optimise.law`.
             let t = tether_optim::min_thrust(&problem, &law, &progress).map_err(|e| {
-                let law_error = e.field().is_some_and(|f| {
-                    f.starts_with(&tether_sim::FieldPath::root().key("law"))
-                });
+                let law_error = e
+                    .field()
+                    .is_some_and(|f| f.starts_with(&tether_sim::FieldPath::root().key("law")));
                 optim_exit(name, if law_error { e.within("optimise") } else { e })
             })?;
             let mut doc = serde_json::to_value(&t).unwrap_or(Value::Null);

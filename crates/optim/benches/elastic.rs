@@ -8,8 +8,8 @@
 use criterion::{criterion_group, criterion_main, Criterion};
 use std::hint::black_box;
 use std::time::Duration;
-use tether_optim::{ElasticObjective, ElasticSettings, Forms};
 use tether_optim::{design, min_thrust, ElasticProblem, Silent};
+use tether_optim::{ElasticObjective, ElasticSettings, Forms};
 use tether_sim::{LawSpec, SystemParams};
 
 fn bench_threshold(c: &mut Criterion) {
@@ -29,9 +29,7 @@ fn bench_threshold(c: &mut Criterion) {
             continue;
         };
         g.bench_function(format!("threads{threads}"), |b| {
-            b.iter(|| {
-                pool.install(|| min_thrust(black_box(&p), &LawSpec::paper_law8(), &Silent))
-            })
+            b.iter(|| pool.install(|| min_thrust(black_box(&p), &LawSpec::paper_law8(), &Silent)))
         });
     }
     g.finish();

@@ -3,11 +3,11 @@
 //! reel polynomials (colleague matrices), checked against the constraints.
 
 use crate::basis::{Basis, Scales};
+use crate::certificate::Limits;
 use crate::error::Result;
 use crate::lp::{LpLevels, Row, RowTag};
 use crate::problem::Problem;
 use crate::series::u_to_t;
-use crate::certificate::Limits;
 use tether_sim::chebyshev::{self, eval_t};
 use tether_sim::SystemParams;
 
@@ -177,4 +177,3 @@ pub(crate) struct LpPoint {
     pub tau: f64,
     pub duals: Vec<(RowTag, f64)>,
 }
-

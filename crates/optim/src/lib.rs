@@ -43,6 +43,7 @@ pub use bound::{
 pub use certificate::{BoundCheck, Certificate, Side, MAX_CERT_INTERVALS};
 pub use design::{design, Design, DesignIteration};
 pub use error::{OptimError, Result};
+pub use exact::TIGHTENING_REL;
 pub use pareto::{pareto, START_FRACTION};
 pub use problem::{
     Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec, MAX_FORCE_N,
@@ -56,7 +57,6 @@ pub use scenario::{
     REEL_LIMIT_REL_TOL,
 };
 pub use solution::{Optimal, Solution, Status};
-pub use exact::TIGHTENING_REL;
 pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};
 pub use threshold::{min_thrust, NonMonotone, TestedThrust, Threshold};
 pub use verify::{verify, Check, Requirements, Verification};

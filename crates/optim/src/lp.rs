@@ -245,11 +245,7 @@ pub(crate) fn solve_lp(
 
     // Column scaling: coefficient k enters the tension rows with weight k², so the LP works
     // in w_j = k_j² v_j, which keeps every column O(1) for many terms.
-    let col: Vec<f64> = basis
-        .free_k
-        .iter()
-        .map(|&k| 1.0 / (k * k) as f64)
-        .collect();
+    let col: Vec<f64> = basis.free_k.iter().map(|&k| 1.0 / (k * k) as f64).collect();
     let mut zero = Rows::new(n, col.clone(), 1);
     let mut rows = Rows::new(n, col.clone(), 2 * points.len() + 2);
     match lv.thrust_max {

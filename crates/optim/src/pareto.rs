@@ -4,10 +4,10 @@
 //! order.
 
 use crate::error::{OptimError, Result};
+use crate::exact::{Counters, Ctx};
 use crate::problem::{Objective, Problem, ThrustSpec};
 use crate::progress::{Counter, Observer};
 use crate::solution::{Solution, Status};
-use crate::exact::{Counters, Ctx};
 use crate::solve::{least_thrust, solve};
 use rayon::prelude::*;
 

@@ -496,4 +496,3 @@ pub(crate) fn polish(
         Polish::Violators(viol)
     }
 }
-

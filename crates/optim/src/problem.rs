@@ -242,7 +242,13 @@ impl OptimiseSettings {
         }
         self.thrust_n.validate()?;
         non_negative("min_tension_n", self.min_tension_n, "N")?;
-        at_most("min_tension_n", self.min_tension_n, MAX_FORCE_N, "N", "MAX_FORCE_N")?;
+        at_most(
+            "min_tension_n",
+            self.min_tension_n,
+            MAX_FORCE_N,
+            "N",
+            "MAX_FORCE_N",
+        )?;
         if let Some(v) = self.max_reel_speed_mps {
             positive("max_reel_speed_mps", v, "m/s")?;
             at_most(

@@ -87,7 +87,7 @@ pub struct Optimal {
 }
 
 impl Solution {
-    /// The certified optimum with plain fields, or this solution back when it is not one
+    /// The certified optimum with plain fields (copied), or `None` when this is not one
     /// (status not `optimal`, or no passing certificate, e.g. [`crate::solve_on_grid`]).
     ///
     /// ```
@@ -96,10 +96,10 @@ impl Solution {
     /// assert!(o.peak_tension_n >= o.min_tension_n && o.certificate.certified);
     /// # Ok::<(), tether_optim::OptimError>(())
     /// ```
-    pub fn optimal(self) -> Result<Optimal, Solution> {
+    pub fn optimal(&self) -> Option<Optimal> {
         let certified = self.certificate.as_ref().is_some_and(|c| c.certified);
         if self.status != Status::Optimal || !certified {
-            return Err(self);
+            return None;
         }
         match (
             self.law.clone(),
@@ -112,7 +112,7 @@ impl Solution {
             self.certificate.clone(),
         ) {
             (Some(law), Some(f), Some(pk), Some(pt), Some(mn), Some(mt), Some(w), Some(c)) => {
-                Ok(Optimal {
+                Some(Optimal {
                     law,
                     thrust_n: f,
                     peak_tension_n: pk,
@@ -124,7 +124,7 @@ impl Solution {
                     certificate: c,
                 })
             }
-            _ => Err(self),
+            _ => None,
         }
     }
 

@@ -169,7 +169,13 @@ pub fn min_thrust(
 ) -> Result<Threshold> {
     problem.validate()?;
     let scenarios = problem.scenarios();
-    threshold_of(&problem.system, law, &problem.settings, &scenarios, observer)
+    threshold_of(
+        &problem.system,
+        law,
+        &problem.settings,
+        &scenarios,
+        observer,
+    )
 }
 
 /// [`min_thrust`] for a given law and scenario list (settings already validated).

@@ -4,8 +4,8 @@
 
 use crate::basis::Scales;
 use crate::error::{OptimError, Result};
-use crate::validate::{finite, positive};
 use crate::series::{multiply, u_to_t};
+use crate::validate::{finite, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev::{self, eval_t};
 use tether_sim::law::BOUNDARY_TOLERANCE;
@@ -133,8 +133,16 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
         .map_err(|e| OptimError::from(e.within("system")))?;
     finite("requirements.min_tension_n", req.min_tension_n, "N")?;
     for (f, v, unit) in [
-        ("requirements.max_reel_speed_mps", req.max_reel_speed_mps, "m/s"),
-        ("requirements.max_reel_accel_mps2", req.max_reel_accel_mps2, "m/s²"),
+        (
+            "requirements.max_reel_speed_mps",
+            req.max_reel_speed_mps,
+            "m/s",
+        ),
+        (
+            "requirements.max_reel_accel_mps2",
+            req.max_reel_accel_mps2,
+            "m/s²",
+        ),
     ] {
         if let Some(v) = v {
             positive(f, v, unit)?;

@@ -4,10 +4,8 @@
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use approx::assert_relative_eq;
-use tether_optim::{
-    evaluate, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario,
-};
 use tether_optim::{design, min_thrust, ElasticProblem, Observer, OptimError, Silent, Status};
+use tether_optim::{evaluate, ElasticObjective, ElasticSettings, Forms, Requirement, Scenario};
 use tether_sim::{LawSpec, SystemParams, TensionForm};
 
 fn ep(system: &SystemParams, settings: &ElasticSettings) -> ElasticProblem {
@@ -67,7 +65,12 @@ fn threshold_of_law8_is_a_threshold() {
     let at = evaluate(&ep(&p.with_thrust(f), &s), &LawSpec::paper_law8(), &Silent).unwrap();
     assert!(at.iter().all(|o| o.ok));
     assert_eq!(at, th.scenarios);
-    let under = evaluate(&ep(&p.with_thrust(below), &s), &LawSpec::paper_law8(), &Silent).unwrap();
+    let under = evaluate(
+        &ep(&p.with_thrust(below), &s),
+        &LawSpec::paper_law8(),
+        &Silent,
+    )
+    .unwrap();
     assert!(under.iter().any(|o| !o.ok && o.collisions > 0));
     // The paper (Fig. 5): 150 N suffices for case d under its form. The paper-form threshold
     // alone must then be at most 150 N, and below the two-form one (no_compression cannot
@@ -158,7 +161,9 @@ fn invalid_scenarios_name_the_field() {
         coefficients: vec![0.5],
     };
     s.law = Some(bad.clone());
-    let e = min_thrust(&ep(&p, &s), &bad, &Silent).unwrap_err().to_string();
+    let e = min_thrust(&ep(&p, &s), &bad, &Silent)
+        .unwrap_err()
+        .to_string();
     // The law is the call's own argument: `law.…` (the caller knows where it wrote it).
     assert!(e.starts_with("law.coefficients"), "{e}");
     // The settings' starting law of a design is `settings.law.…`.
@@ -230,7 +235,8 @@ struct CancelAfter {
 impl Observer for CancelAfter {
     fn progress(&self, done: u64, total: u64) {
         assert!(done <= total);
-        self.seen.fetch_max(done, std::sync::atomic::Ordering::SeqCst);
+        self.seen
+            .fetch_max(done, std::sync::atomic::Ordering::SeqCst);
     }
     fn cancelled(&self) -> bool {
         self.seen.load(std::sync::atomic::Ordering::SeqCst) >= self.after

@@ -84,7 +84,13 @@ fn invalid_settings_name_the_field() {
     assert_eq!(e.to_string(), "system.tug_mass_kg: must be > 0, got -1");
 }
 
+/// Unoptimised, Clarabel and the polish take minutes at 120 terms (0.6 s each in release), so
+/// this runs with `cargo test --release`.
 #[test]
+#[cfg_attr(
+    debug_assertions,
+    ignore = "minutes unoptimised: run with cargo test --release"
+)]
 fn the_largest_accepted_terms_solve() {
     // Every accepted `terms` must work: the two largest (they ended in Clarabel's
     // NumericalError before the LP's columns were scaled by 1/k²).
@@ -111,7 +117,10 @@ fn absurd_limits_and_lp_sizes_are_rejected_up_front() {
     assert!(e.to_string().contains("got 1e300"), "{e}");
     let mut p = Problem::table1();
     p.settings.max_reel_accel_mps2 = Some(1e300);
-    assert_eq!(field(solve(&p).unwrap_err()), "settings.max_reel_accel_mps2");
+    assert_eq!(
+        field(solve(&p).unwrap_err()),
+        "settings.max_reel_accel_mps2"
+    );
     // The largest accepted limit gives a finite certificate.
     let mut p = Problem::table1();
     p.settings.max_reel_speed_mps = Some(tether_optim::MAX_REEL_SPEED_MPS);

@@ -82,7 +82,12 @@ fn few_term_fronts_are_feasible_where_solve_is() {
         let f = pareto(&p, 3, &Silent).unwrap();
         assert_eq!(f.len(), 3);
         for s in &f {
-            assert_eq!(s.status, Status::Optimal, "{family:?} {terms}: {:?}", s.message);
+            assert_eq!(
+                s.status,
+                Status::Optimal,
+                "{family:?} {terms}: {:?}",
+                s.message
+            );
         }
         approx::assert_relative_eq!(
             f[2].thrust_n.unwrap(),

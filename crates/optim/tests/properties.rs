@@ -9,15 +9,19 @@ use tether_sim::{Rigid, SeriesLaw, SystemParams};
 
 /// A random two-body system near Table 1's scale.
 fn system() -> impl Strategy<Value = SystemParams> {
-    (200.0..2000.0f64, 500.0..5000.0f64, 5.0..60.0f64, 20.0..120.0f64).prop_map(
-        |(m1, m2, l0, tk)| SystemParams {
+    (
+        200.0..2000.0f64,
+        500.0..5000.0f64,
+        5.0..60.0f64,
+        20.0..120.0f64,
+    )
+        .prop_map(|(m1, m2, l0, tk)| SystemParams {
             tug_mass_kg: m1,
             debris_mass_kg: m2,
             initial_length_m: l0,
             duration_s: tk,
             ..SystemParams::table1()
-        },
-    )
+        })
 }
 
 /// A random problem: family, terms, thrust (free in a range or fixed), T_min, reel-in.

@@ -124,9 +124,8 @@ fn early_zero_length_is_a_collision() {
 /// |L̇| of law (8) at time t, from tether-sim's own evaluation of the law.
 fn law8_speed(t: f64) -> f64 {
     let p = SystemParams::table1();
-    let law =
-        tether_sim::SeriesLaw::new(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)
-            .unwrap();
+    let law = tether_sim::SeriesLaw::new(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)
+        .unwrap();
     law.eval(t).ldot.abs()
 }
 

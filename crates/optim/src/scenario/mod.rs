@@ -25,8 +25,8 @@ pub use outcome::{
     first_violation, reel_extrema, ReelExtrema, Requirement, ScenarioOutcome, Violation,
     REEL_LIMIT_REL_TOL,
 };
-pub(crate) use run::{evaluate_at, evaluate_candidates};
 pub use run::evaluate;
+pub(crate) use run::{evaluate_at, evaluate_candidates};
 pub(crate) use settings::settings_law_path;
 pub use settings::{
     DesignSettings, ElasticObjective, ElasticProblem, ElasticSettings, Forms, Scenario,
@@ -37,6 +37,7 @@ pub use settings::{
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+    use tether_sim::{LawSpec, LengthLaw, SystemParams, TensionForm};
 
     /// Law (8): L = L0/2 (1 + cos ωt), so max |L̇| = L0 ω/2 at t_k/2 and max |L̈| = L0 ω²/2
     /// at t = 0; a three-term law's exact extrema bound a 100,000-point sampling from above and
@@ -140,9 +141,6 @@ mod tests {
             },
             "scenarios[3].name: must be unique (also scenarios[0].name)",
         );
-        check(
-            &|s| s.scenarios = Some(vec![]),
-            "scenarios: must list",
-        );
+        check(&|s| s.scenarios = Some(vec![]), "scenarios: must list");
     }
 }
