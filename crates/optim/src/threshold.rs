@@ -1,6 +1,6 @@
-//! The thrust margin of a law (issue 4, item 2): the least thrust in `optimise.thrust_n` at
-//! which the law passes every scenario × form, found by a bracket and a k-section whose
-//! candidates are simulated in parallel.
+//! The thrust margin of a law (docs/elastic.md, "Thrust thresholds"): the least thrust in
+//! `settings.thrust_n` at which the law passes every scenario × form, found by a bracket and a
+//! k-section whose candidates are simulated in parallel.
 //!
 //! **Method.** Round 0 simulates both ends of the range. If the top fails, no thrust in the
 //! range works (`infeasible`, naming the scenario, form, requirement and time at the top); if

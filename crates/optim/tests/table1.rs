@@ -21,9 +21,9 @@ fn run(family: Family, terms: usize, thrust: Option<f64>, t_min: f64) -> Solutio
 }
 
 #[test]
-fn physical_limits_match_the_issue() {
+fn physical_limits_match_the_closed_forms() {
     let p = SystemParams::table1();
-    // The issue quotes 4 significant figures: 79.03, 33.61 at 24.19, 86.27.
+    // docs/optimisation.md §7 quotes 4 significant figures: 79.03, 33.61 at 24.19, 86.27.
     let b = tether_optim::peak_lower_bound_fixed(&p, 100.0, 0.0).unwrap();
     assert_relative_eq!(b.peak_tension_n, 79.03, max_relative = 1e-4);
     let b = tether_optim::peak_lower_bound_range(&p, 0.0, 500.0, 0.0).unwrap();

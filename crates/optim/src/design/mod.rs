@@ -1,4 +1,4 @@
-//! Design of an elastic feedforward law against the viscoelastic tether (issue 4, item 4):
+//! Design of an elastic feedforward law against the viscoelastic tether (docs/elastic.md, "Optimised designs"):
 //! objective `peak_tension` with `"model": "viscoelastic"` — the least peak tension over every
 //! scenario × form, subject to every requirement of [`crate::scenario`] in every scenario ×
 //! form, with the winch limits of the settings built into the law.

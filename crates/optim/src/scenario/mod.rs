@@ -1,4 +1,4 @@
-//! Capture scenarios for the viscoelastic tether (issue 4, items 1 and 5): the scenario list,
+//! Capture scenarios for the viscoelastic tether (docs/elastic.md): the scenario list,
 //! the tension forms, the `optimise` section of a `"model": "viscoelastic"` problem, and
 //! [`evaluate`], which simulates a law in every scenario × form (in parallel, collected in input
 //! order) and checks the requirements: no collision before docking, docking reached, docking

@@ -10,7 +10,7 @@ use super::settings::{ElasticSettings, Scenario};
 /// Relative slack allowed on the reel limits when checking them (rounding of L̇, L̈).
 pub const REEL_LIMIT_REL_TOL: f64 = 1e-9;
 
-/// Which requirement of issue 4, item 5, a violation breaks.
+/// Which requirement of a capture (docs/elastic.md) a violation breaks.
 #[non_exhaustive]
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]

@@ -50,7 +50,7 @@ pub struct Scenario {
 
 impl Scenario {
     /// The paper's cases (29) for initial length `l0`: a, b, c, d with x1(0) = L0, 0.85 L0,
-    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: paper notes, item 5), both at
+    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: docs/model.md, errata), both at
     /// rest. For Table 1 (L0 = 20 m): 20, 17, 23 and 26 m.
     pub fn paper_cases(l0: f64) -> Vec<Self> {
         [("a", 1.0), ("b", 0.85), ("c", 1.15), ("d", 1.3)]
@@ -272,7 +272,7 @@ impl ElasticObjective {
     }
 }
 
-/// Settings of the design search (`optimise.design`, objective `peak_tension`). Every field
+/// Settings of the design search (the settings' `design`, objective `peak_tension`). Every field
 /// has a default.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields, default)]
@@ -316,7 +316,7 @@ pub const MAX_EXTRA_HARMONICS: usize = 6;
 pub const MAX_THRESHOLD_CANDIDATES: usize = 16;
 
 /// The `optimise` section of a viscoelastic problem. Every field has a default; unknown keys
-/// are rejected. JSON (issue 4):
+/// are rejected. JSON:
 /// `{"model": "viscoelastic", "objective": "min_thrust", "law": {"family": "odd_cosine",
 /// "coefficients": [1.0]}, "tension": ["paper", "no_compression"], "thrust_n": {"min": 0,
 /// "max": 500}, "docking_radius_m": 0.05, "max_docking_speed_mps": null, "scenarios": […]}`.
