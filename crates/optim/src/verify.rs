@@ -249,12 +249,11 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                     |a, b| if b.1 > a.1 { b } else { a },
                 );
         let ok = vm <= 1e-12 * sc.rate;
+        // L̇ > 0 inside (0, t_k) ⇔ Q < 0 (sin ωt > 0 there).
         let first = (!ok).then(|| {
-            chebyshev::roots_in_unit_interval(&q)
-                .into_iter()
-                .filter(|x| x.abs() < 1.0)
-                .map(|x| time_of(x, w))
-                .fold(time_of(xm, w), f64::min)
+            let neg_q: Vec<f64> = q.iter().map(|v| -v).collect();
+            let at_worst = time_of(xm, w);
+            first_time_above(&neg_q, w).map_or(at_worst, |t| t.min(at_worst))
         });
         checks.push(Check {
             requirement: "reel-in only: L̇(t) ≤ 0".into(),

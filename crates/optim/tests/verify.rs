@@ -196,3 +196,25 @@ fn reel_accel_first_fails_at_its_first_crossing_and_checks_are_ordered_by_time()
     }
     assert_relative_eq!(c.first_failure_s.unwrap(), a / w, max_relative = 1e-9);
 }
+
+#[test]
+fn reel_in_first_fails_where_q_changes_sign() {
+    // L = L0/2 (0.5 + cos θ + 0.5 cos 2θ): L̇ = −(L0ω/2) sin θ (1 + 2 cos θ) turns positive at
+    // cos θ = −1/2, i.e. t = 2 t_k/3.
+    let law = LawSpec::Cosine {
+        coefficients: vec![0.5, 1.0, 0.5],
+    };
+    let req = Requirements {
+        reel_in_only: true,
+        ..Requirements::default()
+    };
+    let v = verify(&SystemParams::table1(), &law, &req).unwrap();
+    let c = v
+        .checks
+        .iter()
+        .find(|c| c.requirement.contains("reel-in"))
+        .unwrap();
+    assert!(!c.ok);
+    assert_relative_eq!(c.first_failure_s.unwrap(), 100.0 / 3.0, max_relative = 1e-9);
+    assert!(c.time_s > 100.0 / 3.0);
+}
