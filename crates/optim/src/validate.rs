@@ -88,6 +88,19 @@ pub(crate) fn at_most(
     }
 }
 
+/// `v` is finite and `≥ min`.
+pub(crate) fn at_least(field: impl Into<FieldPath>, v: f64, min: f64, unit: &str) -> Result<()> {
+    if v.is_finite() && v >= min {
+        Ok(())
+    } else {
+        Err(OptimError::invalid(
+            field,
+            num(v),
+            format!("must be finite and >= {}{}", num(min), with_unit(unit)),
+        ))
+    }
+}
+
 /// `lo ≤ n ≤ hi` for a count.
 pub(crate) fn count_in(field: impl Into<FieldPath>, n: usize, lo: usize, hi: usize) -> Result<()> {
     if (lo..=hi).contains(&n) {

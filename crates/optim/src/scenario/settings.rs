@@ -3,7 +3,7 @@
 
 use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
-use crate::validate::{count_in, finite, non_negative, num, positive};
+use crate::validate::{at_least, count_in, finite, non_negative, num, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::FieldPath;
 use tether_sim::{
@@ -492,15 +492,12 @@ impl ElasticSettings {
         if let Some(t) = self.settle_time_s {
             non_negative("settle_time_s", t, "s")?;
         }
-        if !(self.thrust_tolerance_n.is_finite()
-            && self.thrust_tolerance_n >= MIN_THRUST_TOLERANCE_N)
-        {
-            return Err(OptimError::invalid(
-                "thrust_tolerance_n",
-                num(self.thrust_tolerance_n),
-                format!("must be finite and >= {MIN_THRUST_TOLERANCE_N} N"),
-            ));
-        }
+        at_least(
+            "thrust_tolerance_n",
+            self.thrust_tolerance_n,
+            MIN_THRUST_TOLERANCE_N,
+            "N",
+        )?;
         count_in(
             "threshold_candidates",
             self.threshold_candidates,
