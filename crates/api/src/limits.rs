@@ -12,7 +12,7 @@ pub const MAX_DOCUMENT_BYTES: usize = 4 << 20;
 
 /// Most coefficients a law may have: the optimiser's own limit, so every law it returns can be
 /// simulated and verified (exact extrema cost O(n³) in the number of terms).
-pub const MAX_LAW_COEFFICIENTS: usize = tether_optim::problem::MAX_TERMS;
+pub const MAX_LAW_COEFFICIENTS: usize = tether_optim::MAX_TERMS;
 
 /// Most capture scenarios an `optimise` section may list: each is simulated under each tension
 /// form at every candidate thrust or design iteration.

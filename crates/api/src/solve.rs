@@ -5,8 +5,8 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_optim::{
-    Design, ElasticObjective, ElasticSettings, Observer, OptimiseSettings, Problem, Solution,
-    Status, Threshold,
+    Design, ElasticObjective, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
+    Solution, Status, Threshold,
 };
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
@@ -113,11 +113,8 @@ pub fn rigid_problem(cfg: &Config, settings: &OptimiseSettings) -> Result<Proble
     Ok(problem)
 }
 
-/// The validated system and elastic settings of a config.
-pub fn elastic_settings(
-    cfg: &Config,
-    s: &ElasticSettings,
-) -> Result<(SystemParams, ElasticSettings)> {
+/// The validated viscoelastic problem of a config: its system and elastic settings.
+pub fn elastic_problem(cfg: &Config, s: &ElasticSettings) -> Result<ElasticProblem> {
     let system = input::system(&cfg.system)?;
     if let Some(list) = &s.scenarios {
         limits::check_len(
@@ -131,8 +128,12 @@ pub fn elastic_settings(
     if let Some(law) = &s.law {
         input::law_size(law).map_err(|e| e.within("optimise.law"))?;
     }
-    s.validate(&system).map_err(|e| optimise_error(e, true))?;
-    Ok((system, s.clone()))
+    let problem = ElasticProblem {
+        system,
+        settings: s.clone(),
+    };
+    problem.validate().map_err(|e| optimise_error(e, true))?;
+    Ok(problem)
 }
 
 /// Runs `solve` on a config named `name`; `observer` hears of progress and may cancel.
@@ -165,7 +166,8 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
             })))
         }
         Optimise::Viscoelastic(s) => {
-            let (system, s) = elastic_settings(cfg, &s)?;
+            let problem = elastic_problem(cfg, &s)?;
+            let s = problem.settings.clone();
             let mut out_system = cfg.system;
             match s.objective {
                 ElasticObjective::MinThrust => {
@@ -175,7 +177,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                             "missing: min_thrust needs the law whose threshold is sought",
                         ));
                     };
-                    let t = tether_optim::min_thrust(&system, &law, &s, observer)
+                    let t = tether_optim::min_thrust(&problem, &law, observer)
                         .map_err(|e| optimise_error(e, true))?;
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
@@ -188,8 +190,8 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                         optimise: s,
                     })))
                 }
-                ElasticObjective::PeakTension => {
-                    let d = tether_optim::design(&system, &s, observer)
+                _ => {
+                    let d = tether_optim::design(&problem, observer)
                         .map_err(|e| optimise_error(e, true))?;
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;

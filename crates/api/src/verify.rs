@@ -6,14 +6,14 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_optim::{
-    first_violation, Check, ElasticSettings, Observer, Requirements, ScenarioOutcome, Status,
+    first_violation, Check, ElasticProblem, Observer, Requirements, ScenarioOutcome, Status,
 };
 use tether_sim::{LawSpec, SystemParams, TensionForm};
 
 use crate::config::{Document, Optimise, SolveResult};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error, relabel};
-use crate::solve::elastic_settings;
+use crate::solve::elastic_problem;
 
 /// A rigid check: the requirements and the outcome of each.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
@@ -223,14 +223,15 @@ fn rigid(
 
 fn scenarios(
     name: &str,
-    system: &SystemParams,
+    problem: &ElasticProblem,
     law: &LawSpec,
-    s: &ElasticSettings,
     law_path: &str,
     origin: String,
+    observer: &dyn Observer,
 ) -> Result<VerifyReport> {
     input::law_size(law).map_err(|e| e.within(law_path))?;
-    let outcomes = tether_optim::evaluate(system, law, s).map_err(|e| {
+    let system = &problem.system;
+    let outcomes = tether_optim::evaluate(problem, law, observer).map_err(|e| {
         let e = optimise_error(e, false);
         relabel(e, "law", law_path)
     })?;
@@ -255,7 +256,7 @@ fn scenarios(
     })))
 }
 
-fn from_result(name: &str, r: &SolveResult) -> Result<VerifyReport> {
+fn from_result(name: &str, r: &SolveResult, observer: &dyn Observer) -> Result<VerifyReport> {
     if r.status != Status::Optimal {
         return Err(ApiError::invalid(
             "status",
@@ -318,16 +319,16 @@ fn from_result(name: &str, r: &SolveResult) -> Result<VerifyReport> {
                 system,
                 ..crate::Config::default()
             };
-            let (system, s) = elastic_settings(&cfg, s)?;
+            let problem = elastic_problem(&cfg, s)?;
             scenarios(
                 name,
-                &system,
+                &problem,
                 law,
-                &s,
                 "law",
                 "the result's optimise section, checked on the viscoelastic tether in every \
                  scenario × tension form"
                     .into(),
+                observer,
             )
         }
     }
@@ -344,17 +345,17 @@ fn from_result(name: &str, r: &SolveResult) -> Result<VerifyReport> {
 /// assert!(!r.ok()); // Fig. 3: a1 = 0.6 lets the tension reach zero at 46.32 s
 /// # Ok::<(), tether_api::ApiError>(())
 /// ```
-pub fn verify(name: &str, doc: &Document, _observer: &dyn Observer) -> Result<VerifyReport> {
+pub fn verify(name: &str, doc: &Document, observer: &dyn Observer) -> Result<VerifyReport> {
     let cfg = match doc {
-        Document::Result(r) => return from_result(name, r),
+        Document::Result(r) => return from_result(name, r, observer),
         Document::Config(c) => c,
     };
     let system = input::system(&cfg.system)?;
     if let Some(Optimise::Viscoelastic(s)) = &cfg.optimise {
-        let (system, s) = elastic_settings(cfg, s)?;
+        let problem = elastic_problem(cfg, s)?;
         // The config's law, else the one its optimise section names (a min_thrust config).
         let (law, law_path) =
-            match (&cfg.law, &s.law) {
+            match (&cfg.law, &problem.settings.law) {
                 (Some(l), _) => (l.clone(), "law"),
                 (None, Some(l)) => (l.clone(), "optimise.law"),
                 (None, None) => return Err(ApiError::invalid(
@@ -364,13 +365,13 @@ pub fn verify(name: &str, doc: &Document, _observer: &dyn Observer) -> Result<Ve
             };
         return scenarios(
             name,
-            &system,
+            &problem,
             &law,
-            &s,
             law_path,
             "the config's optimise section, checked on the viscoelastic tether in every \
              scenario × tension form"
                 .into(),
+            observer,
         );
     }
     let Some(law) = &cfg.law else {
