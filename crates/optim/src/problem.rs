@@ -16,7 +16,7 @@ pub enum Objective {
     /// The peak tension max_t T(t) (epigraph variable τ).
     #[default]
     PeakTension,
-    /// The work of the tension, W = (m2/m)·L0·F for every valid law (docs/model.md, errata of
+    /// The work of the tension, W = (m2/m)·L0·F for every valid law (docs/model.md, erratum E6 of
     /// eqs. (21)–(23)): minimises the thrust F, then (tie-break, at that thrust) the peak.
     Work,
 }

@@ -41,7 +41,7 @@ pub struct Solution {
     pub min_tension_n: Option<f64>,
     /// Its time (s).
     pub min_tension_time_s: Option<f64>,
-    /// Work of the tension W = (m2/m) L0 F (J), eq. (23) as corrected in docs/model.md's errata.
+    /// Work of the tension W = (m2/m) L0 F (J), eq. (23) as corrected in docs/model.md, erratum E6.
     pub work_j: Option<f64>,
     /// Least peak any law could have (the physical limit, `crate::bound`): over the allowed
     /// thrust range for `peak_tension`, at the solution's thrust for `work` and for fixed F.

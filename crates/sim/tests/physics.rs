@@ -42,7 +42,7 @@ fn eq20_least_thrust_for_law8_is_29_85_n() {
     // eq. (20) to rounding.
     assert_relative_eq!(rigid.least_thrust(0.0), exact, max_relative = 1e-12);
     assert_abs_diff_eq!(exact, 29.85, epsilon = 0.005);
-    // At that thrust the minimum tension is zero, at t_k (erratum 4: not where (19) says).
+    // At that thrust the minimum tension is zero, at t_k (docs/model.md, erratum E4: not where (19) says).
     let at = Rigid::new(&p.with_thrust(exact), &law)
         .unwrap()
         .tension_extrema();
@@ -96,7 +96,7 @@ fn fig3_a1_0_6_gives_negative_tension_and_a1_1_does_not() {
     assert!(mins[0] > 0.0, "a1 = 1: {}", mins[0]);
     assert!(mins[4] < 0.0, "a1 = 0.6: {}", mins[4]);
     // For n = 1 the tension at t_k is M(F/m1 − L0ω²/2 (a1 + 9 a3)); with all a >= 0 that is the
-    // minimum (erratum 4), so it falls linearly as a1 decreases.
+    // minimum (docs/model.md, erratum E4), so it falls linearly as a1 decreases.
     let m = p.reduced_mass();
     let w2 = p.omega().powi(2);
     for (a1, min) in [1.0, 0.9, 0.8, 0.7, 0.6].iter().zip(&mins) {

@@ -50,7 +50,7 @@ pub struct Scenario {
 
 impl Scenario {
     /// The paper's cases (29) for initial length `l0`: a, b, c, d with x1(0) = L0, 0.85 L0,
-    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: docs/model.md, errata), both at
+    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: docs/model.md, erratum E5), both at
     /// rest. For Table 1 (L0 = 20 m): 20, 17, 23 and 26 m.
     pub fn paper_cases(l0: f64) -> Vec<Self> {
         [("a", 1.0), ("b", 0.85), ("c", 1.15), ("d", 1.3)]
