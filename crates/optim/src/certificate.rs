@@ -102,36 +102,6 @@ impl Certificate {
     }
 }
 
-/// Σ c_k T_k(x) by Clenshaw with a rigorous bound on its rounding error for |x| ≤ 1.
-///
-/// The computed recurrence b̃_k = c_k + 2x b̃_{k+1} − b̃_{k+2} + ε_k propagates its local errors
-/// to the result as Σ ε_k T_k(x) (the errors obey the same recurrence), so |p̃ − p| ≤ Σ |ε_k|
-/// on [−1, 1]; each step is three rounded operations t₁ = fl(2x·b), t₂ = fl(c + t₁),
-/// t₃ = fl(t₂ − b′) with |ε| ≤ u(1+2u)(|c| + 2|t₁| + |t₃|), u = ε_mach/2. The factor ε_mach
-/// (twice u) also covers the rounding of the bound's own sum. (The same derivation as
-/// `tether_sim::chebyshev`'s certified bounds.)
-fn clenshaw_with_error(c: &[f64], x: f64) -> (f64, f64) {
-    let Some((&c0, rest)) = c.split_first() else {
-        return (0.0, 0.0);
-    };
-    let two_x = 2.0 * x;
-    let (mut b1, mut b2) = (0.0_f64, 0.0_f64);
-    let mut err = 0.0_f64;
-    for &ck in rest.iter().rev() {
-        let t1 = two_x * b1;
-        let t2 = ck + t1;
-        let t3 = t2 - b2;
-        err += ck.abs() + 2.0 * t1.abs() + t3.abs();
-        b2 = b1;
-        b1 = t3;
-    }
-    let s1 = x * b1;
-    let s2 = c0 + s1;
-    let v = s2 - b2;
-    err += c0.abs() + 2.0 * s1.abs() + v.abs();
-    (v, err * f64::EPSILON)
-}
-
 /// `(value, error bound)` of g at the node θ_j = π j/2^level.
 ///
 /// Node error: θ̃ = fl(π̂·j)·2^−level (the scaling is exact) differs from π j/2^level by at
@@ -141,7 +111,7 @@ fn clenshaw_with_error(c: &[f64], x: f64) -> (f64, f64) {
 /// |T_k′| ≤ k²), giving 8ε·M2; the Clenshaw bound covers the evaluation at x̃.
 fn node_value(c: &[f64], m2: f64, j: u64, level: u32) -> (f64, f64) {
     let theta = std::f64::consts::PI * j as f64 / (1u64 << level) as f64;
-    let (v, e) = clenshaw_with_error(c, theta.cos());
+    let (v, e) = tether_sim::chebyshev::eval_t_with_error(c, theta.cos());
     (
         v,
         (e + COS_NODE_ERR_EPS * f64::EPSILON * m2) * (1.0 + 1e-10),

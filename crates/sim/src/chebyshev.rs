@@ -1,4 +1,4 @@
-//! Chebyshev series on [-1, 1]: Clenshaw evaluation, derivatives, real roots from the colleague matrix, exact extrema and certified bounds.
+//! Chebyshev series on [-1, 1]: Clenshaw evaluation, derivatives, real roots from the colleague matrix, exact extrema, and Clenshaw with a rigorous rounding bound (the certificate's evaluation).
 //!
 //! A Chebyshev series is a slice `c: &[f64]` meaning `p(x) = Σ_{k=0}^{n} c[k] T_k(x)`; an empty
 //! slice is the zero polynomial. In the application `x = cos(ωt)` with `ω = π / t_k`, so
@@ -22,11 +22,6 @@ const RANGE_TOL: f64 = 1e-9;
 const MERGE_TOL: f64 = 1e-12;
 /// Newton steps used to polish each root.
 const NEWTON_STEPS: usize = 6;
-/// Smallest grid used by the certified bounds.
-const MIN_INTERVALS: usize = 16;
-/// Bound on `|fl(cos(fl(θ_j))) − cos θ_j|` for the grid nodes, in units of `f64::EPSILON`
-/// (derivation in [`certified_lower_bound`]).
-const COS_NODE_ERR_EPS: f64 = 8.0;
 
 /// Σ c_k T_k(x) by the Clenshaw recurrence.
 ///
@@ -47,7 +42,7 @@ pub fn eval_t(c: &[f64], x: f64) -> f64 {
 /// `t₁ = fl(2x·b)`, `t₂ = fl(c + t₁)`, `t₃ = fl(t₂ − b')` (the factor 2 is exact), giving
 /// `|ε| ≤ u(1+2u)(|c| + 2|t₁| + |t₃|)` with `u = ε_mach/2`. The returned bound uses the factor
 /// `ε_mach = 2u` instead, whose margin also covers the rounding of the bound's own sum.
-fn eval_t_with_error(c: &[f64], x: f64) -> (f64, f64) {
+pub fn eval_t_with_error(c: &[f64], x: f64) -> (f64, f64) {
     let Some((&c0, rest)) = c.split_first() else {
         return (0.0, 0.0);
     };
@@ -400,133 +395,6 @@ pub fn extrema(c: &[f64]) -> (Extremum, Extremum) {
     (lo, hi)
 }
 
-/// A rigorous bound of p(cos θ) over θ in [0, π] from a uniform grid.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CertifiedBound {
-    /// the certified lower bound (for `certified_lower_bound`) or upper bound (for `certified_upper_bound`)
-    pub bound: f64,
-    /// the grid value closest to the bound (min or max over grid nodes)
-    pub grid_extreme: f64,
-    /// θ of that node
-    pub theta: f64,
-    /// number of grid intervals used
-    pub intervals: usize,
-    /// the curvature allowance subtracted, M2·h²/8 with M2 = Σ k²|c_k|
-    pub curvature_allowance: f64,
-    /// the floating-point rounding allowance added to the bound's slack
-    pub rounding_allowance: f64,
-}
-
-/// `M2 = Σ k² |c_k|`, a bound on `|g''(θ)|` and (Markov) on `max_{[-1,1]} |p'|`.
-fn m2(c: &[f64]) -> f64 {
-    c.iter()
-        .enumerate()
-        .map(|(k, v)| (k as f64) * (k as f64) * v.abs())
-        .sum()
-}
-
-/// `M2·h²/8` for `h = π/N`, inflated by a relative `(n + 8)·ε` to cover its own rounding.
-fn curvature_allowance(m2: f64, n_coeffs: usize, intervals: usize) -> f64 {
-    let h = std::f64::consts::PI / intervals as f64;
-    m2 * h * h / 8.0 * (1.0 + (n_coeffs as f64 + 8.0) * f64::EPSILON)
-}
-
-/// Lower bound (`upper == false`) or upper bound (`upper == true`) on the grid.
-fn certified_bound(c: &[f64], intervals_hint: usize, upper: bool) -> CertifiedBound {
-    let intervals = intervals_hint.max(MIN_INTERVALS);
-    let m2 = m2(c);
-    let sign = if upper { -1.0 } else { 1.0 };
-    // Work with s·g, s = ±1, and take its minimum.
-    let mut best = f64::INFINITY;
-    let mut best_theta = 0.0_f64;
-    let mut max_eval_err = 0.0_f64;
-    for j in 0..=intervals {
-        let theta = std::f64::consts::PI * j as f64 / intervals as f64;
-        let (v, err) = eval_t_with_error(c, theta.cos());
-        max_eval_err = max_eval_err.max(err);
-        let sv = sign * v;
-        if sv < best || j == 0 {
-            best = sv;
-            best_theta = theta;
-        }
-    }
-    let curvature = curvature_allowance(m2, c.len(), intervals);
-    let rounding = (max_eval_err + COS_NODE_ERR_EPS * f64::EPSILON * m2) * (1.0 + 1e-10);
-    let raw = best - curvature - rounding;
-    // Guard the rounding of the subtraction itself (and of a subnormal result).
-    let lower = raw - 2.0 * f64::EPSILON * raw.abs() - f64::MIN_POSITIVE;
-    CertifiedBound {
-        bound: sign * lower,
-        grid_extreme: sign * best,
-        theta: best_theta,
-        intervals,
-        curvature_allowance: curvature,
-        rounding_allowance: rounding,
-    }
-}
-
-/// g(θ) = Σ c_k cos kθ satisfies |g''| ≤ M2 = Σ k²|c_k|. On each cell [θ_j, θ_{j+1}] of a uniform
-/// grid with spacing h = π/N, g ≥ (linear interpolant) − M2·h²/8 ≥ min(g_j, g_{j+1}) − M2·h²/8,
-/// so `bound = min_j g̃(θ_j) − M2 h²/8 − rounding`, with N = max(intervals_hint, 16) and nodes
-/// evaluated as `eval_t(c, cos θ_j)`. Cost `O(N · n)`.
-///
-/// Rounding allowance (why the computed `g̃_j` may be trusted to within it):
-/// * Node error. `θ_j` is computed as `fl(fl(π̂·j)/N)`, where `π̂ = std::f64::consts::PI`
-///   has relative error below `u/2` (`u = ε/2`): relative error ≤ 2.5u, absolute ≤ 7.9u.
-///   `cos` is 1-Lipschitz and `f64::cos` is within 1 ulp ≤ 2u on `[-1, 1]`, so
-///   `|x̃_j − cos θ_j| ≤ 10u < 8ε`. Both points lie in `[-1, 1]`, where
-///   `|p'| ≤ Σ k²|c_k| = M2` (Markov's inequality `|T_k'| ≤ k²`), giving `8ε·M2`.
-/// * Evaluation error. Clenshaw's computed value satisfies `|p̃(x) − p(x)| ≤ Σ_j |ε_j|`, where
-///   `ε_j` are the local rounding errors (they propagate to the result as `Σ ε_j T_j(x)`, and
-///   `|T_j| ≤ 1`); each is bounded a posteriori by `ε·(|c_j| + 2|fl(2x b_{j+1})| + |b_j|)`
-///   from the computed intermediates. The maximum of this running bound over the nodes is
-///   used (an a-priori bound like `4(n+2)ε Σ|c_k|` is not safe near `x = ±1`, where the
-///   Clenshaw intermediates grow like `U_k(±1) = k + 1`).
-///
-/// `rounding_allowance` is the sum of both, inflated by `1e-10` relative;
-/// `curvature_allowance` is inflated by `(n + 8)ε` relative for its own rounding; the final
-/// subtraction is guarded by another `2ε` relative. Non-finite coefficients give NaN/∞.
-pub fn certified_lower_bound(c: &[f64], intervals_hint: usize) -> CertifiedBound {
-    certified_bound(c, intervals_hint, false)
-}
-
-/// Same for the maximum (bound = max_j g(θ_j) + M2 h²/8 + rounding), with the same allowances
-/// as [`certified_lower_bound`].
-pub fn certified_upper_bound(c: &[f64], intervals_hint: usize) -> CertifiedBound {
-    certified_bound(c, intervals_hint, true)
-}
-
-/// The number of grid intervals that makes the curvature allowance at most `allowance`
-/// (N = ceil(π·sqrt(M2/(8·allowance)))), clamped to [16, max_intervals].
-///
-/// If `max_intervals < 16` the result is 16. The returned N is bumped by the few extra
-/// intervals needed so that the (rounding-inflated) `curvature_allowance` reported by
-/// [`certified_lower_bound`] for it is `≤ allowance`, unless `max_intervals` caps it.
-/// A non-positive or NaN `allowance` with `M2 > 0` gives the cap.
-pub fn intervals_for_allowance(c: &[f64], allowance: f64, max_intervals: usize) -> usize {
-    let cap = max_intervals.max(MIN_INTERVALS);
-    let m2 = m2(c);
-    if m2 == 0.0 {
-        return MIN_INTERVALS;
-    }
-    if allowance.is_nan() || allowance <= 0.0 || m2.is_nan() {
-        return cap;
-    }
-    let est = (std::f64::consts::PI * (m2 / (8.0 * allowance)).sqrt()).ceil();
-    // `as usize` saturates (∞ → usize::MAX); compare as f64 first to avoid huge loops.
-    let mut n = if est >= cap as f64 {
-        cap
-    } else {
-        (est as usize).max(MIN_INTERVALS)
-    };
-    let mut bumps = 0;
-    while n < cap && bumps < 64 && curvature_allowance(m2, c.len(), n) > allowance {
-        n += 1;
-        bumps += 1;
-    }
-    n
-}
-
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
@@ -699,41 +567,6 @@ mod tests {
         }
     }
 
-    #[test]
-    fn certified_bounds_bracket_exact_extrema(
-        (c, hint) in prop_oneof![Just(0.0), Just(1.0), Just(2.0)]
-            .prop_flat_map(|decay| series(0..=30, decay))
-            .prop_flat_map(|c| (Just(c), prop::sample::select(vec![0usize, 64, 500, 4000]))),
-    ) {
-        let (lo, hi) = extrema(&c);
-        let lb = certified_lower_bound(&c, hint);
-        let ub = certified_upper_bound(&c, hint);
-        assert_eq!(lb.intervals, hint.max(16));
-        assert!(lb.bound <= lo.value, "{lb:?} vs {lo:?}");
-        assert!(ub.bound >= hi.value, "{ub:?} vs {hi:?}");
-        let slack = lb.curvature_allowance + lb.rounding_allowance;
-        assert!(lo.value - lb.bound <= slack + 1e-12);
-        assert!(ub.bound - hi.value <= slack + 1e-12);
-        assert!(lb.grid_extreme >= lo.value - 1e-12);
-        assert!(ub.grid_extreme <= hi.value + 1e-12);
-        assert_abs_diff_eq!(eval_t(&c, lb.theta.cos()), lb.grid_extreme, epsilon = 1e-15);
-        assert!(lb.rounding_allowance < 1e-10);
-    }
-
-    #[test]
-    fn intervals_for_allowance_meets_target(c in series(1..=25, 1.0)) {
-        for &a in &[1e-2, 1e-4, 1e-6, 1e-8] {
-            let n = intervals_for_allowance(&c, a, 1_000_000);
-            assert!((16..=1_000_000).contains(&n));
-            let b = certified_lower_bound(&c, n);
-            assert!(b.curvature_allowance <= a, "{a}: {}", b.curvature_allowance);
-            if n > 16 {
-                // not grossly oversized: one fewer interval would miss the target
-                let b1 = certified_lower_bound(&c, n - 1);
-                assert!(b1.curvature_allowance > a);
-            }
-        }
-    }
     }
 
     proptest! {
@@ -991,10 +824,7 @@ mod tests {
         let _ = roots_in_unit_interval(&[f64::NAN, 1.0, 2.0, 3.0]);
         let _ = extrema(&[f64::NAN, 1.0, 2.0, 3.0]);
         let _ = extrema(&[f64::INFINITY, 1.0]);
-        let _ = certified_lower_bound(&[f64::NAN, 1.0], 0);
         let _ = eval_t(&[1.0, 2.0], f64::NAN);
-        let _ = intervals_for_allowance(&[1.0, 2.0], f64::NAN, 0);
-        let _ = intervals_for_allowance(&[1.0, 2.0], 1e-300, 1000);
         // Extreme dynamic range must not panic.
         let _ = roots_in_unit_interval(&[1e300, -1e-300, 1e-13 * 1e300, 1e300]);
     }
