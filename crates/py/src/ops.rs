@@ -1,0 +1,108 @@
+//! The operations as Python functions: `simulate`, `solve`, `verify`, `pareto` and `schema`
+//! of `tether-api`, each taking the input's name and its JSON document as bytes.
+
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use serde_json::Value;
+use tether_api::limits::MAX_PARETO_POINTS;
+use tether_api::{ApiError, Config, Document, Optimise};
+use tether_optim::Silent;
+
+use crate::convert::{document, to_python, Columns};
+use crate::error::{invalid, to_py};
+use crate::watch::watched;
+
+/// Runs `simulate` on a config or a `solve` result: the CLI's document with its
+/// `trajectory` replaced by a dict of numpy columns (see [`Columns`]).
+#[pyfunction]
+#[pyo3(signature = (name, document))]
+pub fn simulate<'py>(
+    py: Python<'py>,
+    name: &str,
+    document: &[u8],
+) -> PyResult<Bound<'py, PyAny>> {
+    let (head, columns) = py
+        .detach(|| -> Result<(Value, Columns), ApiError> {
+            let doc = Document::from_bytes(document)?;
+            let mut r = tether_api::simulate(name, &doc)?;
+            let samples = std::mem::take(&mut r.trajectory);
+            let columns = Columns::of(&samples);
+            drop(samples);
+            Ok((crate::convert::document(&r)?, columns))
+        })
+        .map_err(|e| to_py(py, &e))?;
+    let out = to_python(py, &head)?;
+    out.set_item("trajectory", columns.into_python(py)?)?;
+    Ok(out)
+}
+
+/// Runs `solve` on a config: the CLI's document. A viscoelastic solve (`min_thrust`,
+/// `peak_tension` design) is watched (progress, Ctrl-C); a rigid one runs directly.
+#[pyfunction]
+#[pyo3(signature = (name, config, progress=None))]
+pub fn solve<'py>(
+    py: Python<'py>,
+    name: &str,
+    config: &[u8],
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
+    let doc = if matches!(cfg.optimise, Some(Optimise::Viscoelastic(_))) {
+        watched(py, progress.as_ref(), |obs| {
+            document(&tether_api::solve(name, &cfg, obs)?)
+        })?
+    } else {
+        py.detach(|| document(&tether_api::solve(name, &cfg, &Silent)?))
+            .map_err(|e| to_py(py, &e))?
+    };
+    to_python(py, &doc)
+}
+
+/// Runs `verify` on a config or a `solve` result: the CLI's report.
+#[pyfunction]
+#[pyo3(signature = (name, document))]
+pub fn verify<'py>(
+    py: Python<'py>,
+    name: &str,
+    document: &[u8],
+) -> PyResult<Bound<'py, PyAny>> {
+    let doc = py
+        .detach(|| -> Result<Value, ApiError> {
+            let doc = Document::from_bytes(document)?;
+            crate::convert::document(&tether_api::verify(name, &doc, &Silent)?)
+        })
+        .map_err(|e| to_py(py, &e))?;
+    to_python(py, &doc)
+}
+
+/// Runs `pareto` with `points` points on a config: the CLI's document. Watched (progress,
+/// Ctrl-C).
+#[pyfunction]
+#[pyo3(signature = (name, config, points, progress=None))]
+pub fn pareto<'py>(
+    py: Python<'py>,
+    name: &str,
+    config: &[u8],
+    points: i64,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let Ok(n) = usize::try_from(points) else {
+        return Err(invalid(
+            py,
+            "points",
+            &format!("must be in 2..={MAX_PARETO_POINTS}, got {points}"),
+        ));
+    };
+    let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
+    let doc = watched(py, progress.as_ref(), |obs| {
+        document(&tether_api::pareto(name, &cfg, n, obs)?)
+    })?;
+    to_python(py, &doc)
+}
+
+/// The JSON Schema of a config, as a dict.
+#[pyfunction]
+pub fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
+    let s = to_python(py, &tether_api::schema())?;
+    Ok(s.cast_into::<PyDict>()?)
+}
