@@ -68,7 +68,10 @@ impl Columns {
         d.set_item("tug_position_m", self.tug_position_m.into_pyarray(py))?;
         d.set_item("debris_position_m", self.debris_position_m.into_pyarray(py))?;
         d.set_item("tug_velocity_mps", self.tug_velocity_mps.into_pyarray(py))?;
-        d.set_item("debris_velocity_mps", self.debris_velocity_mps.into_pyarray(py))?;
+        d.set_item(
+            "debris_velocity_mps",
+            self.debris_velocity_mps.into_pyarray(py),
+        )?;
         d.set_item("length_m", self.length_m.into_pyarray(py))?;
         d.set_item("tension_n", self.tension_n.into_pyarray(py))?;
         Ok(d)

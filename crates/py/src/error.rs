@@ -10,11 +10,7 @@ use tether_api::ApiError;
 const ERRORS_MODULE: &str = "tether_opt._errors";
 
 /// An instance of the exception class `class` of `tether_opt._errors`, built from `args`.
-fn raise<'py>(
-    py: Python<'py>,
-    class: &str,
-    args: impl pyo3::call::PyCallArgs<'py>,
-) -> PyErr {
+fn raise<'py>(py: Python<'py>, class: &str, args: impl pyo3::call::PyCallArgs<'py>) -> PyErr {
     let built = py
         .import(ERRORS_MODULE)
         .and_then(|m| m.getattr(class))

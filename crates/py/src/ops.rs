@@ -16,11 +16,7 @@ use crate::watch::watched;
 /// `trajectory` replaced by a dict of numpy columns (see [`Columns`]).
 #[pyfunction]
 #[pyo3(signature = (name, document))]
-pub fn simulate<'py>(
-    py: Python<'py>,
-    name: &str,
-    document: &[u8],
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn simulate<'py>(py: Python<'py>, name: &str, document: &[u8]) -> PyResult<Bound<'py, PyAny>> {
     let (head, columns) = py
         .detach(|| -> Result<(Value, Columns), ApiError> {
             let doc = Document::from_bytes(document)?;
@@ -61,11 +57,7 @@ pub fn solve<'py>(
 /// Runs `verify` on a config or a `solve` result: the CLI's report.
 #[pyfunction]
 #[pyo3(signature = (name, document))]
-pub fn verify<'py>(
-    py: Python<'py>,
-    name: &str,
-    document: &[u8],
-) -> PyResult<Bound<'py, PyAny>> {
+pub fn verify<'py>(py: Python<'py>, name: &str, document: &[u8]) -> PyResult<Bound<'py, PyAny>> {
     let doc = py
         .detach(|| -> Result<Value, ApiError> {
             let doc = Document::from_bytes(document)?;
