@@ -7,11 +7,13 @@ trajectory into numpy, and four threads against four sequential solves.
 
 from __future__ import annotations
 
+import json
+import os
 import statistics
 import threading
 import time
 import timeit
-from typing import Callable, List
+from typing import Callable, List, Tuple
 
 import tether_opt
 from tether_opt import _core
@@ -43,33 +45,61 @@ def four_threads(f: Callable[[], object]) -> float:
     return time.perf_counter() - t0
 
 
+def interleaved(
+    call: Callable[[], object], op: str, document: bytes, number: int, rounds: int
+) -> Tuple[float, float, float]:
+    """Alternates ``number`` Python calls with ``number`` timings of the same request-layer
+    call in Rust (``_core._time_rust``), ``rounds`` times; returns the medians of the mean
+    Python time, the mean Rust time (ms) and of the per-round overhead ratio − 1."""
+    py: List[float] = []
+    rust: List[float] = []
+    ratio: List[float] = []
+    for _ in range(rounds):
+        t0 = time.perf_counter()
+        for _ in range(number):
+            call()
+        p = (time.perf_counter() - t0) / number
+        r = sum(_core._time_rust(op, document, number)) / number
+        py.append(p)
+        rust.append(r)
+        ratio.append(p / r - 1.0)
+    return (
+        statistics.median(py) * 1e3,
+        statistics.median(rust) * 1e3,
+        statistics.median(ratio),
+    )
+
+
 def main() -> None:
-    print(f"tether_opt {tether_opt.__version__}")
-    solve = lambda: tether_opt.solve()  # noqa: E731
-    core = lambda: _core.solve("default", b"{}")  # noqa: E731
-    solve()
-    print(f"solve() default                    {median_ms(solve, 50):8.3f} ms")
-    print(f"_core.solve('default', b'{{}}')     {median_ms(core, 50):8.3f} ms")
+    print(f"tether_opt {tether_opt.__version__}, load average {os.getloadavg()[0]:.1f}")
+    tether_opt.solve()
+    p, r, o = interleaved(tether_opt.solve, "solve", b"{}", 20, 25)
+    print(f"default solve: Python {p:.3f} ms, Rust {r:.3f} ms, overhead {o * 100:+.1f} %")
 
     fifty = {"simulation": {"output_step_s": 0.0009}}
-    r = tether_opt.simulate(fifty)
-    print(f"simulate() 50k samples ({len(r.trajectory)})   {median_ms(lambda: tether_opt.simulate(fifty), 5):8.3f} ms")
-    print(f"SimResult.to_dict() 50k samples    {median_ms(r.to_dict, 1, 5):8.3f} ms")
+    doc = json.dumps(fifty).encode()
+    n = len(tether_opt.simulate(fifty).trajectory)
+    p, r, o = interleaved(lambda: tether_opt.simulate(fifty), "simulate", doc, 3, 25)
+    print(
+        f"simulate, {n} samples into numpy: Python {p:.3f} ms, Rust {r:.3f} ms, "
+        f"conversion {p - r:.3f} ms ({o * 100:+.1f} %)"
+    )
+    res = tether_opt.simulate(fifty)
+    print(f"SimResult.to_dict(), {n} samples (a list of dicts): {median_ms(res.to_dict, 1, 5):.1f} ms")
 
     # Four solves heavy enough to dwarf thread start-up: 22 terms.
     heavy = {"optimise": {"terms": 22}}
     tether_opt.solve(heavy)
     seq: List[float] = []
     par: List[float] = []
-    for _ in range(7):
+    for _ in range(15):
         t0 = time.perf_counter()
         for _ in range(4):
             tether_opt.solve(heavy)
         seq.append(time.perf_counter() - t0)
         par.append(four_threads(lambda: tether_opt.solve(heavy)))
     s, p = statistics.median(seq) * 1e3, statistics.median(par) * 1e3
-    print(f"4 solves (22 terms) sequential     {s:8.3f} ms")
-    print(f"4 solves (22 terms) in 4 threads   {p:8.3f} ms   ({s / p:.2f}x)")
+    print(f"4 solves (22 terms): sequential {s:.3f} ms, 4 threads {p:.3f} ms ({s / p:.2f}x)")
 
 
 if __name__ == "__main__":

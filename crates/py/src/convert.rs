@@ -46,18 +46,28 @@ pub struct Columns {
 }
 
 impl Columns {
-    /// The columns of `samples`.
+    /// The columns of `samples`, filled in one pass.
     pub fn of(samples: &[Sample]) -> Self {
-        let col = |f: fn(&Sample) -> f64| samples.iter().map(f).collect::<Vec<f64>>();
-        Self {
-            time_s: col(|s| s.time_s),
-            tug_position_m: col(|s| s.tug_position_m),
-            debris_position_m: col(|s| s.debris_position_m),
-            tug_velocity_mps: col(|s| s.tug_velocity_mps),
-            debris_velocity_mps: col(|s| s.debris_velocity_mps),
-            length_m: col(|s| s.length_m),
-            tension_n: col(|s| s.tension_n),
+        let n = samples.len();
+        let mut c = Self {
+            time_s: Vec::with_capacity(n),
+            tug_position_m: Vec::with_capacity(n),
+            debris_position_m: Vec::with_capacity(n),
+            tug_velocity_mps: Vec::with_capacity(n),
+            debris_velocity_mps: Vec::with_capacity(n),
+            length_m: Vec::with_capacity(n),
+            tension_n: Vec::with_capacity(n),
+        };
+        for s in samples {
+            c.time_s.push(s.time_s);
+            c.tug_position_m.push(s.tug_position_m);
+            c.debris_position_m.push(s.debris_position_m);
+            c.tug_velocity_mps.push(s.tug_velocity_mps);
+            c.debris_velocity_mps.push(s.debris_velocity_mps);
+            c.length_m.push(s.length_m);
+            c.tension_n.push(s.tension_n);
         }
+        c
     }
 
     /// A dict of 1-D float64 numpy arrays, keys in the order of [`Sample`]'s fields. The

@@ -13,6 +13,7 @@
 pub mod convert;
 pub mod error;
 pub mod ops;
+pub mod timing;
 pub mod watch;
 
 use pyo3::prelude::*;
@@ -26,5 +27,6 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ops::verify, m)?)?;
     m.add_function(wrap_pyfunction!(ops::pareto, m)?)?;
     m.add_function(wrap_pyfunction!(ops::schema, m)?)?;
+    m.add_function(wrap_pyfunction!(timing::time_rust, m)?)?;
     Ok(())
 }

@@ -1,5 +1,5 @@
 # Type stubs of the compiled module tether_opt._core (crates/py/src).
-from typing import Any, Callable, Dict, Optional
+from typing import Any, Callable, Dict, List, Optional
 
 __version__: str
 
@@ -15,3 +15,4 @@ def pareto(
     progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]: ...
 def schema() -> Dict[str, Any]: ...
+def _time_rust(op: str, document: bytes, repeat: int) -> List[float]: ...
