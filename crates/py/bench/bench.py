@@ -17,6 +17,7 @@ from typing import Callable, List, Tuple
 
 import tether_opt
 from tether_opt import _core
+from tether_opt._input import document
 
 
 def median_ms(f: Callable[[], object], number: int, repeat: int = 15) -> float:
@@ -47,42 +48,53 @@ def four_threads(f: Callable[[], object]) -> float:
 
 def interleaved(
     call: Callable[[], object], op: str, document: bytes, number: int, rounds: int
-) -> Tuple[float, float, float]:
+) -> Tuple[float, float, float, float]:
     """Alternates ``number`` Python calls with ``number`` timings of the same request-layer
-    call in Rust (``_core._time_rust``), ``rounds`` times; returns the medians of the mean
-    Python time, the mean Rust time (ms) and of the per-round overhead ratio − 1."""
-    py: List[float] = []
-    rust: List[float] = []
-    ratio: List[float] = []
+    call in Rust (``_core._time_rust``, on this thread with the GIL released), ``rounds``
+    times. Returns the least over the rounds (as timeit advises: the least is the run the
+    machine's other jobs disturbed least), in ms per call: Python CPU time, Rust CPU time
+    (CPU time of this thread, which runs the calls), Python wall time, Rust wall time."""
+    out: List[List[float]] = [[], [], [], []]
     for _ in range(rounds):
-        t0 = time.perf_counter()
+        c0, w0 = time.thread_time(), time.perf_counter()
         for _ in range(number):
             call()
-        p = (time.perf_counter() - t0) / number
-        r = sum(_core._time_rust(op, document, number)) / number
-        py.append(p)
-        rust.append(r)
-        ratio.append(p / r - 1.0)
-    return (
-        statistics.median(py) * 1e3,
-        statistics.median(rust) * 1e3,
-        statistics.median(ratio),
+        c1, w1 = time.thread_time(), time.perf_counter()
+        _core._time_rust(op, document, number)
+        c2, w2 = time.thread_time(), time.perf_counter()
+        for i, v in enumerate((c1 - c0, c2 - c1, w1 - w0, w2 - w1)):
+            out[i].append(v / number * 1e3)
+    py_cpu, rust_cpu, py_wall, rust_wall = (min(v) for v in out)
+    return py_cpu, rust_cpu, py_wall, rust_wall
+
+
+def report(label: str, t: Tuple[float, float, float, float]) -> None:
+    """One line: CPU and wall times of the Python call and of the Rust call."""
+    pc, rc, pw, rw = t
+    print(
+        f"{label}: CPU Python {pc:.3f} ms, Rust {rc:.3f} ms, overhead {pc - rc:.3f} ms "
+        f"({(pc / rc - 1) * 100:+.1f} %); wall Python {pw:.3f} ms, Rust {rw:.3f} ms"
     )
 
 
 def main() -> None:
     print(f"tether_opt {tether_opt.__version__}, load average {os.getloadavg()[0]:.1f}")
     tether_opt.solve()
-    p, r, o = interleaved(tether_opt.solve, "solve", b"{}", 20, 25)
-    print(f"default solve: Python {p:.3f} ms, Rust {r:.3f} ms, overhead {o * 100:+.1f} %")
+    report("default solve", interleaved(tether_opt.solve, "solve", b"{}", 20, 40))
+    parse = min(_core._time_rust("parse", b"{}", 2000)) * 1e6
+    convert = min(_core._time_rust("convert", b"{}", 2000)) * 1e6
+    wrap = median_ms(lambda: document({}), 2000) * 1e3
+    print(
+        f"  of which: parse {parse:.1f} us, response to Python {convert:.1f} us, "
+        f"dict to JSON in Python {wrap:.1f} us"
+    )
 
     fifty = {"simulation": {"output_step_s": 0.0009}}
     doc = json.dumps(fifty).encode()
     n = len(tether_opt.simulate(fifty).trajectory)
-    p, r, o = interleaved(lambda: tether_opt.simulate(fifty), "simulate", doc, 3, 25)
-    print(
-        f"simulate, {n} samples into numpy: Python {p:.3f} ms, Rust {r:.3f} ms, "
-        f"conversion {p - r:.3f} ms ({o * 100:+.1f} %)"
+    report(
+        f"simulate, {n} samples into numpy",
+        interleaved(lambda: tether_opt.simulate(fifty), "simulate", doc, 3, 40),
     )
     res = tether_opt.simulate(fifty)
     print(f"SimResult.to_dict(), {n} samples (a list of dicts): {median_ms(res.to_dict, 1, 5):.1f} ms")
@@ -92,13 +104,13 @@ def main() -> None:
     tether_opt.solve(heavy)
     seq: List[float] = []
     par: List[float] = []
-    for _ in range(15):
+    for _ in range(25):
         t0 = time.perf_counter()
         for _ in range(4):
             tether_opt.solve(heavy)
         seq.append(time.perf_counter() - t0)
         par.append(four_threads(lambda: tether_opt.solve(heavy)))
-    s, p = statistics.median(seq) * 1e3, statistics.median(par) * 1e3
+    s, p = min(seq) * 1e3, min(par) * 1e3
     print(f"4 solves (22 terms): sequential {s:.3f} ms, 4 threads {p:.3f} ms ({s / p:.2f}x)")
 
 
