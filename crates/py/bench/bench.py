@@ -26,6 +26,17 @@ def median_ms(f: Callable[[], object], number: int, repeat: int = 15) -> float:
     return statistics.median(runs) / number * 1e3
 
 
+def cpu_min_us(f: Callable[[], object], number: int, rounds: int = 15) -> float:
+    """Least over ``rounds`` of the mean CPU time (this thread) of ``number`` calls, in us."""
+    best = float("inf")
+    for _ in range(rounds):
+        t0 = time.thread_time()
+        for _ in range(number):
+            f()
+        best = min(best, (time.thread_time() - t0) / number)
+    return best * 1e6
+
+
 def four_threads(f: Callable[[], object]) -> float:
     """Wall time (s) of four threads each calling ``f`` once, started together."""
     start = threading.Barrier(5)
@@ -83,7 +94,7 @@ def main() -> None:
     report("default solve", interleaved(tether_opt.solve, "solve", b"{}", 20, 40))
     parse = min(_core._time_rust("parse", b"{}", 2000)) * 1e6
     convert = min(_core._time_rust("convert", b"{}", 2000)) * 1e6
-    wrap = median_ms(lambda: document({}), 2000) * 1e3
+    wrap = cpu_min_us(lambda: document({}), 2000)
     print(
         f"  of which: parse {parse:.1f} us, response to Python {convert:.1f} us, "
         f"dict to JSON in Python {wrap:.1f} us"
