@@ -1,5 +1,5 @@
 //! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto` and `schema`, a thin
-//! shell over `tether-api` (arguments, files, exit codes, plots).
+//! shell over `tether-api` (arguments, files, exit codes, plots); `serve` runs it over HTTP.
 
 mod exit;
 mod figures;
@@ -9,6 +9,7 @@ mod pareto;
 mod plot;
 mod progress;
 mod scenarios;
+mod serve;
 mod simulate;
 mod solve;
 mod verify;
@@ -91,6 +92,8 @@ enum Command {
         #[arg(long)]
         plot: Option<String>,
     },
+    /// Serve simulate, solve, verify and long jobs over HTTP (see docs/service.md).
+    Serve(serve::Args),
     /// Print the JSON Schema of a config (for editors and pre-flight validation).
     Schema {
         /// Write it here instead of stdout.
@@ -100,7 +103,6 @@ enum Command {
 }
 
 fn main() -> ExitCode {
-    output::install_signal_cleanup();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -114,6 +116,10 @@ fn main() -> ExitCode {
             });
         }
     };
+    // `serve` handles SIGINT/SIGTERM itself (graceful shutdown) and stages no files.
+    if !matches!(cli.command, Command::Serve(_)) {
+        output::install_signal_cleanup();
+    }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
@@ -140,6 +146,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             out,
             plot,
         } => pareto::run(config.as_deref(), points, out, plot),
+        Command::Serve(args) => serve::run(&args),
         Command::Schema { out } => {
             output::write_all(&[output::Output {
                 path: out.unwrap_or_else(|| "-".into()),

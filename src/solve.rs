@@ -12,7 +12,7 @@ use crate::{figures, plot, scenarios};
 
 /// The figure of a solve: L, L̇ and T (rigid) or one panel per scenario (viscoelastic); a
 /// titled empty figure when there is no law to draw.
-fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
+pub(crate) fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
     let none = || {
         Figure::new(format!(
             "tether-opt solve: no law ({})",

@@ -1,0 +1,134 @@
+//! Prometheus metrics in the text exposition format: requests by route and status, a latency
+//! histogram by route, the queue's depth and capacity, busy workers and jobs by state.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+use std::sync::{Arc, Mutex, PoisonError};
+use std::time::Instant;
+
+use axum::extract::{MatchedPath, Request, State};
+use axum::middleware::Next;
+use axum::response::Response;
+
+use super::state::App;
+
+/// Upper bounds of the latency histogram's buckets (seconds).
+const BUCKETS: [f64; 14] = [
+    0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 10.0, 30.0,
+];
+
+#[derive(Debug, Default, Clone)]
+struct Histogram {
+    counts: [u64; BUCKETS.len()],
+    count: u64,
+    sum: f64,
+}
+
+#[derive(Debug, Default)]
+struct Inner {
+    requests: BTreeMap<(String, String, u16), u64>,
+    latency: BTreeMap<(String, String), Histogram>,
+}
+
+/// The counters.
+#[derive(Debug, Default)]
+pub struct Metrics {
+    inner: Mutex<Inner>,
+}
+
+fn escape(s: &str) -> String {
+    s.replace('\\', "\\\\")
+        .replace('"', "\\\"")
+        .replace('\n', "\\n")
+}
+
+impl Metrics {
+    /// Records one answered request.
+    pub fn observe(&self, method: &str, route: &str, status: u16, seconds: f64) {
+        let mut m = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+        *m.requests
+            .entry((method.to_string(), route.to_string(), status))
+            .or_default() += 1;
+        let h = m
+            .latency
+            .entry((method.to_string(), route.to_string()))
+            .or_default();
+        for (c, b) in h.counts.iter_mut().zip(BUCKETS) {
+            if seconds <= b {
+                *c += 1;
+            }
+        }
+        h.count += 1;
+        h.sum += seconds;
+    }
+
+    /// The exposition text.
+    pub fn render(&self, app: &App) -> String {
+        let mut s = String::new();
+        {
+            let m = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
+            s.push_str("# HELP tether_http_requests_total HTTP requests answered, by route and status.\n");
+            s.push_str("# TYPE tether_http_requests_total counter\n");
+            for ((method, route, status), n) in &m.requests {
+                let _ = writeln!(
+                    s,
+                    "tether_http_requests_total{{method=\"{}\",route=\"{}\",status=\"{status}\"}} {n}",
+                    escape(method),
+                    escape(route)
+                );
+            }
+            s.push_str("# HELP tether_http_request_duration_seconds Time to answer a request.\n");
+            s.push_str("# TYPE tether_http_request_duration_seconds histogram\n");
+            for ((method, route), h) in &m.latency {
+                let labels = format!("method=\"{}\",route=\"{}\"", escape(method), escape(route));
+                for (c, b) in h.counts.iter().zip(BUCKETS) {
+                    let _ = writeln!(
+                        s,
+                        "tether_http_request_duration_seconds_bucket{{{labels},le=\"{b}\"}} {c}"
+                    );
+                }
+                let _ = writeln!(
+                    s,
+                    "tether_http_request_duration_seconds_bucket{{{labels},le=\"+Inf\"}} {}",
+                    h.count
+                );
+                let _ = writeln!(s, "tether_http_request_duration_seconds_sum{{{labels}}} {}", h.sum);
+                let _ = writeln!(s, "tether_http_request_duration_seconds_count{{{labels}}} {}", h.count);
+            }
+        }
+        let gauges = [
+            ("tether_queue_depth", "Tasks waiting for a worker.", app.pool.depth()),
+            ("tether_queue_capacity", "Tasks that may wait for a worker.", app.pool.capacity()),
+            ("tether_workers_busy", "Workers running a task.", app.pool.busy()),
+            ("tether_workers", "Worker threads.", app.pool.workers()),
+        ];
+        for (name, help, v) in gauges {
+            let _ = writeln!(s, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
+        }
+        if let Ok(counts) = app.jobs.counts() {
+            s.push_str("# HELP tether_jobs Jobs in the store, by state.\n# TYPE tether_jobs gauge\n");
+            for (state, n) in counts {
+                let _ = writeln!(s, "tether_jobs{{state=\"{}\"}} {n}", state.as_str());
+            }
+        }
+        s
+    }
+}
+
+/// The middleware that records every request under its route's pattern.
+pub async fn track(State(app): State<Arc<App>>, req: Request, next: Next) -> Response {
+    let route = req
+        .extensions()
+        .get::<MatchedPath>()
+        .map_or_else(|| "unmatched".to_string(), |p| p.as_str().to_string());
+    let method = req.method().to_string();
+    let start = Instant::now();
+    let r = next.run(req).await;
+    app.metrics.observe(
+        &method,
+        &route,
+        r.status().as_u16(),
+        start.elapsed().as_secs_f64(),
+    );
+    r
+}
