@@ -41,6 +41,23 @@ fn document(i: &Input) -> Result<Document, ApiError> {
     Document::from_value(i.config.clone())
 }
 
+/// The checks a submission gets before it is queued: the document reads, and its system is
+/// in range (the rest is checked when the job runs: a failed job then carries the problem).
+fn check_system(system: &tether_sim::SystemParams) -> Result<(), ApiError> {
+    limits::check_system(system).map_err(|e| e.within("system"))
+}
+
+fn check_config(i: &Input) -> Result<(), ApiError> {
+    check_system(&config(i)?.system)
+}
+
+fn check_document(i: &Input) -> Result<(), ApiError> {
+    match document(i)? {
+        Document::Config(c) => check_system(&c.system),
+        Document::Result(r) => check_system(&r.system),
+    }
+}
+
 fn no_points(i: &Input) -> Result<(), ApiError> {
     match i.points {
         Some(_) => Err(ApiError::invalid(
@@ -63,7 +80,7 @@ pub const KINDS: &[Kind] = &[
                   \"viscoelastic\" the capture-scenario threshold (min_thrust) or design \
                   (peak_tension)",
         points: None,
-        check: |i| no_points(i).and_then(|()| config(i).map(|_| ())),
+        check: |i| no_points(i).and_then(|()| check_config(i)),
         run: |name, i, obs| cli_json(&tether_api::solve(name, &config(i)?, obs)?),
     },
     Kind {
@@ -82,7 +99,7 @@ pub const KINDS: &[Kind] = &[
                     ),
                 ));
             }
-            config(i).map(|_| ())
+            check_config(i)
         },
         run: |name, i, obs| {
             cli_json(&tether_api::pareto(name, &config(i)?, pareto_points(i), obs)?)
@@ -92,14 +109,14 @@ pub const KINDS: &[Kind] = &[
         name: "simulate",
         summary: "tether-opt simulate of one config or solve result",
         points: None,
-        check: |i| no_points(i).and_then(|()| document(i).map(|_| ())),
+        check: |i| no_points(i).and_then(|()| check_document(i)),
         run: |name, i, _| cli_json(&tether_api::simulate(name, &document(i)?)?),
     },
     Kind {
         name: "verify",
         summary: "tether-opt verify of one config or solve result",
         points: None,
-        check: |i| no_points(i).and_then(|()| document(i).map(|_| ())),
+        check: |i| no_points(i).and_then(|()| check_document(i)),
         run: |name, i, obs| cli_json(&tether_api::verify(name, &document(i)?, obs)?),
     },
 ];
