@@ -336,3 +336,13 @@ pub async fn openapi() -> Response {
 pub async fn fallback(req: Request) -> Problem {
     Problem::not_found(format!("no route {} {}", req.method(), req.uri().path()))
 }
+
+/// A known path with another method: 405 as a problem.
+pub async fn method_not_allowed(req: Request) -> Problem {
+    Problem::new(
+        StatusCode::METHOD_NOT_ALLOWED,
+        "method-not-allowed",
+        "Method not allowed",
+        format!("{} does not take {}", req.uri().path(), req.method()),
+    )
+}

@@ -124,6 +124,18 @@ pub fn document() -> Value {
         if r.ok.0 == 202 && r.method == "post" {
             ok["headers"] = json!({"Location": {"schema": {"type": "string"},
                                    "description": "The job's URL"}});
+            // The job's own operations take the id this answer carries.
+            let links: Map<String, Value> = ROUTES
+                .iter()
+                .filter(|o| o.path == format!("{}/{{id}}", r.path))
+                .map(|o| {
+                    (
+                        o.id.to_string(),
+                        json!({"operationId": o.id, "parameters": {"id": "$response.body#/id"}}),
+                    )
+                })
+                .collect();
+            ok["links"] = Value::Object(links);
         }
         responses.insert(r.ok.0.to_string(), ok);
         let _ = output.subschema_for::<Problem>();

@@ -268,6 +268,7 @@ pub fn router(app: Arc<App>) -> Router {
     ));
     open.merge(v1)
         .fallback(handlers::fallback)
+        .method_not_allowed_fallback(handlers::method_not_allowed)
         .layer(axum::middleware::from_fn_with_state(
             Arc::clone(&app),
             metrics::track,

@@ -199,6 +199,9 @@ async fn wrong_type_large_body_unknown_route() {
     let a = call_with(&r, Method::POST, "/v1/simulate", Some("{}"), &[("content-length", "5000")]).await;
     assert_problem(&a, StatusCode::PAYLOAD_TOO_LARGE);
     assert_problem(&call(&r, Method::GET, "/nowhere", None).await, StatusCode::NOT_FOUND);
+    let a = call(&r, Method::GET, "/v1/solve", None).await;
+    assert_problem(&a, StatusCode::METHOD_NOT_ALLOWED);
+    assert!(a.headers.contains_key(header::ALLOW));
     assert_problem(&call(&r, Method::GET, "/v1/jobs/x", None).await, StatusCode::NOT_FOUND);
     assert_problem(&call(&r, Method::GET, "/v1/jobs/99", None).await, StatusCode::NOT_FOUND);
 }
