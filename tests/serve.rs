@@ -86,7 +86,13 @@ fn agent() -> ureq::Agent {
 }
 
 /// (status, content type, body) of a request.
-fn send(a: &ureq::Agent, method: &str, url: &str, body: Option<(&str, &str)>, token: Option<&str>) -> (u16, String, String) {
+fn send(
+    a: &ureq::Agent,
+    method: &str,
+    url: &str,
+    body: Option<(&str, &str)>,
+    token: Option<&str>,
+) -> (u16, String, String) {
     let auth = token.map(|t| format!("Bearer {t}"));
     let r = match (method, body) {
         ("GET", _) => {
@@ -119,7 +125,12 @@ fn send(a: &ureq::Agent, method: &str, url: &str, body: Option<(&str, &str)>, to
         .get("content-type")
         .map(|v| v.to_str().unwrap().to_string())
         .unwrap_or_default();
-    let body = r.body_mut().with_config().limit(64 << 20).read_to_string().unwrap();
+    let body = r
+        .body_mut()
+        .with_config()
+        .limit(64 << 20)
+        .read_to_string()
+        .unwrap();
     (status, ct, body)
 }
 
@@ -139,18 +150,32 @@ fn cli(args: &[&str]) -> String {
         .args(args)
         .output()
         .unwrap();
-    assert!(o.status.code().unwrap() <= 1, "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.code().unwrap() <= 1,
+        "{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     String::from_utf8(o.stdout).unwrap()
 }
 
-fn wait_job(a: &ureq::Agent, s: &Server, id: i64, within: Duration, done: impl Fn(&Value) -> bool) -> Value {
+fn wait_job(
+    a: &ureq::Agent,
+    s: &Server,
+    id: i64,
+    within: Duration,
+    done: impl Fn(&Value) -> bool,
+) -> Value {
     let start = Instant::now();
     loop {
         let v = get(a, &s.url(&format!("/v1/jobs/{id}")));
         if done(&v) {
             return v;
         }
-        assert!(start.elapsed() < within, "job {id}: {v} after {within:?}; log {:?}", s.log());
+        assert!(
+            start.elapsed() < within,
+            "job {id}: {v} after {within:?}; log {:?}",
+            s.log()
+        );
         std::thread::sleep(Duration::from_millis(25));
     }
 }
@@ -191,9 +216,17 @@ fn cases(dir: &Path) -> Vec<Case> {
             want: Ok(cli(&["solve", p])),
         });
     }
-    for (p, sub) in [(&table1, "simulate"), (&solved_path, "verify"), (&ff, "verify")] {
+    for (p, sub) in [
+        (&table1, "simulate"),
+        (&solved_path, "verify"),
+        (&ff, "verify"),
+    ] {
         v.push(Case {
-            route: if sub == "simulate" { "/v1/simulate" } else { "/v1/verify" },
+            route: if sub == "simulate" {
+                "/v1/simulate"
+            } else {
+                "/v1/verify"
+            },
             content_type: "application/json",
             body: std::fs::read_to_string(p).unwrap(),
             want: Ok(cli(&[sub, p])),
@@ -205,7 +238,12 @@ fn cases(dir: &Path) -> Vec<Case> {
         c.route = Box::leak(format!("{}?name={}", c.route, n).into_boxed_str());
     }
     for (route, ct, body, status) in [
-        ("/v1/solve", "application/json", r#"{"system": {"tug_mass_kg": -1}}"#, 422),
+        (
+            "/v1/solve",
+            "application/json",
+            r#"{"system": {"tug_mass_kg": -1}}"#,
+            422,
+        ),
         ("/v1/verify", "application/json", r#"{"law": "#, 422),
         ("/v1/simulate", "text/plain", "{}", 415),
         ("/v1/solve", "application/json", r#"{"a": 1, "a": 2}"#, 422),
@@ -256,7 +294,13 @@ fn load_of_mixed_requests_answers_as_the_cli() {
                 }
                 let c = &all[i % all.len()];
                 let t = Instant::now();
-                let (status, ct, body) = send(&a, "POST", &format!("{base}{}", c.route), Some((c.content_type, &c.body)), None);
+                let (status, ct, body) = send(
+                    &a,
+                    "POST",
+                    &format!("{base}{}", c.route),
+                    Some((c.content_type, &c.body)),
+                    None,
+                );
                 out.push((i, status, ct, body, t.elapsed().as_secs_f64()));
             }
         }));
@@ -312,24 +356,49 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
     let store = dir.join("jobs.sqlite");
     let a = agent();
     let s = Server::start(&store, &["--workers", "1"], &[]);
-    let (st, _, b) = post(&a, &s.url("/v1/jobs"), r#"{"kind": "pareto", "config": {"optimise": {"terms": 8}}, "points": 3}"#);
+    let (st, _, b) = post(
+        &a,
+        &s.url("/v1/jobs"),
+        r#"{"kind": "pareto", "config": {"optimise": {"terms": 8}}, "points": 3}"#,
+    );
     assert_eq!(st, 202, "{b}");
-    let first = serde_json::from_str::<Value>(&b).unwrap()["id"].as_i64().unwrap();
-    let before = wait_job(&a, &s, first, Duration::from_secs(60), |v| v["state"] == "succeeded");
-    let (st, _, b) = post(&a, &s.url("/v1/jobs"), r#"{"kind": "pareto", "points": 40}"#);
+    let first = serde_json::from_str::<Value>(&b).unwrap()["id"]
+        .as_i64()
+        .unwrap();
+    let before = wait_job(&a, &s, first, Duration::from_secs(60), |v| {
+        v["state"] == "succeeded"
+    });
+    let (st, _, b) = post(
+        &a,
+        &s.url("/v1/jobs"),
+        r#"{"kind": "pareto", "points": 40}"#,
+    );
     assert_eq!(st, 202, "{b}");
-    let long = serde_json::from_str::<Value>(&b).unwrap()["id"].as_i64().unwrap();
+    let long = serde_json::from_str::<Value>(&b).unwrap()["id"]
+        .as_i64()
+        .unwrap();
     wait_job(&a, &s, long, Duration::from_secs(60), |v| {
         v["state"] == "running" && v["progress"]["done"].as_u64().unwrap() >= 1
     });
     drop(s); // SIGKILL while the job runs
     let s = Server::start(&store, &["--workers", "1"], &[]);
-    assert!(s.log().iter().any(|l| l.contains("1 unfinished job(s) queued again")) || {
-        std::thread::sleep(Duration::from_millis(200));
-        s.log().iter().any(|l| l.contains("1 unfinished job(s) queued again"))
-    }, "{:?}", s.log());
+    assert!(
+        s.log()
+            .iter()
+            .any(|l| l.contains("1 unfinished job(s) queued again"))
+            || {
+                std::thread::sleep(Duration::from_millis(200));
+                s.log()
+                    .iter()
+                    .any(|l| l.contains("1 unfinished job(s) queued again"))
+            },
+        "{:?}",
+        s.log()
+    );
     assert_eq!(get(&a, &s.url(&format!("/v1/jobs/{first}"))), before);
-    let done = wait_job(&a, &s, long, Duration::from_secs(300), |v| v["state"] == "succeeded");
+    let done = wait_job(&a, &s, long, Duration::from_secs(300), |v| {
+        v["state"] == "succeeded"
+    });
     assert_eq!(done["progress"], json!({"done": 40, "total": 40}));
     assert_eq!(done["result"]["points"].as_array().unwrap().len(), 40);
     let list = get(&a, &s.url("/v1/jobs"));
@@ -342,29 +411,47 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     let store = dir.join("jobs.sqlite");
     let a = agent();
     let mut s = Server::start(&store, &["--workers", "1", "--grace", "0.5"], &[]);
-    let (st, _, b) = post(&a, &s.url("/v1/jobs"), r#"{"kind": "pareto", "points": 1000}"#);
+    let (st, _, b) = post(
+        &a,
+        &s.url("/v1/jobs"),
+        r#"{"kind": "pareto", "points": 1000}"#,
+    );
     assert_eq!(st, 202, "{b}");
-    let id = serde_json::from_str::<Value>(&b).unwrap()["id"].as_i64().unwrap();
+    let id = serde_json::from_str::<Value>(&b).unwrap()["id"]
+        .as_i64()
+        .unwrap();
     wait_job(&a, &s, id, Duration::from_secs(60), |v| {
         v["state"] == "running" && v["progress"]["done"].as_u64().unwrap() >= 1
     });
     let pid = s.child.id().to_string();
     let t = Instant::now();
-    assert!(Command::new("kill").args(["-TERM", &pid]).status().unwrap().success());
+    assert!(Command::new("kill")
+        .args(["-TERM", &pid])
+        .status()
+        .unwrap()
+        .success());
     let code = s.child.wait().unwrap();
     assert!(code.success(), "{code:?} {:?}", s.log());
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
     let log = s.log();
-    assert!(log.iter().any(|l| l.contains("cancelling 1 unfinished job")), "{log:?}");
+    assert!(
+        log.iter()
+            .any(|l| l.contains("cancelling 1 unfinished job")),
+        "{log:?}"
+    );
     drop(s);
     let s = Server::start(&store, &["--workers", "1"], &[]);
-    let v = wait_job(&a, &s, id, Duration::from_secs(30), |v| v["state"] == "running");
+    let v = wait_job(&a, &s, id, Duration::from_secs(30), |v| {
+        v["state"] == "running"
+    });
     assert_eq!(v["kind"], "pareto");
     // Cancelled by the user this time: it stops within a second and stays cancelled.
     let asked = Instant::now();
     let (st, _, _) = send(&a, "DELETE", &s.url(&format!("/v1/jobs/{id}")), None, None);
     assert_eq!(st, 202);
-    wait_job(&a, &s, id, Duration::from_secs(1), |v| v["state"] == "cancelled");
+    wait_job(&a, &s, id, Duration::from_secs(1), |v| {
+        v["state"] == "cancelled"
+    });
     assert!(asked.elapsed() < Duration::from_secs(1));
 }
 
@@ -375,16 +462,32 @@ fn a_token_from_a_file_or_the_environment() {
     std::fs::write(&file, "file-token\n").unwrap();
     let a = agent();
     for (args, env, token) in [
-        (vec!["--token-file", file.to_str().unwrap()], vec![], "file-token"),
+        (
+            vec!["--token-file", file.to_str().unwrap()],
+            vec![],
+            "file-token",
+        ),
         (vec![], vec![("TETHER_OPT_TOKEN", "env-token")], "env-token"),
     ] {
         let s = Server::start(&dir.join("jobs.sqlite"), &args, &env);
         let url = s.url("/v1/solve");
         let (st, _, b) = send(&a, "POST", &url, Some(("application/json", SMALL)), None);
         assert_eq!(st, 401, "{b}");
-        let (st, _, _) = send(&a, "POST", &url, Some(("application/json", SMALL)), Some("nope"));
+        let (st, _, _) = send(
+            &a,
+            "POST",
+            &url,
+            Some(("application/json", SMALL)),
+            Some("nope"),
+        );
         assert_eq!(st, 401);
-        let (st, ct, b) = send(&a, "POST", &url, Some(("application/json", SMALL)), Some(token));
+        let (st, ct, b) = send(
+            &a,
+            "POST",
+            &url,
+            Some(("application/json", SMALL)),
+            Some(token),
+        );
         assert_eq!(st, 200, "{b}");
         assert_eq!(ct, "application/json");
         let (st, _, _) = send(&a, "GET", &s.url("/livez"), None, None);

@@ -51,7 +51,9 @@ pub async fn json_bytes(req: Request, limit: usize) -> Result<Bytes, Problem> {
     axum::body::to_bytes(req.into_body(), limit)
         .await
         .map_err(|e| {
-            if std::error::Error::source(&e).is_some_and(|s| s.is::<http_body_util::LengthLimitError>()) {
+            if std::error::Error::source(&e)
+                .is_some_and(|s| s.is::<http_body_util::LengthLimitError>())
+            {
                 too_large(limit)
             } else {
                 Problem::new(

@@ -69,7 +69,10 @@ fn name_of(name: Option<String>) -> String {
 /// A 200 with a JSON body.
 fn json_ok(body: String) -> Response {
     (
-        [(header::CONTENT_TYPE, HeaderValue::from_static("application/json"))],
+        [(
+            header::CONTENT_TYPE,
+            HeaderValue::from_static("application/json"),
+        )],
         body,
     )
         .into_response()
@@ -128,7 +131,10 @@ pub async fn solve(
         .await?;
     if plot {
         Ok((
-            [(header::CONTENT_TYPE, HeaderValue::from_static("image/svg+xml"))],
+            [(
+                header::CONTENT_TYPE,
+                HeaderValue::from_static("image/svg+xml"),
+            )],
             body,
         )
             .into_response())
@@ -217,12 +223,26 @@ fn job_request(bytes: &[u8]) -> Result<(&'static kinds::Kind, Input), ApiError> 
     Ok((kind, Input { config, points }))
 }
 
+/// Runs store work (SQLite writes wait for the disk) off the async threads.
+async fn blocking<T: Send + 'static>(
+    app: &Arc<App>,
+    f: impl FnOnce(&App) -> Result<T, Problem> + Send + 'static,
+) -> Result<T, Problem> {
+    let a = Arc::clone(app);
+    tokio::task::spawn_blocking(move || f(&a))
+        .await
+        .unwrap_or_else(|_| Err(Problem::internal("the store call panicked (a bug)")))
+}
+
 /// `POST /v1/jobs`: 202 with `Location`.
 pub async fn create_job(State(app): State<Arc<App>>, req: Request) -> Result<Response, Problem> {
     let bytes = json_bytes(req, app.settings.body_limit).await?;
-    let (kind, input) = job_request(&bytes).map_err(|e| Problem::from_api(&e))?;
-    let id = app.jobs.submit(kind, &input)?;
-    let view = app.jobs.get(id)?;
+    let (id, view) = blocking(&app, move |app| {
+        let (kind, input) = job_request(&bytes).map_err(|e| Problem::from_api(&e))?;
+        let id = app.jobs.submit(kind, &input)?;
+        Ok((id, app.jobs.get(id)?))
+    })
+    .await?;
     let mut r = json_value(StatusCode::ACCEPTED, &view);
     if let Ok(v) = HeaderValue::from_str(&format!("/v1/jobs/{id}")) {
         r.headers_mut().insert(header::LOCATION, v);
@@ -241,7 +261,7 @@ pub async fn list_jobs(
     q: Result<Query<ListQuery>, QueryRejection>,
 ) -> Result<Response, Problem> {
     let limit = query(q)?.limit.unwrap_or(100).clamp(1, 1000);
-    let jobs = app.jobs.list(limit as usize)?;
+    let jobs = blocking(&app, move |app| app.jobs.list(limit as usize)).await?;
     Ok(json_value(StatusCode::OK, &jobs))
 }
 
@@ -250,7 +270,8 @@ pub async fn get_job(
     State(app): State<Arc<App>>,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let view = app.jobs.get(job_id(&id)?)?;
+    let id = job_id(&id)?;
+    let view = blocking(&app, move |app| app.jobs.get(id)).await?;
     Ok(json_value(StatusCode::OK, &view))
 }
 
@@ -260,7 +281,8 @@ pub async fn cancel_job(
     State(app): State<Arc<App>>,
     Path(id): Path<String>,
 ) -> Result<Response, Problem> {
-    let view = app.jobs.cancel(job_id(&id)?)?;
+    let id = job_id(&id)?;
+    let view = blocking(&app, move |app| app.jobs.cancel(id)).await?;
     Ok(json_value(StatusCode::ACCEPTED, &view))
 }
 

@@ -146,7 +146,14 @@ impl Jobs {
         }
     }
 
-    fn finish(&self, id: i64, to: State, progress: (u64, u64), result: Option<&str>, error: Option<&str>) {
+    fn finish(
+        &self,
+        id: i64,
+        to: State,
+        progress: (u64, u64),
+        result: Option<&str>,
+        error: Option<&str>,
+    ) {
         if let Err(e) = self
             .store
             .transition(id, State::Running, to, progress, result, error)
@@ -261,7 +268,14 @@ impl Jobs {
             }
             if row.state == State::Queued {
                 self.store
-                    .transition(id, State::Queued, State::Cancelled, row.progress, None, None)
+                    .transition(
+                        id,
+                        State::Queued,
+                        State::Cancelled,
+                        row.progress,
+                        None,
+                        None,
+                    )
                     .map_err(|e| store_problem(&e))?;
             }
         }
@@ -299,6 +313,7 @@ impl Jobs {
         for t in live {
             t.cancel();
         }
-        self.pool.join_until(Instant::now() + Duration::from_secs(2));
+        self.pool
+            .join_until(Instant::now() + Duration::from_secs(2));
     }
 }

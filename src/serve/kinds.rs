@@ -93,16 +93,18 @@ pub const KINDS: &[Kind] = &[
             if !(2..=limits::MAX_PARETO_POINTS).contains(&n) {
                 return Err(ApiError::invalid(
                     "points",
-                    format!(
-                        "must be from 2 to {}, got {n}",
-                        limits::MAX_PARETO_POINTS
-                    ),
+                    format!("must be from 2 to {}, got {n}", limits::MAX_PARETO_POINTS),
                 ));
             }
             check_config(i)
         },
         run: |name, i, obs| {
-            cli_json(&tether_api::pareto(name, &config(i)?, pareto_points(i), obs)?)
+            cli_json(&tether_api::pareto(
+                name,
+                &config(i)?,
+                pareto_points(i),
+                obs,
+            )?)
         },
     },
     Kind {

@@ -67,7 +67,9 @@ impl Metrics {
         let mut s = String::new();
         {
             let m = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
-            s.push_str("# HELP tether_http_requests_total HTTP requests answered, by route and status.\n");
+            s.push_str(
+                "# HELP tether_http_requests_total HTTP requests answered, by route and status.\n",
+            );
             s.push_str("# TYPE tether_http_requests_total counter\n");
             for ((method, route, status), n) in &m.requests {
                 let _ = writeln!(
@@ -92,21 +94,43 @@ impl Metrics {
                     "tether_http_request_duration_seconds_bucket{{{labels},le=\"+Inf\"}} {}",
                     h.count
                 );
-                let _ = writeln!(s, "tether_http_request_duration_seconds_sum{{{labels}}} {}", h.sum);
-                let _ = writeln!(s, "tether_http_request_duration_seconds_count{{{labels}}} {}", h.count);
+                let _ = writeln!(
+                    s,
+                    "tether_http_request_duration_seconds_sum{{{labels}}} {}",
+                    h.sum
+                );
+                let _ = writeln!(
+                    s,
+                    "tether_http_request_duration_seconds_count{{{labels}}} {}",
+                    h.count
+                );
             }
         }
         let gauges = [
-            ("tether_queue_depth", "Tasks waiting for a worker.", app.pool.depth()),
-            ("tether_queue_capacity", "Tasks that may wait for a worker.", app.pool.capacity()),
-            ("tether_workers_busy", "Workers running a task.", app.pool.busy()),
+            (
+                "tether_queue_depth",
+                "Tasks waiting for a worker.",
+                app.pool.depth(),
+            ),
+            (
+                "tether_queue_capacity",
+                "Tasks that may wait for a worker.",
+                app.pool.capacity(),
+            ),
+            (
+                "tether_workers_busy",
+                "Workers running a task.",
+                app.pool.busy(),
+            ),
             ("tether_workers", "Worker threads.", app.pool.workers()),
         ];
         for (name, help, v) in gauges {
             let _ = writeln!(s, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
         }
         if let Ok(counts) = app.jobs.counts() {
-            s.push_str("# HELP tether_jobs Jobs in the store, by state.\n# TYPE tether_jobs gauge\n");
+            s.push_str(
+                "# HELP tether_jobs Jobs in the store, by state.\n# TYPE tether_jobs gauge\n",
+            );
             for (state, n) in counts {
                 let _ = writeln!(s, "tether_jobs{{state=\"{}\"}} {n}", state.as_str());
             }

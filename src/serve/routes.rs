@@ -28,7 +28,7 @@ pub fn schema<T: JsonSchema>(g: &mut SchemaGenerator) -> Schema {
 #[allow(dead_code)]
 pub enum DocumentSchema {
     /// A config.
-    Config(tether_api::Config),
+    Config(Box<tether_api::Config>),
     /// A `solve` result.
     Result(tether_api::SolveResponse),
 }

@@ -9,7 +9,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use rusqlite::{params, Connection, OptionalExtension};
 
 /// A job's state.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
 #[serde(rename_all = "lowercase")]
 pub enum State {
     /// Waiting for a worker.
@@ -49,7 +51,9 @@ impl State {
         State::ALL
             .into_iter()
             .find(|x| x.as_str() == s)
-            .ok_or_else(|| rusqlite::Error::InvalidColumnType(0, s.into(), rusqlite::types::Type::Text))
+            .ok_or_else(|| {
+                rusqlite::Error::InvalidColumnType(0, s.into(), rusqlite::types::Type::Text)
+            })
     }
 
     /// Whether the job is over.
@@ -178,7 +182,12 @@ impl Store {
         c.execute(
             "INSERT INTO jobs (kind, config, points, state, created_s, updated_s)
              VALUES (?1, ?2, ?3, 'queued', ?4, ?4)",
-            params![kind, config, points.map(|p| i64::try_from(p).unwrap_or(i64::MAX)), t],
+            params![
+                kind,
+                config,
+                points.map(|p| i64::try_from(p).unwrap_or(i64::MAX)),
+                t
+            ],
         )?;
         Ok(c.last_insert_rowid())
     }

@@ -112,7 +112,8 @@ async fn solve_answers_the_libraries_json() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.content_type, "application/json");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
-    let want = cli_json(&tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap()).unwrap();
+    let want =
+        cli_json(&tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap()).unwrap();
     assert_eq!(a.body, want);
     // The name is the caller's.
     let a = call(&r, Method::POST, "/v1/solve?name=mine", Some(SMALL)).await;
@@ -125,7 +126,10 @@ async fn simulate_and_verify_answer_the_libraries_json() {
     let doc = tether_api::Document::from_bytes(b"{}").unwrap();
     let a = call(&r, Method::POST, "/v1/simulate", Some("{}")).await;
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
-    assert_eq!(a.body, cli_json(&tether_api::simulate("request", &doc).unwrap()).unwrap());
+    assert_eq!(
+        a.body,
+        cli_json(&tether_api::simulate("request", &doc).unwrap()).unwrap()
+    );
     // A solve result verifies.
     let solved = call(&r, Method::POST, "/v1/solve", Some(SMALL)).await;
     let a = call(&r, Method::POST, "/v1/verify", Some(&solved.body)).await;
@@ -155,12 +159,21 @@ async fn solve_draws_the_clis_figure_as_svg() {
 #[tokio::test]
 async fn invalid_configs_are_422_with_each_path() {
     let r = router(app());
-    let a = call(&r, Method::POST, "/v1/solve", Some(r#"{"system": {"tug_mass_kg": -1}}"#)).await;
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/solve",
+        Some(r#"{"system": {"tug_mass_kg": -1}}"#),
+    )
+    .await;
     let p = assert_problem(&a, StatusCode::UNPROCESSABLE_ENTITY);
     assert_eq!(p["errors"][0]["path"], json!("system.tug_mass_kg"));
     // Strict parsing: duplicate keys, trailing text, not an object, unknown keys.
     for (body, path) in [
-        (r#"{"system": {"thrust_n": 1, "thrust_n": 2}}"#, "system.thrust_n"),
+        (
+            r#"{"system": {"thrust_n": 1, "thrust_n": 2}}"#,
+            "system.thrust_n",
+        ),
         (r#"{"system": {}} trailing"#, ""),
         ("[1]", ""),
         (r#"{"sytem": {}}"#, "sytem"),
@@ -169,7 +182,12 @@ async fn invalid_configs_are_422_with_each_path() {
         for route in ["/v1/solve", "/v1/simulate", "/v1/verify"] {
             let a = call(&r, Method::POST, route, Some(body)).await;
             let p = assert_problem(&a, StatusCode::UNPROCESSABLE_ENTITY);
-            assert_eq!(p["errors"][0]["path"], json!(path), "{route} {body}: {}", a.body);
+            assert_eq!(
+                p["errors"][0]["path"],
+                json!(path),
+                "{route} {body}: {}",
+                a.body
+            );
         }
     }
     // Not UTF-8.
@@ -186,7 +204,14 @@ async fn wrong_type_large_body_unknown_route() {
     let mut s = settings();
     s.body_limit = 1000;
     let r = router(app_with(1, 4, None, s));
-    let a = call_with(&r, Method::POST, "/v1/solve", None, &[("content-type", "text/plain")]).await;
+    let a = call_with(
+        &r,
+        Method::POST,
+        "/v1/solve",
+        None,
+        &[("content-type", "text/plain")],
+    )
+    .await;
     assert_problem(&a, StatusCode::UNSUPPORTED_MEDIA_TYPE);
     let a = call_with(&r, Method::POST, "/v1/solve", None, &[]).await;
     assert_problem(&a, StatusCode::UNSUPPORTED_MEDIA_TYPE);
@@ -196,16 +221,31 @@ async fn wrong_type_large_body_unknown_route() {
         StatusCode::PAYLOAD_TOO_LARGE,
     );
     // (A request built here declares no length: the limit cuts the body as it is read.)
-    let a = call_with(&r, Method::POST, "/v1/simulate", Some("{}"), &[("content-length", "5000")]).await;
+    let a = call_with(
+        &r,
+        Method::POST,
+        "/v1/simulate",
+        Some("{}"),
+        &[("content-length", "5000")],
+    )
+    .await;
     assert_problem(&a, StatusCode::PAYLOAD_TOO_LARGE);
-    assert_problem(&call(&r, Method::GET, "/nowhere", None).await, StatusCode::NOT_FOUND);
+    assert_problem(
+        &call(&r, Method::GET, "/nowhere", None).await,
+        StatusCode::NOT_FOUND,
+    );
     let a = call(&r, Method::GET, "/v1/solve", None).await;
     assert_problem(&a, StatusCode::METHOD_NOT_ALLOWED);
     assert!(a.headers.contains_key(header::ALLOW));
-    assert_problem(&call(&r, Method::GET, "/v1/jobs/x", None).await, StatusCode::NOT_FOUND);
-    assert_problem(&call(&r, Method::GET, "/v1/jobs/99", None).await, StatusCode::NOT_FOUND);
+    assert_problem(
+        &call(&r, Method::GET, "/v1/jobs/x", None).await,
+        StatusCode::NOT_FOUND,
+    );
+    assert_problem(
+        &call(&r, Method::GET, "/v1/jobs/99", None).await,
+        StatusCode::NOT_FOUND,
+    );
 }
-
 
 #[tokio::test]
 async fn a_token_guards_every_v1_route() {
@@ -216,17 +256,50 @@ async fn a_token_guards_every_v1_route() {
         let a = call(&r, method.clone(), &uri, Some("{}")).await;
         let p = assert_problem(&a, StatusCode::UNAUTHORIZED);
         assert!(p["detail"].as_str().unwrap().contains("Bearer"));
-        assert!(a.headers[header::WWW_AUTHENTICATE].to_str().unwrap().starts_with("Bearer"));
-        let a = call_with(&r, method, &uri, Some("{}"), &[("authorization", "Bearer wrong")]).await;
+        assert!(a.headers[header::WWW_AUTHENTICATE]
+            .to_str()
+            .unwrap()
+            .starts_with("Bearer"));
+        let a = call_with(
+            &r,
+            method,
+            &uri,
+            Some("{}"),
+            &[("authorization", "Bearer wrong")],
+        )
+        .await;
         assert_problem(&a, StatusCode::UNAUTHORIZED);
     }
-    let a = call_with(&r, Method::POST, "/v1/solve", Some(SMALL), &[("authorization", "Bearer s3cret")]).await;
+    let a = call_with(
+        &r,
+        Method::POST,
+        "/v1/solve",
+        Some(SMALL),
+        &[("authorization", "Bearer s3cret")],
+    )
+    .await;
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
-    let a = call_with(&r, Method::POST, "/v1/solve", Some(SMALL), &[("authorization", "bearer s3cret")]).await;
-    assert_eq!(a.status, StatusCode::OK, "the scheme is case-insensitive: {}", a.body);
+    let a = call_with(
+        &r,
+        Method::POST,
+        "/v1/solve",
+        Some(SMALL),
+        &[("authorization", "bearer s3cret")],
+    )
+    .await;
+    assert_eq!(
+        a.status,
+        StatusCode::OK,
+        "the scheme is case-insensitive: {}",
+        a.body
+    );
     // Health, metrics, the page and the document stay open.
     for path in ["/livez", "/readyz", "/metrics", "/openapi.json", "/"] {
-        assert_eq!(call(&r, Method::GET, path, None).await.status, StatusCode::OK, "{path}");
+        assert_eq!(
+            call(&r, Method::GET, path, None).await.status,
+            StatusCode::OK,
+            "{path}"
+        );
     }
     assert!(super::auth::token_matches(b"abc", b"abc"));
     assert!(!super::auth::token_matches(b"abc", b"abd"));
@@ -242,7 +315,10 @@ async fn wait_for(r: &Router, id: i64, within: Duration, done: impl Fn(&Value) -
         if done(&v) {
             return v;
         }
-        assert!(start.elapsed() < within, "job {id} still {v} after {within:?}");
+        assert!(
+            start.elapsed() < within,
+            "job {id} still {v} after {within:?}"
+        );
         tokio::time::sleep(Duration::from_millis(20)).await;
     }
 }
@@ -254,7 +330,13 @@ fn state_is(s: &'static str) -> impl Fn(&Value) -> bool {
 #[tokio::test]
 async fn a_job_runs_reports_and_keeps_the_clis_result() {
     let r = router(app());
-    let a = call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "pareto", "config": {"optimise": {"terms": 8}}, "points": 4}"#)).await;
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "pareto", "config": {"optimise": {"terms": 8}}, "points": 4}"#),
+    )
+    .await;
     assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
     let id = a.json()["id"].as_i64().unwrap();
     assert_eq!(a.headers[header::LOCATION], format!("/v1/jobs/{id}"));
@@ -279,7 +361,10 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
         wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
     }
     let list = call(&r, Method::GET, "/v1/jobs", None).await.json();
-    assert_eq!(list.as_array().unwrap().len(), 1 + super::kinds::KINDS.len());
+    assert_eq!(
+        list.as_array().unwrap().len(),
+        1 + super::kinds::KINDS.len()
+    );
     assert_eq!(list[0]["id"].as_i64().unwrap(), id_max(&list));
     // A finished job stays as it is when cancelled.
     let a = call(&r, Method::DELETE, &format!("/v1/jobs/{id}"), None).await;
@@ -287,14 +372,22 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
 }
 
 fn id_max(list: &Value) -> i64 {
-    list.as_array().unwrap().iter().map(|j| j["id"].as_i64().unwrap()).max().unwrap()
+    list.as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["id"].as_i64().unwrap())
+        .max()
+        .unwrap()
 }
 
 #[tokio::test]
 async fn invalid_jobs_are_422_with_their_paths() {
     let r = router(app());
     for (body, path) in [
-        (r#"{"kind": "pareto", "config": {"system": {"tug_mass_kg": 0}}}"#, "config.system.tug_mass_kg"),
+        (
+            r#"{"kind": "pareto", "config": {"system": {"tug_mass_kg": 0}}}"#,
+            "config.system.tug_mass_kg",
+        ),
         (r#"{"kind": "fly"}"#, "kind"),
         (r#"{"config": {}}"#, "kind"),
         (r#"{"kind": "pareto", "points": 1}"#, "points"),
@@ -302,13 +395,21 @@ async fn invalid_jobs_are_422_with_their_paths() {
         (r#"{"kind": "solve", "points": 5}"#, "points"),
         (r#"{"kind": "solve", "config": 3}"#, "config"),
         (r#"{"kind": "solve", "extra": 3}"#, "extra"),
-        (r#"{"kind": "solve", "config": {"optimise": {"model": "elastic"}}}"#, "config.optimise.model"),
+        (
+            r#"{"kind": "solve", "config": {"optimise": {"model": "elastic"}}}"#,
+            "config.optimise.model",
+        ),
     ] {
         let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;
         let p = assert_problem(&a, StatusCode::UNPROCESSABLE_ENTITY);
         assert_eq!(p["errors"][0]["path"], json!(path), "{body}: {}", a.body);
     }
-    assert!(call(&r, Method::GET, "/v1/jobs", None).await.json().as_array().unwrap().is_empty());
+    assert!(call(&r, Method::GET, "/v1/jobs", None)
+        .await
+        .json()
+        .as_array()
+        .unwrap()
+        .is_empty());
 }
 
 const LONG: &str = r#"{"kind": "pareto", "config": {"optimise": {"terms": 16}}, "points": 1000}"#;
@@ -332,7 +433,10 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
         assert_problem(&a, StatusCode::SERVICE_UNAVAILABLE);
         assert_eq!(a.headers[header::RETRY_AFTER], "1");
     }
-    assert_problem(&call(&r, Method::GET, "/readyz", None).await, StatusCode::SERVICE_UNAVAILABLE);
+    assert_problem(
+        &call(&r, Method::GET, "/readyz", None).await,
+        StatusCode::SERVICE_UNAVAILABLE,
+    );
     let m = call(&r, Method::GET, "/metrics", None).await.body;
     assert!(m.contains("tether_queue_depth 1\n"), "{m}");
     assert!(m.contains("tether_jobs{state=\"running\"} 1\n"), "{m}");
@@ -345,13 +449,29 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
     assert_eq!(a.status, StatusCode::ACCEPTED);
     let v = wait_for(&r, running, Duration::from_secs(1), state_is("cancelled")).await;
     assert!(asked.elapsed() < Duration::from_secs(1));
-    let (done, total) = (v["progress"]["done"].as_u64().unwrap(), v["progress"]["total"].as_u64().unwrap());
+    let (done, total) = (
+        v["progress"]["done"].as_u64().unwrap(),
+        v["progress"]["total"].as_u64().unwrap(),
+    );
     assert!(done > 0 && done < total, "{v}");
     assert!(v.get("result").is_none());
     // The queued job never ran; the worker is free again.
-    assert_eq!(call(&r, Method::GET, &format!("/v1/jobs/{queued}"), None).await.json()["progress"]["done"], json!(0));
-    assert_eq!(call(&r, Method::POST, "/v1/solve", Some(SMALL)).await.status, StatusCode::OK);
-    assert_eq!(call(&r, Method::GET, "/readyz", None).await.status, StatusCode::OK);
+    assert_eq!(
+        call(&r, Method::GET, &format!("/v1/jobs/{queued}"), None)
+            .await
+            .json()["progress"]["done"],
+        json!(0)
+    );
+    assert_eq!(
+        call(&r, Method::POST, "/v1/solve", Some(SMALL))
+            .await
+            .status,
+        StatusCode::OK
+    );
+    assert_eq!(
+        call(&r, Method::GET, "/readyz", None).await.status,
+        StatusCode::OK
+    );
 }
 
 #[tokio::test]
@@ -359,7 +479,13 @@ async fn past_the_time_limit_is_504() {
     let mut s = settings();
     s.time_limit = Duration::from_millis(1);
     let r = router(app_with(1, 4, None, s));
-    let a = call(&r, Method::POST, "/v1/simulate", Some(r#"{"simulation": {"model": "viscoelastic"}}"#)).await;
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/simulate",
+        Some(r#"{"simulation": {"model": "viscoelastic"}}"#),
+    )
+    .await;
     let p = assert_problem(&a, StatusCode::GATEWAY_TIMEOUT);
     assert!(p["detail"].as_str().unwrap().contains("time limit"), "{p}");
 }
@@ -370,7 +496,10 @@ async fn health_and_metrics() {
     let a = call(&r, Method::GET, "/livez", None).await;
     assert_eq!(a.status, StatusCode::OK);
     assert_eq!(a.json()["status"], json!("ok"));
-    assert_eq!(call(&r, Method::GET, "/readyz", None).await.status, StatusCode::OK);
+    assert_eq!(
+        call(&r, Method::GET, "/readyz", None).await.status,
+        StatusCode::OK
+    );
     call(&r, Method::POST, "/v1/solve", Some(SMALL)).await;
     call(&r, Method::POST, "/v1/solve", Some("{")).await;
     let a = call(&r, Method::GET, "/metrics", None).await;
@@ -402,10 +531,15 @@ async fn the_openapi_document_names_every_route_and_status() {
     for route in ROUTES {
         let op = &doc["paths"][route.path][route.method];
         assert_eq!(op["operationId"], json!(route.id));
-        assert!(op["responses"][route.ok.0.to_string()].is_object(), "{}", route.path);
+        assert!(
+            op["responses"][route.ok.0.to_string()].is_object(),
+            "{}",
+            route.path
+        );
         for p in route.problems {
             assert_eq!(
-                op["responses"][p.to_string()]["content"]["application/problem+json"]["schema"]["$ref"],
+                op["responses"][p.to_string()]["content"]["application/problem+json"]["schema"]
+                    ["$ref"],
                 json!("#/components/schemas/Problem")
             );
         }
@@ -428,10 +562,15 @@ async fn the_openapi_document_names_every_route_and_status() {
     assert!(all.len() > 20);
     for r in all {
         let name = r.strip_prefix("#/components/schemas/").unwrap();
-        assert!(doc["components"]["schemas"][name].is_object() || doc["components"]["schemas"][name].is_boolean(), "{r}");
+        assert!(
+            doc["components"]["schemas"][name].is_object()
+                || doc["components"]["schemas"][name].is_boolean(),
+            "{r}"
+        );
     }
     // The request schema of solve is the config's.
-    let solve_body = &doc["paths"]["/v1/solve"]["post"]["requestBody"]["content"]["application/json"]["schema"];
+    let solve_body =
+        &doc["paths"]["/v1/solve"]["post"]["requestBody"]["content"]["application/json"]["schema"];
     assert_eq!(solve_body["$ref"], json!("#/components/schemas/Config"));
 }
 
@@ -443,7 +582,10 @@ async fn the_page_holds_the_form_with_table_1() {
     assert!(a.content_type.starts_with("text/html"));
     assert!(a.body.contains("id=\"solve\"") && a.body.contains("id=\"verify\""));
     assert!(!a.body.contains("__DEFAULTS__") && !a.body.contains("__APP_JS__"));
-    let start = a.body.find("<script id=\"defaults\" type=\"application/json\">").unwrap();
+    let start = a
+        .body
+        .find("<script id=\"defaults\" type=\"application/json\">")
+        .unwrap();
     let rest = &a.body[start..];
     let json_text = &rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()];
     let d: Value = serde_json::from_str(json_text).unwrap();
