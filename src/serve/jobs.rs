@@ -287,6 +287,12 @@ impl Jobs {
         self.store.counts()
     }
 
+    /// The store (tests).
+    #[cfg(test)]
+    pub fn store(&self) -> &Store {
+        &self.store
+    }
+
     /// Whether the store answers.
     pub fn store_healthy(&self) -> bool {
         self.store.healthy()

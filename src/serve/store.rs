@@ -139,6 +139,12 @@ impl Store {
         Self::init(Connection::open_in_memory()?)
     }
 
+    /// Runs raw SQL on the store (tests: breaking it on purpose).
+    #[cfg(test)]
+    pub fn execute(&self, sql: &str) -> rusqlite::Result<()> {
+        self.conn().execute_batch(sql)
+    }
+
     fn init(conn: Connection) -> rusqlite::Result<Self> {
         conn.busy_timeout(std::time::Duration::from_secs(5))?;
         conn.pragma_update(None, "journal_mode", "WAL")?;

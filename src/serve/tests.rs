@@ -593,3 +593,47 @@ async fn the_page_holds_the_form_with_table_1() {
     approx::assert_relative_eq!(d["system"]["debris_mass_kg"].as_f64().unwrap(), 1720.0);
     assert_eq!(d["optimise"]["terms"], json!(12));
 }
+
+#[tokio::test]
+async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
+    let app = app();
+    let r = router(Arc::clone(&app));
+    // Reads at submission, fails when run: verify needs a law.
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "verify", "config": {}}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
+    let id = a.json()["id"].as_i64().unwrap();
+    let v = wait_for(&r, id, Duration::from_secs(30), state_is("failed")).await;
+    assert_eq!(v["error"]["status"], json!(422));
+    assert_eq!(v["error"]["errors"][0]["path"], json!("law"));
+    assert!(v.get("result").is_none());
+    // Without its table the store does not answer: not ready, and job routes say 503.
+    app.jobs.store().execute("DROP TABLE jobs").unwrap();
+    let a = call(&r, Method::GET, "/readyz", None).await;
+    let p = assert_problem(&a, StatusCode::SERVICE_UNAVAILABLE);
+    assert!(p["detail"].as_str().unwrap().contains("store"), "{p}");
+    assert_eq!(
+        call(&r, Method::GET, "/livez", None).await.status,
+        StatusCode::OK
+    );
+    assert_problem(
+        &call(&r, Method::GET, "/v1/jobs", None).await,
+        StatusCode::SERVICE_UNAVAILABLE,
+    );
+    assert_problem(
+        &call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "solve"}"#)).await,
+        StatusCode::SERVICE_UNAVAILABLE,
+    );
+    // Synchronous work does not need the store.
+    assert_eq!(
+        call(&r, Method::POST, "/v1/solve", Some(SMALL))
+            .await
+            .status,
+        StatusCode::OK
+    );
+}
