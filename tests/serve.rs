@@ -368,11 +368,10 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
     let before = wait_job(&a, &s, first, Duration::from_secs(60), |v| {
         v["state"] == "succeeded"
     });
-    let (st, _, b) = post(
-        &a,
-        &s.url("/v1/jobs"),
-        r#"{"kind": "pareto", "points": 40}"#,
-    );
+    // Long enough to be killed while it runs, in a debug or a release build.
+    let points = if cfg!(debug_assertions) { 40 } else { 1000 };
+    let body = json!({"kind": "pareto", "points": points}).to_string();
+    let (st, _, b) = post(&a, &s.url("/v1/jobs"), &body);
     assert_eq!(st, 202, "{b}");
     let long = serde_json::from_str::<Value>(&b).unwrap()["id"]
         .as_i64()
@@ -399,8 +398,8 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
     let done = wait_job(&a, &s, long, Duration::from_secs(300), |v| {
         v["state"] == "succeeded"
     });
-    assert_eq!(done["progress"], json!({"done": 40, "total": 40}));
-    assert_eq!(done["result"]["points"].as_array().unwrap().len(), 40);
+    assert_eq!(done["progress"], json!({"done": points, "total": points}));
+    assert_eq!(done["result"]["points"].as_array().unwrap().len(), points);
     let list = get(&a, &s.url("/v1/jobs"));
     assert_eq!(list.as_array().unwrap().len(), 2);
 }
@@ -410,11 +409,11 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     let dir = tmpdir("term");
     let store = dir.join("jobs.sqlite");
     let a = agent();
-    let mut s = Server::start(&store, &["--workers", "1", "--grace", "0.5"], &[]);
+    let mut s = Server::start(&store, &["--workers", "1", "--grace", "0.2"], &[]);
     let (st, _, b) = post(
         &a,
         &s.url("/v1/jobs"),
-        r#"{"kind": "pareto", "points": 1000}"#,
+        r#"{"kind": "pareto", "config": {"optimise": {"terms": 24}}, "points": 1000}"#,
     );
     assert_eq!(st, 202, "{b}");
     let id = serde_json::from_str::<Value>(&b).unwrap()["id"]
