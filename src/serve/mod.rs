@@ -110,10 +110,11 @@ pub fn run(args: &Args) -> anyhow::Result<u8> {
         .build()
         .context("starting the async runtime")?;
     runtime.block_on(async move {
-        let app = state::App::start(store, workers, args.queue, token, settings)?;
+        // Bound first: a server that cannot listen must not start the store's jobs.
         let listener = tokio::net::TcpListener::bind(args.addr)
             .await
             .map_err(|e| Exit::failed(format!("--addr {}: {e}", args.addr)))?;
+        let app = state::App::start(store, workers, args.queue, token, settings)?;
         let bound = listener.local_addr()?;
         say(format_args!(
             "listening on http://{bound} ({workers} workers, queue {})",
