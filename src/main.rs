@@ -1,6 +1,6 @@
 //! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto`, `dispersion` and
-//! `schema`, a thin
-//! shell over `tether-api` (arguments, files, exit codes, plots).
+//! `schema`, a thin shell over `tether-api` (arguments, files, exit codes, plots); `serve`
+//! runs the same operations over HTTP.
 
 mod dispersion;
 mod exit;
@@ -10,6 +10,7 @@ mod output;
 mod pareto;
 mod plot;
 mod progress;
+mod serve;
 mod simulate;
 mod solve;
 mod verify;
@@ -125,6 +126,8 @@ enum Command {
         #[arg(long)]
         replay: Option<u64>,
     },
+    /// Serve simulate, solve, verify and long jobs over HTTP (see docs/service.md).
+    Serve(serve::Args),
     /// Print the JSON Schema of a config (for editors and pre-flight validation).
     Schema {
         /// Write it here instead of stdout.
@@ -153,7 +156,6 @@ enum DispersionCommand {
 }
 
 fn main() -> ExitCode {
-    output::install_signal_cleanup();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
@@ -167,6 +169,10 @@ fn main() -> ExitCode {
             });
         }
     };
+    // `serve` handles SIGINT/SIGTERM itself (graceful shutdown) and stages no files.
+    if !matches!(cli.command, Command::Serve(_)) {
+        output::install_signal_cleanup();
+    }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
@@ -223,6 +229,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             plot,
             replay,
         }),
+        Command::Serve(args) => serve::run(&args),
         Command::Schema { out } => {
             output::write_all(&[output::Output {
                 path: out.unwrap_or_else(|| "-".into()),
