@@ -48,6 +48,22 @@ impl fmt::Display for Exit {
 
 impl std::error::Error for Exit {}
 
+/// The exit code of a command line clap rejected or answered: help and version go to stdout
+/// (0, or 1 when stdout cannot take them: the output was promised and not delivered), usage
+/// errors to stderr (2 whether or not the message could be written).
+pub fn usage(e: &clap::Error) -> u8 {
+    let printed = e
+        .print()
+        .and_then(|()| std::io::Write::flush(&mut std::io::stdout()));
+    if e.use_stderr() {
+        INVALID_INPUT
+    } else if printed.is_err() {
+        FAILED
+    } else {
+        0
+    }
+}
+
 /// Prints a line on stderr, prefixed `tether-opt: `. A failed write (a full or closed stderr)
 /// is ignored: the exit code is what a caller relies on.
 pub fn say(line: impl fmt::Display) {

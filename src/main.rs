@@ -103,16 +103,7 @@ fn main() -> ExitCode {
     output::install_signal_cleanup();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            // Help and version go to stdout (exit 0), usage errors to stderr (exit 2); a
-            // failed write of either keeps the code.
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                exit::INVALID_INPUT
-            } else {
-                0
-            });
-        }
+        Err(e) => return ExitCode::from(exit::usage(&e)),
     };
     match run(cli) {
         Ok(code) => ExitCode::from(code),

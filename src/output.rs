@@ -134,8 +134,12 @@ pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
     }
     let mut staged = staged.into_iter();
     while let Some((tmp, o)) = staged.next() {
-        register(&tmp, false);
-        if let Err(e) = tmp.persist(&o.path) {
+        // Unregistered only once renamed: a signal before the rename still removes it (a
+        // removal after the rename finds nothing under the staged name).
+        let staged_name = tmp.to_path_buf();
+        let renamed = tmp.persist(&o.path);
+        register(&staged_name, false);
+        if let Err(e) = renamed {
             let _ = e.path.close();
             unstage(staged.collect());
             return Err(Exit::failed(format!("{}: {}", o.path, e.error)));

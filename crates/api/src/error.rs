@@ -89,8 +89,56 @@ impl ApiError {
     }
 }
 
+/// A number as a message shows it: plain decimals for 1e-4 <= |v| < 1e15 (and 0), exponent
+/// form outside (`1e-300`, not three hundred digits; `2.5e20`). Shortest round-trip digits
+/// either way, so the value shown is the value read.
+///
+/// ```
+/// use tether_api::number;
+/// assert_eq!(number(1e-300), "1e-300");
+/// assert_eq!(number(-2.5e20), "-2.5e20");
+/// assert_eq!(number(0.05), "0.05");
+/// assert_eq!(number(1720.0), "1720");
+/// assert_eq!(number(0.0), "0");
+/// assert_eq!(number(f64::NAN), "NaN");
+/// ```
+pub fn number(v: f64) -> String {
+    let a = v.abs();
+    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
+        format!("{v}")
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// A value written as text (an optimiser setting's `value`): reformatted by [`number`] when it
+/// is a number, else as it is.
+fn value_text(v: &str) -> String {
+    match v.parse::<f64>() {
+        Ok(x) if v.contains(['.', 'e', 'E']) || v.len() > 15 => number(x),
+        _ => v.to_string(),
+    }
+}
+
 impl From<SimError> for ApiError {
     fn from(e: SimError) -> Self {
+        if let SimError::InvalidParameter {
+            field,
+            value,
+            requirement,
+        } = &e
+        {
+            return Self::Invalid {
+                path: field.clone(),
+                message: format!("{requirement}, got {}", number(*value)),
+            };
+        }
+        if let SimError::IntegrationFailed { time_s, reason } = &e {
+            return Self::failed(format!(
+                "integration stopped at t = {} s: {reason}",
+                number(*time_s)
+            ));
+        }
         match e.field() {
             Some(path) => {
                 let path = path.clone();
@@ -113,7 +161,7 @@ impl From<OptimError> for ApiError {
                 requirement,
             } => Self::Invalid {
                 path: field,
-                message: format!("{requirement}, got {value}"),
+                message: format!("{requirement}, got {}", value_text(&value)),
             },
             OptimError::Sim(s) => s.into(),
             OptimError::Cancelled => Self::Cancelled,

@@ -106,8 +106,7 @@ impl SimInput {
         cfg.simulation
             .validate()
             .map_err(|e| ApiError::from(e.within("simulation")))?;
-        limits::check_trajectory(&cfg.simulation, params.duration_s)
-            .map_err(|e| e.within("simulation"))?;
+        limits::check_run(&cfg.simulation, &params).map_err(|e| e.within("simulation"))?;
         Ok(Self {
             params,
             law,

@@ -23,6 +23,7 @@
 
 mod config;
 mod error;
+pub mod finite;
 mod input;
 pub mod limits;
 mod pareto;
@@ -33,7 +34,7 @@ mod solve;
 mod verify;
 
 pub use config::{Config, Document, Optimise, SolveResult};
-pub use error::{ApiError, Result};
+pub use error::{number, ApiError, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;

@@ -4,7 +4,7 @@
 
 use tether_sim::{Model, SimSettings, SystemParams};
 
-use crate::error::{ApiError, Result};
+use crate::error::{number, ApiError, Result};
 
 /// Largest request document (bytes). A config is a few kilobytes; the largest legitimate
 /// input, a result with its scenario outcomes, is well under 1 MiB.
@@ -24,6 +24,15 @@ pub const MAX_PARETO_POINTS: usize = 1000;
 /// Most samples of an output trajectory, duration / `simulation.output_step_s` (each sample is
 /// about 150 bytes of JSON).
 pub const MAX_TRAJECTORY_SAMPLES: f64 = 1e6;
+
+/// Most integration steps one viscoelastic run may be made to take by its step settings:
+/// duration / `step_s` (RK4) or duration / `max_step_s` (Dormand–Prince). Above it a run
+/// cannot end in reasonable time (the default is 5e4 RK4 steps for Table 1's 50 s).
+pub const MAX_INTEGRATION_STEPS: f64 = 1e7;
+
+/// Largest rigid LP, `optimise.samples` × `optimise.terms`: its rows times its columns drive
+/// the cost of each exchange round.
+pub const MAX_LP_SIZE: usize = 120_000;
 
 /// Physically meaningful ranges of the system's parameters: (field, least, largest, why).
 /// Outside them the models' numbers overflow or the run takes unbounded time.
@@ -78,7 +87,12 @@ pub fn check_system(p: &SystemParams) -> Result<()> {
         if !(lo..=hi).contains(&v) {
             return Err(ApiError::invalid(
                 field,
-                format!("must be in [{lo:e}, {hi:e}] ({why}), got {v:e}"),
+                format!(
+                    "must be in [{}, {}] ({why}), got {}",
+                    number(lo),
+                    number(hi),
+                    number(v)
+                ),
             ));
         }
     }
@@ -117,4 +131,83 @@ pub fn check_trajectory(settings: &SimSettings, duration_s: f64) -> Result<()> {
         ));
     }
     Ok(())
+}
+
+/// Checks that a viscoelastic run's step settings let it end: the least number of steps they
+/// force over `duration_s` is at most [`MAX_INTEGRATION_STEPS`] and at most `max_steps`
+/// (paths relative to the settings). The rigid model takes no steps.
+pub fn check_steps(settings: &SimSettings, duration_s: f64) -> Result<()> {
+    if settings.model != Model::Viscoelastic {
+        return Ok(());
+    }
+    let (field, step) = match settings.integrator {
+        tether_sim::Integrator::Rk4 => ("step_s", settings.step_s),
+        tether_sim::Integrator::Dopri5 => match settings.max_step_s {
+            Some(m) => ("max_step_s", m),
+            None => return Ok(()),
+        },
+    };
+    let steps = duration_s / step;
+    // `max_steps` is a u64; as f64 it is exact up to 2^53 and close enough beyond.
+    #[allow(clippy::cast_precision_loss)]
+    let budget = MAX_INTEGRATION_STEPS.min(settings.max_steps as f64);
+    if !(steps <= budget) {
+        return Err(ApiError::invalid(
+            field,
+            format!(
+                "{} s gives at least {} integration steps over {} s, more than the limit of {} \
+                 (the least of {} and max_steps): use {field} >= {} s",
+                number(step),
+                number(steps.ceil()),
+                number(duration_s),
+                number(budget),
+                number(MAX_INTEGRATION_STEPS),
+                number(duration_s / budget)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks that a docking radius is below the initial length L0: a larger one docks the bodies
+/// before the manoeuvre starts (path `docking_radius_m`, relative to the settings).
+pub fn check_docking(docking_radius_m: f64, initial_length_m: f64) -> Result<()> {
+    if docking_radius_m >= initial_length_m {
+        return Err(ApiError::invalid(
+            "docking_radius_m",
+            format!(
+                "must be below system.initial_length_m = {} m (the bodies would dock before \
+                 the manoeuvre starts), got {}",
+                number(initial_length_m),
+                number(docking_radius_m)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Checks a rigid LP's size, `samples` × `terms` <= [`MAX_LP_SIZE`] (path `samples`,
+/// relative to the settings).
+pub fn check_lp_size(samples: usize, terms: usize) -> Result<()> {
+    let size = samples.saturating_mul(terms);
+    if size > MAX_LP_SIZE {
+        return Err(ApiError::invalid(
+            "samples",
+            format!(
+                "{samples} samples × {terms} terms = {size} is more than the limit of \
+                 {MAX_LP_SIZE} (samples × terms: the LP's size drives each exchange round): use \
+                 samples <= {} with {terms} terms",
+                MAX_LP_SIZE / terms.max(1)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// Every bound on a simulation's settings: the trajectory's size, the steps and the docking
+/// radius (paths relative to the settings).
+pub fn check_run(settings: &SimSettings, system: &SystemParams) -> Result<()> {
+    check_trajectory(settings, system.duration_s)?;
+    check_steps(settings, system.duration_s)?;
+    check_docking(settings.docking_radius_m, system.initial_length_m)
 }

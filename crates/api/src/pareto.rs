@@ -73,7 +73,7 @@ pub fn pareto(
         crate::input::relabel(e, "optimise.points", "points")
     })?;
     let s = &problem.system;
-    Ok(ParetoResponse {
+    crate::finite::checked(ParetoResponse {
         config: name.to_string(),
         system: cfg.system,
         optimise: problem.settings,

@@ -141,7 +141,7 @@ pub fn simulate(name: &str, doc: &Document) -> Result<SimulateResponse> {
                    (check elastic designs with \"model\": \"viscoelastic\")"
                 .into(),
         });
-    Ok(SimulateResponse {
+    crate::finite::checked(SimulateResponse {
         config: name.to_string(),
         input: SimulateInput {
             system: i.params,

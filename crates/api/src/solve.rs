@@ -110,6 +110,7 @@ pub fn rigid_problem(cfg: &Config, settings: &OptimiseSettings) -> Result<Proble
         settings: settings.clone(),
     };
     problem.validate().map_err(|e| optimise_error(e, false))?;
+    limits::check_lp_size(settings.samples, settings.terms).map_err(|e| e.within("optimise"))?;
     Ok(problem)
 }
 
@@ -132,6 +133,9 @@ pub fn elastic_settings(
         input::law_size(law).map_err(|e| e.within("optimise.law"))?;
     }
     s.validate(&system).map_err(|e| optimise_error(e, true))?;
+    limits::check_steps(&s.sim_settings(), system.duration_s)
+        .and_then(|()| limits::check_docking(s.docking_radius_m, system.initial_length_m))
+        .map_err(|e| e.within("optimise"))?;
     Ok((system, s.clone()))
 }
 
@@ -157,7 +161,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
             if let Some(f) = solution.thrust_n {
                 system.thrust_n = f;
             }
-            Ok(SolveResponse::Rigid(Box::new(RigidSolve {
+            crate::finite::checked(SolveResponse::Rigid(Box::new(RigidSolve {
                 solution,
                 config: name.to_string(),
                 system,
@@ -180,7 +184,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::Threshold(Box::new(ThresholdSolve {
+                    crate::finite::checked(SolveResponse::Threshold(Box::new(ThresholdSolve {
                         threshold: t,
                         law,
                         config: name.to_string(),
@@ -194,7 +198,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::Design(Box::new(DesignSolve {
+                    crate::finite::checked(SolveResponse::Design(Box::new(DesignSolve {
                         design: d,
                         config: name.to_string(),
                         system: out_system,

@@ -208,7 +208,7 @@ fn rigid(
     input::law_size(law).map_err(|e| e.within("law"))?;
     let v = tether_optim::verify(system, law, &requirements)
         .map_err(|e| relabel(ApiError::from(e), "requirements", section))?;
-    Ok(VerifyReport::Rigid(Box::new(RigidReport {
+    crate::finite::checked(VerifyReport::Rigid(Box::new(RigidReport {
         config: name.to_string(),
         ok: v.ok,
         model: "rigid".into(),
@@ -243,7 +243,7 @@ fn scenarios(
         limit: v.limit,
         message: v.message.clone(),
     });
-    Ok(VerifyReport::Scenarios(Box::new(ScenarioReport {
+    crate::finite::checked(VerifyReport::Scenarios(Box::new(ScenarioReport {
         config: name.to_string(),
         ok: first.is_none(),
         model: "viscoelastic".into(),
