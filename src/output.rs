@@ -50,10 +50,21 @@ fn is_device(p: &Path) -> bool {
 }
 
 /// The identity of an output target, for spotting two flags naming one file.
+/// A file that does not exist yet is named by its canonical directory and its file name, so
+/// `./r.json` and `d/../r.json` are one file.
 fn identity(p: &str) -> PathBuf {
-    std::fs::canonicalize(p)
-        .or_else(|_| std::path::absolute(p))
-        .unwrap_or_else(|_| PathBuf::from(p))
+    if let Ok(c) = std::fs::canonicalize(p) {
+        return c;
+    }
+    let path = Path::new(p);
+    let dir = path
+        .parent()
+        .filter(|d| !d.as_os_str().is_empty())
+        .unwrap_or_else(|| Path::new("."));
+    match (std::fs::canonicalize(dir), path.file_name()) {
+        (Ok(d), Some(name)) => d.join(name),
+        _ => std::path::absolute(p).unwrap_or_else(|_| PathBuf::from(p)),
+    }
 }
 
 /// Checks the output paths a command was given before any work: none names a directory and

@@ -18,6 +18,11 @@ fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
             "tether-opt solve: no law ({})",
             r.message().unwrap_or("no reason given")
         ))
+        // One empty panel: a figure needs one to be drawn, and the title says why it is empty.
+        .panel(crate::plot::Panel {
+            title: "no law to draw".into(),
+            ..crate::plot::Panel::default()
+        })
     };
     match (r, r.law_and_thrust()) {
         (_, None) => Ok(none()),
