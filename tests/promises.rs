@@ -1,0 +1,533 @@
+//! The README's promises as a bounded property test: configs from `configs/`, mutated (keys
+//! deleted, duplicated or added, types changed, extreme numbers, huge arrays, truncated text,
+//! trailing garbage), run through every command by the built binary in a temporary directory.
+//! Whatever the input: no panic, abort or signal, an exit code in {0, 1, 2, 3}, exit 2 naming
+//! a path of the input (or the document itself), no non-finite number in a success, no file
+//! left after a failure, no hang. `PROPTEST_CASES` sets the cases per command (default 40).
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::io::{Read, Write};
+use std::path::Path;
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use proptest::prelude::*;
+use serde_json::{json, Value};
+
+/// A child that has not answered by then hangs: a broken promise.
+const TIMEOUT: Duration = Duration::from_secs(20);
+
+/// The commands, each with the output flags whose files are checked.
+const COMMANDS: [&[&str]; 4] = [
+    &["simulate", "-", "--csv", "t.csv"],
+    &["solve", "-", "--out", "r.json"],
+    &["verify", "-"],
+    &["pareto", "--points", "3", "-", "--out", "r.json"],
+];
+
+/// The seed documents: every config of the repository except the feedforward designs, whose
+/// `solve` alone takes longer than a case may.
+fn seeds() -> Vec<(String, Value)> {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
+    let mut v: Vec<(String, Value)> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|x| x == "json"))
+        .filter(|p| {
+            !p.file_name()
+                .unwrap()
+                .to_string_lossy()
+                .starts_with("design-")
+        })
+        .map(|p| {
+            let text = std::fs::read_to_string(&p).unwrap();
+            (
+                p.file_name().unwrap().to_string_lossy().into_owned(),
+                serde_json::from_str(&text).unwrap(),
+            )
+        })
+        .collect();
+    v.sort_by(|a, b| a.0.cmp(&b.0));
+    assert!(v.len() >= 10, "the seed corpus is configs/");
+    v
+}
+
+/// One step of a path into a JSON value.
+#[derive(Debug, Clone, PartialEq)]
+enum Seg {
+    Key(String),
+    At(usize),
+}
+
+fn paths(v: &Value, here: &mut Vec<Seg>, out: &mut Vec<Vec<Seg>>) {
+    out.push(here.clone());
+    match v {
+        Value::Object(m) => {
+            for (k, x) in m {
+                here.push(Seg::Key(k.clone()));
+                paths(x, here, out);
+                here.pop();
+            }
+        }
+        Value::Array(a) => {
+            // Long arrays: their first few elements stand for the rest.
+            for (i, x) in a.iter().enumerate().take(4) {
+                here.push(Seg::At(i));
+                paths(x, here, out);
+                here.pop();
+            }
+        }
+        _ => {}
+    }
+}
+
+fn at_mut<'a>(v: &'a mut Value, path: &[Seg]) -> Option<&'a mut Value> {
+    let mut cur = v;
+    for s in path {
+        cur = match s {
+            Seg::Key(k) => cur.get_mut(k.as_str())?,
+            Seg::At(i) => cur.get_mut(*i)?,
+        };
+    }
+    Some(cur)
+}
+
+/// Whether the input has `path` (written as the CLI writes paths: `a.b[0].c`), or a key on the
+/// way to it: a value checked against a default (the section absent) is named by the path it
+/// would have.
+fn names_the_input(input: &Value, path: &str) -> bool {
+    let mut cur = input;
+    let mut matched = 0;
+    for part in path.split('.') {
+        let (key, rest) = part.split_once('[').unwrap_or((part, ""));
+        let Some(next) = cur.get(key) else {
+            return matched > 0;
+        };
+        cur = next;
+        matched += 1;
+        for idx in rest.split('[') {
+            let Ok(i) = idx.trim_end_matches(']').parse::<usize>() else {
+                continue;
+            };
+            let Some(next) = cur.get(i) else {
+                return true;
+            };
+            cur = next;
+        }
+    }
+    true
+}
+
+const EXTREMES: [f64; 9] = [0.0, -1.0, 1e308, -1e308, 1e-300, 5e-324, 1e15, 2.5, -0.0];
+
+/// A mutation: which kind, where (an index into the document's paths, modulo their number),
+/// and a choice within the kind (likewise).
+#[derive(Debug, Clone)]
+struct Mutation {
+    kind: u8,
+    place: usize,
+    choice: usize,
+}
+
+/// `list[i mod len]`.
+fn pick<T>(list: &[T], i: usize) -> &T {
+    &list[i % list.len()]
+}
+
+/// The document's text after `mutations` (applied in order; text mutations at the end).
+fn mutate(seed: &Value, mutations: &[Mutation]) -> String {
+    let mut v = seed.clone();
+    let mut dup: Option<String> = None;
+    let mut truncate: Option<usize> = None;
+    let mut garbage: Option<usize> = None;
+    for m in mutations {
+        let mut all = Vec::new();
+        paths(&v, &mut Vec::new(), &mut all);
+        // The document itself is not replaced (its top level is checked by the truncations).
+        all.remove(0);
+        if all.is_empty() {
+            continue;
+        }
+        let numbers: Vec<Vec<Seg>> = all
+            .iter()
+            .filter(|p| {
+                let mut v = v.clone();
+                at_mut(&mut v, p).is_some_and(|x| x.is_number())
+            })
+            .cloned()
+            .collect();
+        let path = pick(&all, m.place).clone();
+        // Most mutations are an extreme number where a number was: the input still parses,
+        // and the run meets the value.
+        let kind = if m.kind >= 8 { 3 } else { m.kind };
+        match kind {
+            // Delete a key (or an element).
+            0 => {
+                if let Some((last, parent)) = path.split_last() {
+                    if let Some(p) = at_mut(&mut v, parent) {
+                        match (p, last) {
+                            (Value::Object(o), Seg::Key(k)) => {
+                                o.remove(k);
+                            }
+                            (Value::Array(a), Seg::At(i)) if *i < a.len() => {
+                                a.remove(*i);
+                            }
+                            _ => {}
+                        }
+                    }
+                }
+            }
+            // Give a key twice (in the text: a JSON value cannot hold it).
+            1 => {
+                if let (Some(Seg::Key(k)), Some(parent)) = (path.last(), path.split_last()) {
+                    if let Some(Value::Object(o)) = at_mut(&mut v, parent.1) {
+                        if let Some(x) = o.remove(k) {
+                            let marker = format!("__dup_{}__", k);
+                            o.insert(marker.clone(), x);
+                            dup = Some(format!("\"{marker}\":|{k}"));
+                        }
+                    }
+                }
+            }
+            // Change a type.
+            2 => {
+                let choices = [
+                    json!("x"),
+                    json!(true),
+                    json!(null),
+                    json!([]),
+                    json!({}),
+                    json!("NaN"),
+                    json!("inf"),
+                    json!([1, "x"]),
+                ];
+                if let Some(x) = at_mut(&mut v, &path) {
+                    *x = pick(&choices, m.choice).clone();
+                }
+            }
+            // An extreme number.
+            3 => {
+                let path = if numbers.is_empty() {
+                    path
+                } else {
+                    pick(&numbers, m.place).clone()
+                };
+                if let Some(x) = at_mut(&mut v, &path) {
+                    *x = json!(*pick(&EXTREMES, m.choice));
+                }
+            }
+            // A huge (bounded) array: in place of any value, or as a law's coefficients.
+            4 => {
+                let n = *pick(&[10usize, 121, 1000, 20_000], m.choice);
+                let big = Value::Array(vec![json!(0.001); n]);
+                let target = if (m.choice / 4) % 2 == 0 {
+                    at_mut(&mut v, &[Seg::Key("law".into())])
+                        .and_then(|l| l.get_mut("coefficients"))
+                } else {
+                    at_mut(&mut v, &path)
+                };
+                if let Some(x) = target {
+                    *x = big;
+                }
+            }
+            // An unknown key.
+            5 => {
+                if let Some(Value::Object(o)) = at_mut(&mut v, &path) {
+                    o.insert("unexpected_key".into(), json!(1));
+                }
+            }
+            6 => truncate = Some(m.choice),
+            _ => garbage = Some(m.choice),
+        }
+    }
+    let mut text = serde_json::to_string_pretty(&v).unwrap();
+    if let Some(d) = dup {
+        let (marker, key) = d.split_once('|').unwrap();
+        text = text.replacen(marker, &format!("\"{key}\": 0, \"{key}\":"), 1);
+    }
+    if let Some(i) = truncate {
+        let mut cut = i % text.len().max(1);
+        while !text.is_char_boundary(cut) {
+            cut -= 1;
+        }
+        text.truncate(cut);
+    }
+    if let Some(i) = garbage {
+        let tails: [&str; 6] = ["garbage!!", " {}", "\n{\"system\": {}}", ",", "]", "\u{0}"];
+        text.push_str(*pick(&tails, i));
+    }
+    text
+}
+
+/// Everything a run left: its exit status, its streams and the files in its directory.
+struct Run {
+    code: Option<i32>,
+    stdout: String,
+    stderr: String,
+    files: Vec<(String, String)>,
+}
+
+fn run(args: &[&str], stdin: &str) -> Run {
+    let dir = tempfile::tempdir().unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_tether-opt"))
+        .current_dir(dir.path())
+        .args(args)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let mut input = child.stdin.take().unwrap();
+    let text = stdin.to_string();
+    let feeder = std::thread::spawn(move || {
+        let _ = input.write_all(text.as_bytes());
+    });
+    let drain = |r: Option<Box<dyn Read + Send>>| {
+        std::thread::spawn(move || {
+            let mut s = Vec::new();
+            if let Some(mut r) = r {
+                let _ = r.read_to_end(&mut s);
+            }
+            String::from_utf8_lossy(&s).into_owned()
+        })
+    };
+    let out = drain(
+        child
+            .stdout
+            .take()
+            .map(|s| Box::new(s) as Box<dyn Read + Send>),
+    );
+    let err = drain(
+        child
+            .stderr
+            .take()
+            .map(|s| Box::new(s) as Box<dyn Read + Send>),
+    );
+    let start = Instant::now();
+    let status = loop {
+        if let Some(s) = child.try_wait().unwrap() {
+            break s;
+        }
+        if start.elapsed() > TIMEOUT {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{args:?}: no answer in {TIMEOUT:?} (a hang) for input:\n{stdin}");
+        }
+        std::thread::sleep(Duration::from_millis(5));
+    };
+    let _ = feeder.join();
+    // Read every file the run left before the directory goes.
+    let files = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| {
+            let e = e.unwrap();
+            let text = std::fs::read_to_string(e.path()).unwrap_or_default();
+            (e.file_name().to_string_lossy().into_owned(), text)
+        })
+        .collect();
+    Run {
+        code: status.code(),
+        stdout: out.join().unwrap(),
+        stderr: err.join().unwrap(),
+        files,
+    }
+}
+
+/// The text outside string literals (JSON strings, or CSV with none): a number token of
+/// JSON or CSV lives there, and words such as "infeasible" do not.
+fn outside_strings(text: &str) -> String {
+    let mut out = String::with_capacity(text.len());
+    let mut in_string = false;
+    let mut escaped = false;
+    for c in text.chars() {
+        if in_string {
+            match (escaped, c) {
+                (true, _) => escaped = false,
+                (false, '\\') => escaped = true,
+                (false, '"') => in_string = false,
+                _ => {}
+            }
+        } else if c == '"' {
+            in_string = true;
+            out.push(' ');
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// A success's output holds no non-finite number: JSON has none, so a `NaN` or `inf` token
+/// (`-inf`, `Infinity`) outside a string would be one.
+fn assert_finite_text(what: &str, text: &str) {
+    let bare = outside_strings(text);
+    for bad in ["NaN", "inf", "Infinity"] {
+        assert!(!bare.contains(bad), "{what}: «{bad}» in a success's output");
+    }
+}
+
+/// The promises for one run of `args` on `input`.
+fn check(args: &[&str], input: &str) {
+    let r = run(args, input);
+    let what = format!("{args:?} on\n{input}\n→ stderr: {}", r.stderr);
+    eprintln!(
+        "CODE {} {:?} {}",
+        args[0],
+        r.code,
+        r.stderr.lines().next().unwrap_or("")
+    );
+    let code = r
+        .code
+        .unwrap_or_else(|| panic!("{what}: ended by a signal (a crash)"));
+    assert!(
+        (0..=3).contains(&code),
+        "{what}: exit {code} (101 is a panic, 134 an abort)"
+    );
+    assert!(!r.stderr.contains("panicked"), "{what}: a panic message");
+    let contents = r.files.as_slice();
+    for (name, _) in contents {
+        assert!(
+            !name.starts_with(".tether-opt-"),
+            "{what}: a staged file was left: {name}"
+        );
+    }
+    match code {
+        0 | 3 => {
+            assert_finite_text(&what, &r.stdout);
+            for (name, text) in contents {
+                assert_finite_text(&format!("{what} ({name})"), text);
+            }
+        }
+        2 => {
+            assert!(
+                contents.is_empty(),
+                "{what}: files left after invalid input"
+            );
+            assert!(r.stdout.is_empty(), "{what}: output on invalid input");
+            let line = r.stderr.lines().next().unwrap_or("");
+            let rest = line
+                .strip_prefix("tether-opt: stdin: ")
+                .unwrap_or_else(|| panic!("{what}: the message names its input"));
+            // `path: message`, or a message about the document itself.
+            if let Some((path, message)) = rest.split_once(": ") {
+                let is_path = !path.is_empty()
+                    && path
+                        .chars()
+                        .all(|c| c.is_ascii_alphanumeric() || "_.[]".contains(c));
+                if is_path {
+                    let input: Option<Value> =
+                        serde_json::from_str(input.trim_start_matches('\u{feff}')).ok();
+                    let named = message.contains("missing")
+                        || input.as_ref().is_none_or(|v| names_the_input(v, path));
+                    assert!(
+                        named,
+                        "{what}: names «{path}», which the input does not hold"
+                    );
+                }
+            }
+        }
+        _ => {
+            // A run that could not complete or a failed check: verify's report and a solve
+            // that did not converge are whole documents; nothing partial is left.
+            for (name, text) in contents {
+                assert!(
+                    serde_json::from_str::<Value>(text).is_ok(),
+                    "{what}: {name} is not a whole document"
+                );
+            }
+        }
+    }
+}
+
+fn config() -> ProptestConfig {
+    let cases = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(40);
+    ProptestConfig {
+        cases,
+        failure_persistence: None,
+        max_shrink_iters: 64,
+        ..ProptestConfig::default()
+    }
+}
+
+fn mutations() -> impl Strategy<Value = Vec<Mutation>> {
+    prop::collection::vec(
+        (0u8..16, any::<usize>(), any::<usize>()).prop_map(|(kind, place, choice)| Mutation {
+            kind,
+            place,
+            choice,
+        }),
+        1..=2,
+    )
+}
+
+fn property(command: usize, seed: usize, m: &[Mutation]) {
+    let seeds = seeds();
+    let (_, doc) = pick(&seeds, seed);
+    let input = mutate(doc, m);
+    check(COMMANDS[command], &input);
+}
+
+proptest! {
+    #![proptest_config(config())]
+
+    #[test]
+    fn simulate_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        property(0, seed, &m);
+    }
+
+    #[test]
+    fn solve_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        property(1, seed, &m);
+    }
+
+    #[test]
+    fn verify_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        property(2, seed, &m);
+    }
+
+    #[test]
+    fn pareto_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        property(3, seed, &m);
+    }
+}
+
+/// The mutations do what they say (a known answer for each kind on a small document).
+#[test]
+fn mutations_do_what_they_say() {
+    let seed =
+        json!({"system": {"thrust_n": 100}, "law": {"family": "odd_cosine", "coefficients": [1]}});
+    let mut all = Vec::new();
+    paths(&seed, &mut Vec::new(), &mut all);
+    let thrust = all
+        .iter()
+        .position(|p| p == &[Seg::Key("system".into()), Seg::Key("thrust_n".into())])
+        .unwrap()
+        - 1; // `mutate` never picks the document itself, the first path
+    let m = |kind: u8, choice: usize| Mutation {
+        kind,
+        place: thrust,
+        choice,
+    };
+    let deleted: Value = serde_json::from_str(&mutate(&seed, &[m(0, 0)])).unwrap();
+    assert!(deleted["system"].get("thrust_n").is_none());
+    let doubled = mutate(&seed, &[m(1, 0)]);
+    assert_eq!(doubled.matches("\"thrust_n\"").count(), 2, "{doubled}");
+    // An extreme number picks among the numbers: system.thrust_n is the first.
+    let first_number = Mutation {
+        kind: 3,
+        place: 0,
+        choice: 2,
+    };
+    let extreme: Value = serde_json::from_str(&mutate(&seed, &[first_number])).unwrap();
+    assert_eq!(extreme["system"]["thrust_n"], json!(1e308));
+    let garbage = mutate(&seed, &[m(7, 0)]);
+    assert!(garbage.ends_with("garbage!!"));
+    assert!(names_the_input(&seed, "law.coefficients[0]"));
+    assert!(names_the_input(&seed, "system.tug_mass_kg"));
+    assert!(!names_the_input(&seed, "simulation.rtol"));
+    assert!(outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains(": 1"));
+    assert!(!outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains("inf"));
+}
