@@ -370,12 +370,6 @@ fn assert_finite_text(what: &str, text: &str) {
 fn check(args: &[&str], input: &str) {
     let r = run(args, input);
     let what = format!("{args:?} on\n{input}\n→ stderr: {}", r.stderr);
-    eprintln!(
-        "CODE {} {:?} {}",
-        args[0],
-        r.code,
-        r.stderr.lines().next().unwrap_or("")
-    );
     let code = r
         .code
         .unwrap_or_else(|| panic!("{what}: ended by a signal (a crash)"));
