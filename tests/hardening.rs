@@ -1043,3 +1043,33 @@ fn github_annotations_name_each_failing_requirement() {
         stdout(&o)
     );
 }
+
+// ---------------------------------------------------------------------------------------
+// The fuzz target's seed corpus, run by the normal suite (the same code libFuzzer runs).
+
+#[path = "../fuzz/src/lib.rs"]
+mod fuzz_request;
+
+#[test]
+fn the_fuzz_corpus_keeps_the_promises() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("fuzz/corpus/request");
+    let mut n = 0;
+    for e in std::fs::read_dir(&dir).unwrap() {
+        let path = e.unwrap().path();
+        let bytes = std::fs::read(&path).unwrap();
+        let start = Instant::now();
+        let ok = std::panic::catch_unwind(|| fuzz_request::request(&bytes));
+        assert!(ok.is_ok(), "{}: a broken promise", path.display());
+        assert!(
+            start.elapsed() < TIMEOUT,
+            "{}: took {:?}",
+            path.display(),
+            start.elapsed()
+        );
+        n += 1;
+    }
+    assert!(
+        n >= 30,
+        "the seed corpus is fuzz/corpus/request ({n} files)"
+    );
+}
