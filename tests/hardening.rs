@@ -673,7 +673,8 @@ fn an_edited_result_cannot_weaken_the_gate() {
         result["optimise"]["min_tension_n"]
     );
 
-    let edits: Vec<(Box<dyn Fn(&mut serde_json::Value)>, &str, &str)> = vec![
+    type Edit = Box<dyn Fn(&mut serde_json::Value)>;
+    let edits: Vec<(Edit, &str, &str)> = vec![
         (
             Box::new(|v| v["status"] = "bogus".into()),
             "status",

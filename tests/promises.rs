@@ -97,14 +97,12 @@ fn at_mut<'a>(v: &'a mut Value, path: &[Seg]) -> Option<&'a mut Value> {
 /// would have.
 fn names_the_input(input: &Value, path: &str) -> bool {
     let mut cur = input;
-    let mut matched = 0;
-    for part in path.split('.') {
+    for (depth, part) in path.split('.').enumerate() {
         let (key, rest) = part.split_once('[').unwrap_or((part, ""));
         let Some(next) = cur.get(key) else {
-            return matched > 0;
+            return depth > 0;
         };
         cur = next;
-        matched += 1;
         for idx in rest.split('[') {
             let Ok(i) = idx.trim_end_matches(']').parse::<usize>() else {
                 continue;
@@ -254,7 +252,8 @@ fn mutate(seed: &Value, mutations: &[Mutation]) -> String {
     }
     if let Some(i) = garbage {
         let tails: [&str; 6] = ["garbage!!", " {}", "\n{\"system\": {}}", ",", "]", "\u{0}"];
-        text.push_str(*pick(&tails, i));
+        let tail: &&str = pick(&tails, i);
+        text.push_str(tail);
     }
     text
 }

@@ -356,6 +356,7 @@ impl ser::SerializeStructVariant for Compound<'_> {
 mod tests {
     #![allow(clippy::unwrap_used)]
     use super::*;
+    use serde::Serialize;
     use std::collections::BTreeMap;
 
     #[derive(Serialize)]

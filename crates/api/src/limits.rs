@@ -149,9 +149,8 @@ pub fn check_steps(settings: &SimSettings, duration_s: f64) -> Result<()> {
     };
     let steps = duration_s / step;
     // `max_steps` is a u64; as f64 it is exact up to 2^53 and close enough beyond.
-    #[allow(clippy::cast_precision_loss)]
     let budget = MAX_INTEGRATION_STEPS.min(settings.max_steps as f64);
-    if !(steps <= budget) {
+    if steps > budget {
         return Err(ApiError::invalid(
             field,
             format!(
