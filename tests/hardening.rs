@@ -559,8 +559,32 @@ fn interrupted(args: &[&str], signal: &str) {
     );
 }
 
+/// A signal while a large front is still being computed: exit 130 and no file at all.
+fn interrupted_while_computing(signal: &str) {
+    let d = tmp();
+    let child = bin()
+        .current_dir(d.path())
+        .args(["pareto", "--points", "1000", "--out", "p.json"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(Duration::from_millis(500));
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = wait(child, "pareto --points 1000");
+    assert_eq!(code(&o), Some(130), "pareto {signal}");
+    assert!(entries(d.path()).is_empty(), "pareto {signal}: no file");
+}
+
 #[test]
 fn a_signal_while_writing_leaves_no_staged_file() {
+    interrupted_while_computing("-INT");
+    interrupted_while_computing("-TERM");
     interrupted(&["simulate", "configs/table1.json"], "-INT");
     interrupted(&["simulate", "configs/table1.json"], "-TERM");
     interrupted(&["pareto", "--points", "40"], "-INT");
