@@ -9,7 +9,8 @@
 //!   Each response serialises to exactly the JSON the CLI prints.
 //! - [`ApiError`]: invalid input with the JSON path of the bad value, a failed run, or a
 //!   cancelled call. An infeasible optimisation is a response, not an error.
-//! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input.
+//! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input
+//!   (`docs/limits.md`); [`finite`]: the last check of every operation, finite numbers only.
 //!
 //! ```
 //! use tether_api::{solve, Document, verify};
