@@ -417,6 +417,17 @@ fn steps_that_cannot_end_are_rejected_quickly() {
         &elastic(r#""integrator": "rk4", "step_s": 1e-9"#),
         &["optimise.step_s"],
     );
+    // A bracket so wide that the threshold's bisection rounds would overflow.
+    invalid_quickly(
+        &["solve", "-"],
+        &elastic(r#""thrust_n": {"min": 0, "max": 1e308}"#),
+        &["optimise.thrust_n.max", "got 1e308"],
+    );
+    invalid_quickly(
+        &["solve", "-"],
+        r#"{"optimise": {"thrust_n": 1e300}}"#,
+        &["optimise.thrust_n", "got 1e300"],
+    );
     // max_steps is part of the budget: a step that needs more than it allows is invalid.
     invalid_quickly(
         &["simulate", "-"],

@@ -34,6 +34,10 @@ pub const MAX_INTEGRATION_STEPS: f64 = 1e7;
 /// the cost of each exchange round.
 pub const MAX_LP_SIZE: usize = 120_000;
 
+/// Largest thrust an `optimise` section may fix or search up to (N): the range of
+/// `system.thrust_n` (a wider bracket makes the threshold's bisection rounds overflow).
+pub const MAX_THRUST_N: f64 = 1e7;
+
 /// Physically meaningful ranges of the system's parameters: (field, least, largest, why).
 /// Outside them the models' numbers overflow or the run takes unbounded time.
 pub const SYSTEM_RANGES: [(&str, f64, f64, &str); 7] = [
@@ -209,4 +213,24 @@ pub fn check_run(settings: &SimSettings, system: &SystemParams) -> Result<()> {
     check_trajectory(settings, system.duration_s)?;
     check_steps(settings, system.duration_s)?;
     check_docking(settings.docking_radius_m, system.initial_length_m)
+}
+
+/// Checks an `optimise.thrust_n` against [`MAX_THRUST_N`] (path `thrust_n` or `thrust_n.max`,
+/// relative to the settings; their other bounds are the optimiser's).
+pub fn check_thrust(spec: &tether_optim::ThrustSpec) -> Result<()> {
+    let (field, v) = match spec {
+        tether_optim::ThrustSpec::Fixed(f) => ("thrust_n", *f),
+        tether_optim::ThrustSpec::Range(r) => ("thrust_n.max", r.max),
+    };
+    if v > MAX_THRUST_N {
+        return Err(ApiError::invalid(
+            field,
+            format!(
+                "must be <= {} N (the range of system.thrust_n), got {}",
+                number(MAX_THRUST_N),
+                number(v)
+            ),
+        ));
+    }
+    Ok(())
 }

@@ -110,7 +110,9 @@ pub fn rigid_problem(cfg: &Config, settings: &OptimiseSettings) -> Result<Proble
         settings: settings.clone(),
     };
     problem.validate().map_err(|e| optimise_error(e, false))?;
-    limits::check_lp_size(settings.samples, settings.terms).map_err(|e| e.within("optimise"))?;
+    limits::check_lp_size(settings.samples, settings.terms)
+        .and_then(|()| limits::check_thrust(&settings.thrust_n))
+        .map_err(|e| e.within("optimise"))?;
     Ok(problem)
 }
 
@@ -135,6 +137,7 @@ pub fn elastic_settings(
     s.validate(&system).map_err(|e| optimise_error(e, true))?;
     limits::check_steps(&s.sim_settings(), system.duration_s)
         .and_then(|()| limits::check_docking(s.docking_radius_m, system.initial_length_m))
+        .and_then(|()| limits::check_thrust(&s.thrust_n))
         .map_err(|e| e.within("optimise"))?;
     Ok((system, s.clone()))
 }
