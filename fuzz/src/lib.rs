@@ -15,13 +15,13 @@ pub const STEP_BUDGET: u64 = 20_000;
 /// Largest rigid LP a fuzzed `solve` runs (`samples` × `terms`); larger ones are skipped.
 pub const LP_BUDGET: usize = 1_000;
 
-/// Checks an error's promises: it says what is wrong; a path, when there is one, is a JSON
-/// path (keys and indices, no spaces).
+/// Checks an error's promises: it says what is wrong, and an invalid input's message starts
+/// with its path (keys may hold any text, spaces too).
 fn check_error(e: &ApiError) {
     assert!(!e.message().is_empty(), "an error without a message: {e:?}");
     if let Some(p) = e.path() {
         let p = p.to_string();
-        assert!(!p.contains(' '), "not a JSON path: {p:?} ({e})");
+        assert!(e.to_string().starts_with(&p), "the message names its path: {e}");
     }
 }
 
