@@ -21,7 +21,10 @@ fn check_error(e: &ApiError) {
     assert!(!e.message().is_empty(), "an error without a message: {e:?}");
     if let Some(p) = e.path() {
         let p = p.to_string();
-        assert!(e.to_string().starts_with(&p), "the message names its path: {e}");
+        assert!(
+            e.to_string().starts_with(&p),
+            "the message names its path: {e}"
+        );
     }
 }
 
