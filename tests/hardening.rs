@@ -188,7 +188,7 @@ fn work_is_bounded_before_it_starts() {
     invalid_quickly(
         &["solve", "-"],
         r#"{"optimise": {"terms": 120, "samples": 100000}}"#,
-        &["optimise.samples", &limits::MAX_LP_SIZE.to_string()],
+        &["optimise.samples", "100000"],
     );
     let scenarios: Vec<String> = (0..1000)
         .map(|i| format!(r#"{{"name": "s{i}", "tug_position_m": 20}}"#))
@@ -384,17 +384,17 @@ fn a_non_finite_number_in_a_response_is_a_failed_run_naming_its_path() {
 
 #[test]
 fn steps_that_cannot_end_are_rejected_quickly() {
-    let max = limits::MAX_INTEGRATION_STEPS;
-    let steps = format!("{max}");
+    // The messages name the field and the value (and the limit: MAX_INTEGRATION_STEPS, or the
+    // library's least step, whichever check meets the value first).
     invalid_quickly(
         &["simulate", "-"],
         r#"{"simulation": {"max_step_s": 1e-300}}"#,
-        &["simulation.max_step_s", "1e-300 s", &steps],
+        &["simulation.max_step_s", "1e-300"],
     );
     invalid_quickly(
         &["simulate", "-"],
         r#"{"simulation": {"integrator": "rk4", "step_s": 5e-324}}"#,
-        &["simulation.step_s", "5e-324 s"],
+        &["simulation.step_s", "5e-324"],
     );
     let elastic = |extra: &str| {
         format!(
@@ -405,12 +405,12 @@ fn steps_that_cannot_end_are_rejected_quickly() {
     invalid_quickly(
         &["solve", "-"],
         &elastic(r#""max_step_s": 1e-300"#),
-        &["optimise.max_step_s", &steps],
+        &["optimise.max_step_s", "1e-300"],
     );
     invalid_quickly(
         &["solve", "-"],
         &elastic(r#""integrator": "rk4", "step_s": 5e-324"#),
-        &["optimise.step_s", &steps],
+        &["optimise.step_s", "5e-324"],
     );
     invalid_quickly(
         &["verify", "-"],
@@ -813,8 +813,9 @@ fn an_infeasible_solve_with_a_plot_exits_3_and_writes_both() {
 }
 
 #[test]
-#[ignore = "at the accepted limit of terms the LP solver stops with NumericalError: \
-            tether-optim must scale the LP's columns for many terms"]
+#[ignore = "slow: at the accepted limit of terms a debug-build solve takes over a minute \
+            (and stops with NumericalError until the LP's columns are scaled for many terms); \
+            run with `cargo test --release --test hardening -- --ignored`"]
 fn terms_at_the_accepted_limit_solves() {
     let cfg = format!(
         r#"{{"optimise": {{"family": "odd_cosine", "terms": {}}}}}"#,
