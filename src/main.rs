@@ -158,16 +158,7 @@ enum DispersionCommand {
 fn main() -> ExitCode {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            // Help and version go to stdout (exit 0), usage errors to stderr (exit 2); a
-            // failed write of either keeps the code.
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                exit::INVALID_INPUT
-            } else {
-                0
-            });
-        }
+        Err(e) => return ExitCode::from(exit::usage(&e)),
     };
     // `serve` handles SIGINT/SIGTERM itself (graceful shutdown) and stages no files.
     if !matches!(cli.command, Command::Serve(_)) {
