@@ -121,6 +121,27 @@ pub const KINDS: &[Kind] = &[
         check: |i| no_points(i).and_then(|()| check_document(i)),
         run: |name, i, obs| cli_json(&tether_api::verify(name, &document(i)?, obs)?),
     },
+    Kind {
+        name: "dispersion",
+        summary: "tether-opt dispersion: the Monte Carlo summary of the config's `dispersion` \
+                  section (failure probabilities with Clopper-Pearson intervals, quantiles, \
+                  worst samples, sensitivities)",
+        points: None,
+        check: |i| {
+            no_points(i)?;
+            let cfg = config(i)?;
+            tether_api::dispersion_settings(&cfg, &tether_api::DispersionOptions::default())
+                .map(|_| ())
+        },
+        run: |_, i, obs| {
+            let run = tether_api::dispersion_run(
+                &config(i)?,
+                &tether_api::DispersionOptions::default(),
+                obs,
+            )?;
+            cli_json(&tether_api::dispersion_summary(&run))
+        },
+    },
 ];
 
 /// The kind named `name`.

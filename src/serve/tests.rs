@@ -349,16 +349,24 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     let feedforward: Value =
         serde_json::from_str(include_str!("../../configs/verify-feedforward-f100.json")).unwrap();
     for kind in super::kinds::names() {
-        let config = if kind == "verify" {
-            feedforward.clone()
-        } else {
-            json!({"optimise": {"terms": 6}})
+        let config = match kind {
+            "verify" => feedforward.clone(),
+            "dispersion" => json!({"dispersion": {"samples": 8, "parameters":
+                {"tug_position_m": {"uniform": [20, 26]}}}}),
+            _ => json!({"optimise": {"terms": 6}}),
         };
         let body = json!({"kind": kind, "config": config});
         let a = call(&r, Method::POST, "/v1/jobs", Some(&body.to_string())).await;
         assert_eq!(a.status, StatusCode::ACCEPTED, "{kind}: {}", a.body);
         let id = a.json()["id"].as_i64().unwrap();
-        wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
+        let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
+        if kind == "dispersion" {
+            let cfg = tether_api::Config::from_value(config).unwrap();
+            let opts = tether_api::DispersionOptions::default();
+            let run = tether_api::dispersion_run(&cfg, &opts, &tether_optim::Silent).unwrap();
+            let want = tether_api::dispersion_summary(&run);
+            assert_eq!(v["result"], serde_json::to_value(&want).unwrap());
+        }
     }
     let list = call(&r, Method::GET, "/v1/jobs", None).await.json();
     assert_eq!(

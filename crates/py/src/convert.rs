@@ -43,6 +43,9 @@ pub struct Columns {
     pub length_m: Vec<f64>,
     /// `tension_n`.
     pub tension_n: Vec<f64>,
+    /// The samples that are not regular output samples (events, located tension extrema, the
+    /// end), as (index, `kind` as the CLI's JSON writes it).
+    pub marks: Vec<(usize, String)>,
 }
 
 impl Columns {
@@ -57,8 +60,14 @@ impl Columns {
             debris_velocity_mps: Vec::with_capacity(n),
             length_m: Vec::with_capacity(n),
             tension_n: Vec::with_capacity(n),
+            marks: Vec::new(),
         };
-        for s in samples {
+        for (i, s) in samples.iter().enumerate() {
+            if s.kind != tether_sim::SampleKind::Output {
+                if let Ok(serde_json::Value::String(k)) = serde_json::to_value(s.kind) {
+                    c.marks.push((i, k));
+                }
+            }
             c.time_s.push(s.time_s);
             c.tug_position_m.push(s.tug_position_m);
             c.debris_position_m.push(s.debris_position_m);
@@ -84,6 +93,11 @@ impl Columns {
         )?;
         d.set_item("length_m", self.length_m.into_pyarray(py))?;
         d.set_item("tension_n", self.tension_n.into_pyarray(py))?;
+        let marks = PyDict::new(py);
+        for (i, k) in self.marks {
+            marks.set_item(i, k)?;
+        }
+        d.set_item("marks", marks)?;
         Ok(d)
     }
 }

@@ -27,6 +27,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ops::verify, m)?)?;
     m.add_function(wrap_pyfunction!(ops::pareto, m)?)?;
     m.add_function(wrap_pyfunction!(ops::schema, m)?)?;
+    m.add_function(wrap_pyfunction!(ops::dispersion, m)?)?;
+    m.add_function(wrap_pyfunction!(ops::dispersion_merge, m)?)?;
     m.add_function(wrap_pyfunction!(timing::time_rust, m)?)?;
     Ok(())
 }

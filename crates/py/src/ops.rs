@@ -98,3 +98,70 @@ pub fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
     let s = to_python(py, &tether_api::schema())?;
     Ok(s.cast_into::<PyDict>()?)
 }
+
+/// Runs the config's Monte Carlo dispersion: the summary document of `tether-opt dispersion`
+/// for a whole run, or with `shard = (k, n)` that shard's records (the document
+/// `--shard K/N --out` writes; [`dispersion_merge`] of all of them gives the whole run's
+/// summary). Watched (progress, Ctrl-C).
+#[pyfunction]
+#[pyo3(signature = (config, shard=None, samples=None, seed=None, progress=None))]
+pub fn dispersion<'py>(
+    py: Python<'py>,
+    config: &[u8],
+    shard: Option<(u64, u64)>,
+    samples: Option<u64>,
+    seed: Option<u64>,
+    progress: Option<Bound<'py, PyAny>>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
+    let shard = match shard {
+        None => None,
+        Some((index, count)) => {
+            let s = tether_optim::Shard { index, count };
+            s.validate().map_err(|_| {
+                invalid(
+                    py,
+                    "shard",
+                    &format!("must be (k, n) with 0 <= k < n, got ({index}, {count})"),
+                )
+            })?;
+            Some(s)
+        }
+    };
+    let opts = tether_api::DispersionOptions {
+        samples,
+        seed,
+        shard,
+    };
+    let whole = shard.is_none_or(|s| s.count == 1);
+    let doc = watched(py, progress.as_ref(), |obs| {
+        let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
+        if whole {
+            document(&tether_api::dispersion_summary(&run))
+        } else {
+            document(&run)
+        }
+    })?;
+    to_python(py, &doc)
+}
+
+/// Merges shard documents (JSON bytes each) into the summary of a single run.
+#[pyfunction]
+#[pyo3(signature = (shards))]
+pub fn dispersion_merge<'py>(py: Python<'py>, shards: Vec<Vec<u8>>) -> PyResult<Bound<'py, PyAny>> {
+    let doc = py
+        .detach(|| -> Result<Value, ApiError> {
+            let mut parsed = Vec::with_capacity(shards.len());
+            for (k, bytes) in shards.iter().enumerate() {
+                let v = tether_api::parse::document(bytes)
+                    .map_err(|e| e.within(format!("shards[{k}]")))?;
+                let s: tether_optim::ShardResult =
+                    tether_api::parse::typed(v).map_err(|e| e.within(format!("shards[{k}]")))?;
+                parsed.push(s);
+            }
+            let run = tether_api::dispersion_merge(&parsed)?;
+            document(&tether_api::dispersion_summary(&run))
+        })
+        .map_err(|e| to_py(py, &e))?;
+    to_python(py, &doc)
+}

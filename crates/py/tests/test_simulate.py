@@ -26,10 +26,14 @@ def test_trajectory_columns_are_numpy_and_match_the_summary():
         assert col.shape == (n,)
     # The sampled peak cannot exceed the run's peak (located between samples too).
     assert tr.tension.max() <= r.summary["peak_tension_n"] * (1 + 1e-12)
-    # The default output step, then the end of the run (docking) as the last sample.
-    step = np.diff(tr.t)
-    np.testing.assert_allclose(step[:-1], 0.1, rtol=1e-9)
-    assert 0.0 < step[-1] <= 0.1
+    # The run's located peak is a sample, marked as such.
+    peak = [i for i, k in tr.marks.items() if k == "peak_tension"]
+    assert len(peak) == 1
+    assert tr.tension[peak[0]] == r.summary["peak_tension_n"]
+    # The regular samples are at the default output step; events and extrema sit between.
+    assert np.all(np.diff(tr.t) >= 0)
+    step = np.diff(tr.t[tr.regular()])
+    np.testing.assert_allclose(step, 0.1, rtol=1e-9)
     assert tr.t[-1] == pytest.approx(r.summary["end_time_s"], rel=1e-12)
 
 
@@ -55,7 +59,8 @@ def test_fifty_thousand_samples():
     assert len(tr) >= 50_000
     assert tr.t[0] == pytest.approx(0.0, abs=1e-12)
     assert tr.t[-1] == pytest.approx(r.summary["end_time_s"], abs=0.0009)
-    assert np.all(np.diff(tr.t) > 0)
+    assert np.all(np.diff(tr.t) >= 0)
+    assert np.all(np.diff(tr.t[tr.regular()]) > 0)
     # The last sample is the final state of the summary.
     last = r.summary["final_state"]
     assert tr.x1[-1] == pytest.approx(last["tug_position_m"], rel=1e-6)

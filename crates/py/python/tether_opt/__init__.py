@@ -14,7 +14,8 @@ data. The computation runs in Rust with the GIL released. See docs/python.md.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, Optional
+import json
+from typing import Any, Callable, Dict, Optional, Sequence, Tuple
 
 from . import _core
 from ._errors import InvalidInput, RunFailed, TetherOptError
@@ -29,6 +30,8 @@ __all__ = [
     "verify",
     "pareto",
     "schema",
+    "dispersion",
+    "dispersion_merge",
     "SimResult",
     "Trajectory",
     "Report",
@@ -104,6 +107,30 @@ def pareto(
     Reports to ``progress(done, total)`` and stops on Ctrl-C (``KeyboardInterrupt``)."""
     n, doc = document(_DEFAULT if config is None else config, name)
     return _core.pareto(n, doc, int(points), _checked(progress))
+
+
+def dispersion(
+    config: Source,
+    *,
+    shard: Optional[Tuple[int, int]] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: Optional[Progress] = None,
+) -> Dict[str, Any]:
+    """The Monte Carlo dispersion of the config's law over its ``dispersion`` section, like
+    ``tether-opt dispersion``: the summary (failure probabilities with Clopper-Pearson
+    intervals, quantiles, worst samples, sensitivities). With ``shard=(k, n)`` only shard k's
+    samples run and their records are returned; ``dispersion_merge`` of all n shards equals
+    the whole run's summary exactly. Sample i depends only on (seed, i)."""
+    _, doc = document(config, None)
+    k_n = None if shard is None else (int(shard[0]), int(shard[1]))
+    return _core.dispersion(doc, k_n, samples, seed, _checked(progress))
+
+
+def dispersion_merge(shards: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+    """The summary of a dispersion from all of its shards' records (``dispersion(...,
+    shard=(k, n))`` for k = 0..n-1), in any order: exactly the single run's summary."""
+    return _core.dispersion_merge([json.dumps(s).encode("utf-8") for s in shards])
 
 
 def schema() -> Dict[str, Any]:

@@ -1,5 +1,5 @@
 # Type stubs of the compiled module tether_opt._core (crates/py/src).
-from typing import Any, Callable, Dict, List, Optional
+from typing import Any, Callable, Dict, List, Optional, Tuple
 
 __version__: str
 
@@ -15,4 +15,12 @@ def pareto(
     progress: Optional[Callable[[int, int], Any]] = None,
 ) -> Dict[str, Any]: ...
 def schema() -> Dict[str, Any]: ...
+def dispersion(
+    config: bytes,
+    shard: Optional[Tuple[int, int]] = None,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
+) -> Dict[str, Any]: ...
+def dispersion_merge(shards: List[bytes]) -> Dict[str, Any]: ...
 def _time_rust(op: str, document: bytes, repeat: int) -> List[float]: ...

@@ -24,14 +24,17 @@ COLUMNS: Tuple[Tuple[str, str], ...] = (
 
 
 class Trajectory:
-    """A trajectory sampled at ``simulation.output_step_s``: 1-D float64 numpy arrays of
-    equal length.
+    """A trajectory: 1-D float64 numpy arrays of equal length, in time order — the samples at
+    ``simulation.output_step_s`` plus the events, the located tension extrema and the end of
+    the run, which ``marks`` names (index → kind, e.g. ``{812: "peak_tension"}``).
 
     ``t`` time (s), ``x1`` / ``x2`` tug / debris position (m), ``v1`` / ``v2`` their velocities
     (m/s), ``length`` the commanded tether length L (m), ``tension`` T (N).
     """
 
-    __slots__ = tuple(a for a, _ in COLUMNS)
+    __slots__ = tuple(a for a, _ in COLUMNS) + ("marks",)
+
+    marks: Dict[int, str]
 
     t: np.ndarray
     x1: np.ndarray
@@ -42,19 +45,34 @@ class Trajectory:
     tension: np.ndarray
 
     def __init__(self, columns: Mapping[str, Any]) -> None:
-        """From columns keyed by the CLI's names (``time_s``, ``tug_position_m``, …)."""
+        """From columns keyed by the CLI's names (``time_s``, ``tug_position_m``, …) and an
+        optional ``marks`` mapping (index → kind)."""
         for attr, key in COLUMNS:
             object.__setattr__(self, attr, np.asarray(columns[key], dtype=np.float64))
+        marks = columns.get("marks") or {}
+        object.__setattr__(self, "marks", {int(i): str(k) for i, k in marks.items()})
 
-    def columns(self) -> Dict[str, np.ndarray]:
-        """The columns keyed by the CLI's names, in the CLI's order."""
-        return {key: getattr(self, attr) for attr, key in COLUMNS}
+    def columns(self) -> Dict[str, Any]:
+        """The columns keyed by the CLI's names, in the CLI's order, then ``marks``."""
+        out: Dict[str, Any] = {key: getattr(self, attr) for attr, key in COLUMNS}
+        out["marks"] = dict(self.marks)
+        return out
 
-    def samples(self) -> List[Dict[str, float]]:
-        """The trajectory as the CLI's list of samples (one dict per sample)."""
+    def regular(self) -> np.ndarray:
+        """A boolean mask of the regular output samples (not events, extrema or the end)."""
+        mask = np.ones(len(self), dtype=bool)
+        mask[list(self.marks)] = False
+        return mask
+
+    def samples(self) -> List[Dict[str, Any]]:
+        """The trajectory as the CLI's list of samples (one dict per sample; a marked sample
+        carries its ``kind``)."""
         keys = [key for _, key in COLUMNS]
         cols = [getattr(self, attr).tolist() for attr, _ in COLUMNS]
-        return [dict(zip(keys, row)) for row in zip(*cols)]
+        out: List[Dict[str, Any]] = [dict(zip(keys, row)) for row in zip(*cols)]
+        for i, k in self.marks.items():
+            out[i]["kind"] = k
+        return out
 
     def __len__(self) -> int:
         return int(self.t.shape[0])
@@ -65,7 +83,7 @@ class Trajectory:
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, Trajectory):
             return NotImplemented
-        return all(
+        return self.marks == other.marks and all(
             np.array_equal(getattr(self, a), getattr(other, a), equal_nan=True)
             for a, _ in COLUMNS
         )
@@ -95,9 +113,9 @@ class SimResult:
         elif isinstance(traj, Mapping):
             trajectory = Trajectory(traj)
         else:
-            trajectory = Trajectory(
-                {key: [s[key] for s in traj] for _, key in COLUMNS}
-            )
+            cols: Dict[str, Any] = {key: [s[key] for s in traj] for _, key in COLUMNS}
+            cols["marks"] = {i: s["kind"] for i, s in enumerate(traj) if "kind" in s}
+            trajectory = Trajectory(cols)
         doc["trajectory"] = None
         self._doc: Dict[str, Any] = doc
         self.trajectory: Trajectory = trajectory

@@ -1,0 +1,50 @@
+"""tether_opt.dispersion: shards merged equal the whole run, serially and on a Dask LocalCluster."""
+
+import pytest
+
+import tether_opt
+
+CONFIG = {
+    "law": {"family": "odd_cosine", "coefficients": [1.0]},
+    "dispersion": {
+        "samples": 60,
+        "seed": 3,
+        "parameters": {
+            "tug_position_m": {"uniform": [20, 26]},
+            "debris_mass_kg": {"uniform": [1500, 2000]},
+        },
+        "requirements": {"max_docking_speed_mps": 0.1, "max_peak_tension_n": 2000},
+    },
+}
+
+
+def test_shards_merge_to_the_whole_run():
+    whole = tether_opt.dispersion(CONFIG)
+    assert whole["samples"] == 60
+    shards = [tether_opt.dispersion(CONFIG, shard=(k, 3)) for k in range(3)]
+    assert tether_opt.dispersion_merge(list(reversed(shards))) == whole
+    # The Clopper-Pearson interval holds the estimate.
+    anyf = [m for m in whole["modes"] if m["mode"] == "any"][0]
+    assert anyf["ci95"]["lower"] <= anyf["probability"] <= anyf["ci95"]["upper"]
+
+
+def test_invalid_shard_and_distribution_name_their_path():
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.dispersion(CONFIG, shard=(3, 3))
+    assert e.value.path == "shard"
+    bad = {**CONFIG, "dispersion": {**CONFIG["dispersion"],
+                                    "parameters": {"thrust_n": {"normal": {"mean": 100, "std": -1}}}}}
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.dispersion(bad)
+    assert e.value.path == "dispersion.parameters.thrust_n.normal.std"
+
+
+def test_dask_local_cluster_shards_equal_the_serial_run():
+    distributed = pytest.importorskip("dask.distributed")
+    whole = tether_opt.dispersion(CONFIG)
+    with distributed.LocalCluster(n_workers=2, processes=False, threads_per_worker=1) as cluster:
+        with distributed.Client(cluster) as client:
+            futures = [client.submit(tether_opt.dispersion, CONFIG, shard=(k, 4), pure=False)
+                       for k in range(4)]
+            shards = client.gather(futures)
+    assert tether_opt.dispersion_merge(shards) == whole
