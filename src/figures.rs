@@ -553,6 +553,30 @@ fn histogram(values: &[f64], bins: usize) -> Vec<(f64, f64)> {
     pts
 }
 
+/// A 40-bin histogram panel of `values`, with a labelled limit line.
+fn histogram_panel(
+    title: String,
+    x_label: &str,
+    values: &[f64],
+    limit: Option<(String, f64)>,
+) -> Panel {
+    Panel {
+        title,
+        x_label: x_label.into(),
+        y_label: "samples".into(),
+        series: vec![Series::new(
+            "samples per bin",
+            histogram(values, 40),
+            LineStyle::Solid,
+        )],
+        vlines: limit
+            .map(|(label, x)| VLine { label, x })
+            .into_iter()
+            .collect(),
+        ..Panel::default()
+    }
+}
+
 /// The figure of a dispersion: histograms of peak tension and docking speed with their limits
 /// marked, and a scatter of the two parameters that drive failures most, by outcome.
 pub fn dispersion(
@@ -570,40 +594,19 @@ pub fn dispersion(
         .iter()
         .filter_map(|r| r.docking_speed_mps)
         .collect();
-    let mut peak = Panel {
-        title: format!("peak tension over {} samples", peaks.len()),
-        x_label: "peak tension T, N".into(),
-        y_label: "samples".into(),
-        series: vec![Series::new(
-            "samples per bin",
-            histogram(&peaks, 40),
-            LineStyle::Solid,
-        )],
-        ..Panel::default()
-    };
-    if let Some(l) = req.max_peak_tension_n {
-        peak.vlines.push(VLine {
-            label: format!("limit {l} N"),
-            x: l,
-        });
-    }
-    let mut speed = Panel {
-        title: format!("docking speed over {} docked samples", speeds.len()),
-        x_label: "docking speed, m/s".into(),
-        y_label: "samples".into(),
-        series: vec![Series::new(
-            "samples per bin",
-            histogram(&speeds, 40),
-            LineStyle::Solid,
-        )],
-        ..Panel::default()
-    };
-    if let Some(l) = req.max_docking_speed_mps {
-        speed.vlines.push(VLine {
-            label: format!("limit {l} m/s"),
-            x: l,
-        });
-    }
+    let peak = histogram_panel(
+        format!("peak tension over {} samples", peaks.len()),
+        "peak tension T, N",
+        &peaks,
+        req.max_peak_tension_n.map(|l| (format!("limit {l} N"), l)),
+    );
+    let speed = histogram_panel(
+        format!("docking speed over {} docked samples", speeds.len()),
+        "docking speed, m/s",
+        &speeds,
+        req.max_docking_speed_mps
+            .map(|l| (format!("limit {l} m/s"), l)),
+    );
     let mut fig = Figure::new(format!(
         "tether-opt dispersion: {} samples, P(any failure) = {:.4}",
         summary.samples,

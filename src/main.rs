@@ -110,18 +110,11 @@ enum Command {
         /// Seed (overrides `dispersion.seed`).
         #[arg(long)]
         seed: Option<u64>,
-        /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records.
+        /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records (to `--out`).
         #[arg(long)]
         shard: Option<String>,
-        /// Write the summary (or the shard file) here instead of stdout.
-        #[arg(long)]
-        out: Option<String>,
-        /// Write every sample as a JSON line (index, drawn values, outcome).
-        #[arg(long)]
-        samples_out: Option<String>,
-        /// Draw histograms of peak tension and docking speed and a scatter of the drivers.
-        #[arg(long)]
-        plot: Option<String>,
+        #[command(flatten)]
+        outputs: DispersionOutputs,
         /// Print sample INDEX as a `simulate` config instead of running the dispersion.
         #[arg(long)]
         replay: Option<u64>,
@@ -143,16 +136,23 @@ enum DispersionCommand {
         /// Shard files written by `dispersion --shard K/N --out FILE`.
         #[arg(required = true)]
         files: Vec<String>,
-        /// Write the summary here instead of stdout.
-        #[arg(long)]
-        out: Option<String>,
-        /// Write every sample as a JSON line.
-        #[arg(long)]
-        samples_out: Option<String>,
-        /// Draw the dispersion figure.
-        #[arg(long)]
-        plot: Option<String>,
+        #[command(flatten)]
+        outputs: DispersionOutputs,
     },
+}
+
+/// Where a dispersion's summary, samples and figure go.
+#[derive(Debug, clap::Args)]
+struct DispersionOutputs {
+    /// Write the summary (or, with --shard, the shard file) here instead of stdout.
+    #[arg(long)]
+    out: Option<String>,
+    /// Write every sample as a JSON line (index, drawn values, outcome).
+    #[arg(long)]
+    samples_out: Option<String>,
+    /// Draw histograms of peak tension and docking speed and a scatter of the drivers.
+    #[arg(long)]
+    plot: Option<String>,
 }
 
 fn main() -> ExitCode {
@@ -191,33 +191,25 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             plot,
         } => pareto::run(config.as_deref(), points, out, plot),
         Command::Dispersion {
-            merge:
-                Some(DispersionCommand::Merge {
-                    files,
-                    out,
-                    samples_out,
-                    plot,
-                }),
+            merge: Some(DispersionCommand::Merge { files, outputs }),
             ..
-        } => dispersion::merge(&files, out, samples_out, plot),
+        } => dispersion::merge(&files, outputs.out, outputs.samples_out, outputs.plot),
         Command::Dispersion {
             merge: None,
             config,
             samples,
             seed,
             shard,
-            out,
-            samples_out,
-            plot,
+            outputs,
             replay,
         } => dispersion::run(dispersion::Args {
             config,
             samples,
             seed,
             shard,
-            out,
-            samples_out,
-            plot,
+            out: outputs.out,
+            samples_out: outputs.samples_out,
+            plot: outputs.plot,
             replay,
         }),
         Command::Serve(args) => serve::run(&args),
