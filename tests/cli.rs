@@ -35,11 +35,12 @@ fn json(o: &Output) -> serde_json::Value {
     serde_json::from_slice(&o.stdout).unwrap()
 }
 
-fn tmpdir(name: &str) -> std::path::PathBuf {
-    let d = std::env::temp_dir().join(format!("tether-opt-cli-{name}-{}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+/// A scratch directory, removed when the test ends.
+fn tmpdir(name: &str) -> tempfile::TempDir {
+    tempfile::Builder::new()
+        .prefix(&format!("tether-opt-cli-{name}-"))
+        .tempdir()
+        .unwrap()
 }
 
 #[test]
@@ -63,7 +64,8 @@ fn simulate_with_no_config_runs_table1_case_a() {
 
 #[test]
 fn fig4d_config_reports_both_collisions_and_writes_csv_and_svg() {
-    let d = tmpdir("fig4d");
+    let scratch = tmpdir("fig4d");
+    let d = scratch.path();
     let (out, csv, svg) = (d.join("r.json"), d.join("t.csv"), d.join("f.svg"));
     let o = run(
         &[
@@ -245,7 +247,8 @@ fn invalid_inputs_exit_2_naming_the_field() {
 
 #[test]
 fn a_failed_write_leaves_no_partial_file_and_exits_1() {
-    let d = tmpdir("nowrite");
+    let scratch = tmpdir("nowrite");
+    let d = scratch.path();
     let good = d.join("r.json");
     let bad = d.join("missing-dir").join("f.svg");
     let o = run(
@@ -295,7 +298,8 @@ fn f64_at(v: &serde_json::Value, key: &str) -> f64 {
 /// certified, near the physical bound, and feeds back into `verify` (exit 0) and `simulate`.
 #[test]
 fn solve_default_is_certified_and_its_result_verifies_and_simulates() {
-    let d = tmpdir("solve");
+    let scratch = tmpdir("solve");
+    let d = scratch.path();
     let (out, svg) = (d.join("sol.json"), d.join("sol.svg"));
     let o = run(
         &[
@@ -467,7 +471,8 @@ fn solve_infeasible_and_invalid() {
 /// physical bound, and the plot is written.
 #[test]
 fn pareto_front_is_monotone_with_a_plot() {
-    let d = tmpdir("pareto");
+    let scratch = tmpdir("pareto");
+    let d = scratch.path();
     let svg = d.join("front.svg");
     let o = run(
         &["pareto", "--points", "6", "--plot", svg.to_str().unwrap()],
@@ -500,7 +505,8 @@ const MIN_THRUST: &str = r#"{"optimise": {"model": "viscoelastic", "objective": 
 /// (exit 1, naming scenario d and the collision) at the paper's 150 N.
 #[test]
 fn min_thrust_threshold_verifies_and_150_n_fails_without_compression() {
-    let d = tmpdir("min-thrust");
+    let scratch = tmpdir("min-thrust");
+    let d = scratch.path();
     let (out, svg) = (d.join("t.json"), d.join("t.svg"));
     let o = run(
         &[
@@ -580,7 +586,8 @@ fn invalid_scenarios_exit_2_naming_the_field() {
 /// whose two thrusts disagree are invalid input (exit 2) rather than a crash or a wrong check.
 #[test]
 fn output_and_input_guards() {
-    let d = tmpdir("guards");
+    let scratch = tmpdir("guards");
+    let d = scratch.path();
     let out = d.join("s.json");
     let o = run(
         &[
@@ -622,7 +629,8 @@ fn output_and_input_guards() {
 
 #[test]
 fn a_solve_result_is_a_simulate_input_and_schema_prints_the_json_schema() {
-    let dir = tmpdir("result-as-input");
+    let scratch = tmpdir("result-as-input");
+    let dir = scratch.path();
     let law = dir.join("law.json");
     let o = run(&["solve", "--out", law.to_str().unwrap()], "");
     assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
@@ -643,7 +651,8 @@ fn a_solve_result_is_a_simulate_input_and_schema_prints_the_json_schema() {
 
 #[test]
 fn verify_several_files_and_the_report_formats() {
-    let dir = tmpdir("verify-formats");
+    let scratch = tmpdir("verify-formats");
+    let dir = scratch.path();
     let good = dir.join("good.json");
     let bad = dir.join("bad.json");
     std::fs::write(
