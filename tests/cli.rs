@@ -265,7 +265,7 @@ fn a_failed_write_leaves_no_partial_file_and_exits_1() {
     assert!(stderr(&o).contains("f.svg"));
     assert!(!bad.exists());
     // No temporary files are left behind either.
-    let left: Vec<_> = std::fs::read_dir(&d)
+    let left: Vec<_> = std::fs::read_dir(d)
         .unwrap()
         .map(|e| e.unwrap().file_name())
         .collect();
@@ -602,7 +602,7 @@ fn output_and_input_guards() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     assert!(!out.exists(), "no --out file when --plot fails");
     assert!(
-        std::fs::read_dir(&d).unwrap().next().is_none(),
+        std::fs::read_dir(d).unwrap().next().is_none(),
         "no temp files left"
     );
 
