@@ -440,8 +440,10 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     );
     drop(s);
     let s = Server::start(&store, &["--workers", "1"], &[]);
+    // Cancellation is checked between points: wait until the front's points are under way
+    // (its first stage, two certified solves, takes over a second in a debug build).
     let v = wait_job(&a, &s, id, Duration::from_secs(30), |v| {
-        v["state"] == "running"
+        v["state"] == "running" && v["progress"]["done"].as_u64().unwrap_or(0) >= 1
     });
     assert_eq!(v["kind"], "pareto");
     // Cancelled by the user this time: it stops within a second and stays cancelled.
