@@ -52,3 +52,10 @@ pub use dispersion::{
     merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
     DispersionSummary, Shard, ShardResult,
 };
+
+// Robust designs: a mass box (rigid, certified) and the scenario approach (viscoelastic).
+pub mod robust;
+pub use robust::{
+    robust_design, robust_min_thrust, solve_robust, MassBox, RobustDesign, RobustSolution,
+    RobustThreshold, Uncertainty,
+};
