@@ -314,3 +314,97 @@ fn invalid_uncertainty_names_the_path() {
     assert_eq!(u, Uncertainty::default());
     assert!(serde_json::from_str::<Uncertainty>(r#"{"epsilon": 0.1}"#).is_err());
 }
+
+fn config(name: &str) -> serde_json::Value {
+    let path = format!("{}/../../configs/{name}", env!("CARGO_MANIFEST_DIR"));
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+/// `configs/dispersion-law8-f100.json`: its `dispersion` section is the engine's settings.
+fn dispersion_inputs() -> (SystemParams, LawSpec, tether_optim::DispersionSettings) {
+    let c = config("dispersion-law8-f100.json");
+    (
+        serde_json::from_value(c["system"].clone()).unwrap(),
+        serde_json::from_value(c["law"].clone()).unwrap(),
+        serde_json::from_value(c["dispersion"].clone()).unwrap(),
+    )
+}
+
+/// `configs/robust-feedforward-eps0.01.json`: the `optimise` section without `uncertainty`
+/// is the design's settings, `optimise.uncertainty` the [`Uncertainty`].
+fn robust_design_inputs() -> (SystemParams, ElasticSettings, Uncertainty) {
+    let c = config("robust-feedforward-eps0.01.json");
+    let mut opt = c["optimise"].clone();
+    let u = opt.as_object_mut().unwrap().remove("uncertainty").unwrap();
+    (
+        serde_json::from_value(c["system"].clone()).unwrap(),
+        serde_json::from_value(opt).unwrap(),
+        serde_json::from_value(u).unwrap(),
+    )
+}
+
+/// The dispersion config runs through the engine (a 200-sample prefix here; the full 10⁴
+/// samples are the ignored test below, quoted in docs/robust.md): law (8) at about 100 N
+/// collides for the stretched captures, as Fig. 4d does in case d.
+#[test]
+fn dispersion_config_runs() {
+    let (sys, law, mut d) = dispersion_inputs();
+    assert_eq!(d.samples, 10_000);
+    d.samples = 200;
+    let init = InitialState::at_rest(sys.initial_length_m);
+    let run =
+        tether_optim::run_dispersion(&sys, &law, &init, &d, tether_optim::Shard::WHOLE, &Silent)
+            .unwrap();
+    let s = tether_optim::summarize(&run);
+    let any = s.mode(tether_optim::dispersion::Mode::Any);
+    let collided = s.mode(tether_optim::dispersion::Mode::Collision);
+    assert!(collided.count > 0 && any.count >= collided.count);
+    assert_eq!(s.drivers[0], "tug_position_m");
+}
+
+/// The robust feedforward config parses into the design's settings and an [`Uncertainty`]
+/// with d = 3 (one extra harmonic, the shaping time, the free thrust).
+#[test]
+fn robust_design_config_parses() {
+    let (sys, s, u) = robust_design_inputs();
+    s.validate(&sys).unwrap();
+    u.validate(&sys, &InitialState::at_rest(sys.initial_length_m))
+        .unwrap();
+    let d = tether_optim::robust::design_decision_variables(&s);
+    assert_eq!(d, 3);
+    assert_eq!(u.scenario_count(d).unwrap(), 838);
+}
+
+/// The full dispersion of the config (10⁴ samples), printed for docs/robust.md:
+/// `cargo test --release -p tether-optim --test robust -- --ignored --nocapture full_dispersion`.
+#[test]
+#[ignore]
+fn full_dispersion_of_the_config() {
+    let (sys, law, d) = dispersion_inputs();
+    let init = InitialState::at_rest(sys.initial_length_m);
+    let t = std::time::Instant::now();
+    let run =
+        tether_optim::run_dispersion(&sys, &law, &init, &d, tether_optim::Shard::WHOLE, &Silent)
+            .unwrap();
+    let s = tether_optim::summarize(&run);
+    println!("{:.1} s", t.elapsed().as_secs_f64());
+    let mut v = serde_json::to_value(&s).unwrap();
+    v["worst"] = serde_json::Value::Null;
+    println!("{}", serde_json::to_string_pretty(&v).unwrap());
+}
+
+/// The robust feedforward design of the config, printed for docs/robust.md:
+/// `cargo test --release -p tether-optim --test robust -- --ignored --nocapture full_robust`.
+#[test]
+#[ignore]
+fn full_robust_design_of_the_config() {
+    let (sys, s, u) = robust_design_inputs();
+    let init = InitialState::at_rest(sys.initial_length_m);
+    let t = std::time::Instant::now();
+    let r = tether_optim::robust_design(&sys, &init, &s, &u, &Silent).unwrap();
+    println!("{:.1} s", t.elapsed().as_secs_f64());
+    assert!(r.check.is_some());
+    let mut v = serde_json::to_value(&r).unwrap();
+    v["check"]["failed"] = serde_json::Value::Null;
+    println!("{}", serde_json::to_string_pretty(&v).unwrap());
+}

@@ -575,11 +575,13 @@ pub struct RobustDesign {
     pub lp_solves: usize,
 }
 
-/// d of a feedforward design: the reference's 1 + `extra_harmonics` coefficients, the shaping
-/// time, and the thrust when it is free.
+/// d of a feedforward design: its free parameters — the `extra_harmonics` shape
+/// coefficients θ_j (a1 is fixed by the boundary conditions, eq. (7)), the shaping time, and
+/// the thrust when it is free. The shaping time is counted even when the chosen seed is
+/// unshaped, so d is an upper bound (more scenarios, never fewer).
 pub fn design_decision_variables(s: &ElasticSettings) -> u64 {
     let (lo, hi) = s.thrust_n.bounds();
-    (1 + s.design.extra_harmonics + 1 + usize::from(hi > lo)) as u64
+    (s.design.extra_harmonics + 1 + usize::from(hi > lo)) as u64
 }
 
 /// A feedforward design (objective `peak_tension`, [`crate::design`]) over N scenarios drawn
