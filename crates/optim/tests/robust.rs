@@ -408,3 +408,83 @@ fn full_robust_design_of_the_config() {
     v["check"]["failed"] = serde_json::Value::Null;
     println!("{}", serde_json::to_string_pretty(&v).unwrap());
 }
+
+/// Table 1 over the box m1 ±10 %, m2 ±20 %, printed for docs/robust.md:
+/// `cargo test -p tether-optim --test robust -- --ignored --nocapture table1_box`.
+#[test]
+#[ignore]
+fn table1_box_figures() {
+    let p = Problem::table1();
+    let nominal = solve(&p).unwrap();
+    println!(
+        "nominal: F {:.4} N, peak {:.4} N, min {:.6} N",
+        nominal.thrust_n.unwrap(),
+        nominal.peak_tension_n.unwrap(),
+        nominal.min_tension_n.unwrap()
+    );
+    for (t, d) in [(0.0, 0.2), (0.1, 0.2)] {
+        let r = solve_robust(&p, &MassBox::around(&p.system, t, d)).unwrap();
+        println!(
+            "box tug ±{t}, debris ±{d}: F {:.4} N, peak {:.4} N (bound {:.4}), min {:.6} N (bound {:.6}), {} solves",
+            r.thrust_n.unwrap(),
+            r.peak_tension_n.unwrap(),
+            r.peak_upper_bound_n.unwrap(),
+            r.min_tension_n.unwrap(),
+            r.min_lower_bound_n.unwrap(),
+            r.solves
+        );
+        for c in &r.corners {
+            println!(
+                "  ({:.1}, {:.1}): min {:.6} peak {:.4}",
+                c.tug_mass_kg, c.debris_mass_kg, c.min_tension_n, c.peak_tension_n
+            );
+        }
+        // The nominal law at its own thrust over the same box.
+        let law = SeriesLaw::new(nominal.law.as_ref().unwrap(), 20.0, 50.0).unwrap();
+        let b = MassBox::around(&p.system, t, d);
+        let worst = b
+            .corners()
+            .iter()
+            .map(|&(m1, m2)| {
+                let sys = SystemParams {
+                    tug_mass_kg: m1,
+                    debris_mass_kg: m2,
+                    thrust_n: nominal.thrust_n.unwrap(),
+                    ..p.system
+                };
+                Rigid::new(&sys, &law).unwrap().tension_extrema()
+            })
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), e| {
+                (lo.min(e.min_n), hi.max(e.max_n))
+            });
+        println!(
+            "  nominal law over the box: min {:.4}, peak {:.4}",
+            worst.0, worst.1
+        );
+    }
+}
+
+/// Law (8)'s robust threshold at the default ε = 0.01, β = 1e-6 (N = 1375) for the config's
+/// dispersion without the thrust, printed for docs/robust.md:
+/// `cargo test --release -p tether-optim --test robust -- --ignored --nocapture full_threshold`.
+#[test]
+#[ignore]
+fn full_threshold_of_law8() {
+    let (sys, _, u) = robust_design_inputs();
+    let u = Uncertainty {
+        confidence: 1e-6,
+        ..u
+    };
+    let init = InitialState::at_rest(sys.initial_length_m);
+    let s = ElasticSettings {
+        max_docking_speed_mps: Some(0.1),
+        max_peak_tension_n: Some(2000.0),
+        ..threshold_settings()
+    };
+    let t = std::time::Instant::now();
+    let r = robust_min_thrust(&sys, &init, &LawSpec::paper_law8(), &s, &u, &Silent).unwrap();
+    println!("{:.1} s", t.elapsed().as_secs_f64());
+    let mut v = serde_json::to_value(&r).unwrap();
+    v["check"]["failed"] = serde_json::Value::Null;
+    println!("{}", serde_json::to_string_pretty(&v).unwrap());
+}
