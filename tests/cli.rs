@@ -226,7 +226,7 @@ fn invalid_inputs_exit_2_naming_the_field() {
             "simulation.step_s: must be",
         ),
         ("[1, 2]", "stdin: expected a JSON object at the top level"),
-        ("", "stdin: EOF while parsing"),
+        ("", "stdin: empty document: expected a JSON object"),
     ];
     for (input, expected) in cases {
         let o = run(&["simulate", "-"], input);
@@ -399,7 +399,7 @@ fn verify_exit_codes() {
         (r#"{"verify": "#, "stdin"),
         (
             r#"{"status": "infeasible", "law": null, "system": {}}"#,
-            "law: the result has no law",
+            "status: is \"infeasible\": verify gates on results whose status is \"optimal\"",
         ),
     ] {
         let o = run(&["verify", "-"], input);
@@ -575,11 +575,11 @@ fn invalid_scenarios_exit_2_naming_the_field() {
     }
 }
 
-/// Guards found by review: a second output that cannot be written leaves the first unwritten;
+/// Output and input guards: a second output that cannot be written leaves the first unwritten;
 /// an output step that would exhaust memory, an absurd `--points`, and a hand-edited result
 /// whose two thrusts disagree are invalid input (exit 2) rather than a crash or a wrong check.
 #[test]
-fn review_guards() {
+fn output_and_input_guards() {
     let d = tmpdir("guards");
     let out = d.join("s.json");
     let o = run(
@@ -618,4 +618,55 @@ fn review_guards() {
     let o = run(&["verify", "-"], &v.to_string());
     assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
     assert!(stderr(&o).contains("thrust_n: 1 disagrees with system.thrust_n"));
+}
+
+#[test]
+fn a_solve_result_is_a_simulate_input_and_schema_prints_the_json_schema() {
+    let dir = tmpdir("result-as-input");
+    let law = dir.join("law.json");
+    let o = run(&["solve", "--out", law.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let o = run(&["simulate", law.to_str().unwrap()], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let v = json(&o);
+    let cmp = &v["rigid_certificate"];
+    assert!(
+        f64_at(cmp, "elastic_peak_tension_n") > f64_at(cmp, "certified_peak_tension_n"),
+        "{cmp}"
+    );
+    let o = run(&["schema"], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    let s = json(&o);
+    assert!(s["$schema"].as_str().unwrap().contains("json-schema.org"));
+    assert!(s["properties"]["optimise"].is_object());
+}
+
+#[test]
+fn verify_several_files_and_the_report_formats() {
+    let dir = tmpdir("verify-formats");
+    let good = dir.join("good.json");
+    let bad = dir.join("bad.json");
+    std::fs::write(
+        &good,
+        r#"{"law": {"family": "odd_cosine", "coefficients": [1.0]}}"#,
+    )
+    .unwrap();
+    std::fs::write(
+        &bad,
+        r#"{"law": {"family": "odd_cosine", "coefficients": [0.6, 0.4]}}"#,
+    )
+    .unwrap();
+    let files = [good.to_str().unwrap(), bad.to_str().unwrap()];
+    let o = run(&["verify", files[0], files[1], "--format", "github"], "");
+    assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
+    let out = String::from_utf8_lossy(&o.stdout).to_string();
+    assert!(
+        out.contains("::notice file=") && out.contains("::error file="),
+        "{out}"
+    );
+    let o = run(&["verify", files[0], "--format", "text"], "");
+    assert_eq!(o.status.code(), Some(0), "{}", stderr(&o));
+    assert!(String::from_utf8_lossy(&o.stdout).contains(": ok"));
+    let o = run(&["verify", files[0], files[1]], "");
+    assert_eq!(json(&o).as_array().unwrap().len(), 2);
 }
