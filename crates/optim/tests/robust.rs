@@ -465,7 +465,9 @@ fn table1_box_figures() {
 }
 
 /// Law (8)'s robust threshold at the default ε = 0.01, β = 1e-6 (N = 1375) for the config's
-/// dispersion without the thrust, printed for docs/robust.md:
+/// dispersion without the thrust, docking speed limited, no peak limit (with the 2000 N limit no
+/// thrust passes: a stretched capture starts at T(0) = EA ε0 above it), printed for
+/// docs/robust.md:
 /// `cargo test --release -p tether-optim --test robust -- --ignored --nocapture full_threshold`.
 #[test]
 #[ignore]
@@ -478,7 +480,6 @@ fn full_threshold_of_law8() {
     let init = InitialState::at_rest(sys.initial_length_m);
     let s = ElasticSettings {
         max_docking_speed_mps: Some(0.1),
-        max_peak_tension_n: Some(2000.0),
         ..threshold_settings()
     };
     let t = std::time::Instant::now();
