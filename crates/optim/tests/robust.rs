@@ -489,3 +489,65 @@ fn full_threshold_of_law8() {
     v["check"]["failed"] = serde_json::Value::Null;
     println!("{}", serde_json::to_string_pretty(&v).unwrap());
 }
+
+/// A short robust feedforward design (ε = 0.3, β = 0.1, d = 3: N = 16, the bound being 0.0994
+/// there and 0.127 at 15): it passes every drawn
+/// scenario, claims no a-priori guarantee, and its check counts agree with a recount from
+/// `evaluate` on the same fresh samples (a failure, or a peak above the design's drawn peak).
+#[test]
+fn robust_design_passes_its_scenarios_and_recounts() {
+    let (sys, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let u = Uncertainty {
+        violation_probability: 0.3,
+        confidence: 0.1,
+        check_samples: 30,
+        ..dispersed()
+    };
+    let mut s = ElasticSettings {
+        thrust_n: tether_optim::ThrustSpec::Range(tether_optim::ThrustRange {
+            min: 50.0,
+            max: 150.0,
+        }),
+        max_docking_speed_mps: Some(0.1),
+        ..ElasticSettings::default()
+    };
+    s.design.starts = 1;
+    s.design.max_iterations = 1;
+    s.design.rigid_seeds = false;
+    let d = tether_optim::robust::design_decision_variables(&s);
+    let n = u.scenario_count(d).unwrap();
+    assert_eq!((d, n), (3, 16));
+    let r = tether_optim::robust_design(&sys, &init, &s, &u, &Silent).unwrap();
+    assert!(matches!(r.status, Status::Optimal | Status::NotConverged));
+    assert!(!r.guarantee.applies && r.guarantee.scenarios == n);
+    let (law, f, peak) = (
+        r.law.clone().unwrap(),
+        r.thrust_n.unwrap(),
+        r.peak_tension_n.unwrap(),
+    );
+    let run = |scenarios| {
+        let e = ElasticSettings {
+            scenarios: Some(scenarios),
+            ..s.clone()
+        };
+        evaluate(&sys.with_thrust(f), &law, &e).unwrap()
+    };
+    let drawn = run(u.scenarios(&init, 0..n));
+    assert!(drawn.iter().all(|o| o.ok));
+    let drawn_peak = drawn
+        .iter()
+        .map(|o| o.peak_tension_n)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_relative_eq!(drawn_peak, peak, max_relative = 1e-12);
+    let fresh = run(u.scenarios(&init, n..n + 30));
+    let bad = fresh
+        .iter()
+        .filter(|o| !o.ok || o.peak_tension_n > peak)
+        .count() as u64;
+    let c = r.check.unwrap();
+    assert_eq!(c.violations, bad);
+    assert_eq!(
+        c.requirement_failures,
+        fresh.iter().filter(|o| !o.ok).count() as u64
+    );
+}
