@@ -313,6 +313,18 @@ fn invalid_uncertainty_names_the_path() {
     let u: Uncertainty = serde_json::from_str("{}").unwrap();
     assert_eq!(u, Uncertainty::default());
     assert!(serde_json::from_str::<Uncertainty>(r#"{"epsilon": 0.1}"#).is_err());
+    let schema = serde_json::to_value(schemars::schema_for!(Uncertainty)).unwrap();
+    for key in [
+        "parameters",
+        "violation_probability",
+        "confidence",
+        "check_samples",
+    ] {
+        assert!(
+            schema["properties"].get(key).is_some(),
+            "{key} missing from the schema"
+        );
+    }
 }
 
 fn config(name: &str) -> serde_json::Value {
