@@ -3,10 +3,8 @@
 //! the whole box, and the reduction of the robust problem to certified nominal solves at a
 //! fixed thrust, are in `docs/robust.md`, "Rigid tether, masses in a box".
 
-use crate::error::{OptimError, Result};
-use crate::problem::{Objective, Problem, ThrustSpec};
-use crate::solution::{Solution, Status};
-use crate::verify::{verify, Requirements};
+use crate::ThrustSpec;
+use crate::{verify, Objective, OptimError, Problem, Requirements, Result, Solution, Status};
 use serde::{Deserialize, Serialize};
 use tether_sim::{FieldPath, LawSpec, Rigid, SeriesLaw, SystemParams};
 
@@ -200,7 +198,7 @@ impl Search<'_> {
         p.settings.thrust_n = ThrustSpec::Fixed(f);
         p.settings.min_tension_n = tmin_ref;
         p.settings.objective = Objective::PeakTension;
-        let solution = crate::solve::solve(&p)?;
+        let solution = crate::solve(&p)?;
         let peak = match (&solution.status, &solution.law) {
             (Status::Optimal, Some(law)) => {
                 let series = SeriesLaw::new(

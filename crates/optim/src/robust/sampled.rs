@@ -4,13 +4,13 @@
 //! ([`PosterioriCheck`]). See `docs/robust.md`, "Viscoelastic tether: the scenario approach".
 
 use crate::dispersion::{draw, DispersionSettings, Field, Parameters};
-use crate::error::{OptimError, Result};
-use crate::progress::Observer;
-use crate::scenario::{evaluate, first_violation, ElasticObjective, ElasticSettings, Scenario};
-use crate::solution::Status;
 use crate::stats::{
     campi_garatti_bound, clopper_pearson, clopper_pearson_upper, scenario_min_samples,
     scenario_sample_size, Interval,
+};
+use crate::{
+    evaluate, first_violation, ElasticObjective, ElasticSettings, Observer, OptimError, Result,
+    Scenario, Status,
 };
 use serde::{Deserialize, Serialize};
 use tether_sim::{FieldPath, InitialState, LawSpec, SystemParams};
@@ -465,7 +465,7 @@ pub fn robust_min_thrust(
         "robust: threshold over {n} drawn scenarios (ε = {}, β = {})",
         u.violation_probability, u.confidence
     ));
-    let th = crate::threshold::min_thrust(system, law, &st, observer)?;
+    let th = crate::min_thrust(system, law, &st, observer)?;
     let index_of = |name: &str| name.strip_prefix('s').and_then(|i| i.parse::<u64>().ok());
     let mut binding: Vec<FailedSample> = Vec::new();
     for o in th.scenarios_below.iter().filter(|o| !o.ok) {
@@ -617,7 +617,7 @@ pub fn robust_design(
         "robust: feedforward design over {n} drawn scenarios (d = {d}, ε = {}, β = {})",
         u.violation_probability, u.confidence
     ));
-    let ds = crate::design::design(system, &st, observer)?;
+    let ds = crate::design(system, &st, observer)?;
     let basis = format!(
         "the trust-region design is non-convex (a local optimum), so the convex bound \
          with d = {d} does not apply and no support set was computed: the a-priori guarantee \
