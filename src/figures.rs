@@ -935,6 +935,7 @@ apart
             debris_velocity_mps: 0.0,
             length_m: 0.0,
             tension_n: 0.0,
+            kind: tether_sim::SampleKind::Output,
         };
         let traj = [s(0.0, 1.0), s(1.0, 3.0), s(2.0, 7.0)];
         let x = |t| at_time(&traj, t, |s| s.tug_position_m);
