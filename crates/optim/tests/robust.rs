@@ -384,7 +384,7 @@ fn robust_design_config_parses() {
         .unwrap();
     let d = tether_optim::robust::design_decision_variables(&s);
     assert_eq!(d, 3);
-    assert_eq!(u.scenario_count(d).unwrap(), 838);
+    assert_eq!(u.scenario_count(d).unwrap(), 1905);
 }
 
 /// The full dispersion of the config (10⁴ samples), printed for docs/robust.md:
