@@ -4,7 +4,8 @@
 
 use crate::basis::Scales;
 use crate::error::{OptimError, Result};
-use crate::series::u_to_t;
+use crate::series::{multiply, u_to_t};
+use crate::validate::{finite, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev::{self, eval_t};
 use tether_sim::law::BOUNDARY_TOLERANCE;
@@ -32,6 +33,29 @@ impl Default for Requirements {
             reel_in_only: false,
             max_reel_speed_mps: None,
             max_reel_accel_mps2: None,
+        }
+    }
+}
+
+/// What a solve was asked to meet, to verify its answer with: the same T_min, reel-in and
+/// reel limits (the verifier's check is T > T_min; the certified solve meets T ≥ T_min + δ).
+///
+/// ```
+/// use tether_optim::{solve, verify, Problem, Requirements};
+/// let p = Problem::table1();
+/// let s = solve(&p)?;
+/// let system = p.system.with_thrust(s.thrust_n.unwrap());
+/// let v = verify(&system, s.law.as_ref().unwrap(), &Requirements::from(&p.settings))?;
+/// assert!(v.ok);
+/// # Ok::<(), tether_optim::OptimError>(())
+/// ```
+impl From<&crate::problem::OptimiseSettings> for Requirements {
+    fn from(s: &crate::problem::OptimiseSettings) -> Self {
+        Self {
+            min_tension_n: s.min_tension_n,
+            reel_in_only: s.reel_in_only,
+            max_reel_speed_mps: s.max_reel_speed_mps,
+            max_reel_accel_mps2: s.max_reel_accel_mps2,
         }
     }
 }
@@ -69,6 +93,30 @@ fn time_of(x: f64, omega: f64) -> f64 {
     x.clamp(-1.0, 1.0).acos() / omega
 }
 
+/// The earliest t in [0, π/ω] at which the T-series `p` (in x = cos ωt) is positive on an
+/// interval, `None` if it never is: t = 0 when p(1) > 0, else the root of p (from the
+/// colleague matrix) that opens the first sub-interval between roots with p > 0 at its middle.
+/// This is how every "first fails at" time is found.
+fn first_time_above(p: &[f64], omega: f64) -> Option<f64> {
+    if eval_t(p, 1.0) > 0.0 {
+        return Some(0.0);
+    }
+    let mut ts: Vec<f64> = chebyshev::roots_in_unit_interval(p)
+        .into_iter()
+        .map(|x| time_of(x, omega))
+        .collect();
+    ts.sort_by(f64::total_cmp);
+    let t_end = std::f64::consts::PI / omega;
+    for (i, &t) in ts.iter().enumerate() {
+        let next = ts.get(i + 1).copied().unwrap_or(t_end);
+        let mid = if next > t { 0.5 * (t + next) } else { t };
+        if eval_t(p, (omega * mid).cos()) > 0.0 {
+            return Some(t);
+        }
+    }
+    None
+}
+
 /// Checks `law` for `system` (with `system.thrust_n`) against `req` over the whole of
 /// [0, t_k], using exact extrema of the Chebyshev polynomials in x = cos ωt.
 ///
@@ -83,21 +131,21 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     system
         .validate()
         .map_err(|e| OptimError::from(e.within("system")))?;
-    if !(req.min_tension_n.is_finite()) {
-        return Err(OptimError::invalid(
-            "requirements.min_tension_n",
-            req.min_tension_n,
-            "must be finite",
-        ));
-    }
-    for (f, v) in [
-        ("requirements.max_reel_speed_mps", req.max_reel_speed_mps),
-        ("requirements.max_reel_accel_mps2", req.max_reel_accel_mps2),
+    finite("requirements.min_tension_n", req.min_tension_n, "N")?;
+    for (f, v, unit) in [
+        (
+            "requirements.max_reel_speed_mps",
+            req.max_reel_speed_mps,
+            "m/s",
+        ),
+        (
+            "requirements.max_reel_accel_mps2",
+            req.max_reel_accel_mps2,
+            "m/s²",
+        ),
     ] {
         if let Some(v) = v {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(OptimError::invalid(f, v, "must be finite and > 0"));
-            }
+            positive(f, v, unit)?;
         }
     }
     // Coefficient count and finiteness are input errors; a boundary-condition miss is a
@@ -136,16 +184,14 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     let (lo, _) = chebyshev::extrema(&ts);
     let tmin_ok = lo.value > req.min_tension_n;
     let first_t = (!tmin_ok).then(|| {
-        let mut shifted = ts.clone();
-        shifted[0] -= req.min_tension_n;
-        let mut t_first = time_of(lo.x, w);
-        if eval_t(&ts, 1.0) <= req.min_tension_n {
-            t_first = 0.0;
-        }
-        for x in chebyshev::roots_in_unit_interval(&shifted) {
-            t_first = t_first.min(time_of(x, w));
-        }
-        t_first
+        // T ≤ T_min ⇔ T_min − T ≥ 0; a mere touch (no interval) fails at the minimum.
+        let deficit: Vec<f64> = ts
+            .iter()
+            .enumerate()
+            .map(|(k, v)| if k == 0 { req.min_tension_n - v } else { -v })
+            .collect();
+        let at_min = time_of(lo.x, w);
+        first_time_above(&deficit, w).map_or(at_min, |t| t.min(at_min))
     });
     checks.push(Check {
         requirement: format!("tension T(t) > {} N (eq. 10, 17)", req.min_tension_n),
@@ -203,12 +249,11 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                     |a, b| if b.1 > a.1 { b } else { a },
                 );
         let ok = vm <= 1e-12 * sc.rate;
+        // L̇ > 0 inside (0, t_k) ⇔ Q < 0 (sin ωt > 0 there).
         let first = (!ok).then(|| {
-            chebyshev::roots_in_unit_interval(&q)
-                .into_iter()
-                .filter(|x| x.abs() < 1.0)
-                .map(|x| time_of(x, w))
-                .fold(time_of(xm, w), f64::min)
+            let neg_q: Vec<f64> = q.iter().map(|v| -v).collect();
+            let at_worst = time_of(xm, w);
+            first_time_above(&neg_q, w).map_or(at_worst, |t| t.min(at_worst))
         });
         checks.push(Check {
             requirement: "reel-in only: L̇(t) ≤ 0".into(),
@@ -228,13 +273,18 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                     (1.0, f64::NEG_INFINITY),
                     |a, b| if b.1 > a.1 { b } else { a },
                 );
+        // |L̇| > v_max ⇔ L̇² − v_max² = rate²(1 − x²)Q(x)² − v_max² > 0, a polynomial in x.
+        let qs: Vec<f64> = q.iter().map(|v| sc.rate * v).collect();
+        let mut excess = multiply(&[0.5, 0.0, -0.5], &multiply(&qs, &qs));
+        excess[0] -= vmax * vmax;
         checks.push(Check {
             requirement: format!("reel speed |L̇(t)| ≤ {vmax} m/s"),
             ok: vm <= vmax,
             value: vm,
             limit: vmax,
             time_s: time_of(xm, w),
-            first_failure_s: (vm > vmax).then(|| time_of(xm, w)),
+            first_failure_s: (vm > vmax)
+                .then(|| first_time_above(&excess, w).unwrap_or(time_of(xm, w))),
         });
     }
     if let Some(amax) = req.max_reel_accel_mps2 {
@@ -245,13 +295,24 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             a_lo
         };
         let vm = worst.value.abs();
+        // |L̈| > a_max: L̈ − a_max > 0 or −L̈ − a_max > 0; the earlier crossing counts.
+        let first = (vm > amax).then(|| {
+            let mut up = acc.clone();
+            up[0] -= amax;
+            let mut down: Vec<f64> = acc.iter().map(|v| -v).collect();
+            down[0] -= amax;
+            [first_time_above(&up, w), first_time_above(&down, w)]
+                .into_iter()
+                .flatten()
+                .fold(time_of(worst.x, w), f64::min)
+        });
         checks.push(Check {
             requirement: format!("reel acceleration |L̈(t)| ≤ {amax} m/s²"),
             ok: vm <= amax,
             value: vm,
             limit: amax,
             time_s: time_of(worst.x, w),
-            first_failure_s: (vm > amax).then(|| time_of(worst.x, w)),
+            first_failure_s: first,
         });
     }
     // Failing checks first, by the time they first fail (stable for the passing ones).

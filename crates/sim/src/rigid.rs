@@ -147,7 +147,7 @@ impl Rigid {
     }
 
     /// Work of the tension over the whole manoeuvre by eq. (23): W = (m2/m) L0 F. (It holds for
-    /// every law with zero end rates: see the paper notes, item 6.)
+    /// every law with zero end rates: see docs/model.md, erratum E6.)
     pub fn work_closed_form(&self) -> f64 {
         let p = &self.params;
         p.debris_mass_kg / p.total_mass() * p.initial_length_m * p.thrust_n
