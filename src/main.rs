@@ -1,6 +1,6 @@
 //! The `tether-opt` command line: `simulate`, `solve`, `verify`, `pareto`, `dispersion` and
-//! `schema`, a thin
-//! shell over `tether-api` (arguments, files, exit codes, plots).
+//! `schema`, a thin shell over `tether-api` (arguments, files, exit codes, plots); `serve`
+//! runs the same operations over HTTP.
 
 mod dispersion;
 mod exit;
@@ -10,6 +10,7 @@ mod output;
 mod pareto;
 mod plot;
 mod progress;
+mod serve;
 mod simulate;
 mod solve;
 mod verify;
@@ -109,22 +110,17 @@ enum Command {
         /// Seed (overrides `dispersion.seed`).
         #[arg(long)]
         seed: Option<u64>,
-        /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records.
+        /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records (to `--out`).
         #[arg(long)]
         shard: Option<String>,
-        /// Write the summary (or the shard file) here instead of stdout.
-        #[arg(long)]
-        out: Option<String>,
-        /// Write every sample as a JSON line (index, drawn values, outcome).
-        #[arg(long)]
-        samples_out: Option<String>,
-        /// Draw histograms of peak tension and docking speed and a scatter of the drivers.
-        #[arg(long)]
-        plot: Option<String>,
+        #[command(flatten)]
+        outputs: DispersionOutputs,
         /// Print sample INDEX as a `simulate` config instead of running the dispersion.
         #[arg(long)]
         replay: Option<u64>,
     },
+    /// Serve simulate, solve, verify and long jobs over HTTP (see docs/service.md).
+    Serve(serve::Args),
     /// Print the JSON Schema of a config (for editors and pre-flight validation).
     Schema {
         /// Write it here instead of stdout.
@@ -140,33 +136,34 @@ enum DispersionCommand {
         /// Shard files written by `dispersion --shard K/N --out FILE`.
         #[arg(required = true)]
         files: Vec<String>,
-        /// Write the summary here instead of stdout.
-        #[arg(long)]
-        out: Option<String>,
-        /// Write every sample as a JSON line.
-        #[arg(long)]
-        samples_out: Option<String>,
-        /// Draw the dispersion figure.
-        #[arg(long)]
-        plot: Option<String>,
+        #[command(flatten)]
+        outputs: DispersionOutputs,
     },
 }
 
+/// Where a dispersion's summary, samples and figure go.
+#[derive(Debug, clap::Args)]
+struct DispersionOutputs {
+    /// Write the summary (or, with --shard, the shard file) here instead of stdout.
+    #[arg(long)]
+    out: Option<String>,
+    /// Write every sample as a JSON line (index, drawn values, outcome).
+    #[arg(long)]
+    samples_out: Option<String>,
+    /// Draw histograms of peak tension and docking speed and a scatter of the drivers.
+    #[arg(long)]
+    plot: Option<String>,
+}
+
 fn main() -> ExitCode {
-    output::install_signal_cleanup();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
-        Err(e) => {
-            // Help and version go to stdout (exit 0), usage errors to stderr (exit 2); a
-            // failed write of either keeps the code.
-            let _ = e.print();
-            return ExitCode::from(if e.use_stderr() {
-                exit::INVALID_INPUT
-            } else {
-                0
-            });
-        }
+        Err(e) => return ExitCode::from(exit::usage(&e)),
     };
+    // `serve` handles SIGINT/SIGTERM itself (graceful shutdown) and stages no files.
+    if !matches!(cli.command, Command::Serve(_)) {
+        output::install_signal_cleanup();
+    }
     match run(cli) {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
@@ -194,35 +191,28 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             plot,
         } => pareto::run(config.as_deref(), points, out, plot),
         Command::Dispersion {
-            merge:
-                Some(DispersionCommand::Merge {
-                    files,
-                    out,
-                    samples_out,
-                    plot,
-                }),
+            merge: Some(DispersionCommand::Merge { files, outputs }),
             ..
-        } => dispersion::merge(&files, out, samples_out, plot),
+        } => dispersion::merge(&files, outputs.out, outputs.samples_out, outputs.plot),
         Command::Dispersion {
             merge: None,
             config,
             samples,
             seed,
             shard,
-            out,
-            samples_out,
-            plot,
+            outputs,
             replay,
         } => dispersion::run(dispersion::Args {
             config,
             samples,
             seed,
             shard,
-            out,
-            samples_out,
-            plot,
+            out: outputs.out,
+            samples_out: outputs.samples_out,
+            plot: outputs.plot,
             replay,
         }),
+        Command::Serve(args) => serve::run(&args),
         Command::Schema { out } => {
             output::write_all(&[output::Output {
                 path: out.unwrap_or_else(|| "-".into()),

@@ -12,12 +12,17 @@ use crate::{figures, plot};
 
 /// The figure of a solve: L, L̇ and T (rigid) or one panel per scenario (viscoelastic); a
 /// titled empty figure when there is no law to draw.
-fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
+pub(crate) fn figure(cfg: &tether_api::Config, r: &SolveResponse) -> Result<Figure, Exit> {
     let none = || {
         Figure::new(format!(
             "tether-opt solve: no law ({})",
             r.message().unwrap_or("no reason given")
         ))
+        // One empty panel: a figure needs one to be drawn, and the title says why it is empty.
+        .panel(crate::plot::Panel {
+            title: "no law to draw".into(),
+            ..crate::plot::Panel::default()
+        })
     };
     match (r, r.law_and_thrust()) {
         (_, None) => Ok(none()),

@@ -10,7 +10,8 @@
 //!   Each response serialises to exactly the JSON the CLI prints.
 //! - [`ApiError`]: invalid input with the JSON path of the bad value, a failed run, or a
 //!   cancelled call. An infeasible optimisation is a response, not an error.
-//! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input.
+//! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input
+//!   (`docs/limits.md`); [`finite`]: the last check of every operation, finite numbers only.
 //!
 //! ```
 //! use tether_api::{solve, Document, verify};
@@ -25,6 +26,7 @@
 mod config;
 mod dispersion;
 mod error;
+pub mod finite;
 mod input;
 pub mod limits;
 mod pareto;
@@ -39,7 +41,7 @@ pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,
 };
-pub use error::{ApiError, Result};
+pub use error::{number, ApiError, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;
