@@ -7,9 +7,11 @@
 use approx::assert_relative_eq;
 use tether_optim::distribution::{Distribution, Lognormal, Normal};
 use tether_optim::robust::{solve_robust, MassBox, Uncertainty};
-use tether_optim::scenario::{evaluate, ElasticObjective, ElasticSettings};
 use tether_optim::stats::{campi_garatti_bound, clopper_pearson_upper};
-use tether_optim::{min_thrust, robust_min_thrust, solve, Objective, Problem, Silent, Status};
+use tether_optim::{evaluate, ElasticObjective, ElasticSettings};
+use tether_optim::{
+    min_thrust, robust_min_thrust, solve, ElasticProblem, Objective, Problem, Silent, Status,
+};
 use tether_sim::{InitialState, LawSpec, Rigid, SeriesLaw, SystemParams};
 
 /// Table 1's problem with the debris mass ±20 % and the tug mass ±10 %: the certified box
@@ -126,7 +128,7 @@ fn infeasible_box_and_bad_box() {
     let e = solve_robust(&Problem::table1(), &bad).unwrap_err();
     assert_eq!(
         e.to_string(),
-        "debris_mass_kg[0]: must be finite and > 0, got -1"
+        "mass_box.debris_mass_kg[0]: must be finite and > 0, got -1"
     );
 }
 
@@ -194,7 +196,11 @@ fn robust_threshold_of_law8() {
     let u = dispersed();
     let s = threshold_settings();
     let law = LawSpec::paper_law8();
-    let r = robust_min_thrust(&sys, &init, &law, &s, &u, &Silent).unwrap();
+    let p = ElasticProblem {
+        system: sys,
+        settings: s.clone(),
+    };
+    let r = robust_min_thrust(&p, &init, &law, &u, &Silent).unwrap();
     assert_eq!(r.status, Status::Optimal, "{:?}", r.message);
     let f = r.thrust_n.unwrap();
     assert_eq!(r.guarantee.scenarios, 66);
@@ -206,10 +212,11 @@ fn robust_threshold_of_law8() {
         scenarios: Some(drawn.clone()),
         ..s.clone()
     };
-    assert!(evaluate(&sys.with_thrust(f), &law, &at_f)
-        .unwrap()
-        .iter()
-        .all(|o| o.ok));
+    let at_f = ElasticProblem {
+        system: sys.with_thrust(f),
+        settings: at_f,
+    };
+    assert!(evaluate(&at_f, &law, &Silent).unwrap().iter().all(|o| o.ok));
     assert!(!r.binding.is_empty());
     // Independent: the largest per-scenario threshold, each to the same 0.5 N tolerance.
     let worst = drawn
@@ -219,10 +226,11 @@ fn robust_threshold_of_law8() {
                 scenarios: Some(vec![sc.clone()]),
                 ..s.clone()
             };
-            min_thrust(&sys, &law, &one, &Silent)
-                .unwrap()
-                .thrust_n
-                .unwrap()
+            let one = ElasticProblem {
+                system: sys,
+                settings: one,
+            };
+            min_thrust(&one, &law, &Silent).unwrap().thrust_n.unwrap()
         })
         .fold(f64::NEG_INFINITY, f64::max);
     assert!(
@@ -249,10 +257,15 @@ fn invalid_uncertainty_names_the_path() {
     let fails = |f: &dyn Fn(&mut Uncertainty), want: &str| {
         let mut u = dispersed();
         f(&mut u);
-        let e = robust_min_thrust(&sys, &init, &law, &s, &u, &Silent)
+        let p = ElasticProblem {
+            system: sys,
+            settings: s.clone(),
+        };
+        let e = robust_min_thrust(&p, &init, &law, &u, &Silent)
             .unwrap_err()
             .to_string();
-        assert!(e.starts_with(want), "{e} (wanted {want})");
+        let want = format!("uncertainty.{want}");
+        assert!(e.starts_with(&want), "{e} (wanted {want})");
     };
     fails(
         &|u| u.violation_probability = 0.0,
@@ -305,10 +318,14 @@ fn invalid_uncertainty_names_the_path() {
         scenarios: Some(tether_optim::Scenario::paper_cases(20.0)),
         ..s.clone()
     };
-    let e = robust_min_thrust(&sys, &init, &law, &listed, &dispersed(), &Silent)
+    let p = ElasticProblem {
+        system: sys,
+        settings: listed,
+    };
+    let e = robust_min_thrust(&p, &init, &law, &dispersed(), &Silent)
         .unwrap_err()
         .to_string();
-    assert!(e.starts_with("optimise.scenarios: must be null"), "{e}");
+    assert!(e.starts_with("settings.scenarios: must be null"), "{e}");
     // JSON: unknown keys are rejected, defaults documented.
     let u: Uncertainty = serde_json::from_str("{}").unwrap();
     assert_eq!(u, Uncertainty::default());
@@ -413,7 +430,11 @@ fn full_robust_design_of_the_config() {
     let (sys, s, u) = robust_design_inputs();
     let init = InitialState::at_rest(sys.initial_length_m);
     let t = std::time::Instant::now();
-    let r = tether_optim::robust_design(&sys, &init, &s, &u, &Silent).unwrap();
+    let p = ElasticProblem {
+        system: sys,
+        settings: s,
+    };
+    let r = tether_optim::robust_design(&p, &init, &u, &Silent).unwrap();
     println!("{:.1} s", t.elapsed().as_secs_f64());
     assert!(r.check.is_some());
     let mut v = serde_json::to_value(&r).unwrap();
@@ -495,7 +516,11 @@ fn full_threshold_of_law8() {
         ..threshold_settings()
     };
     let t = std::time::Instant::now();
-    let r = robust_min_thrust(&sys, &init, &LawSpec::paper_law8(), &s, &u, &Silent).unwrap();
+    let p = ElasticProblem {
+        system: sys,
+        settings: s,
+    };
+    let r = robust_min_thrust(&p, &init, &LawSpec::paper_law8(), &u, &Silent).unwrap();
     println!("{:.1} s", t.elapsed().as_secs_f64());
     let mut v = serde_json::to_value(&r).unwrap();
     v["check"]["failed"] = serde_json::Value::Null;
@@ -529,7 +554,11 @@ fn robust_design_passes_its_scenarios_and_recounts() {
     let d = tether_optim::robust::design_decision_variables(&s);
     let n = u.scenario_count(d).unwrap();
     assert_eq!((d, n), (3, 16));
-    let r = tether_optim::robust_design(&sys, &init, &s, &u, &Silent).unwrap();
+    let p = ElasticProblem {
+        system: sys,
+        settings: s.clone(),
+    };
+    let r = tether_optim::robust_design(&p, &init, &u, &Silent).unwrap();
     assert!(matches!(r.status, Status::Optimal | Status::NotConverged));
     assert!(!r.guarantee.applies && r.guarantee.scenarios == n);
     let (law, f, peak) = (
@@ -538,11 +567,14 @@ fn robust_design_passes_its_scenarios_and_recounts() {
         r.peak_tension_n.unwrap(),
     );
     let run = |scenarios| {
-        let e = ElasticSettings {
-            scenarios: Some(scenarios),
-            ..s.clone()
+        let e = ElasticProblem {
+            system: sys.with_thrust(f),
+            settings: ElasticSettings {
+                scenarios: Some(scenarios),
+                ..s.clone()
+            },
         };
-        evaluate(&sys.with_thrust(f), &law, &e).unwrap()
+        evaluate(&e, &law, &Silent).unwrap()
     };
     let drawn = run(u.scenarios(&init, 0..n));
     assert!(drawn.iter().all(|o| o.ok));

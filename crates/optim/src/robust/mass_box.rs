@@ -255,11 +255,12 @@ fn feasible(a: &AtThrust) -> bool {
 /// # Ok::<(), tether_optim::OptimError>(())
 /// ```
 ///
-/// Errors: an invalid problem (as [`crate::solve`]) or box (paths `tug_mass_kg[0]`, …).
+/// Errors: an invalid problem (as [`crate::solve`]: `system.…`, `settings.…`) or box
+/// (`mass_box.tug_mass_kg[0]`, …).
 /// No law for the whole box is not an error: status `infeasible`.
 pub fn solve_robust(problem: &Problem, mass_box: &MassBox) -> Result<RobustSolution> {
     problem.validate()?;
-    mass_box.validate()?;
+    mass_box.validate().map_err(|e| e.within("mass_box"))?;
     let corners = corner_systems(&problem.system, mass_box);
     for sys in &corners {
         sys.validate()?;

@@ -9,8 +9,8 @@ use crate::stats::{
     scenario_sample_size, Interval,
 };
 use crate::{
-    evaluate, first_violation, ElasticObjective, ElasticSettings, Observer, OptimError, Result,
-    Scenario, Status,
+    evaluate, first_violation, ElasticObjective, ElasticProblem, ElasticSettings, Observer,
+    OptimError, Result, Scenario, Silent, Status,
 };
 use serde::{Deserialize, Serialize};
 use tether_sim::{FieldPath, InitialState, LawSpec, SystemParams};
@@ -328,7 +328,14 @@ fn check(
         }
         let mut sc = s.clone();
         sc.scenarios = Some(chunk.to_vec());
-        let outs = evaluate(&sys, law, &sc)?;
+        let outs = evaluate(
+            &ElasticProblem {
+                system: sys,
+                settings: sc,
+            },
+            law,
+            &Silent,
+        )?;
         let forms = s.tension.list().len().max(1);
         for (k, runs) in outs.chunks(forms).enumerate() {
             let index = n + (c * CHECK_CHUNK + k) as u64;
@@ -380,12 +387,28 @@ fn check(
     })
 }
 
+/// Validates the problem (`system.…`, `settings.…`) and then the uncertainty
+/// (`uncertainty.…`) against its system and the nominal capture state.
+fn prepare<'a>(
+    problem: &'a ElasticProblem,
+    initial: &InitialState,
+    u: &Uncertainty,
+) -> Result<(&'a SystemParams, &'a ElasticSettings)> {
+    problem.validate()?;
+    if problem.settings.scenarios.is_some() {
+        with_scenarios(&problem.settings, Vec::new())?;
+    }
+    u.validate(&problem.system, initial)
+        .map_err(|e| e.within("uncertainty"))?;
+    Ok((&problem.system, &problem.settings))
+}
+
 /// The settings of a robust solve: `s` with the drawn scenarios (a listed `scenarios` is an
 /// error: they are drawn).
 fn with_scenarios(s: &ElasticSettings, drawn: Vec<Scenario>) -> Result<ElasticSettings> {
     if s.scenarios.is_some() {
         return Err(OptimError::invalid(
-            "optimise.scenarios",
+            "settings.scenarios",
             "a list",
             "must be null with an uncertainty: the scenarios are drawn from its parameters",
         ));
@@ -439,19 +462,19 @@ pub struct RobustThreshold {
 /// false when the search saw a failure above a pass, or nothing passes). The check's
 /// Clopper–Pearson bound holds either way.
 ///
-/// Errors: invalid `u` (paths inside the section, e.g. `parameters.thrust_n`) or `s`
-/// (`optimise.…`; `optimise.scenarios` must be null), a law that cannot be built, a run that
-/// fails to integrate, [`OptimError::Cancelled`].
+/// Errors name paths relative to the call's inputs: the problem (`system.…`, `settings.…`;
+/// `settings.scenarios` must be null), the law (`law.…`), the uncertainty (`uncertainty.…`,
+/// e.g. `uncertainty.parameters.thrust_n`); a run that fails to integrate;
+/// [`OptimError::Cancelled`].
 pub fn robust_min_thrust(
-    system: &SystemParams,
+    problem: &ElasticProblem,
     initial: &InitialState,
     law: &LawSpec,
-    s: &ElasticSettings,
     u: &Uncertainty,
     observer: &dyn Observer,
 ) -> Result<RobustThreshold> {
-    u.validate(system, initial)?;
-    let n = u.scenario_count(1)?;
+    let (system, s) = prepare(problem, initial, u)?;
+    let n = u.scenario_count(1).map_err(|e| e.within("uncertainty"))?;
     let drawn = u.scenarios(initial, 0..n);
     let st = with_scenarios(
         &ElasticSettings {
@@ -465,7 +488,14 @@ pub fn robust_min_thrust(
         "robust: threshold over {n} drawn scenarios (ε = {}, β = {})",
         u.violation_probability, u.confidence
     ));
-    let th = crate::min_thrust(system, law, &st, observer)?;
+    let th = crate::min_thrust(
+        &ElasticProblem {
+            system: *system,
+            settings: st.clone(),
+        },
+        law,
+        observer,
+    )?;
     let index_of = |name: &str| name.strip_prefix('s').and_then(|i| i.parse::<u64>().ok());
     let mut binding: Vec<FailedSample> = Vec::new();
     for o in th.scenarios_below.iter().filter(|o| !o.ok) {
@@ -597,15 +627,14 @@ pub fn design_decision_variables(s: &ElasticSettings) -> u64 {
 ///
 /// Errors: as [`robust_min_thrust`], and those of [`crate::design`].
 pub fn robust_design(
-    system: &SystemParams,
+    problem: &ElasticProblem,
     initial: &InitialState,
-    s: &ElasticSettings,
     u: &Uncertainty,
     observer: &dyn Observer,
 ) -> Result<RobustDesign> {
-    u.validate(system, initial)?;
+    let (system, s) = prepare(problem, initial, u)?;
     let d = design_decision_variables(s);
-    let n = u.scenario_count(d)?;
+    let n = u.scenario_count(d).map_err(|e| e.within("uncertainty"))?;
     let st = with_scenarios(
         &ElasticSettings {
             objective: ElasticObjective::PeakTension,
@@ -617,7 +646,13 @@ pub fn robust_design(
         "robust: feedforward design over {n} drawn scenarios (d = {d}, ε = {}, β = {})",
         u.violation_probability, u.confidence
     ));
-    let ds = crate::design(system, &st, observer)?;
+    let ds = crate::design(
+        &ElasticProblem {
+            system: *system,
+            settings: st.clone(),
+        },
+        observer,
+    )?;
     let basis = format!(
         "the trust-region design is non-convex (a local optimum), so the convex bound \
          with d = {d} does not apply and no support set was computed: the a-priori guarantee \
