@@ -449,10 +449,10 @@ pub struct RobustThreshold {
     pub simulations: usize,
 }
 
-/// The least thrust at which `law` meets every requirement of `s` for a random system and
-/// capture state drawn from `u`, with the scenario approach: N scenarios
-/// ([`Uncertainty::scenario_count`] for d = 1) drawn from `u` around the nominal `system` and
-/// `initial` state, the thrust threshold over all of them ([`crate::min_thrust`] with
+/// The least thrust at which `law` meets every requirement of `problem.settings` for a random
+/// system and capture state drawn from `u`, with the scenario approach: N scenarios
+/// ([`Uncertainty::scenario_count`] for d = 1) drawn from `u` around `problem.system` and the
+/// nominal `initial` state, the thrust threshold over all of them ([`crate::min_thrust`] with
 /// `scenarios: Some(drawn)`), then the a-posteriori check on M fresh samples.
 ///
 /// **Guarantee.** The threshold is the largest of the per-scenario thresholds F_i; if pass/fail
