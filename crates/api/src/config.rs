@@ -33,8 +33,10 @@ pub struct Config {
     #[serde(default)]
     pub simulation: SimSettings,
     /// Optimisation settings for `solve` and `pareto`: the rigid optimiser, or with
-    /// `"model": "viscoelastic"` the capture-scenario threshold and design.
+    /// `"model": "viscoelastic"` the capture-scenario threshold and design; `uncertainty`
+    /// makes the solve robust.
     #[serde(default, skip_serializing_if = "Option::is_none")]
+    #[schemars(with = "Option<OptimiseSchema>")]
     pub optimise: Option<Optimise>,
     /// Requirements for `verify` of a cosine-series law against the rigid tether.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -42,6 +44,44 @@ pub struct Config {
     /// A Monte Carlo dispersion of the law over uncertain parameters, for `dispersion`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<tether_optim::DispersionSettings>,
+    /// `optimise.uncertainty`, read with the `optimise` section (its shape depends on the
+    /// section's model): what a robust `solve` must hold for.
+    #[serde(skip)]
+    #[schemars(skip)]
+    pub uncertainty: Option<Uncertainty>,
+}
+
+/// `optimise.uncertainty`: with the rigid model a box of masses (the law is certified over the
+/// whole box), with the viscoelastic model dispersed parameters and a violation probability
+/// (the scenario approach). See docs/robust.md.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Uncertainty {
+    /// `{"tug_mass_kg": [lo, hi], "debris_mass_kg": [lo, hi]}`.
+    MassBox(tether_optim::MassBox),
+    /// `{"parameters": {...}, "violation_probability": ε, "confidence": β, ...}`.
+    Sampled(Box<tether_optim::robust::Uncertainty>),
+}
+
+/// The JSON Schema of an `optimise` section (schema only: reading goes through
+/// [`Optimise::from_value`]).
+#[derive(JsonSchema)]
+#[serde(untagged, deny_unknown_fields)]
+#[allow(dead_code)]
+enum OptimiseSchema {
+    /// The rigid optimiser, optionally over a box of masses.
+    Rigid {
+        #[serde(flatten)]
+        settings: OptimiseSettings,
+        /// A box of masses the law must hold for (certified at its corners).
+        uncertainty: Option<tether_optim::MassBox>,
+    },
+    /// Capture scenarios, optionally drawn from dispersed parameters.
+    Viscoelastic {
+        #[serde(flatten)]
+        settings: ElasticSettings,
+        /// Dispersed parameters, ε and β of the scenario approach.
+        uncertainty: Option<tether_optim::robust::Uncertainty>,
+    },
 }
 
 /// The `optimise` section: which settings it holds is decided by its `model` key (absent or
@@ -91,6 +131,22 @@ impl Optimise {
         }
     }
 
+    /// Reads the section and its `uncertainty` member (whose shape follows the model).
+    pub fn with_uncertainty(mut v: Value) -> Result<(Self, Option<Uncertainty>)> {
+        let u = v.as_object_mut().and_then(|m| m.remove("uncertainty"));
+        let o = Self::from_value(v)?;
+        let u = match (u, &o) {
+            (None | Some(Value::Null), _) => None,
+            (Some(u), Optimise::Rigid(_)) => {
+                Some(Uncertainty::MassBox(parse::section(u, "uncertainty")?))
+            }
+            (Some(u), Optimise::Viscoelastic(_)) => Some(Uncertainty::Sampled(Box::new(
+                parse::section(u, "uncertainty")?,
+            ))),
+        };
+        Ok((o, u))
+    }
+
     /// The settings of the rigid optimiser, if that is what the section holds.
     pub fn rigid(&self) -> Option<&OptimiseSettings> {
         match self {
@@ -107,12 +163,16 @@ impl Config {
             return Err(ApiError::invalid("", "expected a JSON object"));
         };
         // `optimise` is read on its own so that its errors keep their inner path.
-        let optimise = map
-            .remove("optimise")
-            .map(|o| Optimise::from_value(o).map_err(|e| e.within("optimise")))
-            .transpose()?;
+        let (optimise, uncertainty) = match map.remove("optimise") {
+            None => (None, None),
+            Some(o) => {
+                let (o, u) = Optimise::with_uncertainty(o).map_err(|e| e.within("optimise"))?;
+                (Some(o), u)
+            }
+        };
         let mut cfg: Config = parse::typed(Value::Object(map))?;
         cfg.optimise = optimise;
+        cfg.uncertainty = uncertainty;
         Ok(cfg)
     }
 

@@ -36,7 +36,7 @@ mod simulate;
 mod solve;
 mod verify;
 
-pub use config::{Config, Document, Optimise, SolveResult};
+pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
 pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,

@@ -10,9 +10,9 @@ use tether_optim::{
 };
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
-use crate::config::{Config, Optimise};
+use crate::config::{Config, Optimise, Uncertainty};
 use crate::error::{ApiError, Result};
-use crate::input::{self, optimise_error};
+use crate::input::{self, optimise_error, relabel};
 use crate::limits::{self, MAX_SCENARIOS};
 
 /// A rigid solve: every field of [`Solution`], then the config name, the system (with the
@@ -60,6 +60,48 @@ pub struct DesignSolve {
     pub optimise: ElasticSettings,
 }
 
+/// A robust rigid solve: the law certified over a box of masses.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct RobustRigidSolve {
+    /// The robust solution.
+    #[serde(flatten)]
+    pub solution: tether_optim::RobustSolution,
+    /// The config's name.
+    pub config: String,
+    /// The nominal system, its `thrust_n` the solution's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: OptimiseSettings,
+}
+
+/// A robust least-thrust search (the scenario approach).
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct RobustThresholdSolve {
+    /// The robust threshold.
+    #[serde(flatten)]
+    pub threshold: tether_optim::robust::RobustThreshold,
+    /// The config's name.
+    pub config: String,
+    /// The nominal system, its `thrust_n` the threshold.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+}
+
+/// A robust feedforward design (the scenario approach).
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct RobustDesignSolve {
+    /// The robust design.
+    #[serde(flatten)]
+    pub design: tether_optim::RobustDesign,
+    /// The config's name.
+    pub config: String,
+    /// The nominal system, its `thrust_n` the design's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+}
+
 /// The response of `solve`, by what was solved.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
@@ -70,6 +112,12 @@ pub enum SolveResponse {
     Threshold(Box<ThresholdSolve>),
     /// `peak_tension` design over scenarios.
     Design(Box<DesignSolve>),
+    /// The rigid optimiser over a box of masses.
+    RobustRigid(Box<RobustRigidSolve>),
+    /// `min_thrust` over drawn scenarios.
+    RobustThreshold(Box<RobustThresholdSolve>),
+    /// `peak_tension` design over drawn scenarios.
+    RobustDesign(Box<RobustDesignSolve>),
 }
 
 impl SolveResponse {
@@ -79,6 +127,9 @@ impl SolveResponse {
             Self::Rigid(r) => r.solution.status,
             Self::Threshold(t) => t.threshold.status,
             Self::Design(d) => d.design.status,
+            Self::RobustRigid(r) => r.solution.status,
+            Self::RobustThreshold(t) => t.threshold.status,
+            Self::RobustDesign(d) => d.design.status,
         }
     }
 
@@ -88,6 +139,9 @@ impl SolveResponse {
             Self::Rigid(r) => r.solution.message.as_deref(),
             Self::Threshold(t) => t.threshold.message.as_deref(),
             Self::Design(d) => d.design.message.as_deref(),
+            Self::RobustRigid(r) => r.solution.message.as_deref(),
+            Self::RobustThreshold(t) => t.threshold.message.as_deref(),
+            Self::RobustDesign(d) => d.design.message.as_deref(),
         }
     }
 
@@ -97,6 +151,9 @@ impl SolveResponse {
             Self::Rigid(r) => r.solution.law.as_ref().zip(r.solution.thrust_n),
             Self::Threshold(t) => Some(&t.law).zip(t.threshold.thrust_n),
             Self::Design(d) => d.design.law.as_ref().zip(d.design.thrust_n),
+            Self::RobustRigid(r) => r.solution.law.as_ref().zip(r.solution.thrust_n),
+            Self::RobustThreshold(t) => Some(&t.threshold.law).zip(t.threshold.thrust_n),
+            Self::RobustDesign(d) => d.design.law.as_ref().zip(d.design.thrust_n),
         }
     }
 }
@@ -158,6 +215,80 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
         .clone()
         .unwrap_or_else(|| Optimise::Rigid(OptimiseSettings::default()));
     match optimise {
+        Optimise::Rigid(settings) if cfg.uncertainty.is_some() => {
+            let problem = rigid_problem(cfg, &settings)?;
+            let Some(Uncertainty::MassBox(b)) = &cfg.uncertainty else {
+                return Err(ApiError::invalid(
+                    "optimise.uncertainty",
+                    "with the rigid model the uncertainty is a box of masses",
+                ));
+            };
+            let solution = tether_optim::solve_robust(&problem, b).map_err(|e| {
+                relabel(
+                    optimise_error(e, false),
+                    "optimise.mass_box",
+                    "optimise.uncertainty",
+                )
+            })?;
+            let mut system = cfg.system;
+            if let Some(f) = solution.thrust_n {
+                system.thrust_n = f;
+            }
+            Ok(SolveResponse::RobustRigid(Box::new(RobustRigidSolve {
+                solution,
+                config: name.to_string(),
+                system,
+                optimise: problem.settings,
+            })))
+        }
+        Optimise::Viscoelastic(s) if cfg.uncertainty.is_some() => {
+            let problem = elastic_problem(cfg, &s)?;
+            let Some(Uncertainty::Sampled(u)) = &cfg.uncertainty else {
+                return Err(ApiError::invalid(
+                    "optimise.uncertainty",
+                    "with the viscoelastic model the uncertainty is dispersed parameters",
+                ));
+            };
+            let initial = cfg.initial_or_default();
+            let mut out_system = cfg.system;
+            let s = problem.settings.clone();
+            match s.objective {
+                ElasticObjective::MinThrust => {
+                    let Some(law) = s.law.clone() else {
+                        return Err(ApiError::invalid(
+                            "optimise.law",
+                            "missing: min_thrust needs the law whose threshold is sought",
+                        ));
+                    };
+                    let t = tether_optim::robust_min_thrust(&problem, &initial, &law, u, observer)
+                        .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = t.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    Ok(SolveResponse::RobustThreshold(Box::new(
+                        RobustThresholdSolve {
+                            threshold: t,
+                            config: name.to_string(),
+                            system: out_system,
+                            optimise: s,
+                        },
+                    )))
+                }
+                _ => {
+                    let d = tether_optim::robust_design(&problem, &initial, u, observer)
+                        .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = d.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    Ok(SolveResponse::RobustDesign(Box::new(RobustDesignSolve {
+                        design: d,
+                        config: name.to_string(),
+                        system: out_system,
+                        optimise: s,
+                    })))
+                }
+            }
+        }
         Optimise::Rigid(settings) => {
             let problem = rigid_problem(cfg, &settings)?;
             let solution = tether_optim::solve(&problem).map_err(|e| optimise_error(e, false))?;

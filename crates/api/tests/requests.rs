@@ -145,3 +145,40 @@ fn an_infeasible_solve_is_an_answer_not_an_error() {
     assert_eq!(r.status(), Status::Infeasible);
     assert!(r.message().unwrap().contains("below"), "{:?}", r.message());
 }
+
+#[test]
+fn a_robust_rigid_solve_holds_at_every_corner_of_the_mass_box() {
+    let cfg = Config::from_value(json!({"optimise": {"terms": 8, "uncertainty":
+        {"tug_mass_kg": [700, 800], "debris_mass_kg": [1376, 2064]}}}))
+    .unwrap();
+    let r = solve("box", &cfg, &Silent).unwrap();
+    assert_eq!(r.status(), Status::Optimal, "{:?}", r.message());
+    let (law, thrust) = r.law_and_thrust().unwrap();
+    // Independently: the exact rigid extrema at each corner keep T above T_min = 1 N
+    // (exact extrema, so the tolerance is the certificate's, 1e-6 N).
+    for m1 in [700.0, 800.0] {
+        for m2 in [1376.0, 2064.0] {
+            let mut p = tether_sim::SystemParams::table1().with_thrust(thrust);
+            p.tug_mass_kg = m1;
+            p.debris_mass_kg = m2;
+            let req = tether_optim::Requirements {
+                min_tension_n: 1.0 - 1e-6,
+                ..tether_optim::Requirements::default()
+            };
+            let v = tether_optim::verify(&p, law, &req).unwrap();
+            assert!(v.ok, "corner ({m1}, {m2}): {:?}", v.first_violation);
+        }
+    }
+    let doc = serde_json::to_value(&r).unwrap();
+    assert_eq!(doc["corners"].as_array().unwrap().len(), 4);
+    // A box given the wrong way round is named.
+    let e = Config::from_value(json!({"optimise": {"uncertainty":
+        {"tug_mass_kg": [800, 700], "debris_mass_kg": [1376, 2064]}}}))
+    .and_then(|c| solve("bad", &c, &Silent).map(|_| ()))
+    .unwrap_err();
+    assert_eq!(
+        e.path().unwrap().to_string(),
+        "optimise.uncertainty.tug_mass_kg[0]",
+        "{e}"
+    );
+}
