@@ -66,7 +66,7 @@ pub enum Uncertainty {
 /// [`Optimise::from_value`]).
 #[derive(JsonSchema)]
 #[serde(untagged, deny_unknown_fields)]
-#[allow(dead_code)]
+#[allow(dead_code, clippy::large_enum_variant)]
 enum OptimiseSchema {
     /// The rigid optimiser, optionally over a box of masses.
     Rigid {
