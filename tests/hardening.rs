@@ -873,9 +873,6 @@ fn messages_point_to_the_right_place() {
 }
 
 #[test]
-#[ignore = "a law is an internally tagged enum (tether_sim::LawSpec): serde buffers its content \
-            and the error loses the inner path (`law` instead of `law.coefficients[0]`); the \
-            fix is in how the config reads its law"]
 fn a_type_error_inside_a_law_names_the_element() {
     invalid_quickly(
         &["simulate", "-"],

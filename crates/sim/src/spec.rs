@@ -15,8 +15,13 @@ use std::ops::Deref;
 /// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]},
 /// "shaping_time_s": null, "max_reel_speed_mps": null, "max_reel_accel_mps2": null}` (the last
 /// three optional).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(
+    tag = "family",
+    rename_all = "snake_case",
+    deny_unknown_fields,
+    try_from = "RawLaw"
+)]
 pub enum LawSpec {
     /// The paper's series (5): L = L0/2 (1 + Σ_{i=0}^{n} a_{2i+1} cos((2i+1)ωt)), with
     /// coefficients `[a1, a3, …, a_{2n+1}]` summing to 1 (eq. (7), sum from i = 0).
@@ -49,6 +54,121 @@ pub enum LawSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_reel_accel_mps2: Option<f64>,
     },
+}
+
+/// The JSON shape of a [`LawSpec`], for its schema only (reading goes through [`RawLaw`]).
+#[derive(schemars::JsonSchema)]
+#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
+#[allow(dead_code)]
+enum LawSpecSchema {
+    /// The paper's series (5), coefficients `[a1, a3, …]` summing to 1.
+    OddCosine {
+        /// `[a1, a3, …]`.
+        coefficients: Vec<f64>,
+    },
+    /// A full cosine series, coefficients `[c0, c1, …, cK]`.
+    Cosine {
+        /// `[c0, c1, …, cK]`.
+        coefficients: Vec<f64>,
+    },
+    /// The elastic feedforward law: the unstretched length that makes the viscoelastic tether
+    /// reproduce the rigid tension of `reference`.
+    ElasticFeedforward {
+        /// The rigid reference: an `odd_cosine` or `cosine` law.
+        reference: SeriesSpec,
+        /// Shaping time τ (s) of the start transient; default `null`.
+        #[serde(default)]
+        shaping_time_s: Option<f64>,
+        /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
+        #[serde(default)]
+        max_reel_speed_mps: Option<f64>,
+        /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
+        #[serde(default)]
+        max_reel_accel_mps2: Option<f64>,
+    },
+}
+
+impl schemars::JsonSchema for LawSpec {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "LawSpec".into()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        LawSpecSchema::json_schema(generator)
+    }
+}
+
+/// The family names of a law, as JSON writes them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "snake_case")]
+enum FamilyName {
+    OddCosine,
+    Cosine,
+    ElasticFeedforward,
+}
+
+/// A law as read: one flat object whose `family` says which keys it may have. Read through
+/// a plain struct (not serde's internally tagged enum, which buffers the object) so that an
+/// error inside it keeps its path (`law.coefficients[0]`).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawLaw {
+    family: FamilyName,
+    #[serde(default)]
+    coefficients: Option<Vec<f64>>,
+    #[serde(default)]
+    reference: Option<SeriesSpec>,
+    #[serde(default)]
+    shaping_time_s: Option<f64>,
+    #[serde(default)]
+    max_reel_speed_mps: Option<f64>,
+    #[serde(default)]
+    max_reel_accel_mps2: Option<f64>,
+}
+
+impl TryFrom<RawLaw> for LawSpec {
+    type Error = String;
+
+    fn try_from(r: RawLaw) -> std::result::Result<Self, String> {
+        let series = |coefficients: Option<Vec<f64>>, name: &str| {
+            let extra = [
+                ("reference", r.reference.is_some()),
+                ("shaping_time_s", r.shaping_time_s.is_some()),
+                ("max_reel_speed_mps", r.max_reel_speed_mps.is_some()),
+                ("max_reel_accel_mps2", r.max_reel_accel_mps2.is_some()),
+            ];
+            if let Some((key, _)) = extra.iter().find(|(_, given)| *given) {
+                return Err(format!(
+                    "unknown field `{key}`: a {name} law has only `coefficients`"
+                ));
+            }
+            coefficients.ok_or_else(|| "missing field `coefficients`".to_string())
+        };
+        match r.family {
+            FamilyName::OddCosine => Ok(Self::OddCosine {
+                coefficients: series(r.coefficients.clone(), "odd_cosine")?,
+            }),
+            FamilyName::Cosine => Ok(Self::Cosine {
+                coefficients: series(r.coefficients.clone(), "cosine")?,
+            }),
+            FamilyName::ElasticFeedforward => {
+                if r.coefficients.is_some() {
+                    return Err(
+                        "unknown field `coefficients`: an elastic_feedforward law takes \
+                                its coefficients in `reference`"
+                            .into(),
+                    );
+                }
+                Ok(Self::ElasticFeedforward {
+                    reference: r
+                        .reference
+                        .ok_or_else(|| "missing field `reference`".to_string())?,
+                    shaping_time_s: r.shaping_time_s,
+                    max_reel_speed_mps: r.max_reel_speed_mps,
+                    max_reel_accel_mps2: r.max_reel_accel_mps2,
+                })
+            }
+        }
+    }
 }
 
 impl LawSpec {
