@@ -5,6 +5,9 @@
 //! right place, and the verify report formats.
 #![allow(clippy::unwrap_used, missing_docs)]
 
+mod common;
+use common::assert_finite_text;
+
 use std::io::Write;
 use std::path::Path;
 use std::process::{Child, Command, Output, Stdio};
@@ -121,39 +124,6 @@ fn invalid_quickly(args: &[&str], stdin: &str, needles: &[&str]) {
     }
     assert!(o.stdout.is_empty(), "{what}: no output on invalid input");
     assert!(took < QUICK, "{what}: took {took:?}");
-}
-
-/// The text outside string literals (JSON strings, or CSV with none): a number token of
-/// JSON or CSV lives there, and words such as "infeasible" do not.
-fn outside_strings(text: &str) -> String {
-    let mut out = String::with_capacity(text.len());
-    let mut in_string = false;
-    let mut escaped = false;
-    for c in text.chars() {
-        if in_string {
-            match (escaped, c) {
-                (true, _) => escaped = false,
-                (false, '\\') => escaped = true,
-                (false, '"') => in_string = false,
-                _ => {}
-            }
-        } else if c == '"' {
-            in_string = true;
-            out.push(' ');
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
-/// A success's output holds no non-finite number: JSON has none, so a `NaN` or `inf` token
-/// (`-inf`, `Infinity`) outside a string would be one.
-fn assert_finite_text(what: &str, text: &str) {
-    let bare = outside_strings(text);
-    for bad in ["NaN", "inf", "Infinity"] {
-        assert!(!bare.contains(bad), "{what}: «{bad}» in a success's output");
-    }
 }
 
 // ---------------------------------------------------------------------------------------
