@@ -87,6 +87,28 @@ impl ApiError {
     pub fn is_invalid(&self) -> bool {
         matches!(self, Self::Invalid { .. })
     }
+
+    /// Every offending field of invalid input, in document order (empty for a failed or
+    /// cancelled run). Front ends list them all: the CLI one line each, problem+json in
+    /// `errors`, Python in `InvalidInput.errors`.
+    pub fn issues(&self) -> Vec<FieldIssue> {
+        match self {
+            Self::Invalid { path, message } => vec![FieldIssue {
+                path: path.clone(),
+                message: message.clone(),
+            }],
+            _ => Vec::new(),
+        }
+    }
+}
+
+/// One offending field of an invalid request: where, and what is wrong with it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FieldIssue {
+    /// The JSON path of the bad value (empty: the document itself).
+    pub path: FieldPath,
+    /// What is wrong, in words, with the value given.
+    pub message: String,
 }
 
 /// A number as a message shows it: plain decimals for 1e-4 <= |v| < 1e15 (and 0), exponent
