@@ -5,8 +5,7 @@
 use std::fmt::Write as _;
 use std::str::FromStr;
 
-use tether_api::DispersionOptions;
-use tether_optim::{Shard, ShardResult};
+use tether_api::{DispersionOptions, Shard, ShardResult};
 
 use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};

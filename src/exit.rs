@@ -4,7 +4,7 @@
 use std::fmt;
 use std::io::Write;
 
-use tether_optim::Status;
+use tether_api::Status;
 
 /// Invalid input: a malformed file, a missing or unknown key, a value out of range.
 pub const INVALID_INPUT: u8 = 2;

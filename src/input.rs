@@ -1,19 +1,39 @@
-//! Reading inputs: a file or stdin (`-`) to bytes, then a `tether-api` document or config;
-//! library errors become exits with the input's name in front.
+//! Reading inputs: a file or stdin (`-`) to bytes, at most the document limit, then a
+//! `tether-api` document or config; library errors become exits with the input's name in front.
 
+use std::io::Read;
+
+use tether_api::limits::MAX_DOCUMENT_BYTES;
 use tether_api::{ApiError, Config, Document};
 
 use crate::exit::Exit;
 
-/// Reads a file (or stdin for `-`) to bytes.
+/// Reads at most [`MAX_DOCUMENT_BYTES`] + 1 bytes of `r`: one byte more than a document may
+/// hold tells a too-large input (`/dev/zero`, an endless pipe) from one at the limit without
+/// holding more than the limit in memory.
+fn read_bounded(r: impl Read, name: &str) -> Result<Vec<u8>, Exit> {
+    let mut bytes = Vec::new();
+    // The limit is a few MiB: the widening to u64 is exact.
+    let cap = MAX_DOCUMENT_BYTES as u64 + 1;
+    r.take(cap)
+        .read_to_end(&mut bytes)
+        .map_err(|e| Exit::input(format!("{name}: {e}")))?;
+    if bytes.len() > MAX_DOCUMENT_BYTES {
+        return Err(Exit::input(format!(
+            "{name}: the input is larger than the limit of {MAX_DOCUMENT_BYTES} bytes for one \
+             document (a config is a few kilobytes; see docs/limits.md)"
+        )));
+    }
+    Ok(bytes)
+}
+
+/// Reads a file (or stdin for `-`) to bytes, refusing more than [`MAX_DOCUMENT_BYTES`].
 pub fn read_source(path: &str) -> Result<Vec<u8>, Exit> {
     if path == "-" {
-        let mut s = Vec::new();
-        std::io::Read::read_to_end(&mut std::io::stdin(), &mut s)
-            .map_err(|e| Exit::input(format!("stdin: {e}")))?;
-        Ok(s)
+        read_bounded(std::io::stdin().lock(), "stdin")
     } else {
-        std::fs::read(path).map_err(|e| Exit::input(format!("{path}: {e}")))
+        let file = std::fs::File::open(path).map_err(|e| Exit::input(format!("{path}: {e}")))?;
+        read_bounded(file, path)
     }
 }
 
@@ -26,14 +46,27 @@ pub fn name_of(path: &str) -> String {
     }
 }
 
-/// An exit for a library error about input `name`: invalid input exits 2, a failed or
-/// cancelled run 1.
+/// An exit for a library error about input `name`: invalid input exits 2 with one line per
+/// offending field (`name: path: message`), a failed or cancelled run 1.
 pub fn api_exit(name: &str, e: ApiError) -> Exit {
-    let message = format!("{name}: {e}");
-    if e.is_invalid() {
-        Exit::input(message)
+    if !e.is_invalid() {
+        return Exit::failed(format!("{name}: {e}"));
+    }
+    let lines: Vec<String> = e
+        .issues()
+        .iter()
+        .map(|i| {
+            if i.path.is_root() {
+                format!("{name}: {}", i.message)
+            } else {
+                format!("{name}: {}: {}", i.path, i.message)
+            }
+        })
+        .collect();
+    if lines.is_empty() {
+        Exit::input(format!("{name}: {e}"))
     } else {
-        Exit::failed(message)
+        Exit::input(lines.join("\n"))
     }
 }
 

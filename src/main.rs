@@ -168,7 +168,10 @@ fn main() -> ExitCode {
         Ok(code) => ExitCode::from(code),
         Err(e) => {
             let code = e.downcast_ref::<Exit>().map_or(exit::FAILED, |x| x.code);
-            exit::say(format_args!("{e:#}"));
+            // One line per offending field of invalid input, each with the prefix.
+            for line in format!("{e:#}").lines() {
+                exit::say(line);
+            }
             ExitCode::from(code)
         }
     }

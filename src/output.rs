@@ -3,9 +3,11 @@
 //! or a signal (SIGINT, SIGTERM) removes the staged files, so a failed command leaves no new
 //! file. JSON and CSV formatting.
 
+use std::fs::Permissions;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::sync::Mutex;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Mutex, MutexGuard, PoisonError};
 
 use tempfile::TempPath;
 
@@ -20,29 +22,91 @@ pub struct Output {
     pub contents: String,
 }
 
-/// Staged temporary files, removed by the signal handler if the process is interrupted.
+/// Staged temporary files, removed by the signal handler if the process is interrupted. The
+/// lock is held while a file is created and registered, and through the renames, so a signal
+/// never falls between a file's creation and its registration, nor half-way through the renames.
 static STAGED: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
 
-/// Installs the SIGINT/SIGTERM handler that removes staged files and exits 130.
+/// Set by SIGINT/SIGTERM; long computations see it through their observer.
+static CANCELLED: AtomicBool = AtomicBool::new(false);
+
+/// The list of staged files (a panic elsewhere never keeps the handler from cleaning up).
+fn staged() -> MutexGuard<'static, Vec<PathBuf>> {
+    STAGED.lock().unwrap_or_else(PoisonError::into_inner)
+}
+
+/// Whether SIGINT or SIGTERM arrived.
+pub fn cancelled() -> bool {
+    CANCELLED.load(Ordering::SeqCst)
+}
+
+/// Installs the SIGINT/SIGTERM handler: it flags the cancellation, removes the staged files and
+/// exits 130 at once, whatever the main thread is computing or writing.
 pub fn install_signal_cleanup() {
     let _ = ctrlc::set_handler(|| {
-        if let Ok(staged) = STAGED.lock() {
-            for p in staged.iter() {
-                let _ = std::fs::remove_file(p);
-            }
+        CANCELLED.store(true, Ordering::SeqCst);
+        let staged = staged();
+        for p in staged.iter() {
+            let _ = std::fs::remove_file(p);
         }
+        // The lock stays held: nothing more is staged or renamed before the process ends.
         std::process::exit(130);
     });
 }
 
-fn register(p: &Path, on: bool) {
-    if let Ok(mut staged) = STAGED.lock() {
-        if on {
-            staged.push(p.to_path_buf());
-        } else {
-            staged.retain(|x| x != p);
+/// The mode a plain `File::create` gives `target`: an existing file's own permissions, else
+/// 0666 less the umask (applied by the kernel when the staged file is created).
+#[cfg(unix)]
+fn permissions_for(target: &Path) -> (Permissions, bool) {
+    use std::os::unix::fs::PermissionsExt;
+    match std::fs::metadata(target) {
+        Ok(m) if m.is_file() => (m.permissions(), true),
+        _ => (Permissions::from_mode(0o666), false),
+    }
+}
+
+/// Creates and registers a staged file beside `target` with the contents of `o`.
+fn stage(o: &Output) -> std::io::Result<TempPath> {
+    let target = Path::new(&o.path);
+    let dir = target
+        .parent()
+        .filter(|p| !p.as_os_str().is_empty())
+        .unwrap_or_else(|| Path::new("."));
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(".tether-opt-").suffix(".tmp");
+    #[cfg(unix)]
+    let (mode, existing) = permissions_for(target);
+    #[cfg(unix)]
+    builder.permissions(mode.clone());
+    let (mut file, path) = {
+        let mut list = staged();
+        let f = builder.tempfile_in(dir)?;
+        list.push(f.path().to_path_buf());
+        f.into_parts()
+    };
+    let mut written = file
+        .write_all(o.contents.as_bytes())
+        .and_then(|()| file.flush());
+    // An existing target keeps its mode exactly (the umask applied at creation is undone).
+    #[cfg(unix)]
+    if existing && written.is_ok() {
+        written = file.set_permissions(mode);
+    }
+    drop(file);
+    match written {
+        Ok(()) => Ok(path),
+        Err(e) => {
+            discard(path);
+            Err(e)
         }
     }
+}
+
+/// Removes a staged file and its registration.
+fn discard(tmp: TempPath) {
+    let mut list = staged();
+    list.retain(|x| x.as_path() != &*tmp);
+    let _ = tmp.close();
 }
 
 fn is_device(p: &Path) -> bool {
@@ -94,43 +158,20 @@ pub fn check_targets(flags: &[(&str, Option<&str>)]) -> Result<(), Exit> {
 /// a regular file. Stdout (`-`) is written last, so a failed file write never follows printed
 /// JSON.
 pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
-    let mut staged: Vec<(TempPath, &Output)> = Vec::new();
-    let unstage = |staged: Vec<(TempPath, &Output)>| {
-        for (tmp, _) in staged {
-            register(&tmp, false);
-            let _ = tmp.close();
+    let mut ready: Vec<(TempPath, &Output)> = Vec::new();
+    let unstage = |ready: Vec<(TempPath, &Output)>| {
+        for (tmp, _) in ready {
+            discard(tmp);
         }
     };
     for o in outputs.iter().filter(|o| o.path != "-") {
-        let target = Path::new(&o.path);
-        if is_device(target) {
+        if is_device(Path::new(&o.path)) {
             continue;
         }
-        let dir = target
-            .parent()
-            .filter(|p| !p.as_os_str().is_empty())
-            .unwrap_or_else(|| Path::new("."));
-        let staged_one = tempfile::Builder::new()
-            .prefix(".tether-opt-")
-            .suffix(".tmp")
-            .tempfile_in(dir)
-            .and_then(|mut f| {
-                register(f.path(), true);
-                let r = f.write_all(o.contents.as_bytes()).and_then(|()| f.flush());
-                let path = f.into_temp_path();
-                match r {
-                    Ok(()) => Ok(path),
-                    Err(e) => {
-                        register(&path, false);
-                        let _ = path.close();
-                        Err(e)
-                    }
-                }
-            });
-        match staged_one {
-            Ok(tmp) => staged.push((tmp, o)),
+        match stage(o) {
+            Ok(tmp) => ready.push((tmp, o)),
             Err(e) => {
-                unstage(staged);
+                unstage(ready);
                 return Err(Exit::failed(format!("{}: {e}", o.path)));
             }
         }
@@ -138,29 +179,38 @@ pub fn write_all(outputs: &[Output]) -> Result<(), Exit> {
     for o in outputs.iter().filter(|o| o.path != "-") {
         if is_device(Path::new(&o.path)) {
             if let Err(e) = std::fs::write(&o.path, o.contents.as_bytes()) {
-                unstage(staged);
+                unstage(ready);
                 return Err(Exit::failed(format!("{}: {e}", o.path)));
             }
         }
     }
-    let mut staged = staged.into_iter();
-    while let Some((tmp, o)) = staged.next() {
-        // Unregistered only once renamed: a signal before the rename still removes it (a
-        // removal after the rename finds nothing under the staged name).
-        let staged_name = tmp.to_path_buf();
-        let renamed = tmp.persist(&o.path);
-        register(&staged_name, false);
-        if let Err(e) = renamed {
-            let _ = e.path.close();
-            unstage(staged.collect());
-            return Err(Exit::failed(format!("{}: {}", o.path, e.error)));
-        }
-    }
+    rename_all(ready)?;
     for o in outputs.iter().filter(|o| o.path == "-") {
         let mut out = std::io::stdout().lock();
         out.write_all(o.contents.as_bytes())
             .and_then(|()| out.flush())
             .map_err(|e| Exit::failed(format!("stdout: {e}")))?;
+    }
+    Ok(())
+}
+
+/// Renames every staged file over its target, holding the staging lock throughout: a signal
+/// is acted on before the first rename (no file written) or after the last.
+fn rename_all(ready: Vec<(TempPath, &Output)>) -> Result<(), Exit> {
+    let mut list = staged();
+    let mut ready = ready.into_iter();
+    while let Some((tmp, o)) = ready.next() {
+        let staged_name = tmp.to_path_buf();
+        let renamed = tmp.persist(&o.path);
+        list.retain(|x| *x != staged_name);
+        if let Err(e) = renamed {
+            let _ = e.path.close();
+            for (rest, _) in ready {
+                list.retain(|x| x.as_path() != &*rest);
+                let _ = rest.close();
+            }
+            return Err(Exit::failed(format!("{}: {}", o.path, e.error)));
+        }
     }
     Ok(())
 }

@@ -41,15 +41,15 @@ pub fn run(
     }
     output::write_all(&outputs)?;
     let code = match front.status() {
-        tether_optim::Status::Optimal => 0,
-        tether_optim::Status::Infeasible => {
+        tether_api::Status::Optimal => 0,
+        tether_api::Status::Infeasible => {
             let s = front
                 .points
                 .iter()
-                .find(|s| s.status == tether_optim::Status::Infeasible);
+                .find(|s| s.status == tether_api::Status::Infeasible);
             status_exit(
                 &name,
-                tether_optim::Status::Infeasible,
+                tether_api::Status::Infeasible,
                 s.and_then(|s| s.message.as_deref()),
             )
         }

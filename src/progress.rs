@@ -1,4 +1,5 @@
-//! Progress on stderr: an indicatif bar as the libraries' [`tether_optim::Observer`].
+//! Progress on stderr: an indicatif bar as the libraries' [`tether_api::Observer`], which also
+//! tells a long computation that SIGINT/SIGTERM arrived.
 
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 
@@ -11,10 +12,10 @@ pub fn bar(template: &str) -> ProgressBar {
     bar
 }
 
-/// An indicatif bar as an observer: position/length and the last line.
+/// An indicatif bar as an observer: position/length, the last line and the signal flag.
 pub struct Bar(pub ProgressBar);
 
-impl tether_optim::Observer for Bar {
+impl tether_api::Observer for Bar {
     fn progress(&self, done: u64, total: u64) {
         self.0.set_length(total);
         self.0.set_position(done);
@@ -22,6 +23,10 @@ impl tether_optim::Observer for Bar {
 
     fn message(&self, text: &str) {
         self.0.set_message(text.to_string());
+    }
+
+    fn cancelled(&self) -> bool {
+        crate::output::cancelled()
     }
 }
 

@@ -143,7 +143,7 @@ pub fn run(files: &[String], out: Option<String>, format: Format) -> anyhow::Res
     let mut reports = Vec::new();
     for (name, doc) in &docs {
         let r =
-            tether_api::verify(name, doc, &tether_optim::Silent).map_err(|e| api_exit(name, e))?;
+            tether_api::verify(name, doc, &tether_api::Silent).map_err(|e| api_exit(name, e))?;
         reports.push(r);
     }
     let contents = match format {
