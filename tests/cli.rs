@@ -366,7 +366,7 @@ fn verify_exit_codes() {
     assert_eq!(o.status.code(), Some(1), "{}", stderr(&o));
     let e = stderr(&o);
     assert!(
-        e.contains("FAILED: tension") && e.contains("first fails at t = 4"),
+        e.contains("FAILED: tension") && e.contains("falls to T_min = 0 N at t = 4"),
         "{e}"
     );
     let v = json(&o);
@@ -530,6 +530,20 @@ fn min_thrust_threshold_verifies_and_150_n_fails_without_compression() {
     let runs = v["scenarios"].as_array().unwrap();
     assert_eq!(runs.len(), 8, "4 cases x 2 forms");
     assert!(runs.iter().all(|r| r["ok"] == true));
+    // An optimal threshold's message says first that it passes, then what fails just below.
+    let m = v["message"].as_str().unwrap();
+    let pass = format!(
+        "every scenario × form passes at {} N, the least thrust found",
+        tether_api::number(f)
+    );
+    assert!(m.starts_with(&pass), "{m}");
+    assert!(
+        m.contains(&format!(
+            "just below, at {} N, scenario",
+            tether_api::number(below)
+        )),
+        "{m}"
+    );
     assert!(std::fs::read_to_string(&svg)
         .unwrap()
         .contains("scenario d"));

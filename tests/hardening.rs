@@ -1046,6 +1046,338 @@ fn github_annotations_name_each_failing_requirement() {
 }
 
 // ---------------------------------------------------------------------------------------
+// Input is bounded before it is read.
+
+/// Runs the binary under a 1 GiB address-space limit (the shell's `ulimit -v`), so a command
+/// that reads an endless input before checking its size fails instead of passing slowly.
+fn run_limited(args: &[&str], stdin: Stdio) -> (Output, Duration) {
+    let start = Instant::now();
+    let child = Command::new("sh")
+        .arg("-c")
+        .arg(r#"ulimit -v 1048576 && exec "$0" "$@""#)
+        .arg(env!("CARGO_BIN_EXE_tether-opt"))
+        .args(args)
+        .current_dir(env!("CARGO_MANIFEST_DIR"))
+        .stdin(stdin)
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let o = wait(child, &format!("{args:?}"));
+    (o, start.elapsed())
+}
+
+#[test]
+fn an_endless_or_huge_input_is_refused_at_the_document_limit() {
+    let limit = format!("limit of {} bytes", limits::MAX_DOCUMENT_BYTES);
+    if Path::new("/dev/zero").exists() {
+        for args in [
+            vec!["simulate", "/dev/zero"],
+            vec!["verify", "/dev/zero"],
+            vec!["solve", "/dev/zero"],
+            vec!["dispersion", "merge", "/dev/zero"],
+        ] {
+            let (o, took) = run_limited(&args, Stdio::null());
+            assert_eq!(code(&o), Some(2), "{args:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains("/dev/zero"), "{args:?}: {}", stderr(&o));
+            assert!(stderr(&o).contains(&limit), "{args:?}: {}", stderr(&o));
+            assert!(o.stdout.is_empty(), "{args:?}");
+            assert!(took < QUICK * 2, "{args:?}: took {took:?}");
+        }
+        let zero = std::fs::File::open("/dev/zero").unwrap();
+        let (o, _) = run_limited(&["simulate", "-"], Stdio::from(zero));
+        assert_eq!(code(&o), Some(2), "stdin /dev/zero: {}", stderr(&o));
+        assert!(stderr(&o).contains(&format!("stdin: the input is larger than the {limit}")));
+    }
+    // A large piped document: one byte over the limit is refused, at the limit it is parsed.
+    let over = " ".repeat(limits::MAX_DOCUMENT_BYTES - 1) + "{}";
+    let o = run(&["simulate", "-"], &over);
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains(&limit), "{}", stderr(&o));
+    let at = " ".repeat(limits::MAX_DOCUMENT_BYTES - 2) + "{}";
+    let o = run(&["simulate", "-", "--out", "/dev/null"], &at);
+    assert_eq!(
+        code(&o),
+        Some(0),
+        "a document of exactly the limit: {}",
+        stderr(&o)
+    );
+}
+
+// ---------------------------------------------------------------------------------------
+// Signals are acted on at once and leave no staged file.
+
+/// Sends `signal` to `child` and waits: it must exit 130 within [`QUICK`].
+fn signalled(child: Child, signal: &str, what: &str) -> Output {
+    let sent_at = Instant::now();
+    let sent = Command::new("kill")
+        .args([signal, &child.id().to_string()])
+        .status()
+        .unwrap();
+    assert!(sent.success());
+    let o = wait(child, what);
+    let took = sent_at.elapsed();
+    assert_eq!(code(&o), Some(130), "{what} {signal}: {}", stderr(&o));
+    assert!(took < QUICK, "{what} {signal}: acted on after {took:?}");
+    o
+}
+
+#[test]
+fn a_signal_during_a_long_run_is_acted_on_at_once_and_leaves_no_file() {
+    let config = format!(
+        "{}/configs/dispersion-demo.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    // Dispersion with all three outputs, interrupted at several points of the run.
+    for (k, delay_ms) in [300_u64, 900, 1700, 2600].into_iter().enumerate() {
+        let signal = if k % 2 == 0 { "-INT" } else { "-TERM" };
+        let d = tmp();
+        let child = bin()
+            .current_dir(d.path())
+            .args(["dispersion", &config, "--samples", "100000"])
+            .args([
+                "--out",
+                "o.json",
+                "--samples-out",
+                "s.jsonl",
+                "--plot",
+                "p.svg",
+            ])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        signalled(child, signal, &format!("dispersion after {delay_ms} ms"));
+        assert!(entries(d.path()).is_empty(), "dispersion {signal}: no file");
+    }
+    // Pareto with a large front: SIGTERM at several points, eight trials.
+    for delay_ms in [200_u64, 400, 600, 800, 1000, 1200, 1400, 1600] {
+        let d = tmp();
+        let child = bin()
+            .current_dir(d.path())
+            .args(["pareto", "--points", "1000", "--out", "p.json"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(delay_ms));
+        signalled(child, "-TERM", &format!("pareto after {delay_ms} ms"));
+        assert!(entries(d.path()).is_empty(), "pareto: no file");
+    }
+}
+
+#[test]
+fn a_signal_while_a_dispersion_writes_removes_every_staged_file() {
+    // The summary and the samples are staged, then the figure blocks on a FIFO nobody reads.
+    for signal in ["-INT", "-TERM", "-INT"] {
+        let d = tmp();
+        let dir = d.path();
+        let made = Command::new("mkfifo").arg(dir.join("fifo")).status();
+        if !made.is_ok_and(|s| s.success()) {
+            return; // no mkfifo here: nothing to test with
+        }
+        let child = bin()
+            .current_dir(dir)
+            .arg("dispersion")
+            .arg(format!(
+                "{}/configs/dispersion-demo.json",
+                env!("CARGO_MANIFEST_DIR")
+            ))
+            .args([
+                "--samples",
+                "20",
+                "--out",
+                "o.json",
+                "--samples-out",
+                "s.jsonl",
+            ])
+            .args(["--plot", "fifo"])
+            .stdin(Stdio::null())
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        let staged = |d: &Path| {
+            entries(d)
+                .iter()
+                .filter(|e| e.starts_with(".tether-opt-"))
+                .count()
+        };
+        let start = Instant::now();
+        while staged(dir) < 2 {
+            assert!(start.elapsed() < TIMEOUT, "never staged both outputs");
+            std::thread::sleep(Duration::from_millis(20));
+        }
+        std::thread::sleep(Duration::from_millis(100));
+        signalled(child, signal, "dispersion writing");
+        assert_eq!(
+            entries(dir),
+            ["fifo"],
+            "{signal}: no output, no staged file"
+        );
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// Output files get the mode a plain `File::create` gives.
+
+/// Runs `simulate - --out r.json --csv t.csv` in `dir` under `umask`.
+fn simulate_under_umask(dir: &Path, umask: &str) {
+    let mut child = Command::new("sh")
+        .arg("-c")
+        .arg(format!(r#"umask {umask} && exec "$0" "$@""#))
+        .arg(env!("CARGO_BIN_EXE_tether-opt"))
+        .args(["simulate", "-", "--out", "r.json", "--csv", "t.csv"])
+        .current_dir(dir)
+        .stdin(Stdio::piped())
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    child.stdin.take().unwrap().write_all(b"{}").unwrap();
+    let o = wait(child, "simulate under a umask");
+    assert_eq!(code(&o), Some(0), "{}", stderr(&o));
+}
+
+#[cfg(unix)]
+#[test]
+fn output_files_get_the_mode_of_a_plain_create() {
+    use std::os::unix::fs::PermissionsExt;
+    let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+    for (umask, want) in [("022", 0o644), ("077", 0o600), ("002", 0o664)] {
+        let d = tmp();
+        simulate_under_umask(d.path(), umask);
+        for f in ["r.json", "t.csv"] {
+            let got = mode(&d.path().join(f));
+            assert_eq!(got, want, "umask {umask}, {f}: {got:o}");
+        }
+    }
+    // An existing file keeps its own mode, as File::create leaves it.
+    let d = tmp();
+    let existing = d.path().join("r.json");
+    std::fs::write(&existing, "old").unwrap();
+    std::fs::set_permissions(&existing, std::fs::Permissions::from_mode(0o640)).unwrap();
+    simulate_under_umask(d.path(), "077");
+    assert_eq!(mode(&existing), 0o640);
+    assert_ne!(std::fs::read_to_string(&existing).unwrap(), "old");
+    assert_eq!(mode(&d.path().join("t.csv")), 0o600);
+}
+
+// ---------------------------------------------------------------------------------------
+// One number formatter: no decimal of hundreds of digits in any message or report.
+
+/// The longest run of digits a shortest round-trip number in plain form can have
+/// (`0.0001` followed by 17 significant digits), in `text`.
+fn assert_no_long_decimal(what: &str, text: &str) {
+    let longest = text
+        .split(|c: char| !c.is_ascii_digit())
+        .map(str::len)
+        .max()
+        .unwrap_or(0);
+    assert!(
+        longest <= 21,
+        "{what}: a run of {longest} digits in «{}»",
+        &text[..text.len().min(400)]
+    );
+}
+
+#[test]
+fn numbers_in_messages_and_reports_use_the_one_formatter() {
+    // A truncation bound of -1e308 in a dispersion parameter.
+    let o = run(
+        &["dispersion", "-"],
+        r#"{"dispersion": {"samples": 4, "parameters": {"thrust_n":
+            {"normal": {"mean": 100, "std": 2, "min": 0, "max": -1e308}}}}}"#,
+    );
+    assert_eq!(code(&o), Some(2), "{}", stderr(&o));
+    assert!(stderr(&o).contains("-1e308"), "{}", stderr(&o));
+    assert_no_long_decimal("normal.max -1e308", &stderr(&o));
+
+    // A step of 1e-300 in the dispersion's integrator: refused, or each sample's error says
+    // 1e-300; never three hundred digits.
+    let d = tmp();
+    let (o, _) = run_in(
+        d.path(),
+        &["dispersion", "-", "--samples-out", "s.jsonl"],
+        r#"{"dispersion": {"samples": 2, "parameters": {"thrust_n": {"normal": {"mean": 100, "std": 2}}},
+            "integrator": {"method": "rk4", "step_s": 1e-300}}}"#,
+    );
+    assert!(matches!(code(&o), Some(0 | 2)), "{}", stderr(&o));
+    let samples = std::fs::read_to_string(d.path().join("s.jsonl")).unwrap_or_default();
+    let all = format!("{}{}{samples}", stderr(&o), stdout(&o));
+    assert!(all.contains("1e-300"), "{all}");
+    assert_no_long_decimal("integrator.step_s 1e-300", &all);
+
+    // An infeasible solve names its reel limit of 1e-300 as written.
+    let o = run(
+        &["solve", "-"],
+        r#"{"optimise": {"max_reel_speed_mps": 1e-300}}"#,
+    );
+    assert_eq!(code(&o), Some(3), "{}", stderr(&o));
+    assert!(stderr(&o).contains("1e-300 m/s"), "{}", stderr(&o));
+    assert_no_long_decimal("infeasible, reel limit 1e-300", &stderr(&o));
+    assert_no_long_decimal("infeasible, reel limit 1e-300", &stdout(&o));
+
+    // verify's text report of a solved law: its L(t_k) residual is a tiny number.
+    let d = tmp();
+    let law = d.path().join("law.json");
+    std::fs::write(&law, solved_result().to_string()).unwrap();
+    let o = run(&["verify", law.to_str().unwrap(), "--format", "text"], "");
+    assert_eq!(code(&o), Some(0), "{}", stderr(&o));
+    assert_no_long_decimal("verify --format text", &stdout(&o));
+    for format in ["junit", "github", "json"] {
+        let o = run(&["verify", law.to_str().unwrap(), "--format", format], "");
+        assert_no_long_decimal(format, &stdout(&o));
+    }
+}
+
+// ---------------------------------------------------------------------------------------
+// verify's messages say what each check compared.
+
+#[test]
+fn verify_messages_say_what_was_checked() {
+    let o = run(&["verify", "configs/table1.json", "--format", "text"], "");
+    assert_eq!(code(&o), Some(0), "{}", stderr(&o));
+    let text = stdout(&o);
+    let line = |needle: &str| {
+        text.lines()
+            .find(|l| l.contains(needle))
+            .unwrap_or_else(|| panic!("no «{needle}» line in {text}"))
+            .to_string()
+    };
+    // The collision check's value is a time: a pass says L stays positive until docking.
+    let collision = line("no collision");
+    assert!(
+        collision.contains("L(t) stays above 0 until docking at t_k = 50 s"),
+        "{collision}"
+    );
+    assert!(!collision.contains("limit 50"), "{collision}");
+    let tension = line("tension T(t) > 0 N");
+    assert!(tension.contains("the least tension is 48.73"), "{tension}");
+    assert!(tension.contains("above T_min = 0 N"), "{tension}");
+
+    // A failure says when the requirement first fails and how far it goes.
+    let o = run(
+        &["verify", "configs/fig3-a1-0.6.json", "--format", "text"],
+        "",
+    );
+    assert_eq!(code(&o), Some(1), "{}", stderr(&o));
+    let text = stdout(&o);
+    let failed = text
+        .lines()
+        .find(|l| l.contains("FAIL") && l.contains("tension"))
+        .unwrap_or_else(|| panic!("{text}"));
+    assert!(
+        failed.contains("falls to T_min = 0 N at t = 46.3"),
+        "{failed}"
+    );
+    assert!(failed.contains("its least value is -17.6"), "{failed}");
+}
+
+// ---------------------------------------------------------------------------------------
 // The fuzz target's seed corpus, run by the normal suite (the same code libFuzzer runs).
 
 #[path = "../fuzz/src/lib.rs"]

@@ -2,7 +2,7 @@
 //! run that could not complete, or a cancelled call.
 
 use tether_optim::OptimError;
-use tether_sim::{FieldPath, SimError};
+use tether_sim::{number, FieldPath, SimError};
 use thiserror::Error;
 
 /// Why a request produced no response. An infeasible or unconverged optimisation is *not* an
@@ -109,28 +109,6 @@ pub struct FieldIssue {
     pub path: FieldPath,
     /// What is wrong, in words, with the value given.
     pub message: String,
-}
-
-/// A number as a message shows it: plain decimals for 1e-4 <= |v| < 1e15 (and 0), exponent
-/// form outside (`1e-300`, not three hundred digits; `2.5e20`). Shortest round-trip digits
-/// either way, so the value shown is the value read.
-///
-/// ```
-/// use tether_api::number;
-/// assert_eq!(number(1e-300), "1e-300");
-/// assert_eq!(number(-2.5e20), "-2.5e20");
-/// assert_eq!(number(0.05), "0.05");
-/// assert_eq!(number(1720.0), "1720");
-/// assert_eq!(number(0.0), "0");
-/// assert_eq!(number(f64::NAN), "NaN");
-/// ```
-pub fn number(v: f64) -> String {
-    let a = v.abs();
-    if v == 0.0 || !v.is_finite() || (1e-4..1e15).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
 }
 
 /// A value written as text (an optimiser setting's `value`): reformatted by [`number`] when it

@@ -41,7 +41,7 @@ pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,
 };
-pub use error::{number, ApiError, FieldIssue, Result};
+pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;
@@ -49,14 +49,17 @@ pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{
     scenario_runs, solve, DesignSolve, RigidSolve, ScenarioRuns, SolveResponse, ThresholdSolve,
 };
+/// The number formatter of every message (shortest round-trip, exponent form for large and
+/// small magnitudes), shared with the libraries.
+pub use tether_sim::number;
 pub use verify::{verify, RigidReport, ScenarioReport, ScenarioViolation, VerifyReport};
 
 // What a caller of the operations needs from the libraries, so that a front end (or a crate
 // embedding tether-opt) depends on tether-api alone.
+/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
+pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// Progress, messages and cancellation for long operations ([`Silent`]: none; [`Tracker`]:
 /// counters a front end can poll from another thread).
 pub use tether_optim::{Observer, Silent, Tracker};
-/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
-pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};

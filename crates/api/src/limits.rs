@@ -4,7 +4,8 @@
 
 use tether_sim::{Model, SimSettings, SystemParams};
 
-use crate::error::{number, ApiError, Result};
+use crate::error::{ApiError, Result};
+use tether_sim::number;
 
 /// Largest request document (bytes). A config is a few kilobytes; the largest legitimate
 /// input, a result with its scenario outcomes, is well under 1 MiB.

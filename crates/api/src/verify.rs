@@ -6,7 +6,8 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_optim::{
-    first_violation, Check, ElasticProblem, Observer, Requirements, ScenarioOutcome, Status,
+    first_violation, Check, CheckKind, ElasticProblem, Observer, Requirements, ScenarioOutcome,
+    Status,
 };
 use tether_sim::{LawSpec, SystemParams, TensionForm};
 
@@ -14,6 +15,7 @@ use crate::config::{Document, Optimise, SolveResult};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error, relabel};
 use crate::solve::elastic_problem;
+use tether_sim::number;
 
 /// A rigid check: the requirements and the outcome of each.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
@@ -112,20 +114,7 @@ impl VerifyReport {
             Self::Rigid(r) => r
                 .checks
                 .iter()
-                .map(|c| {
-                    let msg = if c.ok {
-                        format!("holds: worst value {} at t = {} s (limit {})", c.value, c.time_s, c.limit)
-                    } else {
-                        format!(
-                            "first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
-                            c.first_failure_s.unwrap_or(c.time_s),
-                            c.value,
-                            c.time_s,
-                            c.limit
-                        )
-                    };
-                    (c.requirement.clone(), c.ok, msg)
-                })
+                .map(|c| (c.requirement.clone(), c.ok, check_words(c)))
                 .collect(),
             Self::Scenarios(s) => s
                 .scenarios
@@ -148,16 +137,10 @@ impl VerifyReport {
     /// The first failure in words, or `None` when all hold.
     pub fn failure(&self) -> Option<String> {
         match self {
-            Self::Rigid(r) => r.first_violation.as_ref().map(|c| {
-                format!(
-                    "{} — first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
-                    c.requirement,
-                    c.first_failure_s.unwrap_or(c.time_s),
-                    c.value,
-                    c.time_s,
-                    c.limit
-                )
-            }),
+            Self::Rigid(r) => r
+                .first_violation
+                .as_ref()
+                .map(|c| format!("{} — {}", c.requirement, check_words(c))),
             Self::Scenarios(s) => s.first_violation.as_ref().map(|v| {
                 format!(
                     "scenario {} under {}: {} (requirement {})",
@@ -168,6 +151,56 @@ impl VerifyReport {
                 )
             }),
         }
+    }
+}
+
+/// What a rigid check compared, in words, for a pass or a failure: the quantity with its unit,
+/// the limit it was held to and when (the collision check's value is the time L first
+/// reaches 0, or t_k when it never does before docking).
+fn check_words(c: &Check) -> String {
+    let n = number;
+    let (v, lim, at) = (n(c.value), n(c.limit), n(c.time_s));
+    let from = n(c.first_failure_s.unwrap_or(c.time_s));
+    match (c.kind, c.ok) {
+        (CheckKind::StartLength, true) => format!("L(0) = {v} m, equal to L0 = {lim} m"),
+        (CheckKind::StartLength, false) => format!("L(0) = {v} m, not L0 = {lim} m"),
+        (CheckKind::EndLength, true) => format!("L(t_k) = {v} m at t_k = {at} s"),
+        (CheckKind::EndLength, false) => format!("L(t_k) = {v} m at t_k = {at} s, not 0"),
+        (CheckKind::Tension, true) => {
+            format!("the least tension is {v} N at t = {at} s, above T_min = {lim} N")
+        }
+        (CheckKind::Tension, false) => format!(
+            "the tension falls to T_min = {lim} N at t = {from} s; its least value is {v} N at \
+             t = {at} s"
+        ),
+        (CheckKind::Collision, true) => {
+            format!("L(t) stays above 0 until docking at t_k = {lim} s")
+        }
+        (CheckKind::Collision, false) => {
+            format!("L(t) reaches 0 at t = {v} s, before docking at t_k = {lim} s")
+        }
+        (CheckKind::ReelIn, true) => {
+            format!("reels in throughout: the largest L̇ is {v} m/s, at t = {at} s")
+        }
+        (CheckKind::ReelIn, false) => {
+            format!("pays out from t = {from} s: L̇ reaches {v} m/s at t = {at} s (limit 0 m/s)")
+        }
+        (CheckKind::ReelSpeed, true) => {
+            format!("the largest |L̇| is {v} m/s at t = {at} s, within the limit {lim} m/s")
+        }
+        (CheckKind::ReelSpeed, false) => format!(
+            "|L̇| exceeds the limit {lim} m/s from t = {from} s; the largest is {v} m/s at \
+             t = {at} s"
+        ),
+        (CheckKind::ReelAccel, true) => {
+            format!("the largest |L̈| is {v} m/s² at t = {at} s, within the limit {lim} m/s²")
+        }
+        (CheckKind::ReelAccel, false) => format!(
+            "|L̈| exceeds the limit {lim} m/s² from t = {from} s; the largest is {v} m/s² at \
+             t = {at} s"
+        ),
+        (_, true) => format!("holds: value {v} at t = {at} s (limit {lim})"),
+        (_, false) => format!("first fails at t = {from} s; value {v} at t = {at} s (limit {lim})"),
     }
 }
 

@@ -105,7 +105,7 @@ impl Distribution {
                 if a >= b {
                     return Err(OptimError::invalid(
                         here,
-                        format!("[{a}, {b}]"),
+                        format!("[{}, {}]", tether_sim::number(*a), tether_sim::number(*b)),
                         "must be [a, b] with a < b",
                     ));
                 }
@@ -127,14 +127,18 @@ impl Distribution {
                         return Err(OptimError::invalid(
                             here.key("min"),
                             lo,
-                            format!("must be < max ({hi})"),
+                            format!("must be < max ({})", tether_sim::number(hi)),
                         ));
                     }
                 }
                 if n.truncated_mass() <= 0.0 {
                     return Err(OptimError::invalid(
                         here.key(if n.min.is_some() { "min" } else { "max" }),
-                        format!("[{}, {}]", n.lower(), n.upper()),
+                        format!(
+                            "[{}, {}]",
+                            tether_sim::number(n.lower()),
+                            tether_sim::number(n.upper())
+                        ),
                         "the truncation window must hold some probability \
                          (it lies too far in a tail of the normal)",
                     ));

@@ -59,7 +59,7 @@ pub use scenario::{
 pub use solution::{Optimal, Solution, Status};
 pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};
 pub use threshold::{min_thrust, NonMonotone, TestedThrust, Threshold};
-pub use verify::{verify, Check, Requirements, Verification};
+pub use verify::{verify, Check, CheckKind, Requirements, Verification};
 
 // Monte Carlo dispersion: distributions and random streams, statistics, the engine.
 pub mod dispersion;

@@ -209,16 +209,16 @@ fn describe_family(ctx: &Ctx) -> String {
         "{}, {} terms, T_min {} N",
         s.family.name(),
         s.terms,
-        s.min_tension_n
+        tether_sim::number(s.min_tension_n)
     );
     if s.reel_in_only {
         d.push_str(", reel-in only");
     }
     if let Some(v) = s.max_reel_speed_mps {
-        d.push_str(&format!(", |L̇| ≤ {v} m/s"));
+        d.push_str(&format!(", |L̇| ≤ {} m/s", tether_sim::number(v)));
     }
     if let Some(a) = s.max_reel_accel_mps2 {
-        d.push_str(&format!(", |L̈| ≤ {a} m/s²"));
+        d.push_str(&format!(", |L̈| ≤ {} m/s²", tether_sim::number(a)));
     }
     d
 }
@@ -256,8 +256,8 @@ fn infeasible(ctx: &Ctx, k: &mut Counters) -> Result<Solution> {
     let fam = describe_family(ctx);
     let any = bound::least_thrust_any_law(&ctx.p, s.min_tension_n);
     let what = match s.thrust_n {
-        ThrustSpec::Fixed(f) => format!("thrust {f} N"),
-        ThrustSpec::Range(_) => format!("thrust max {hi} N"),
+        ThrustSpec::Fixed(f) => format!("thrust {} N", tether_sim::number(f)),
+        ThrustSpec::Range(_) => format!("thrust max {} N", tether_sim::number(hi)),
     };
     let _ = lo;
     let (msg, least) = match least_thrust(ctx, aux_lo, k)? {

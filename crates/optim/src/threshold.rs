@@ -329,11 +329,17 @@ pub(crate) fn threshold_of(
     th.scenarios = above;
     th.scenarios_below = below;
     let what = describe_failure(&th.scenarios_below);
+    // An optimal threshold is a pass: say so first, then what fails just below it.
+    let found = format!(
+        "every scenario × form passes at {} N, the least thrust found; just below, at {} N, {what}",
+        tether_sim::number(hi),
+        tether_sim::number(lo)
+    );
     th.message = Some(if th.non_monotone.is_empty() {
-        format!("at {lo:.4} N {what}")
+        found
     } else {
         format!(
-            "at {lo:.4} N {what}; passing was not monotone on {} tested pair(s): see non_monotone",
+            "{found}; passing was not monotone on {} tested pair(s): see non_monotone",
             th.non_monotone.len()
         )
     });

@@ -5,21 +5,8 @@
 use crate::error::{OptimError, Result};
 use tether_sim::FieldPath;
 
-/// A number as written in JSON: `100`, `0.5`, `1e300` (never Rust's debug form).
-pub(crate) fn num(v: f64) -> String {
-    if v.is_nan() {
-        return "NaN".into();
-    }
-    if v.is_infinite() {
-        return if v > 0.0 { "Infinity" } else { "-Infinity" }.into();
-    }
-    let a = v.abs();
-    if a == 0.0 || (1e-4..1e16).contains(&a) {
-        format!("{v}")
-    } else {
-        format!("{v:e}")
-    }
-}
+/// A number as written in JSON: `100`, `0.5`, `1e300` (the workspace's one formatter).
+pub(crate) use tether_sim::number as num;
 
 /// `unit` with a leading space, or nothing.
 fn with_unit(unit: &str) -> String {

@@ -60,9 +60,36 @@ impl From<&crate::problem::OptimiseSettings> for Requirements {
     }
 }
 
+/// Which requirement a [`Check`] is, so a report can say in words what was compared (the
+/// collision check's `value` is a time, the others' a length, tension or rate).
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum CheckKind {
+    /// L(0) = L0.
+    StartLength,
+    /// L(t_k) = 0.
+    EndLength,
+    /// T(t) > T_min.
+    Tension,
+    /// L(t) > 0 before t_k.
+    Collision,
+    /// L̇(t) ≤ 0.
+    ReelIn,
+    /// |L̇(t)| ≤ v_max.
+    ReelSpeed,
+    /// |L̈(t)| ≤ a_max.
+    ReelAccel,
+    /// A check read back from JSON, whose kind is not stored.
+    #[default]
+    Unknown,
+}
+
 /// One requirement's outcome.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct Check {
+    /// Which requirement (not serialised: `requirement` says it in words).
+    #[serde(skip)]
+    pub kind: CheckKind,
     /// The requirement in words.
     pub requirement: String,
     /// Met?
@@ -163,6 +190,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     let l_start = eval_t(&ls, 1.0);
     let l_end = eval_t(&ls, -1.0);
     checks.push(Check {
+        kind: CheckKind::StartLength,
         requirement: "L(0) = L0 (eq. 4)".into(),
         ok: (l_start - l0).abs() <= tol,
         value: l_start,
@@ -171,6 +199,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
         first_failure_s: ((l_start - l0).abs() > tol).then_some(0.0),
     });
     checks.push(Check {
+        kind: CheckKind::EndLength,
         requirement: "L(t_k) = 0 (eq. 4)".into(),
         ok: l_end.abs() <= tol,
         value: l_end,
@@ -194,7 +223,11 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
         first_time_above(&deficit, w).map_or(at_min, |t| t.min(at_min))
     });
     checks.push(Check {
-        requirement: format!("tension T(t) > {} N (eq. 10, 17)", req.min_tension_n),
+        kind: CheckKind::Tension,
+        requirement: format!(
+            "tension T(t) > {} N (eq. 10, 17)",
+            tether_sim::number(req.min_tension_n)
+        ),
         ok: tmin_ok,
         value: lo.value,
         limit: req.min_tension_n,
@@ -224,6 +257,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     }
     let hit = first_hit.unwrap_or(tk);
     checks.push(Check {
+        kind: CheckKind::Collision,
         requirement: "no collision: L(t) > 0 for t < t_k (eq. 15)".into(),
         ok: first_hit.is_none(),
         value: hit,
@@ -256,6 +290,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             first_time_above(&neg_q, w).map_or(at_worst, |t| t.min(at_worst))
         });
         checks.push(Check {
+            kind: CheckKind::ReelIn,
             requirement: "reel-in only: L̇(t) ≤ 0".into(),
             ok,
             value: vm,
@@ -278,7 +313,8 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
         let mut excess = multiply(&[0.5, 0.0, -0.5], &multiply(&qs, &qs));
         excess[0] -= vmax * vmax;
         checks.push(Check {
-            requirement: format!("reel speed |L̇(t)| ≤ {vmax} m/s"),
+            kind: CheckKind::ReelSpeed,
+            requirement: format!("reel speed |L̇(t)| ≤ {} m/s", tether_sim::number(vmax)),
             ok: vm <= vmax,
             value: vm,
             limit: vmax,
@@ -307,7 +343,11 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                 .fold(time_of(worst.x, w), f64::min)
         });
         checks.push(Check {
-            requirement: format!("reel acceleration |L̈(t)| ≤ {amax} m/s²"),
+            kind: CheckKind::ReelAccel,
+            requirement: format!(
+                "reel acceleration |L̈(t)| ≤ {} m/s²",
+                tether_sim::number(amax)
+            ),
             ok: vm <= amax,
             value: vm,
             limit: amax,

@@ -734,7 +734,10 @@ impl<'a> Driver<'a> {
                     if hh < dopri.min_step {
                         return Err(SimError::IntegrationFailed {
                             time_s: t,
-                            reason: format!("step size fell below {:e} s", dopri.min_step),
+                            reason: format!(
+                                "step size fell below {} s",
+                                crate::number(dopri.min_step)
+                            ),
                         });
                     }
                 }

@@ -2,6 +2,7 @@
 
 use thiserror::Error;
 
+use crate::number::number;
 use crate::path::FieldPath;
 
 /// Errors from building or running a tether model. Each variant carries what a user needs to
@@ -11,7 +12,7 @@ use crate::path::FieldPath;
 #[derive(Debug, Clone, PartialEq, Error)]
 pub enum SimError {
     /// A numeric parameter is out of its allowed range or not finite.
-    #[error("{field}: {requirement}, got {value}")]
+    #[error("{field}: {requirement}, got {}", number(*value))]
     InvalidParameter {
         /// Dotted path of the parameter.
         field: FieldPath,
@@ -32,7 +33,7 @@ pub enum SimError {
         requirement: &'static str,
     },
     /// A length law does not meet a boundary condition of eq. (4).
-    #[error("{field}: boundary condition {condition} fails, residual {residual:e} {unit}")]
+    #[error("{field}: boundary condition {condition} fails, residual {} {unit}", number(*residual))]
     BoundaryCondition {
         /// Dotted path of the law's coefficients.
         field: FieldPath,
@@ -54,7 +55,7 @@ pub enum SimError {
         len: usize,
     },
     /// The integration could not continue (non-finite state or a step that became too small).
-    #[error("integration stopped at t = {time_s} s: {reason}")]
+    #[error("integration stopped at t = {} s: {reason}", number(*time_s))]
     IntegrationFailed {
         /// Time at which the run stopped.
         time_s: f64,

@@ -21,6 +21,7 @@ pub mod feedforward;
 pub mod initial;
 pub mod integrate;
 pub mod law;
+mod number;
 pub mod params;
 pub mod path;
 pub mod result;
@@ -36,6 +37,8 @@ pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
+/// The number formatter of every message (errors, reasons, reports) in the workspace.
+pub use number::number;
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
 pub use rigid::{Rigid, TensionExtrema};

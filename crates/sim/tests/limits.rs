@@ -168,6 +168,6 @@ fn boundary_condition_messages_give_the_residual_with_its_unit() {
     assert_eq!(
         e.to_string(),
         "coefficients: boundary condition sum of a_(2i+1) = 1 (eq. 7), i.e. L(0) = L0 fails, \
-         residual -1e0 m"
+         residual -1 m"
     );
 }

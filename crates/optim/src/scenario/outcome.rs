@@ -287,8 +287,10 @@ pub(super) fn outcome(
                         value: d.relative_speed_mps,
                         limit: lim,
                         message: format!(
-                            "docks at {:.3} s at {:.4} m/s, above the limit {lim} m/s",
-                            d.time_s, d.relative_speed_mps
+                            "docks at {:.3} s at {:.4} m/s, above the limit {} m/s",
+                            d.time_s,
+                            d.relative_speed_mps,
+                            tether_sim::number(lim)
                         ),
                     });
                 }
@@ -303,8 +305,10 @@ pub(super) fn outcome(
                 value: sm.peak_tension_n,
                 limit: lim,
                 message: format!(
-                    "tension {:.3} N at {:.3} s exceeds the limit {lim} N",
-                    sm.peak_tension_n, sm.peak_tension_time_s
+                    "tension {:.3} N at {:.3} s exceeds the limit {} N",
+                    sm.peak_tension_n,
+                    sm.peak_tension_time_s,
+                    tether_sim::number(lim)
                 ),
             });
         }
@@ -328,7 +332,8 @@ pub(super) fn outcome(
                 value: total,
                 limit: 0.0,
                 message: format!(
-                    "slack at {start:.3} s, after the settling time {t0} s ({total:.3} s slack in all)"
+                    "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in all)",
+                    tether_sim::number(t0)
                 ),
             });
         }
@@ -341,8 +346,10 @@ pub(super) fn outcome(
                 value: reel.max_speed_mps,
                 limit: lim,
                 message: format!(
-                    "commands |dL/dt| = {:.4} m/s at {:.3} s, above the limit {lim} m/s",
-                    reel.max_speed_mps, reel.max_speed_time_s
+                    "commands |dL/dt| = {:.4} m/s at {:.3} s, above the limit {} m/s",
+                    reel.max_speed_mps,
+                    reel.max_speed_time_s,
+                    tether_sim::number(lim)
                 ),
             });
         }
@@ -355,8 +362,10 @@ pub(super) fn outcome(
                 value: reel.max_accel_mps2,
                 limit: lim,
                 message: format!(
-                    "commands |d²L/dt²| = {:.4} m/s² at {:.3} s, above the limit {lim} m/s²",
-                    reel.max_accel_mps2, reel.max_accel_time_s
+                    "commands |d²L/dt²| = {:.4} m/s² at {:.3} s, above the limit {} m/s²",
+                    reel.max_accel_mps2,
+                    reel.max_accel_time_s,
+                    tether_sim::number(lim)
                 ),
             });
         }
