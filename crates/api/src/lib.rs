@@ -41,7 +41,7 @@ pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,
 };
-pub use error::{number, ApiError, FieldIssue, Result};
+pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;
@@ -49,6 +49,9 @@ pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{
     scenario_runs, solve, DesignSolve, RigidSolve, ScenarioRuns, SolveResponse, ThresholdSolve,
 };
+/// The number formatter of every message (shortest round-trip, exponent form for large and
+/// small magnitudes), shared with the libraries.
+pub use tether_sim::number;
 pub use verify::{verify, RigidReport, ScenarioReport, ScenarioViolation, VerifyReport};
 
 // What a caller of the operations needs from the libraries, so that a front end (or a crate
