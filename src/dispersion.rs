@@ -7,6 +7,7 @@ use std::str::FromStr;
 
 use tether_api::DispersionOptions;
 use tether_optim::{Shard, ShardResult};
+use tether_sim::{FieldPath, Segment};
 
 use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};
@@ -120,7 +121,8 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     ));
     let run = tether_api::dispersion_run(&cfg, &opts, &observer).map_err(|e| api_exit(&name, e))?;
     drop(observer);
-    let whole = shard.is_none_or(|s| s.count == 1);
+    // Any --shard, 0/1 included, writes a shard file for `dispersion merge`.
+    let whole = shard.is_none();
     let outputs = if whole {
         summary_outputs(&run, a.out, a.samples_out, a.plot)?
     } else {
@@ -166,7 +168,31 @@ pub fn merge(
         let shard: ShardResult = tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
         shards.push(shard);
     }
-    let run = tether_api::dispersion_merge(&shards).map_err(|e| api_exit("merge", e))?;
+    let run = tether_api::dispersion_merge(&shards).map_err(|e| merge_exit(files, e))?;
     output::write_all(&summary_outputs(&run, out, samples_out, plot)?)?;
     Ok(0)
+}
+
+/// A merge error about one shard (`shards[2].samples[0].values[0]`) named by its file:
+/// `shard 2 (FILE): samples[0].values[0]: …`.
+fn merge_exit(files: &[String], e: tether_api::ApiError) -> Exit {
+    let shard = e.path().and_then(|p| match p.segments() {
+        [Segment::Key(k), Segment::Index(i), rest @ ..] if k == "shards" => Some((*i, rest)),
+        _ => None,
+    });
+    match shard {
+        Some((i, rest)) if i < files.len() => {
+            let inner = rest.iter().fold(FieldPath::root(), |p, s| match s {
+                Segment::Key(k) => p.key(k),
+                Segment::Index(j) => p.index(*j),
+            });
+            let at = if inner.is_root() {
+                String::new()
+            } else {
+                format!("{inner}: ")
+            };
+            Exit::input(format!("shard {i} ({}): {at}{}", files[i], e.message()))
+        }
+        _ => api_exit("merge", e),
+    }
 }

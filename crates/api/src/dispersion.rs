@@ -4,12 +4,13 @@
 //! same document, bit for bit.
 
 use tether_optim::dispersion::{self, DispersionSettings, DispersionSummary, Shard, ShardResult};
-use tether_optim::Observer;
-use tether_sim::SimSettings;
+use tether_optim::{Observer, OptimError};
+use tether_sim::{InitialState, Param, SimSettings, SystemParams};
 
 use crate::config::Config;
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error};
+use crate::limits;
 
 /// What a dispersion call may override from the config's `dispersion` section (the CLI's
 /// `--samples` and `--seed`), and which shard it runs.
@@ -38,25 +39,34 @@ pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<Dis
         s.seed = seed;
     }
     let system = input::system(&cfg.system)?;
+    let initial = cfg.initial_or_default();
+    limits::check_initial(&initial).map_err(|e| e.within("initial_state"))?;
     let law = cfg.law_or_default();
     input::law_size(&law).map_err(|e| e.within("law"))?;
-    s.validate(&system, &cfg.initial_or_default())
-        .map_err(|e| relative(e.into()))?;
+    s.validate(&system, &initial).map_err(relative)?;
+    check_run_bounds(&s, &system, &initial)?;
     Ok(s)
 }
 
-/// Setting errors name paths inside the section; the nominal system's already name theirs.
-fn relative(e: ApiError) -> ApiError {
-    match e.path().map(ToString::to_string) {
-        Some(p)
-            if p.starts_with("system")
-                || p.starts_with("initial_state")
-                || p.starts_with("law") =>
-        {
-            e
-        }
-        Some(_) => e.within("dispersion"),
-        None => e,
+/// The bounds of `simulate` on every sample's run, at the worst a sample can draw: the step
+/// count at the longest t_k (`dispersion.integrator.step_s` / `max_step_s`) and the docking
+/// radius below the shortest L0 (`dispersion.requirements.docking_radius_m`, also checked by
+/// the library against drawn L0s).
+fn check_run_bounds(s: &DispersionSettings, system: &SystemParams, initial: &InitialState) -> Result<()> {
+    let (_, longest) = s.reachable(Param::Duration, system, initial);
+    let (shortest, _) = s.reachable(Param::InitialLength, system, initial);
+    let set = s.sample_settings(longest);
+    limits::check_steps(&set, longest).map_err(|e| e.within("dispersion.integrator"))?;
+    limits::check_docking(set.docking_radius_m, shortest)
+        .map_err(|e| e.within("dispersion.requirements"))
+}
+
+/// Setting errors name paths inside the section; errors of the nominal system, state and law
+/// (from tether-sim) already name theirs.
+fn relative(e: OptimError) -> ApiError {
+    match e {
+        OptimError::InvalidSetting { .. } => ApiError::from(e).within("dispersion"),
+        other => optimise_error(other, false),
     }
 }
 
@@ -78,7 +88,7 @@ pub fn dispersion_run(
         shard,
         observer,
     )
-    .map_err(|e| relative(optimise_error(e, false)))
+    .map_err(relative)
 }
 
 /// The summary of a whole run or of merged shards (failure probabilities with their
@@ -98,17 +108,14 @@ pub fn dispersion_merge(shards: &[ShardResult]) -> Result<ShardResult> {
 pub fn dispersion_replay(cfg: &Config, opts: &DispersionOptions, index: u64) -> Result<Config> {
     let s = dispersion_settings(cfg, opts)?;
     let (system, initial) = dispersion::replay(&cfg.system, &cfg.initial_or_default(), &s, index)
-        .map_err(|e| {
-        let e = ApiError::from(e);
-        if e.path().is_some_and(|p| *p == "index") {
-            ApiError::invalid("index", e.message())
-        } else {
-            relative(e)
-        }
-    })?;
+        .map_err(|e| match e.field() {
+            Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
+            _ => relative(e),
+        })?;
     let law = cfg.law_or_default();
-    // The run's own settings, with the default output step so the replay can be plotted.
-    let simulation: SimSettings = s.sim_settings(SimSettings::default().output_step_s);
+    // The sample's own settings (the default output step up to t_k = 1000 s), so the replay
+    // reproduces its record and can be plotted.
+    let simulation: SimSettings = s.sample_settings(system.duration_s);
     Ok(Config {
         system,
         law: Some(law),

@@ -1,8 +1,9 @@
 //! The bounds every request is checked against before any work starts: sizes that drive cost
 //! (coefficients, scenarios, points, trajectory samples, document bytes) and the physically
-//! meaningful range of each system parameter. `docs/limits.md` lists them all in one table.
+//! meaningful range of each parameter, which the registry (`tether_sim::Param`) declares.
+//! `docs/limits.md` lists them all in one table.
 
-use tether_sim::{Model, SimSettings, SystemParams};
+use tether_sim::{InitialState, Model, Param, Section, SimSettings, SystemParams};
 
 use crate::error::{number, ApiError, Result};
 
@@ -38,65 +39,29 @@ pub const MAX_LP_SIZE: usize = 120_000;
 /// `system.thrust_n` (a wider bracket makes the threshold's bisection rounds overflow).
 pub const MAX_THRUST_N: f64 = 1e7;
 
-/// Physically meaningful ranges of the system's parameters: (field, least, largest, why).
-/// Outside them the models' numbers overflow or the run takes unbounded time.
-pub const SYSTEM_RANGES: [(&str, f64, f64, &str); 7] = [
-    (
-        "tug_mass_kg",
-        1e-3,
-        1e7,
-        "from a gram to ten thousand tonnes",
-    ),
-    (
-        "debris_mass_kg",
-        1e-3,
-        1e7,
-        "from a gram to ten thousand tonnes",
-    ),
-    ("thrust_n", -1e7, 1e7, "|F| up to ten meganewtons"),
-    (
-        "initial_length_m",
-        1e-3,
-        1e6,
-        "from a millimetre to a thousand kilometres",
-    ),
-    ("duration_s", 1e-3, 1e6, "up to about eleven days"),
-    (
-        "tether.stiffness_n",
-        0.0,
-        1e10,
-        "EA up to 1e10 N (a steel cable of 0.05 m²)",
-    ),
-    ("tether.damping_ns", 0.0, 1e10, "C up to 1e10 N·s"),
-];
-
-fn value_of(p: &SystemParams, field: &str) -> f64 {
-    match field {
-        "tug_mass_kg" => p.tug_mass_kg,
-        "debris_mass_kg" => p.debris_mass_kg,
-        "thrust_n" => p.thrust_n,
-        "initial_length_m" => p.initial_length_m,
-        "duration_s" => p.duration_s,
-        "tether.stiffness_n" => p.tether.stiffness_n,
-        _ => p.tether.damping_ns,
-    }
-}
-
-/// Validates a system: the library's own checks (finite, positive), then [`SYSTEM_RANGES`].
-/// Paths are relative to the system (`tether.stiffness_n`).
+/// Validates a system: the library's own checks (finite, positive), then the physical range
+/// of each of its registry parameters ([`tether_sim::Param::range`], listed in
+/// docs/limits.md). Paths are relative to the system (`tether.stiffness_n`).
 pub fn check_system(p: &SystemParams) -> Result<()> {
     p.validate()?;
-    for (field, lo, hi, why) in SYSTEM_RANGES {
-        let v = value_of(p, field);
-        if !(lo..=hi).contains(&v) {
+    let init = InitialState::at_rest(p.initial_length_m);
+    check_ranges(Section::System, p, &init)
+}
+
+/// Validates an initial state's values against their registry ranges (paths relative to the
+/// state, `tug_velocity_mps`); the state's own checks are [`InitialState::validate`].
+pub fn check_initial(initial: &InitialState) -> Result<()> {
+    check_ranges(Section::InitialState, &SystemParams::table1(), initial)
+}
+
+fn check_ranges(section: Section, p: &SystemParams, init: &InitialState) -> Result<()> {
+    for param in Param::of(section) {
+        let v = param.get(p, init);
+        let range = param.range();
+        if !range.contains(v) {
             return Err(ApiError::invalid(
-                field,
-                format!(
-                    "must be in [{}, {}] ({why}), got {}",
-                    number(lo),
-                    number(hi),
-                    number(v)
-                ),
+                param.path(),
+                format!("{}, got {}", range.requirement(), number(v)),
             ));
         }
     }

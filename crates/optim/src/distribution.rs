@@ -192,6 +192,18 @@ impl Distribution {
         }
     }
 
+    /// The least and largest value a sample can actually draw: the inverse CDF at the extreme
+    /// uniform numbers a [`SampleStream`] gives ([`U_MIN`], [`U_MAX`]); the inverse CDF is
+    /// monotone, so every draw lies between them. For `uniform` and `values` this is the
+    /// support; for an untruncated normal about mean ± 8.2 σ; for a lognormal
+    /// median · e^(±8.2 σ). Assumes a validated distribution.
+    pub fn reachable(&self) -> (f64, f64) {
+        match self {
+            Self::Uniform(_) | Self::Values(_) => self.support(),
+            Self::Normal(_) | Self::Lognormal(_) => (self.quantile(U_MIN), self.quantile(U_MAX)),
+        }
+    }
+
     /// The draw for the uniform number `u` in (0, 1): the inverse CDF at `u` (for `values`, the
     /// entry ⌊u·n⌋). Assumes a validated distribution.
     pub fn quantile(&self, u: f64) -> f64 {
@@ -321,6 +333,12 @@ fn truncated_standard_normal(u: f64, lo: f64, hi: f64) -> f64 {
     normal_quantile(plo + u * (phi - plo)).clamp(lo, hi)
 }
 
+/// The least uniform number a [`SampleStream`] gives, ½ · 2⁻⁵³.
+pub const U_MIN: f64 = 0.5 / (1u64 << 53) as f64;
+
+/// The largest uniform number a [`SampleStream`] gives, 1 − 2⁻⁵³ (the largest double below 1).
+pub const U_MAX: f64 = 1.0 - f64::EPSILON / 2.0;
+
 /// The random stream of one sample: ChaCha8 keyed by `seed` (via `seed_from_u64`) on stream
 /// `index`, so the numbers of sample i depend on (seed, i) alone — not on the thread that draws
 /// them, nor on the other samples of its shard.
@@ -336,8 +354,9 @@ impl SampleStream {
     }
 
     /// The next uniform number in the open interval (0, 1): (k + ½)·2⁻⁵³ for the top 53 bits k
-    /// of the next 64-bit output (never 0 or 1, so every inverse CDF is finite).
+    /// of the next 64-bit output, at most [`U_MAX`] (k + ½ rounds to 2⁵³ for the top k): never
+    /// 0 or 1, so every inverse CDF is finite.
     pub fn uniform(&mut self) -> f64 {
-        ((self.0.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)
+        (((self.0.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)).min(U_MAX)
     }
 }

@@ -66,7 +66,8 @@ pub mod dispersion;
 pub mod distribution;
 pub mod stats;
 pub use dispersion::{
-    merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
+    check_record, merge, merge_shards, replay, run_dispersion, scatter, summarize,
+    DispersionSettings,
     DispersionSummary, Shard, ShardResult,
 };
 

@@ -435,8 +435,13 @@ fn invalid_distributions_are_named() {
         e.starts_with("parameters.thrust_n.normal.min: must be < max"),
         "{e}"
     );
-    let e = error_of(r#"{"parameters": {"thrust": {"uniform": [90, 110]}}}"#);
-    assert!(e.starts_with("parameters.thrust: "), "{e}");
+    // An unknown name is refused when parsing, with the list of names.
+    let e = serde_json::from_str::<DispersionSettings>(
+        r#"{"parameters": {"thrust": {"uniform": [90, 110]}}}"#,
+    )
+    .unwrap_err()
+    .to_string();
+    assert!(e.contains("unknown parameter `thrust`"), "{e}");
     assert!(
         e.contains("tug_mass_kg") && e.contains("debris_velocity_mps"),
         "{e}"

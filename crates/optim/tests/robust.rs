@@ -12,7 +12,7 @@ use tether_optim::{evaluate, ElasticObjective, ElasticSettings};
 use tether_optim::{
     min_thrust, robust_min_thrust, solve, ElasticProblem, Objective, Problem, Silent, Status,
 };
-use tether_sim::{InitialState, LawSpec, Rigid, SeriesLaw, SystemParams};
+use tether_sim::{InitialState, LawSpec, Param, Rigid, SeriesLaw, SystemParams};
 
 /// Table 1's problem with the debris mass ±20 % and the tug mass ±10 %: the certified box
 /// bounds hold at every point of a 21 × 21 grid of masses (exact extrema from the roots of
@@ -164,11 +164,11 @@ fn dispersed() -> Uncertainty {
         ..Uncertainty::default()
     };
     u.parameters
-        .push("debris_mass_kg", Distribution::Uniform([1500.0, 2000.0]));
+        .push(Param::DebrisMass, Distribution::Uniform([1500.0, 2000.0]));
     u.parameters
-        .push("tug_position_m", Distribution::Uniform([20.0, 26.0]));
+        .push(Param::TugPosition, Distribution::Uniform([20.0, 26.0]));
     u.parameters.push(
-        "stiffness_n",
+        Param::Stiffness,
         Distribution::Lognormal(Lognormal {
             median: 6000.0,
             sigma: 0.2,
@@ -283,21 +283,21 @@ fn invalid_uncertainty_names_the_path() {
     fails(
         &|u| {
             u.parameters
-                .push("thrust_n", Distribution::Uniform([90.0, 110.0]))
+                .push(Param::Thrust, Distribution::Uniform([90.0, 110.0]))
         },
         "parameters.thrust_n: is the decision variable",
     );
     fails(
         &|u| {
             u.parameters
-                .push("duration_s", Distribution::Uniform([45.0, 55.0]))
+                .push(Param::Duration, Distribution::Uniform([45.0, 55.0]))
         },
         "parameters.duration_s: cannot vary",
     );
     fails(
         &|u| {
             u.parameters.push(
-                "tug_mass_kg",
+                Param::TugMass,
                 Distribution::Normal(Normal {
                     mean: 756.0,
                     std: 50.0,

@@ -23,6 +23,7 @@ pub mod integrate;
 pub mod law;
 pub mod params;
 pub mod path;
+pub mod registry;
 pub mod result;
 pub mod rigid;
 pub mod series;
@@ -38,6 +39,7 @@ pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEva
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
+pub use registry::{Param, Range, Section};
 pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
     simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SampleKind, SimResult,

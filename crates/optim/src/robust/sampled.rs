@@ -3,7 +3,7 @@
 //! and [`robust_design`], and what their results guarantee ([`Guarantee`]) and observed
 //! ([`PosterioriCheck`]). See `docs/robust.md`, "Viscoelastic tether: the scenario approach".
 
-use crate::dispersion::{draw, DispersionSettings, Field, Parameters};
+use crate::dispersion::{draw, DispersionSettings, Parameters};
 use crate::stats::{
     campi_garatti_bound, clopper_pearson, clopper_pearson_upper, scenario_min_samples,
     scenario_sample_size, Interval,
@@ -13,7 +13,7 @@ use crate::{
     OptimError, Result, Scenario, Silent, Status,
 };
 use serde::{Deserialize, Serialize};
-use tether_sim::{FieldPath, InitialState, LawSpec, SystemParams};
+use tether_sim::{FieldPath, InitialState, LawSpec, Param, SystemParams};
 
 /// Most scenarios a robust solve may draw (N): 1375 for ε = 0.01, β = 10⁻⁶, d = 1; 10⁵ allows
 /// ε down to about 10⁻⁴ at that β.
@@ -79,7 +79,7 @@ impl Uncertainty {
     /// use tether_optim::robust::Uncertainty;
     /// use tether_optim::distribution::Distribution;
     /// let mut u = Uncertainty::default();
-    /// u.parameters.push("thrust_n", Distribution::Uniform([90.0, 110.0]));
+    /// u.parameters.push(tether_sim::Param::Thrust, Distribution::Uniform([90.0, 110.0]));
     /// let e = u.validate(&tether_sim::SystemParams::table1(),
     ///                    &tether_sim::InitialState::at_rest(20.0)).unwrap_err();
     /// assert!(e.to_string().starts_with("parameters.thrust_n: is the decision variable"), "{e}");
@@ -117,13 +117,13 @@ impl Uncertainty {
                 "must be in (0, 1)",
             ));
         }
-        for (name, _) in &self.parameters.0 {
-            let why = match Field::from_name(name) {
-                Some(Field::Thrust) => Some(
+        for (param, _) in &self.parameters.0 {
+            let why = match param {
+                Param::Thrust => Some(
                     "is the decision variable of a robust design (the thrust is found, not \
                      drawn); remove it",
                 ),
-                Some(Field::InitialLength) | Some(Field::Duration) => Some(
+                Param::InitialLength | Param::Duration => Some(
                     "cannot vary between capture scenarios (L0 and t_k define the law); \
                      remove it",
                 ),
@@ -131,8 +131,8 @@ impl Uncertainty {
             };
             if let Some(why) = why {
                 return Err(OptimError::invalid(
-                    FieldPath::from("parameters").key(name),
-                    format!("{name:?}"),
+                    FieldPath::from("parameters").key(param.name()),
+                    format!("{:?}", param.name()),
                     why,
                 ));
             }
@@ -198,18 +198,8 @@ impl Uncertainty {
                     tug_mass_kg: None,
                     debris_mass_kg: None,
                 };
-                for ((name, _), v) in self.parameters.0.iter().zip(draw(&ds, i)) {
-                    match Field::from_name(name) {
-                        Some(Field::TugMass) => sc.tug_mass_kg = Some(v),
-                        Some(Field::DebrisMass) => sc.debris_mass_kg = Some(v),
-                        Some(Field::Stiffness) => sc.stiffness_n = Some(v),
-                        Some(Field::Damping) => sc.damping_ns = Some(v),
-                        Some(Field::TugPosition) => sc.tug_position_m = v,
-                        Some(Field::DebrisPosition) => sc.debris_position_m = v,
-                        Some(Field::TugVelocity) => sc.tug_velocity_mps = v,
-                        Some(Field::DebrisVelocity) => sc.debris_velocity_mps = v,
-                        _ => {}
-                    }
+                for ((param, _), v) in self.parameters.0.iter().zip(draw(&ds, i)) {
+                    sc.set(*param, v);
                 }
                 sc
             })

@@ -7,8 +7,8 @@ use crate::validate::{at_least, count_in, finite, non_negative, num, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::FieldPath;
 use tether_sim::{
-    InitialState, Integrator, LawSpec, Model, SimError, SimSettings, StopAt, SystemParams,
-    TensionForm,
+    InitialState, Integrator, LawSpec, Model, Param, Section, SimError, SimSettings, StopAt,
+    SystemParams, TensionForm,
 };
 
 use super::outcome::ScenarioOutcome;
@@ -87,19 +87,52 @@ impl Scenario {
 
     /// The system with this scenario's overrides applied.
     pub fn system(&self, base: &SystemParams) -> SystemParams {
-        SystemParams {
-            tug_mass_kg: self.tug_mass_kg.unwrap_or(base.tug_mass_kg),
-            debris_mass_kg: self.debris_mass_kg.unwrap_or(base.debris_mass_kg),
-            tether: tether_sim::Tether {
-                stiffness_n: self.stiffness_n.unwrap_or(base.tether.stiffness_n),
-                damping_ns: self.damping_ns.unwrap_or(base.tether.damping_ns),
-                ..base.tether
-            },
-            ..*base
+        let (mut sys, mut init) = (*base, self.initial_state());
+        for (param, v) in self.overrides() {
+            if let Some(v) = v {
+                param.set(&mut sys, &mut init, v);
+            }
         }
+        sys
+    }
+
+    /// The system fields a scenario may override, with this scenario's values.
+    pub fn overrides(&self) -> [(Param, Option<f64>); 4] {
+        [
+            (Param::Stiffness, self.stiffness_n),
+            (Param::Damping, self.damping_ns),
+            (Param::TugMass, self.tug_mass_kg),
+            (Param::DebrisMass, self.debris_mass_kg),
+        ]
+    }
+
+    /// Sets a drawn parameter: a field of the capture state, or a system field as this
+    /// scenario's override. Returns whether the scenario can carry it (the thrust, L0 and t_k
+    /// cannot).
+    pub fn set(&mut self, param: Param, v: f64) -> bool {
+        let slot = match param {
+            Param::Stiffness => &mut self.stiffness_n,
+            Param::Damping => &mut self.damping_ns,
+            Param::TugMass => &mut self.tug_mass_kg,
+            Param::DebrisMass => &mut self.debris_mass_kg,
+            _ if param.section() == Section::InitialState => {
+                let mut init = self.initial_state();
+                param.set(&mut SystemParams::table1(), &mut init, v);
+                self.tug_position_m = init.tug_position_m;
+                self.debris_position_m = init.debris_position_m;
+                self.tug_velocity_mps = init.tug_velocity_mps;
+                self.debris_velocity_mps = init.debris_velocity_mps;
+                return true;
+            }
+            _ => return false,
+        };
+        *slot = Some(v);
+        true
     }
 
     /// Checks the fields; errors name them relative to the scenario (`tug_position_m`).
+    /// Every value must also lie in its registry range ([`Param::range`]), as the system's
+    /// and a dispersion's draws do.
     pub fn validate(&self) -> Result<()> {
         if self.name.trim().is_empty() {
             return Err(OptimError::invalid(
@@ -108,13 +141,10 @@ impl Scenario {
                 "must not be empty",
             ));
         }
-        for (key, v) in [
-            ("tug_position_m", self.tug_position_m),
-            ("debris_position_m", self.debris_position_m),
-            ("tug_velocity_mps", self.tug_velocity_mps),
-            ("debris_velocity_mps", self.debris_velocity_mps),
-        ] {
-            finite(key, v, if key.ends_with("_m") { "m" } else { "m/s" })?;
+        let init = self.initial_state();
+        for param in Param::of(Section::InitialState) {
+            let v = param.get(&SystemParams::table1(), &init);
+            finite(param.name(), v, param.unit())?;
         }
         if self.tug_position_m <= self.debris_position_m {
             return Err(OptimError::invalid(
@@ -126,20 +156,27 @@ impl Scenario {
                 ),
             ));
         }
-        for (key, v, unit) in [
-            ("stiffness_n", self.stiffness_n, "N"),
-            ("damping_ns", self.damping_ns, "N·s"),
-        ] {
+        for (param, v) in self.overrides() {
             if let Some(v) = v {
-                non_negative(key, v, unit)?;
+                match param {
+                    Param::TugMass | Param::DebrisMass => positive(param.name(), v, param.unit())?,
+                    _ => non_negative(param.name(), v, param.unit())?,
+                }
             }
         }
-        for (key, v) in [
-            ("tug_mass_kg", self.tug_mass_kg),
-            ("debris_mass_kg", self.debris_mass_kg),
-        ] {
-            if let Some(v) = v {
-                positive(key, v, "kg")?;
+        let values = Param::of(Section::InitialState)
+            .map(|p| (p, Some(p.get(&SystemParams::table1(), &init))))
+            .chain(self.overrides());
+        for (param, v) in values {
+            match v {
+                Some(v) if !param.range().contains(v) => {
+                    return Err(OptimError::invalid(
+                        param.name(),
+                        num(v),
+                        param.range().requirement(),
+                    ))
+                }
+                _ => {}
             }
         }
         Ok(())
@@ -151,12 +188,10 @@ impl Scenario {
     /// `system.…`, law fields `law.…`.
     pub(super) fn sim_error(&self, i: usize, e: SimError) -> OptimError {
         let here = FieldPath::root().key("settings").key("scenarios").index(i);
-        let overridden = |key: &str| match key {
-            "stiffness_n" => self.stiffness_n.is_some(),
-            "damping_ns" => self.damping_ns.is_some(),
-            "tug_mass_kg" => self.tug_mass_kg.is_some(),
-            "debris_mass_kg" => self.debris_mass_kg.is_some(),
-            _ => false,
+        let overridden = |key: &str| {
+            self.overrides()
+                .iter()
+                .any(|(p, v)| v.is_some() && p.name() == key)
         };
         let rename = |field: &FieldPath| -> Option<FieldPath> {
             let segs = field.segments();

@@ -1,0 +1,476 @@
+//! The `dispersion` section of a config and its validation against the parameter registry.
+
+use crate::distribution::Distribution;
+use crate::error::{OptimError, Result};
+use crate::validate::num;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use tether_sim::settings::MIN_STEP_S;
+use tether_sim::{FieldPath, InitialState, Integrator, Model, Param, SimSettings, StopAt, SystemParams, TensionForm};
+
+/// Most samples one dispersion may have. A result keeps one record per sample — 128 bytes
+/// plus 8 bytes per parameter on the heap, about 180 bytes with four parameters — and its JSON
+/// file about 200 bytes a sample, so 10⁷ samples are about 1.8 GB in memory and 2 GB on disk,
+/// twice that in memory while a merge holds the shards and their union: the most one machine
+/// (24 GiB here) should be asked to merge. At 10⁷ samples a Clopper–Pearson interval already
+/// resolves failure probabilities of 10⁻⁶, the scale of a mission's collision budget.
+pub const MAX_SAMPLES: u64 = 10_000_000;
+
+/// Most trajectory samples one dispersion sample holds while it runs (a sample keeps only
+/// scalars, but the simulator records its trajectory): about 1 MB a sample in flight. Up to
+/// t_k = 1000 s the output interval stays the default 0.1 s.
+pub const MAX_SAMPLE_OUTPUTS: f64 = 1e4;
+
+/// The uncertain parameters: registry parameter → distribution, in the order written. The
+/// order is kept (not a sorted map) because it is the order in which each sample draws its
+/// numbers and the order of every per-parameter list in the results. JSON: an object
+/// `{"debris_mass_kg": {"uniform": [1500, 2000]}, …}` whose keys are [`Param`] names (an
+/// unknown name is refused when parsing, with the list of names); a repeated key is an error.
+/// Default: empty (every sample is the nominal system).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Parameters(pub Vec<(Param, Distribution)>);
+
+impl Parameters {
+    /// Appends `param` with its distribution.
+    pub fn push(&mut self, param: Param, dist: Distribution) {
+        self.0.push((param, dist));
+    }
+
+    /// The names, in order.
+    pub fn names(&self) -> Vec<String> {
+        self.0.iter().map(|(p, _)| p.name().to_string()).collect()
+    }
+
+    /// How many parameters.
+    pub fn len(&self) -> usize {
+        self.0.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.0.is_empty()
+    }
+
+    /// The distribution of `param`, if it is dispersed.
+    pub fn get(&self, param: Param) -> Option<&Distribution> {
+        self.0.iter().find(|(p, _)| *p == param).map(|(_, d)| d)
+    }
+}
+
+impl Serialize for Parameters {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = ser.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for Parameters {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = Parameters;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object from parameter names to distributions")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<Parameters, A::Error> {
+                let mut out: Vec<(Param, Distribution)> = Vec::new();
+                while let Some(k) = map.next_key::<Param>()? {
+                    if out.iter().any(|(n, _)| *n == k) {
+                        return Err(serde::de::Error::custom(format!(
+                            "parameter `{k}` is given twice"
+                        )));
+                    }
+                    let v = map.next_value::<Distribution>()?;
+                    out.push((k, v));
+                }
+                Ok(Parameters(out))
+            }
+        }
+        de.deserialize_map(Visit)
+    }
+}
+
+impl schemars::JsonSchema for Parameters {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "DispersionParameters".into()
+    }
+    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let mut schema =
+            <std::collections::BTreeMap<String, Distribution>>::json_schema(generator);
+        schema.insert(
+            "propertyNames".into(),
+            generator.subschema_for::<Param>().into(),
+        );
+        schema
+    }
+}
+
+/// The integrator of every sample (defaults as [`SimSettings`]').
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct DispersionIntegrator {
+    /// `dopri5` (default) or `rk4`.
+    pub method: Integrator,
+    /// Relative tolerance of Dormand–Prince, default 1e-9.
+    pub rtol: f64,
+    /// Absolute tolerance of Dormand–Prince, default 1e-12.
+    pub atol: f64,
+    /// Fixed RK4 step (s), default 1e-3.
+    pub step_s: f64,
+    /// Largest Dormand–Prince step (s); default `null`: t_k/100.
+    pub max_step_s: Option<f64>,
+}
+
+impl Default for DispersionIntegrator {
+    fn default() -> Self {
+        let d = SimSettings::default();
+        Self {
+            method: d.integrator,
+            rtol: d.rtol,
+            atol: d.atol,
+            step_s: d.step_s,
+            max_step_s: d.max_step_s,
+        }
+    }
+}
+
+/// What a sample must meet. A sample fails if it collides, does not dock within the
+/// manoeuvre, docks faster than the limit, exceeds the tension limit, or cannot be simulated.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct DispersionRequirements {
+    /// Docking radius (m), default 0.05: the bodies dock when their separation and the
+    /// commanded length are both within it. Must exceed the 1 mm length floor.
+    pub docking_radius_m: f64,
+    /// Largest relative speed at docking (m/s), default 0.1; `null`: no limit.
+    pub max_docking_speed_mps: Option<f64>,
+    /// Largest tension over the run (N); default `null`: no limit.
+    pub max_peak_tension_n: Option<f64>,
+}
+
+impl Default for DispersionRequirements {
+    fn default() -> Self {
+        Self {
+            docking_radius_m: 0.05,
+            max_docking_speed_mps: Some(0.1),
+            max_peak_tension_n: None,
+        }
+    }
+}
+
+/// The `dispersion` section of a config: how many samples, the seed, the model and the
+/// uncertain parameters, and what each sample must meet.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(default, deny_unknown_fields)]
+pub struct DispersionSettings {
+    /// Number of samples, default 1000, at most [`MAX_SAMPLES`] (10⁷).
+    pub samples: u64,
+    /// Seed of every sample's random stream, default 1.
+    pub seed: u64,
+    /// `viscoelastic` (default) or `rigid`.
+    pub model: Model,
+    /// Tension form of every sample: `paper` (default) or `no_compression` (the system's
+    /// `tether.tension` is replaced by it).
+    pub tension: TensionForm,
+    /// The integrator, default Dormand–Prince at rtol 1e-9.
+    pub integrator: DispersionIntegrator,
+    /// The uncertain parameters, default none.
+    pub parameters: Parameters,
+    /// The requirements, defaults as [`DispersionRequirements`].
+    pub requirements: DispersionRequirements,
+    /// How many worst samples the summary lists, default 10.
+    pub worst: usize,
+}
+
+impl Default for DispersionSettings {
+    fn default() -> Self {
+        Self {
+            samples: 1000,
+            seed: 1,
+            model: Model::Viscoelastic,
+            tension: TensionForm::Paper,
+            integrator: DispersionIntegrator::default(),
+            parameters: Parameters::default(),
+            requirements: DispersionRequirements::default(),
+            worst: 10,
+        }
+    }
+}
+
+fn positive_setting(field: &str, v: f64) -> Result<()> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(OptimError::invalid(field, v, "must be finite and > 0"))
+    }
+}
+
+impl DispersionSettings {
+    /// Checks the settings against the nominal system and initial state. Setting errors
+    /// ([`OptimError::InvalidSetting`]) name the path inside the section
+    /// (`parameters.thrust_n.normal.std`, `samples`, …); errors of the nominal system or state
+    /// ([`OptimError::Sim`]) carry full config paths (`system.…`, `initial_state.…`), as
+    /// `LengthLaw::build`'s do.
+    ///
+    /// Besides each distribution's own numbers, every value a distribution can draw must be
+    /// valid for its field: masses, L0 and t_k > 0 (a lognormal qualifies; a normal must be
+    /// truncated with `min` > 0), EA and C >= 0, every reachable draw
+    /// ([`Distribution::reachable`]) inside the field's registry range ([`Param::range`]),
+    /// and every tug position above every debris position. The docking radius must be below
+    /// every L0 that can be drawn, and the rigid model takes neither a drawn capture state nor
+    /// a drawn L0. A distribution that could draw an invalid value is rejected here, so no
+    /// sample is ever invalid by construction.
+    pub fn validate(&self, system: &SystemParams, initial: &InitialState) -> Result<()> {
+        if self.samples == 0 || self.samples > MAX_SAMPLES {
+            return Err(OptimError::invalid(
+                "samples",
+                self.samples,
+                "must be in 1..=10000000",
+            ));
+        }
+        self.check_integrator()?;
+        self.check_requirements()?;
+        system.validate().map_err(|e| e.within("system"))?;
+        initial.validate().map_err(|e| e.within("initial_state"))?;
+        for (param, dist) in &self.parameters.0 {
+            check_parameter(*param, dist)?;
+        }
+        self.check_order(system, initial)?;
+        self.check_docking(system, initial)?;
+        self.check_model()
+    }
+
+    fn check_integrator(&self) -> Result<()> {
+        let ig = &self.integrator;
+        positive_setting("integrator.rtol", ig.rtol)?;
+        if ig.rtol >= 1.0 {
+            return Err(OptimError::invalid(
+                "integrator.rtol",
+                ig.rtol,
+                "must be < 1",
+            ));
+        }
+        positive_setting("integrator.atol", ig.atol)?;
+        positive_setting("integrator.step_s", ig.step_s)?;
+        let floor = |key: &str, v: f64| {
+            if v < MIN_STEP_S {
+                Err(OptimError::invalid(
+                    key,
+                    v,
+                    format!("must be >= {MIN_STEP_S:e} s (MIN_STEP_S)"),
+                ))
+            } else {
+                Ok(())
+            }
+        };
+        floor("integrator.step_s", ig.step_s)?;
+        if let Some(m) = ig.max_step_s {
+            positive_setting("integrator.max_step_s", m)?;
+            floor("integrator.max_step_s", m)?;
+        }
+        Ok(())
+    }
+
+    fn check_requirements(&self) -> Result<()> {
+        let rq = &self.requirements;
+        positive_setting("requirements.docking_radius_m", rq.docking_radius_m)?;
+        let floor = SimSettings::default().length_floor_m;
+        if rq.docking_radius_m <= floor {
+            return Err(OptimError::invalid(
+                "requirements.docking_radius_m",
+                rq.docking_radius_m,
+                format!("must exceed the length floor ({floor} m)"),
+            ));
+        }
+        if let Some(v) = rq.max_docking_speed_mps {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(OptimError::invalid(
+                    "requirements.max_docking_speed_mps",
+                    v,
+                    "must be finite and >= 0",
+                ));
+            }
+        }
+        if let Some(v) = rq.max_peak_tension_n {
+            if !v.is_finite() {
+                return Err(OptimError::invalid(
+                    "requirements.max_peak_tension_n",
+                    v,
+                    "must be finite",
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// Every tug position above every debris position.
+    fn check_order(&self, system: &SystemParams, initial: &InitialState) -> Result<()> {
+        let (tug_lo, _) = self.support(Param::TugPosition, system, initial);
+        let (_, debris_hi) = self.support(Param::DebrisPosition, system, initial);
+        // A lognormal's support (0, ∞) is open at 0: it may touch a debris position of 0.
+        let open = matches!(
+            self.parameters.get(Param::TugPosition),
+            Some(Distribution::Lognormal(_))
+        ) && tug_lo == debris_hi;
+        if tug_lo <= debris_hi && !open {
+            let param = if self.parameters.get(Param::TugPosition).is_some() {
+                Param::TugPosition
+            } else {
+                Param::DebrisPosition
+            };
+            return Err(OptimError::invalid(
+                FieldPath::from("parameters").key(param.name()),
+                format!("tug from {tug_lo}, debris up to {debris_hi}"),
+                "every tug position must exceed every debris position (the tug leads); \
+                 bound the supports (truncate a normal with min/max)",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The docking radius below every L0 that can be drawn (a larger one docks at t = 0).
+    fn check_docking(&self, system: &SystemParams, initial: &InitialState) -> Result<()> {
+        let (l0_lo, _) = self.reachable(Param::InitialLength, system, initial);
+        let r = self.requirements.docking_radius_m;
+        if r >= l0_lo {
+            return Err(OptimError::invalid(
+                "requirements.docking_radius_m",
+                num(r),
+                format!(
+                    "must be below every initial_length_m a sample can have (down to {} m): \
+                     the bodies would dock before the manoeuvre starts",
+                    num(l0_lo)
+                ),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The rigid model fixes x1(0) − x2(0) = L0 and equal velocities: none of them may be drawn.
+    fn check_model(&self) -> Result<()> {
+        if self.model != Model::Rigid {
+            return Ok(());
+        }
+        let fixed = [
+            Param::InitialLength,
+            Param::TugPosition,
+            Param::DebrisPosition,
+            Param::TugVelocity,
+            Param::DebrisVelocity,
+        ];
+        if let Some((p, _)) = self.parameters.0.iter().find(|(p, _)| fixed.contains(p)) {
+            return Err(OptimError::invalid(
+                FieldPath::from("parameters").key(p.name()),
+                format!("{:?}", p.name()),
+                "cannot be drawn with model rigid (it needs x1(0) − x2(0) = L0 and equal \
+                 velocities); remove it or use model viscoelastic",
+            ));
+        }
+        Ok(())
+    }
+
+    /// The closed support of `param` over the samples: its distribution's, or its nominal value.
+    fn support(&self, param: Param, system: &SystemParams, initial: &InitialState) -> (f64, f64) {
+        self.parameters
+            .get(param)
+            .map(Distribution::support)
+            .unwrap_or_else(|| {
+                let v = param.get(system, initial);
+                (v, v)
+            })
+    }
+
+    /// The least and largest value of `param` any sample can have (its reachable draws, or
+    /// its nominal value).
+    pub fn reachable(
+        &self,
+        param: Param,
+        system: &SystemParams,
+        initial: &InitialState,
+    ) -> (f64, f64) {
+        self.parameters
+            .get(param)
+            .map(Distribution::reachable)
+            .unwrap_or_else(|| {
+                let v = param.get(system, initial);
+                (v, v)
+            })
+    }
+
+    /// The simulation settings of a sample whose manoeuvre lasts `duration_s`: those of
+    /// [`Self::sim_settings`] with the output interval of a default `simulate` (the run's
+    /// extrema include its output samples, so a replayed sample reproduces its record
+    /// exactly), widened for long manoeuvres so that a sample holds at most
+    /// [`MAX_SAMPLE_OUTPUTS`] trajectory samples in flight.
+    pub fn sample_settings(&self, duration_s: f64) -> SimSettings {
+        let step = SimSettings::default().output_step_s;
+        self.sim_settings(step.max(duration_s / MAX_SAMPLE_OUTPUTS))
+    }
+
+    /// The simulation settings of every sample: the model, the integrator, the docking radius,
+    /// stop at the first collision, and one output interval of `output_step_s` (no trajectory
+    /// is kept).
+    pub fn sim_settings(&self, output_step_s: f64) -> SimSettings {
+        SimSettings {
+            model: self.model,
+            integrator: self.integrator.method,
+            rtol: self.integrator.rtol,
+            atol: self.integrator.atol,
+            step_s: self.integrator.step_s,
+            max_step_s: self.integrator.max_step_s,
+            output_step_s,
+            docking_radius_m: self.requirements.docking_radius_m,
+            stop_at: StopAt::Collision,
+            ..SimSettings::default()
+        }
+    }
+}
+
+/// One dispersed parameter: the distribution's own numbers, the sign its field needs, and every
+/// reachable draw inside the field's registry range.
+fn check_parameter(param: Param, dist: &Distribution) -> Result<()> {
+    let path = FieldPath::from("parameters").key(param.name());
+    dist.validate(&path)?;
+    let (lo, _) = dist.support();
+    let lognormal = matches!(dist, Distribution::Lognormal(_));
+    let requirement = match param {
+        Param::TugMass | Param::DebrisMass | Param::InitialLength | Param::Duration => {
+            (lo <= 0.0 && !lognormal).then_some(
+                "every draw must be > 0: the support reaches <= 0 \
+                 (truncate a normal with min > 0, or use a lognormal)",
+            )
+        }
+        Param::Stiffness | Param::Damping => (lo < 0.0).then_some(
+            "every draw must be >= 0: the support reaches below 0 \
+             (truncate a normal with min >= 0, or use a lognormal)",
+        ),
+        _ => None,
+    };
+    if let Some(requirement) = requirement {
+        return Err(OptimError::invalid(
+            path,
+            format!("support from {lo}"),
+            requirement,
+        ));
+    }
+    let range = param.range();
+    let (lo, hi) = dist.reachable();
+    if !(range.contains(lo) && range.contains(hi)) {
+        return Err(OptimError::invalid(
+            path,
+            format!("draws from {} to {}", num(lo), num(hi)),
+            format!(
+                "every draw {}; narrow or truncate the distribution to the range",
+                range.requirement()
+            ),
+        ));
+    }
+    Ok(())
+}

@@ -1,0 +1,226 @@
+//! The parameter registry: every field of the system or the initial state that a dispersion
+//! may draw, a capture scenario may override or a request is range-checked on, declared once
+//! with its config name, its path in its section, unit, physical range, getter and setter.
+//!
+//! Limits (`tether_api::limits`), scenario overrides, dispersion `parameters` (deserialised
+//! straight into [`Param`], so an unknown name is refused when parsing) and robust
+//! `uncertainty` all go through it: adding a field is one line of the table below.
+//!
+//! ```
+//! use tether_sim::{InitialState, Param, SystemParams};
+//! let (mut p, mut init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+//! assert_eq!(Param::from_name("stiffness_n"), Some(Param::Stiffness));
+//! assert_eq!(Param::Stiffness.path(), "tether.stiffness_n");
+//! Param::Stiffness.set(&mut p, &mut init, 5000.0);
+//! assert_eq!(Param::Stiffness.get(&p, &init), 5000.0);
+//! assert!(!Param::DebrisMass.range().contains(1e-9));
+//! ```
+
+use crate::initial::InitialState;
+use crate::params::SystemParams;
+use serde::{Deserialize, Serialize};
+use std::fmt;
+
+/// Which section of a config holds a [`Param`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub enum Section {
+    /// `system` ([`SystemParams`]).
+    System,
+    /// `initial_state` ([`InitialState`]).
+    InitialState,
+}
+
+/// The physically meaningful range of a parameter: outside it the models' numbers overflow or
+/// a run takes unbounded time.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Range {
+    /// Least value.
+    pub least: f64,
+    /// Largest value.
+    pub largest: f64,
+    /// Why, in words (`from a gram to ten thousand tonnes`).
+    pub why: &'static str,
+}
+
+impl Range {
+    /// Whether `v` is in [least, largest] (false for NaN).
+    pub fn contains(&self, v: f64) -> bool {
+        (self.least..=self.largest).contains(&v)
+    }
+
+    /// The requirement in words, without the value: `must be in [0.001, 10000000] (why)`.
+    pub fn requirement(&self) -> String {
+        format!("must be in [{}, {}] ({})", self.least, self.largest, self.why)
+    }
+}
+
+/// Declares the registry: the enum, its table and its accessors, from one row per field.
+macro_rules! registry {
+    ($(
+        $(#[$doc:meta])*
+        $var:ident: $name:literal, $section:ident . $($field:ident).+, $unit:literal,
+        [$lo:expr, $hi:expr], $why:literal;
+    )*) => {
+        /// A dispersible or overridable parameter of the system or the initial state. JSON: its
+        /// config name (`"debris_mass_kg"`, `"stiffness_n"`, …).
+        #[non_exhaustive]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum Param {
+            $( $(#[$doc])* $var, )*
+        }
+
+        impl Param {
+            /// Every parameter: the system's, then the initial state's.
+            pub const ALL: &'static [Param] = &[$(Param::$var),*];
+
+            /// The config name: the key of a dispersion's `parameters` and of a scenario's
+            /// override (`stiffness_n`).
+            pub fn name(self) -> &'static str {
+                match self { $(Self::$var => $name,)* }
+            }
+
+            /// The path inside its section (`tether.stiffness_n`, `tug_position_m`).
+            pub fn path(self) -> &'static str {
+                match self { $(Self::$var => registry!(@path $($field).+),)* }
+            }
+
+            /// The section that holds it.
+            pub fn section(self) -> Section {
+                match self { $(Self::$var => registry!(@section $section),)* }
+            }
+
+            /// Its unit (`kg`, `N·s`, `m/s`).
+            pub fn unit(self) -> &'static str {
+                match self { $(Self::$var => $unit,)* }
+            }
+
+            /// Its physical range.
+            pub fn range(self) -> Range {
+                match self {
+                    $(Self::$var => Range { least: $lo, largest: $hi, why: $why },)*
+                }
+            }
+
+            /// Its value in a system and an initial state.
+            pub fn get(self, system: &SystemParams, initial: &InitialState) -> f64 {
+                match self {
+                    $(Self::$var => registry!(@at $section system initial).$($field).+,)*
+                }
+            }
+
+            /// Sets it in a system or an initial state.
+            pub fn set(self, system: &mut SystemParams, initial: &mut InitialState, v: f64) {
+                match self {
+                    $(Self::$var => registry!(@at $section system initial).$($field).+ = v,)*
+                }
+            }
+        }
+    };
+    (@path $first:ident) => { stringify!($first) };
+    (@path $first:ident . $second:ident) => { concat!(stringify!($first), ".", stringify!($second)) };
+    (@section system) => { Section::System };
+    (@section initial) => { Section::InitialState };
+    (@at system $s:ident $i:ident) => { $s };
+    (@at initial $s:ident $i:ident) => { $i };
+}
+
+registry! {
+    /// m1 (kg).
+    TugMass: "tug_mass_kg", system.tug_mass_kg, "kg",
+        [1e-3, 1e7], "from a gram to ten thousand tonnes";
+    /// m2 (kg).
+    DebrisMass: "debris_mass_kg", system.debris_mass_kg, "kg",
+        [1e-3, 1e7], "from a gram to ten thousand tonnes";
+    /// F (N), either sign.
+    Thrust: "thrust_n", system.thrust_n, "N",
+        [-1e7, 1e7], "|F| up to ten meganewtons";
+    /// L0 (m).
+    InitialLength: "initial_length_m", system.initial_length_m, "m",
+        [1e-3, 1e6], "from a millimetre to a thousand kilometres";
+    /// t_k (s).
+    Duration: "duration_s", system.duration_s, "s",
+        [1e-3, 1e6], "up to about eleven days";
+    /// EA (N).
+    Stiffness: "stiffness_n", system.tether.stiffness_n, "N",
+        [0.0, 1e10], "EA up to 1e10 N (a steel cable of 0.05 m²)";
+    /// C (N·s).
+    Damping: "damping_ns", system.tether.damping_ns, "N·s",
+        [0.0, 1e10], "C up to 1e10 N·s";
+    /// x1(0) (m), above every debris position.
+    TugPosition: "tug_position_m", initial.tug_position_m, "m",
+        [-1e6, 1e6], "within a thousand kilometres of the origin, the longest tether";
+    /// x2(0) (m), below every tug position.
+    DebrisPosition: "debris_position_m", initial.debris_position_m, "m",
+        [-1e6, 1e6], "within a thousand kilometres of the origin, the longest tether";
+    /// ẋ1(0) (m/s).
+    TugVelocity: "tug_velocity_mps", initial.tug_velocity_mps, "m/s",
+        [-1e4, 1e4], "|v| up to 10 km/s, above any relative speed of a capture in orbit";
+    /// ẋ2(0) (m/s).
+    DebrisVelocity: "debris_velocity_mps", initial.debris_velocity_mps, "m/s",
+        [-1e4, 1e4], "|v| up to 10 km/s, above any relative speed of a capture in orbit";
+}
+
+impl Param {
+    /// The parameter of a config name, if it is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|p| p.name() == name)
+    }
+
+    /// The parameters of `section`, in order.
+    pub fn of(section: Section) -> impl Iterator<Item = Param> {
+        Self::ALL.iter().copied().filter(move |p| p.section() == section)
+    }
+
+    /// Every config name, comma separated (for messages).
+    pub fn allowed() -> String {
+        Self::ALL
+            .iter()
+            .map(|p| p.name())
+            .collect::<Vec<_>>()
+            .join(", ")
+    }
+}
+
+impl fmt::Display for Param {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Serialize for Param {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Param {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl serde::de::Visitor<'_> for Visit {
+            type Value = Param;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a parameter name ({})", Param::allowed())
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Param, E> {
+                Param::from_name(v).ok_or_else(|| {
+                    E::custom(format!(
+                        "unknown parameter `{v}`: not a parameter that can be dispersed; \
+                         allowed: {}",
+                        Param::allowed()
+                    ))
+                })
+            }
+        }
+        de.deserialize_str(Visit)
+    }
+}
+
+impl schemars::JsonSchema for Param {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "Param".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let names: Vec<&str> = Param::ALL.iter().map(|p| p.name()).collect();
+        schemars::json_schema!({ "type": "string", "enum": names })
+    }
+}
