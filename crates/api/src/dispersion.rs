@@ -52,7 +52,11 @@ pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<Dis
 /// count at the longest t_k (`dispersion.integrator.step_s` / `max_step_s`) and the docking
 /// radius below the shortest L0 (`dispersion.requirements.docking_radius_m`, also checked by
 /// the library against drawn L0s).
-fn check_run_bounds(s: &DispersionSettings, system: &SystemParams, initial: &InitialState) -> Result<()> {
+fn check_run_bounds(
+    s: &DispersionSettings,
+    system: &SystemParams,
+    initial: &InitialState,
+) -> Result<()> {
     let (_, longest) = s.reachable(Param::Duration, system, initial);
     let (shortest, _) = s.reachable(Param::InitialLength, system, initial);
     let set = s.sample_settings(longest);
@@ -109,9 +113,9 @@ pub fn dispersion_replay(cfg: &Config, opts: &DispersionOptions, index: u64) -> 
     let s = dispersion_settings(cfg, opts)?;
     let (system, initial) = dispersion::replay(&cfg.system, &cfg.initial_or_default(), &s, index)
         .map_err(|e| match e.field() {
-            Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
-            _ => relative(e),
-        })?;
+        Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
+        _ => relative(e),
+    })?;
     let law = cfg.law_or_default();
     // The sample's own settings (the default output step up to t_k = 1000 s), so the replay
     // reproduces its record and can be plotted.

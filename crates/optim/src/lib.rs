@@ -53,8 +53,8 @@ pub use progress::{Observer, Silent, Tracker};
 pub use scenario::{
     evaluate, first_violation, reel_extrema, DesignSettings, ElasticObjective, ElasticProblem,
     ElasticSettings, Forms, ReelExtrema, Requirement, Scenario, ScenarioOutcome, Violation,
-    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
-    REEL_LIMIT_REL_TOL,
+    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES,
+    MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S, REEL_LIMIT_REL_TOL,
 };
 pub use solution::{Optimal, Solution, Status};
 pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};
@@ -67,8 +67,7 @@ pub mod distribution;
 pub mod stats;
 pub use dispersion::{
     check_record, merge, merge_shards, replay, run_dispersion, scatter, summarize,
-    DispersionSettings,
-    DispersionSummary, Shard, ShardResult,
+    DispersionSettings, DispersionSummary, Shard, ShardResult,
 };
 
 // Robust designs: a mass box (rigid, certified) and the scenario approach (viscoelastic).

@@ -6,7 +6,7 @@
 use approx::assert_relative_eq;
 use tether_optim::dispersion::{
     draw, merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
-    Mode, Outcome, Shard, ShardResult,
+    Mode, Outcome, SampleRecord, Shard, ShardResult,
 };
 use tether_optim::distribution::{normal_cdf, normal_quantile, Distribution, Normal, SampleStream};
 use tether_optim::stats::{
@@ -15,7 +15,8 @@ use tether_optim::stats::{
 };
 use tether_optim::{OptimError, Silent};
 use tether_sim::{
-    simulate, InitialState, LawSpec, LengthLaw, SimSettings, StopAt, SystemParams, TensionForm,
+    simulate, InitialState, LawSpec, LengthLaw, Param, SimSettings, StopAt, SystemParams,
+    TensionForm,
 };
 
 /// P(X <= k) for X ~ Binomial(n, p), summed term by term with the ratio of successive terms
@@ -268,7 +269,7 @@ fn failure_probability_of_a_bisected_threshold() {
         };
         s.requirements.max_docking_speed_mps = None;
         s.parameters
-            .push("tug_position_m", Distribution::Uniform([a, b]));
+            .push(Param::TugPosition, Distribution::Uniform([a, b]));
         let (p, init) = nominal();
         let run =
             run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent).unwrap();
@@ -301,8 +302,8 @@ fn failure_probability_of_a_bisected_threshold() {
         // The parameter drives every failure: its quintile failure rates run from 0 to 1.
         assert_eq!(sum.drivers, vec!["tug_position_m".to_string()]);
         let q = &sum.sensitivity[0].failure_rates;
-        assert_eq!(q[0], Some(0.0));
-        assert_eq!(q[4], Some(1.0));
+        assert_eq!(q[0], 0.0);
+        assert_eq!(q[4], 1.0);
     }
     // Each seed misses with probability <= 5 %; two or more misses of five: < 2.3 %.
     assert!(misses <= 1, "{misses} of 5 intervals missed {exact}");
@@ -557,4 +558,172 @@ fn cancellation_stops_the_run() {
         &tracker,
     );
     assert_eq!(r.unwrap_err(), OptimError::Cancelled);
+}
+
+/// The path and the message of a settings error.
+fn refused(json: &str) -> (String, String) {
+    let (p, init) = nominal();
+    let e = settings(json).validate(&p, &init).unwrap_err();
+    (
+        e.field().map(ToString::to_string).unwrap_or_default(),
+        e.to_string(),
+    )
+}
+
+#[test]
+fn draws_outside_the_registry_ranges_are_refused_before_any_sample() {
+    // Each of these ran (or ran every sample into an error) before its support was checked.
+    for (json, path) in [
+        (
+            r#"{"parameters": {"debris_mass_kg": {"uniform": [1e-9, 1e-8]}}}"#,
+            "parameters.debris_mass_kg",
+        ),
+        (
+            r#"{"parameters": {"thrust_n": {"values": [1e8]}}}"#,
+            "parameters.thrust_n",
+        ),
+        (
+            r#"{"parameters": {"tug_velocity_mps": {"lognormal": {"median": 1, "sigma": 700}}}}"#,
+            "parameters.tug_velocity_mps",
+        ),
+        (
+            r#"{"parameters": {"tug_mass_kg": {"lognormal": {"median": 756, "sigma": 50}}}}"#,
+            "parameters.tug_mass_kg",
+        ),
+        (
+            r#"{"parameters": {"damping_ns": {"uniform": [0, 1e12]}}}"#,
+            "parameters.damping_ns",
+        ),
+        (
+            r#"{"requirements": {"docking_radius_m": 20}}"#,
+            "requirements.docking_radius_m",
+        ),
+        (
+            r#"{"parameters": {"initial_length_m": {"uniform": [0.01, 30]}}}"#,
+            "requirements.docking_radius_m",
+        ),
+        (r#"{"integrator": {"step_s": 1e-300}}"#, "integrator.step_s"),
+        (
+            r#"{"integrator": {"max_step_s": 1e-12}}"#,
+            "integrator.max_step_s",
+        ),
+        (
+            r#"{"model": "rigid", "parameters": {"tug_position_m": {"uniform": [20, 21]}}}"#,
+            "parameters.tug_position_m",
+        ),
+    ] {
+        let (got, message) = refused(json);
+        assert_eq!(got, path, "{json}: {message}");
+    }
+    // The message states the registry range.
+    let (_, m) = refused(r#"{"parameters": {"thrust_n": {"values": [1e8]}}}"#);
+    assert!(m.contains("must be in [-10000000, 10000000]"), "{m}");
+}
+
+#[test]
+fn reachable_draws_are_the_inverse_cdf_at_the_extreme_uniforms() {
+    use tether_optim::distribution::{U_MAX, U_MIN};
+    let d = Distribution::Normal(Normal {
+        mean: 100.0,
+        std: 2.0,
+        min: None,
+        max: None,
+    });
+    let (lo, hi) = d.reachable();
+    // Φ((x − μ)/σ) at the ends gives back the extreme uniform numbers.
+    assert_relative_eq!(normal_cdf((lo - 100.0) / 2.0), U_MIN, max_relative = 1e-6);
+    assert_relative_eq!(
+        1.0 - normal_cdf((hi - 100.0) / 2.0),
+        1.0 - U_MAX,
+        max_relative = 1e-6
+    );
+    // No stream ever gives a number outside [U_MIN, U_MAX].
+    for i in 0..2000 {
+        let mut st = SampleStream::new(3, i);
+        for _ in 0..4 {
+            let u = st.uniform();
+            assert!((U_MIN..=U_MAX).contains(&u));
+        }
+    }
+    // An untruncated normal thrust stays within ±1e7 N: accepted, as before.
+    let (p, init) = nominal();
+    settings(EXAMPLE).validate(&p, &init).unwrap();
+}
+
+#[test]
+fn a_one_sample_summary_has_no_null() {
+    let (p, init) = nominal();
+    let mut s = settings(EXAMPLE);
+    s.samples = 1;
+    let run = run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent).unwrap();
+    let text = serde_json::to_string(&summarize(&run)).unwrap();
+    assert!(!text.contains("null"), "{text}");
+    let sens = &summarize(&run).sensitivity[0];
+    assert_eq!(sens.counts, vec![1]);
+    assert_eq!(sens.ranges, vec![[run.samples[0].values[0]; 2]]);
+}
+
+#[test]
+fn merge_refuses_edited_records_naming_the_field() {
+    let (p, init) = nominal();
+    let mut s = settings(EXAMPLE);
+    s.samples = 8;
+    let law = LawSpec::paper_law8();
+    let shards: Vec<_> = (0..2)
+        .map(|k| {
+            run_dispersion(&p, &law, &init, &s, Shard { index: k, count: 2 }, &Silent).unwrap()
+        })
+        .collect();
+    let whole = run_dispersion(&p, &law, &init, &s, Shard::WHOLE, &Silent).unwrap();
+    assert_eq!(merge_shards(&shards).unwrap(), whole);
+    let docked = shards[1]
+        .samples
+        .iter()
+        .position(|r| r.outcome == Outcome::Docked)
+        .expect("a docked sample");
+    let collided = shards[1]
+        .samples
+        .iter()
+        .position(|r| r.outcome == Outcome::Collision)
+        .expect("a collision");
+    type Edit = Box<dyn Fn(&mut Vec<SampleRecord>)>;
+    let cases: Vec<(Edit, String)> = vec![
+        (
+            Box::new(|v| v[0].values[0] += 1e-9),
+            "shards[1].samples[0].values[0]".into(),
+        ),
+        (
+            Box::new(move |v| v[docked].peak_tension_n = None),
+            format!("shards[1].samples[{docked}].peak_tension_n"),
+        ),
+        (
+            Box::new(move |v| v[docked].docking_speed_mps = Some(-0.01)),
+            format!("shards[1].samples[{docked}].docking_speed_mps"),
+        ),
+        (
+            Box::new(move |v| v[collided].collision_time_s = None),
+            format!("shards[1].samples[{collided}].collision_time_s"),
+        ),
+        (
+            Box::new(move |v| v[docked].peak_tension_n = Some(-5.0)),
+            format!("shards[1].samples[{docked}].peak_tension_n"),
+        ),
+        (
+            Box::new(|v| {
+                v[0].outcome = Outcome::Error;
+                v[0].error = None;
+            }),
+            "shards[1].samples[0].error".into(),
+        ),
+        (
+            Box::new(|v| v[0].index = 2),
+            "shards[1].samples[0].index".into(),
+        ),
+    ];
+    for (edit, path) in cases {
+        let mut bad = shards.clone();
+        edit(&mut bad[1].samples);
+        let e = merge_shards(&bad).unwrap_err();
+        assert_eq!(e.field().unwrap().to_string(), path, "{e}");
+    }
 }

@@ -263,3 +263,29 @@ fn evaluate_ticks_per_scenario_and_cancels() {
         Err(OptimError::Cancelled)
     );
 }
+
+#[test]
+fn scenario_overrides_are_range_checked_through_the_registry() {
+    for (key, v) in [
+        ("stiffness_n", 1e12),
+        ("damping_ns", 1e12),
+        ("tug_mass_kg", 1e-6),
+        ("tug_velocity_mps", 1e5),
+    ] {
+        let mut s = ElasticSettings::default();
+        let mut sc = Scenario::paper_cases(20.0);
+        assert!(sc[1].set(tether_sim::Param::from_name(key).unwrap(), v));
+        s.scenarios = Some(sc);
+        let e = s.validate(&SystemParams::table1()).unwrap_err();
+        assert_eq!(
+            e.field().unwrap().to_string(),
+            format!("scenarios[1].{key}"),
+            "{e}"
+        );
+        assert!(e.to_string().contains("must be in ["), "{e}");
+    }
+    let mut s = ElasticSettings::default();
+    s.design.starts = 1_000_000_000;
+    let e = s.validate(&SystemParams::table1()).unwrap_err();
+    assert_eq!(e.field().unwrap().to_string(), "design.starts");
+}

@@ -50,7 +50,10 @@ impl Range {
 
     /// The requirement in words, without the value: `must be in [0.001, 10000000] (why)`.
     pub fn requirement(&self) -> String {
-        format!("must be in [{}, {}] ({})", self.least, self.largest, self.why)
+        format!(
+            "must be in [{}, {}] ({})",
+            self.least, self.largest, self.why
+        )
     }
 }
 
@@ -168,7 +171,10 @@ impl Param {
 
     /// The parameters of `section`, in order.
     pub fn of(section: Section) -> impl Iterator<Item = Param> {
-        Self::ALL.iter().copied().filter(move |p| p.section() == section)
+        Self::ALL
+            .iter()
+            .copied()
+            .filter(move |p| p.section() == section)
     }
 
     /// Every config name, comma separated (for messages).

@@ -11,7 +11,10 @@ const LAYERS: &[(&str, &[&str])] = &[
         "base maths",
         &["path", "error", "chebyshev", "integrate", "events"],
     ),
-    ("inputs", &["params", "initial", "registry", "settings", "spec"]),
+    (
+        "inputs",
+        &["params", "initial", "registry", "settings", "spec"],
+    ),
     ("laws", &["series", "winch", "feedforward", "law"]),
     ("run results", &["result"]),
     ("models", &["viscoelastic", "rigid", "driver"]),

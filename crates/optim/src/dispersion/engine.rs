@@ -83,7 +83,6 @@ impl FromStr for Shard {
     }
 }
 
-
 /// and one record per sample of the shard, sorted by index. A merged result has shard `0/1`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -101,7 +100,6 @@ pub struct ShardResult {
     /// The records, sorted by index.
     pub samples: Vec<SampleRecord>,
 }
-
 
 /// Samples simulated between two checks of [`Observer::cancelled`] and two progress reports:
 /// small enough that a cancellation acts well under a second (64 samples of Table 1 take
@@ -160,4 +158,3 @@ pub fn run_dispersion(
         samples,
     })
 }
-

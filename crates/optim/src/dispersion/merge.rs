@@ -163,17 +163,29 @@ fn check_outcome(r: &SampleRecord) -> Result<()> {
     let present = |key: &str, v: Option<f64>, why: &str| match v {
         Some(x) if x.is_finite() && x >= 0.0 => Ok(()),
         Some(x) => Err(OptimError::invalid(key, num(x), "must be finite and >= 0")),
-        None => Err(OptimError::invalid(key, "absent", format!("is required {why}"))),
+        None => Err(OptimError::invalid(
+            key,
+            "absent",
+            format!("is required {why}"),
+        )),
     };
     let absent = |key: &str, v: Option<f64>, why: &str| match v {
         None => Ok(()),
-        Some(x) => Err(OptimError::invalid(key, num(x), format!("must be absent {why}"))),
+        Some(x) => Err(OptimError::invalid(
+            key,
+            num(x),
+            format!("must be absent {why}"),
+        )),
     };
     match r.outcome {
         Outcome::Docked => {
             present("peak_tension_n", r.peak_tension_n, "for a docked sample")?;
             present("docking_time_s", r.docking_time_s, "for a docked sample")?;
-            present("docking_speed_mps", r.docking_speed_mps, "for a docked sample")?;
+            present(
+                "docking_speed_mps",
+                r.docking_speed_mps,
+                "for a docked sample",
+            )?;
         }
         Outcome::Collision => {
             present("peak_tension_n", r.peak_tension_n, "for a collision")?;

@@ -33,7 +33,6 @@ pub(super) fn apply(
     (sys, init)
 }
 
-
 /// How a sample's run ended.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(rename_all = "snake_case")]
@@ -181,4 +180,3 @@ impl Context<'_> {
         rec
     }
 }
-

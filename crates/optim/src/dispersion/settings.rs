@@ -6,7 +6,10 @@ use crate::validate::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use tether_sim::settings::MIN_STEP_S;
-use tether_sim::{FieldPath, InitialState, Integrator, Model, Param, SimSettings, StopAt, SystemParams, TensionForm};
+use tether_sim::{
+    FieldPath, InitialState, Integrator, Model, Param, SimSettings, StopAt, SystemParams,
+    TensionForm,
+};
 
 /// Most samples one dispersion may have. A result keeps one record per sample — 128 bytes
 /// plus 8 bytes per parameter on the heap, about 180 bytes with four parameters — and its JSON
@@ -102,8 +105,7 @@ impl schemars::JsonSchema for Parameters {
         "DispersionParameters".into()
     }
     fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        let mut schema =
-            <std::collections::BTreeMap<String, Distribution>>::json_schema(generator);
+        let mut schema = <std::collections::BTreeMap<String, Distribution>>::json_schema(generator);
         schema.insert(
             "propertyNames".into(),
             generator.subschema_for::<Param>().into(),

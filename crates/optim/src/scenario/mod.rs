@@ -30,7 +30,8 @@ pub(crate) use run::{evaluate_at, evaluate_candidates};
 pub(crate) use settings::settings_law_path;
 pub use settings::{
     DesignSettings, ElasticObjective, ElasticProblem, ElasticSettings, Forms, Scenario,
-    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
+    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES,
+    MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
 };
 
 #[cfg(test)]

@@ -347,6 +347,13 @@ pub const MIN_THRUST_TOLERANCE_N: f64 = 1e-6;
 /// Most harmonics the design search may add to its reference.
 pub const MAX_EXTRA_HARMONICS: usize = 6;
 
+/// Most searches a design may start (each runs up to `max_iterations` trust-region LPs, each
+/// simulating every scenario × form).
+pub const MAX_DESIGN_STARTS: usize = 64;
+
+/// Most trust-region iterations per design start.
+pub const MAX_DESIGN_ITERATIONS: usize = 1000;
+
 /// Most candidate thrusts per threshold round.
 pub const MAX_THRESHOLD_CANDIDATES: usize = 16;
 
@@ -542,8 +549,13 @@ impl ElasticSettings {
         // The simulation settings' fields are this section's own keys of the same names.
         self.sim_settings().validate().map_err(OptimError::from)?;
         let d = &self.design;
-        count_in("design.max_iterations", d.max_iterations, 1, usize::MAX)?;
-        count_in("design.starts", d.starts, 1, usize::MAX)?;
+        count_in(
+            "design.max_iterations",
+            d.max_iterations,
+            1,
+            MAX_DESIGN_ITERATIONS,
+        )?;
+        count_in("design.starts", d.starts, 1, MAX_DESIGN_STARTS)?;
         count_in(
             "design.extra_harmonics",
             d.extra_harmonics,
