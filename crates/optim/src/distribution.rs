@@ -195,8 +195,8 @@ impl Distribution {
     /// The least and largest value a sample can actually draw: the inverse CDF at the extreme
     /// uniform numbers a [`SampleStream`] gives ([`U_MIN`], [`U_MAX`]); the inverse CDF is
     /// monotone, so every draw lies between them. For `uniform` and `values` this is the
-    /// support; for an untruncated normal about mean ± 8.2 σ; for a lognormal
-    /// median · e^(±8.2 σ). Assumes a validated distribution.
+    /// support; for an untruncated normal about mean ± 8 σ; for a lognormal
+    /// median · e^(±8 σ). Assumes a validated distribution.
     pub fn reachable(&self) -> (f64, f64) {
         match self {
             Self::Uniform(_) | Self::Values(_) => self.support(),
