@@ -17,21 +17,32 @@
 //! # Ok::<(), tether_optim::OptimError>(())
 //! ```
 
-mod outcome;
-mod run;
+// One capture state and the system fields it overrides.
+mod capture;
+// The tension form(s) checked.
+mod forms;
+// The `optimise` section of a viscoelastic problem.
 mod settings;
+// The problem: system and settings.
+mod problem;
+// Requirements, violations and reel extrema of one run.
+mod outcome;
+// Every scenario × form, in parallel.
+mod run;
 
+pub use capture::Scenario;
+pub use forms::Forms;
 pub use outcome::{
     first_violation, reel_extrema, ReelExtrema, Requirement, ScenarioOutcome, Violation,
     REEL_LIMIT_REL_TOL,
 };
+pub(crate) use problem::settings_law_path;
+pub use problem::ElasticProblem;
 pub use run::evaluate;
 pub(crate) use run::{evaluate_at, evaluate_candidates};
-pub(crate) use settings::settings_law_path;
 pub use settings::{
-    DesignSettings, ElasticObjective, ElasticProblem, ElasticSettings, Forms, Scenario,
-    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES,
-    MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
+    DesignSettings, ElasticObjective, ElasticSettings, MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS,
+    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
 };
 
 #[cfg(test)]

@@ -5,7 +5,8 @@ use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev;
 use tether_sim::{EndReason, EventKind, LengthLaw, TensionForm};
 
-use super::settings::{ElasticSettings, Scenario};
+use super::capture::Scenario;
+use super::settings::ElasticSettings;
 
 /// Relative slack allowed on the reel limits when checking them (rounding of L̇, L̈).
 pub const REEL_LIMIT_REL_TOL: f64 = 1e-9;

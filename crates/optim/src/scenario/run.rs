@@ -5,8 +5,10 @@ use crate::error::Result;
 use rayon::prelude::*;
 use tether_sim::{simulate, LawSpec, LengthLaw, SystemParams, TensionForm};
 
+use super::capture::Scenario;
 use super::outcome::{outcome, ScenarioOutcome};
-use super::settings::{ElasticProblem, ElasticSettings, Scenario};
+use super::problem::ElasticProblem;
+use super::settings::ElasticSettings;
 
 /// One job of an evaluation: a thrust, a scenario (index) and the forms to run.
 pub(crate) struct Job<'a> {
@@ -122,7 +124,14 @@ pub fn evaluate(
     evaluate_observed(problem, law, observer)
 }
 
-pub(super) fn evaluate_observed(
+impl ElasticProblem {
+    /// [`evaluate`] of `law` at `system.thrust_n`.
+    pub fn evaluate(&self, law: &LawSpec) -> Result<Vec<ScenarioOutcome>> {
+        evaluate_observed(self, law, &crate::Silent)
+    }
+}
+
+fn evaluate_observed(
     problem: &ElasticProblem,
     law: &LawSpec,
     observer: &dyn crate::Observer,
