@@ -195,3 +195,98 @@ fn invalid_distributions_exit_2_naming_the_path() {
         assert!(err.contains(path), "{to}: {err}");
     }
 }
+
+/// Runs `tether-opt ARGS` with `stdin` as its input.
+fn run_with(args: &[&str], stdin: &str) -> Output {
+    let mut child = bin()
+        .args(args)
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::io::Write::write_all(child.stdin.as_mut().unwrap(), stdin.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}
+
+#[test]
+fn draws_outside_the_ranges_exit_2_before_any_sample() {
+    let base = config(10);
+    for (from, to, path) in [
+        (
+            r#""uniform": [1500, 2000]"#,
+            r#""uniform": [1e-9, 1e-8]"#,
+            "dispersion.parameters.debris_mass_kg",
+        ),
+        (
+            r#""normal": {"mean": 100, "std": 2}"#,
+            r#""values": [1e8]"#,
+            "dispersion.parameters.thrust_n",
+        ),
+        (
+            r#""max_peak_tension_n": 2000"#,
+            r#""max_peak_tension_n": 2000, "docking_radius_m": 20"#,
+            "dispersion.requirements.docking_radius_m",
+        ),
+        (
+            r#""seed": 7"#,
+            r#""seed": 7, "integrator": {"method": "rk4", "step_s": 1e-300}"#,
+            "dispersion.integrator.step_s",
+        ),
+    ] {
+        let text = base.replace(from, to);
+        assert_ne!(text, base, "{from}");
+        let o = run_with(&["dispersion", "-"], &text);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{to}: {err}");
+        assert!(err.contains(path), "{to}: {err}");
+        assert!(o.stdout.is_empty());
+    }
+}
+
+#[test]
+fn shard_0_of_1_writes_a_shard_that_merges_and_edited_shards_are_refused() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("d.json");
+    std::fs::write(&cfg, config(6)).unwrap();
+    let shard = dir.path().join("shard.json");
+    let o = bin()
+        .args(["dispersion", cfg.to_str().unwrap(), "--shard", "0/1"])
+        .args(["--out", shard.to_str().unwrap()])
+        .output()
+        .unwrap();
+    ok(&o);
+    let text = std::fs::read_to_string(&shard).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["shard"]["count"], 1, "a shard file, not a summary");
+    let merged = bin()
+        .args(["dispersion", "merge", shard.to_str().unwrap()])
+        .output()
+        .unwrap();
+    ok(&merged);
+    let whole = bin()
+        .args(["dispersion", cfg.to_str().unwrap()])
+        .output()
+        .unwrap();
+    ok(&whole);
+    assert_eq!(merged.stdout, whole.stdout);
+    // An edited drawn value is found (the draws are recomputed) and named with the file.
+    let mut edited = v.clone();
+    let x = edited["samples"][0]["values"][0].as_f64().unwrap();
+    edited["samples"][0]["values"][0] = serde_json::json!(x * (1.0 + 1e-12));
+    let bad = dir.path().join("bad.json");
+    std::fs::write(&bad, serde_json::to_string(&edited).unwrap()).unwrap();
+    let o = bin()
+        .args(["dispersion", "merge", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(
+        err.contains(&format!(
+            "shard 0 ({}): samples[0].values[0]",
+            bad.display()
+        )),
+        "{err}"
+    );
+}

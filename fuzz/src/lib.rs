@@ -1,5 +1,7 @@
 //! The fuzzed request: any bytes are parsed as a document, validated and, within a small work
-//! budget, run through `verify`, rigid `solve` and `simulate`. The promises of docs/limits.md
+//! budget, run through `verify`, rigid `solve`, `simulate` and the settings of a `dispersion`
+//! (with its replay, and a small rigid run); bytes that read as a dispersion shard go through
+//! `dispersion merge`'s reader instead. The promises of docs/limits.md
 //! hold for every input: no panic, parse and validation errors are invalid input naming where
 //! (never a failed run), and a response holds only finite numbers. A broken promise panics,
 //! which is what libFuzzer (`fuzz_targets/request.rs`) and the corpus run of the normal test
@@ -36,6 +38,10 @@ fn check_error(e: &ApiError) {
 /// tether_fuzz::request(b"\xff not even text");
 /// ```
 pub fn request(data: &[u8]) {
+    if let Some(shard) = shard_of(data) {
+        merge(shard);
+        return;
+    }
     let doc = match Document::from_bytes(data) {
         Ok(d) => d,
         Err(e) => {
@@ -51,6 +57,9 @@ pub fn request(data: &[u8]) {
     let Document::Config(cfg) = &doc else {
         return;
     };
+    if cfg.dispersion.is_some() {
+        dispersion(cfg);
+    }
     if let Some(small) = small_rigid_problem(cfg) {
         let _ = outcome(tether_api::solve("fuzz", &small, silent));
     }
@@ -102,4 +111,68 @@ fn small_rigid_problem(cfg: &Config) -> Option<Config> {
         Some(Optimise::Viscoelastic(_)) => return None,
     };
     (s.samples.saturating_mul(s.terms) <= LP_BUDGET).then(|| cfg.clone())
+}
+
+/// Most samples a fuzzed dispersion runs (rigid model only: closed form, no steps).
+pub const SAMPLE_BUDGET: u64 = 4;
+
+/// A dispersion's settings: validated (an error names its path and is invalid input), sample
+/// 0 replayed as a `simulate` config that is itself valid, and a rigid dispersion run over
+/// at most [`SAMPLE_BUDGET`] samples whose shard reads back through the merge.
+fn dispersion(cfg: &Config) {
+    let opts = tether_api::DispersionOptions {
+        samples: cfg
+            .dispersion
+            .as_ref()
+            .map(|d| d.samples.min(SAMPLE_BUDGET)),
+        ..Default::default()
+    };
+    let Ok(settings) = outcome(tether_api::dispersion_settings(cfg, &opts)) else {
+        return;
+    };
+    if let Ok(replay) = outcome(tether_api::dispersion_replay(cfg, &opts, 0)) {
+        let doc = Document::Config(Box::new(replay));
+        let e = tether_api::dispersion_settings(cfg, &opts).err();
+        assert!(e.is_none(), "settings validated twice differ: {e:?}");
+        if let Err(e) = tether_api::simulate("fuzz", &doc) {
+            assert!(
+                !e.is_invalid(),
+                "a replayed sample of valid settings is a valid config: {e}"
+            );
+        }
+    }
+    if settings.model != Model::Rigid {
+        return;
+    }
+    if let Ok(run) = outcome(tether_api::dispersion_run(
+        cfg,
+        &opts,
+        &tether_optim::Silent,
+    )) {
+        let _ = outcome(Ok(tether_api::dispersion_summary(&run)));
+        let merged = tether_api::dispersion_merge(std::slice::from_ref(&run));
+        assert!(merged.is_ok(), "a run's own shard merges: {merged:?}");
+    }
+}
+
+/// The bytes as a dispersion shard file, if they read as one.
+fn shard_of(data: &[u8]) -> Option<tether_api::ShardResult> {
+    let v = tether_api::parse::document(data).ok()?;
+    tether_api::parse::typed(v).ok()
+}
+
+/// `dispersion merge` of one shard read from the fuzzer: refused as invalid input naming its
+/// path, or merged into a summary with only finite numbers whose every record checks out.
+fn merge(shard: tether_api::ShardResult) {
+    if shard.settings.samples > 10_000 {
+        return;
+    }
+    let Ok(run) = outcome(tether_api::dispersion_merge(std::slice::from_ref(&shard))) else {
+        return;
+    };
+    for r in &run.samples {
+        let c = tether_optim::check_record(&run.settings, run.shard, r);
+        assert!(c.is_ok(), "a merged record is consistent: {c:?}");
+    }
+    let _ = outcome(Ok(tether_api::dispersion_summary(&run)));
 }

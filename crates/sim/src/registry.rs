@@ -177,6 +177,14 @@ impl Param {
             .filter(move |p| p.section() == section)
     }
 
+    /// The message refusing an unknown name, with the list of names.
+    pub fn unknown(name: &str) -> String {
+        format!(
+            "unknown parameter `{name}`: not a parameter that can be dispersed; allowed: {}",
+            Self::allowed()
+        )
+    }
+
     /// Every config name, comma separated (for messages).
     pub fn allowed() -> String {
         Self::ALL
@@ -208,13 +216,7 @@ impl<'de> Deserialize<'de> for Param {
                 write!(f, "a parameter name ({})", Param::allowed())
             }
             fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Param, E> {
-                Param::from_name(v).ok_or_else(|| {
-                    E::custom(format!(
-                        "unknown parameter `{v}`: not a parameter that can be dispersed; \
-                         allowed: {}",
-                        Param::allowed()
-                    ))
-                })
+                Param::from_name(v).ok_or_else(|| E::custom(Param::unknown(v)))
             }
         }
         de.deserialize_str(Visit)

@@ -84,7 +84,11 @@ impl<'de> Deserialize<'de> for Parameters {
                 mut map: A,
             ) -> std::result::Result<Parameters, A::Error> {
                 let mut out: Vec<(Param, Distribution)> = Vec::new();
-                while let Some(k) = map.next_key::<Param>()? {
+                while let Some(name) = map.next_key::<String>()? {
+                    let Some(k) = Param::from_name(&name) else {
+                        // Refused as the entry's value, so that the error's path is the key.
+                        return map.next_value_seed(Refuse(Param::unknown(&name)));
+                    };
                     if out.iter().any(|(n, _)| *n == k) {
                         return Err(serde::de::Error::custom(format!(
                             "parameter `{k}` is given twice"
@@ -97,6 +101,19 @@ impl<'de> Deserialize<'de> for Parameters {
             }
         }
         de.deserialize_map(Visit)
+    }
+}
+
+/// A value that is refused with its message whatever it is: an unknown parameter's entry.
+struct Refuse(String);
+
+impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
+    type Value = Parameters;
+    fn deserialize<D: serde::Deserializer<'de>>(
+        self,
+        _: D,
+    ) -> std::result::Result<Parameters, D::Error> {
+        Err(serde::de::Error::custom(self.0))
     }
 }
 
