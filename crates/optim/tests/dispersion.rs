@@ -727,3 +727,35 @@ fn merge_refuses_edited_records_naming_the_field() {
         assert_eq!(e.field().unwrap().to_string(), path, "{e}");
     }
 }
+
+#[test]
+fn a_rigid_dispersion_of_a_state_the_rigid_model_cannot_take_is_refused() {
+    let (p, _) = nominal();
+    let stretched = InitialState::stretched(20.0, 1.3);
+    let s = settings(r#"{"samples": 4, "model": "rigid"}"#);
+    let e = run_dispersion(
+        &p,
+        &LawSpec::paper_law8(),
+        &stretched,
+        &s,
+        Shard::WHOLE,
+        &Silent,
+    )
+    .unwrap_err();
+    assert_eq!(
+        e.field().unwrap().to_string(),
+        "initial_state.tug_position_m",
+        "{e}"
+    );
+    // At rest with x1 − x2 = L0 it runs, every sample docking.
+    let run = run_dispersion(
+        &p,
+        &LawSpec::paper_law8(),
+        &InitialState::at_rest(20.0),
+        &s,
+        Shard::WHOLE,
+        &Silent,
+    )
+    .unwrap();
+    assert!(run.samples.iter().all(|r| r.outcome != Outcome::Error));
+}

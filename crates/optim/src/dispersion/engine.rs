@@ -9,7 +9,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 use std::str::FromStr;
-use tether_sim::{InitialState, LawSpec, LengthLaw, SystemParams};
+use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, Model, SimError, SystemParams};
 
 /// Sample `index` exactly as a run simulates it: its system (with the dispersion's tension
 /// form) and its initial state, to print as a `simulate` config.
@@ -114,7 +114,8 @@ const CHUNK: usize = 64;
 /// recorded as [`Outcome::Error`] with its message; the run goes on.
 ///
 /// Errors: invalid settings (see [`DispersionSettings::validate`]) or shard, a law that cannot
-/// be built for the nominal system, and [`OptimError::Cancelled`].
+/// be built for the nominal system, a rigid dispersion whose nominal law or capture state the
+/// rigid model cannot take, and [`OptimError::Cancelled`].
 pub fn run_dispersion(
     system: &SystemParams,
     law: &LawSpec,
@@ -126,7 +127,24 @@ pub fn run_dispersion(
     s.validate(system, initial)?;
     shard.validate()?;
     let (sys0, init0) = apply(s, system, initial, &[]);
-    LengthLaw::build(law, &sys0, &init0)?;
+    let law0 = LengthLaw::build(law, &sys0, &init0)?;
+    if s.model == Model::Rigid {
+        // The rigid model takes only some laws and capture states (a series law, x1 − x2 = L0,
+        // equal velocities), and none of those is drawn (settings validation): the nominal
+        // sample, a closed form, says whether every sample can run.
+        match simulate(
+            &sys0,
+            s.tension,
+            &law0,
+            &init0,
+            &s.sample_settings(sys0.duration_s),
+        ) {
+            Err(e @ (SimError::InvalidParameter { .. } | SimError::UnsupportedLaw { .. })) => {
+                return Err(e.into())
+            }
+            _ => {}
+        }
+    }
     let ctx = Context {
         s,
         system,
