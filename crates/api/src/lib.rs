@@ -63,3 +63,5 @@ pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 pub use tether_optim::{Observer, Silent, Tracker};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};
+/// The JSON path an error names, and its segments (a key or an index).
+pub use tether_sim::{FieldPath, Segment};

@@ -24,6 +24,7 @@ pub mod law;
 mod number;
 pub mod params;
 pub mod path;
+pub mod registry;
 pub mod result;
 pub mod rigid;
 pub mod series;
@@ -41,6 +42,7 @@ pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 pub use number::number;
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
+pub use registry::{Param, Range, Section};
 pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
     simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SampleKind, SimResult,

@@ -1,250 +1,14 @@
-//! The settings of a viscoelastic capture problem: the scenarios, the tension forms, the
-//! `ElasticSettings` section with its validation, and `ElasticProblem`.
+//! The `optimise` section of a viscoelastic capture problem (`ElasticSettings`, with the
+//! design search's settings) and its validation.
 
+use super::capture::Scenario;
+use super::forms::Forms;
 use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
-use crate::validate::{at_least, count_in, finite, non_negative, num, positive};
+use crate::validate::{at_least, count_in, non_negative, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::FieldPath;
-use tether_sim::{
-    InitialState, Integrator, LawSpec, Model, SimError, SimSettings, StopAt, SystemParams,
-    TensionForm,
-};
-
-use super::outcome::ScenarioOutcome;
-use super::run::evaluate_observed;
-
-/// One capture state: where the bodies are and how they move when the tether is attached, and
-/// optionally a variation of the tether and the masses. JSON:
-/// `{"name": "d", "tug_position_m": 26, "debris_position_m": 0, "tug_velocity_mps": 0,
-/// "debris_velocity_mps": 0, "stiffness_n": 5000}`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct Scenario {
-    /// Name shown in results and messages (required, unique).
-    pub name: String,
-    /// x1(0) (m), required: it cannot be guessed.
-    pub tug_position_m: f64,
-    /// x2(0) (m), default 0.
-    #[serde(default)]
-    pub debris_position_m: f64,
-    /// ẋ1(0) (m/s), default 0.
-    #[serde(default)]
-    pub tug_velocity_mps: f64,
-    /// ẋ2(0) (m/s), default 0.
-    #[serde(default)]
-    pub debris_velocity_mps: f64,
-    /// EA (N) in this scenario; default `null`: the system's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub stiffness_n: Option<f64>,
-    /// C (N·s) in this scenario; default `null`: the system's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub damping_ns: Option<f64>,
-    /// m1 (kg) in this scenario; default `null`: the system's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub tug_mass_kg: Option<f64>,
-    /// m2 (kg) in this scenario; default `null`: the system's.
-    #[serde(default, skip_serializing_if = "Option::is_none")]
-    pub debris_mass_kg: Option<f64>,
-}
-
-impl Scenario {
-    /// The paper's cases (29) for initial length `l0`: a, b, c, d with x1(0) = L0, 0.85 L0,
-    /// 1.15 L0, 1.3 L0, x2(0) = 0 (the paper prints x1(0) = 0: docs/model.md, erratum E5), both at
-    /// rest. For Table 1 (L0 = 20 m): 20, 17, 23 and 26 m.
-    pub fn paper_cases(l0: f64) -> Vec<Self> {
-        [("a", 1.0), ("b", 0.85), ("c", 1.15), ("d", 1.3)]
-            .into_iter()
-            .map(|(name, factor)| Self::at_rest(name, factor * l0))
-            .collect()
-    }
-
-    /// A scenario with the tug at `tug_position_m`, the debris at 0, both at rest, and the
-    /// system's tether and masses.
-    pub fn at_rest(name: &str, tug_position_m: f64) -> Self {
-        Self {
-            name: name.into(),
-            tug_position_m,
-            debris_position_m: 0.0,
-            tug_velocity_mps: 0.0,
-            debris_velocity_mps: 0.0,
-            stiffness_n: None,
-            damping_ns: None,
-            tug_mass_kg: None,
-            debris_mass_kg: None,
-        }
-    }
-
-    /// The capture state.
-    pub fn initial_state(&self) -> InitialState {
-        InitialState {
-            tug_position_m: self.tug_position_m,
-            debris_position_m: self.debris_position_m,
-            tug_velocity_mps: self.tug_velocity_mps,
-            debris_velocity_mps: self.debris_velocity_mps,
-        }
-    }
-
-    /// The system with this scenario's overrides applied.
-    pub fn system(&self, base: &SystemParams) -> SystemParams {
-        SystemParams {
-            tug_mass_kg: self.tug_mass_kg.unwrap_or(base.tug_mass_kg),
-            debris_mass_kg: self.debris_mass_kg.unwrap_or(base.debris_mass_kg),
-            tether: tether_sim::Tether {
-                stiffness_n: self.stiffness_n.unwrap_or(base.tether.stiffness_n),
-                damping_ns: self.damping_ns.unwrap_or(base.tether.damping_ns),
-                ..base.tether
-            },
-            ..*base
-        }
-    }
-
-    /// Checks the fields; errors name them relative to the scenario (`tug_position_m`).
-    pub fn validate(&self) -> Result<()> {
-        if self.name.trim().is_empty() {
-            return Err(OptimError::invalid(
-                "name",
-                format!("{:?}", self.name),
-                "must not be empty",
-            ));
-        }
-        for (key, v) in [
-            ("tug_position_m", self.tug_position_m),
-            ("debris_position_m", self.debris_position_m),
-            ("tug_velocity_mps", self.tug_velocity_mps),
-            ("debris_velocity_mps", self.debris_velocity_mps),
-        ] {
-            finite(key, v, if key.ends_with("_m") { "m" } else { "m/s" })?;
-        }
-        if self.tug_position_m <= self.debris_position_m {
-            return Err(OptimError::invalid(
-                "tug_position_m",
-                num(self.tug_position_m),
-                format!(
-                    "must be > debris_position_m ({} m): the tug leads",
-                    num(self.debris_position_m)
-                ),
-            ));
-        }
-        for (key, v, unit) in [
-            ("stiffness_n", self.stiffness_n, "N"),
-            ("damping_ns", self.damping_ns, "N·s"),
-        ] {
-            if let Some(v) = v {
-                non_negative(key, v, unit)?;
-            }
-        }
-        for (key, v) in [
-            ("tug_mass_kg", self.tug_mass_kg),
-            ("debris_mass_kg", self.debris_mass_kg),
-        ] {
-            if let Some(v) = v {
-                positive(key, v, "kg")?;
-            }
-        }
-        Ok(())
-    }
-
-    /// A `tether-sim` error raised while building or running this scenario (index `i`), named
-    /// relative to an [`ElasticProblem`]: the simulation's `initial_state.x` and the system
-    /// fields this scenario overrides are `settings.scenarios[i].x`; other system fields stay
-    /// `system.…`, law fields `law.…`.
-    pub(super) fn sim_error(&self, i: usize, e: SimError) -> OptimError {
-        let here = FieldPath::root().key("settings").key("scenarios").index(i);
-        let overridden = |key: &str| match key {
-            "stiffness_n" => self.stiffness_n.is_some(),
-            "damping_ns" => self.damping_ns.is_some(),
-            "tug_mass_kg" => self.tug_mass_kg.is_some(),
-            "debris_mass_kg" => self.debris_mass_kg.is_some(),
-            _ => false,
-        };
-        let rename = |field: &FieldPath| -> Option<FieldPath> {
-            let segs = field.segments();
-            let key = |j: usize| match segs.get(j) {
-                Some(tether_sim::Segment::Key(k)) => Some(k.as_str()),
-                _ => None,
-            };
-            let last = match (key(0), key(1), key(2)) {
-                (Some("initial_state"), Some(k), None) => k,
-                (Some("system"), Some("tether"), Some(k)) if overridden(k) => k,
-                (Some("system"), Some(k), None) if overridden(k) => k,
-                _ => return None,
-            };
-            Some(here.clone().key(last))
-        };
-        OptimError::Sim(match e {
-            SimError::InvalidParameter {
-                field,
-                value,
-                requirement,
-            } => SimError::InvalidParameter {
-                field: rename(&field).unwrap_or(field),
-                value,
-                requirement,
-            },
-            other => other,
-        })
-    }
-}
-
-/// The tension form(s) every scenario is checked under: JSON `"paper"`, `"no_compression"`, or
-/// a list such as `["paper", "no_compression"]`.
-///
-/// Deserialised by hand rather than as an untagged enum, so that a bad form is named
-/// (`tension: unknown variant "elastic", expected one of …`).
-#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
-#[serde(untagged)]
-pub enum Forms {
-    /// One form.
-    One(TensionForm),
-    /// Several forms, each checked.
-    Many(Vec<TensionForm>),
-}
-
-impl Default for Forms {
-    fn default() -> Self {
-        Self::One(TensionForm::Paper)
-    }
-}
-
-impl<'de> Deserialize<'de> for Forms {
-    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
-        struct V;
-        impl<'de> serde::de::Visitor<'de> for V {
-            type Value = Forms;
-            fn expecting(&self, f: &mut std::fmt::Formatter) -> std::fmt::Result {
-                f.write_str("\"paper\", \"no_compression\" or a list of them")
-            }
-            fn visit_str<E: serde::de::Error>(self, v: &str) -> std::result::Result<Forms, E> {
-                TensionForm::deserialize(serde::de::value::StrDeserializer::<E>::new(v))
-                    .map(Forms::One)
-            }
-            fn visit_seq<A: serde::de::SeqAccess<'de>>(
-                self,
-                seq: A,
-            ) -> std::result::Result<Forms, A::Error> {
-                Vec::<TensionForm>::deserialize(serde::de::value::SeqAccessDeserializer::new(seq))
-                    .map(Forms::Many)
-            }
-        }
-        d.deserialize_any(V)
-    }
-}
-
-impl Forms {
-    /// Both forms: `["paper", "no_compression"]`.
-    pub fn both() -> Self {
-        Self::Many(vec![TensionForm::Paper, TensionForm::NoCompression])
-    }
-
-    /// The forms in the order written.
-    pub fn list(&self) -> Vec<TensionForm> {
-        match self {
-            Self::One(f) => vec![*f],
-            Self::Many(v) => v.clone(),
-        }
-    }
-}
+use tether_sim::{Integrator, LawSpec, Model, SimSettings, StopAt, SystemParams};
 
 /// What a `"model": "viscoelastic"` problem asks for.
 #[non_exhaustive]
@@ -311,6 +75,13 @@ pub const MIN_THRUST_TOLERANCE_N: f64 = 1e-6;
 
 /// Most harmonics the design search may add to its reference.
 pub const MAX_EXTRA_HARMONICS: usize = 6;
+
+/// Most searches a design may start (each runs up to `max_iterations` trust-region LPs, each
+/// simulating every scenario × form).
+pub const MAX_DESIGN_STARTS: usize = 64;
+
+/// Most trust-region iterations per design start.
+pub const MAX_DESIGN_ITERATIONS: usize = 1000;
 
 /// Most candidate thrusts per threshold round.
 pub const MAX_THRESHOLD_CANDIDATES: usize = 16;
@@ -507,8 +278,13 @@ impl ElasticSettings {
         // The simulation settings' fields are this section's own keys of the same names.
         self.sim_settings().validate().map_err(OptimError::from)?;
         let d = &self.design;
-        count_in("design.max_iterations", d.max_iterations, 1, usize::MAX)?;
-        count_in("design.starts", d.starts, 1, usize::MAX)?;
+        count_in(
+            "design.max_iterations",
+            d.max_iterations,
+            1,
+            MAX_DESIGN_ITERATIONS,
+        )?;
+        count_in("design.starts", d.starts, 1, MAX_DESIGN_STARTS)?;
         count_in(
             "design.extra_harmonics",
             d.extra_harmonics,
@@ -536,65 +312,6 @@ impl ElasticSettings {
             }
         }
         Ok(())
-    }
-}
-
-/// A viscoelastic capture problem, mirroring [`crate::Problem`]: the system and the
-/// `"model": "viscoelastic"` settings. Errors of the calls that take it name `system.…` and
-/// `settings.…` (a law passed separately: `law.…`).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(deny_unknown_fields)]
-pub struct ElasticProblem {
-    /// The two-body system; its `thrust_n` is the thrust [`ElasticProblem::evaluate`] uses.
-    pub system: SystemParams,
-    /// Scenarios, requirements, thrust range, integrator and design settings.
-    #[serde(default)]
-    pub settings: ElasticSettings,
-}
-
-impl ElasticProblem {
-    /// Table 1 with the default settings (the paper's cases (29), the paper's tension form).
-    pub fn table1() -> Self {
-        Self {
-            system: SystemParams::table1(),
-            settings: ElasticSettings::default(),
-        }
-    }
-
-    /// Validates the system (`system.…`) and the settings (`settings.…`).
-    ///
-    /// ```
-    /// let mut p = tether_optim::ElasticProblem::table1();
-    /// p.settings.docking_radius_m = 0.0;
-    /// let e = p.validate().unwrap_err();
-    /// assert_eq!(e.field().unwrap().to_string(), "settings.docking_radius_m");
-    /// ```
-    pub fn validate(&self) -> Result<()> {
-        self.system
-            .validate()
-            .map_err(|e| OptimError::from(e.within("system")))?;
-        self.settings
-            .validate(&self.system)
-            .map_err(|e| e.within("settings"))
-    }
-
-    /// The scenarios checked: the listed ones, or the paper's cases (29).
-    pub fn scenarios(&self) -> Vec<Scenario> {
-        self.settings.scenario_list(&self.system)
-    }
-
-    /// [`evaluate`] of `law` at `system.thrust_n`.
-    pub fn evaluate(&self, law: &LawSpec) -> Result<Vec<ScenarioOutcome>> {
-        evaluate_observed(self, law, &crate::Silent)
-    }
-}
-
-/// An error about the settings' own law (`law.…` from `tether-sim`) named `settings.law.…`.
-pub(crate) fn settings_law_path(e: OptimError) -> OptimError {
-    let law = FieldPath::root().key("law");
-    match e.field() {
-        Some(f) if f.starts_with(&law) => e.within("settings"),
-        _ => e,
     }
 }
 
