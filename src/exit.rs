@@ -12,6 +12,8 @@ pub const INVALID_INPUT: u8 = 2;
 pub const FAILED: u8 = 1;
 /// An optimisation with no feasible law.
 pub const INFEASIBLE: u8 = 3;
+/// Interrupted by SIGINT or SIGTERM (128 + SIGINT, as a shell reports it).
+pub const INTERRUPTED: u8 = 130;
 
 /// An error that ends the program with a given exit code.
 #[derive(Debug, Clone, PartialEq, Eq)]

@@ -47,8 +47,14 @@ pub fn name_of(path: &str) -> String {
 }
 
 /// An exit for a library error about input `name`: invalid input exits 2 with one line per
-/// offending field (`name: path: message`), a failed or cancelled run 1.
+/// offending field (`name: path: message`), a run cancelled by a signal 130, a failed run 1.
 pub fn api_exit(name: &str, e: ApiError) -> Exit {
+    if matches!(e, ApiError::Cancelled) {
+        return Exit {
+            code: crate::exit::INTERRUPTED,
+            message: format!("{name}: interrupted"),
+        };
+    }
     if !e.is_invalid() {
         return Exit::failed(format!("{name}: {e}"));
     }

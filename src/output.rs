@@ -1,7 +1,7 @@
 //! Writing results all-or-nothing: every output is computed first, each file is staged in a
 //! temporary file beside its target and renamed over it only when all are staged; a failure
 //! or a signal (SIGINT, SIGTERM) removes the staged files, so a failed command leaves no new
-//! file. JSON and CSV formatting.
+//! file. A written file has the mode a plain `File::create` gives it. JSON and CSV formatting.
 
 use std::fs::Permissions;
 use std::io::Write;
@@ -44,13 +44,15 @@ pub fn cancelled() -> bool {
 /// exits 130 at once, whatever the main thread is computing or writing.
 pub fn install_signal_cleanup() {
     let _ = ctrlc::set_handler(|| {
-        CANCELLED.store(true, Ordering::SeqCst);
         let staged = staged();
         for p in staged.iter() {
             let _ = std::fs::remove_file(p);
         }
+        // Flagged only once the files are gone: a computation that stops on the flag and
+        // exits first leaves nothing behind either.
+        CANCELLED.store(true, Ordering::SeqCst);
         // The lock stays held: nothing more is staged or renamed before the process ends.
-        std::process::exit(130);
+        std::process::exit(i32::from(crate::exit::INTERRUPTED));
     });
 }
 

@@ -41,7 +41,7 @@ mod tests {
     /// shortest round-trip form in exponent notation (`-d.dddddddddddddddde-ddd`, 24 chars).
     #[test]
     fn shown_numbers_round_trip_and_stay_short() {
-        let mut v = 1.234_567_890_123_456_7e-320_f64;
+        let mut v = f64::MIN_POSITIVE * std::f64::consts::PI;
         while v.is_finite() {
             for x in [v, -v, v * 0.999_999_999_7] {
                 let s = number(x);

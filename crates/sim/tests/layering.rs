@@ -9,7 +9,14 @@ use std::path::Path;
 const LAYERS: &[(&str, &[&str])] = &[
     (
         "base maths",
-        &["path", "number", "error", "chebyshev", "integrate", "events"],
+        &[
+            "path",
+            "number",
+            "error",
+            "chebyshev",
+            "integrate",
+            "events",
+        ],
     ),
     ("inputs", &["params", "initial", "settings", "spec"]),
     ("laws", &["series", "winch", "feedforward", "law"]),
