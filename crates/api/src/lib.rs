@@ -24,6 +24,7 @@
 //! ```
 
 mod config;
+mod curve;
 mod dispersion;
 mod error;
 pub mod finite;
@@ -37,6 +38,7 @@ mod solve;
 mod verify;
 
 pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
+pub use curve::{rigid_curve, RigidCurve, RIGID_CURVE_POINTS};
 pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,
@@ -53,10 +55,16 @@ pub use verify::{verify, RigidReport, ScenarioReport, ScenarioViolation, VerifyR
 
 // What a caller of the operations needs from the libraries, so that a front end (or a crate
 // embedding tether-opt) depends on tether-api alone.
+/// What a response's runs are made of: a run ([`SimResult`]) with its events, its model and
+/// tension form; a rigid solution; a dispersion's failure modes and scatter points (for
+/// figures and other readers of responses).
+pub use tether_optim::dispersion::{Mode, ScatterPoint};
+pub use tether_optim::{scatter, Solution};
+/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
+pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// Progress, messages and cancellation for long operations ([`Silent`]: none; [`Tracker`]:
 /// counters a front end can poll from another thread).
 pub use tether_optim::{Observer, Silent, Tracker};
-/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
-pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
+pub use tether_sim::{Event, EventKind, Model, SimResult, TensionForm};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};

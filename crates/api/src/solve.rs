@@ -11,6 +11,7 @@ use tether_optim::{
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
 use crate::config::{Config, Optimise, Uncertainty};
+use crate::curve::{rigid_curve, RigidCurve};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error, relabel};
 use crate::limits::{self, MAX_SCENARIOS};
@@ -28,6 +29,10 @@ pub struct RigidSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: OptimiseSettings,
+    /// L, dL/dt and T of the law at its thrust on the rigid tether (for the figure; not part
+    /// of the JSON, and absent without a law).
+    #[serde(skip)]
+    pub curve: Option<RigidCurve>,
 }
 
 /// A least-thrust search over capture scenarios.
@@ -296,11 +301,16 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
             if let Some(f) = solution.thrust_n {
                 system.thrust_n = f;
             }
+            let curve = match (&solution.law, solution.thrust_n) {
+                (Some(law), Some(f)) => Some(rigid_curve(&problem.system, law, f)?),
+                _ => None,
+            };
             crate::finite::checked(SolveResponse::Rigid(Box::new(RigidSolve {
                 solution,
                 config: name.to_string(),
                 system,
                 optimise: problem.settings,
+                curve,
             })))
         }
         Optimise::Viscoelastic(s) => {
