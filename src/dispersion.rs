@@ -12,7 +12,6 @@ use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};
 use crate::output::{self, Output};
 use crate::progress::{bar, Bar};
-use crate::{figures, plot};
 
 /// The command-line options of a dispersion run.
 pub struct Args {
@@ -53,13 +52,16 @@ fn samples_jsonl(run: &ShardResult) -> Result<String, Exit> {
     Ok(s)
 }
 
+/// The summary's outputs (JSON, samples, figure), and the one-line summary to print once they
+/// are written.
 fn summary_outputs(
     run: &ShardResult,
     out: Option<String>,
     samples_out: Option<String>,
     plot: Option<String>,
-) -> Result<Vec<Output>, Exit> {
+) -> Result<(Vec<Output>, String), Exit> {
     let summary = tether_api::dispersion_summary(run);
+    let line = tether_plot::figures::summary_line(&summary);
     let mut outputs = vec![Output {
         path: out.unwrap_or_else(|| "-".into()),
         contents: output::json(&summary)?,
@@ -71,14 +73,14 @@ fn summary_outputs(
         });
     }
     if let Some(path) = plot {
-        let svg = plot::render_svg(&figures::dispersion(run, &summary))
-            .map_err(|e| Exit::failed(e.to_string()))?;
+        let svg =
+            tether_plot::dispersion_svg(run, &summary).map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,
         });
     }
-    Ok(outputs)
+    Ok((outputs, line))
 }
 
 /// Runs a dispersion (or a replay) and returns the exit code: 0 when the run completes —
@@ -121,8 +123,9 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     let run = tether_api::dispersion_run(&cfg, &opts, &observer).map_err(|e| api_exit(&name, e))?;
     drop(observer);
     let whole = shard.is_none_or(|s| s.count == 1);
-    let outputs = if whole {
-        summary_outputs(&run, a.out, a.samples_out, a.plot)?
+    let (outputs, line) = if whole {
+        let (outputs, line) = summary_outputs(&run, a.out, a.samples_out, a.plot)?;
+        (outputs, Some(line))
     } else {
         if a.samples_out.is_some() || a.plot.is_some() {
             return Err(Exit::input(
@@ -130,12 +133,16 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
             )
             .into());
         }
-        vec![Output {
+        let outputs = vec![Output {
             path: a.out.unwrap_or_else(|| "-".into()),
             contents: output::json(&run)?,
-        }]
+        }];
+        (outputs, None)
     };
     output::write_all(&outputs)?;
+    if let Some(line) = line {
+        say(format_args!("{name}: {line}"));
+    }
     if !whole {
         say(format_args!(
             "{name}: shard {} done: {} samples",
@@ -167,6 +174,8 @@ pub fn merge(
         shards.push(shard);
     }
     let run = tether_api::dispersion_merge(&shards).map_err(|e| api_exit("merge", e))?;
-    output::write_all(&summary_outputs(&run, out, samples_out, plot)?)?;
+    let (outputs, line) = summary_outputs(&run, out, samples_out, plot)?;
+    output::write_all(&outputs)?;
+    say(format_args!("merge: {line}"));
     Ok(0)
 }

@@ -4,11 +4,9 @@
 
 mod dispersion;
 mod exit;
-mod figures;
 mod input;
 mod output;
 mod pareto;
-mod plot;
 mod progress;
 mod serve;
 mod simulate;

@@ -5,7 +5,6 @@ use crate::exit::{self, say, status_exit, Exit};
 use crate::input::{api_exit, load_config};
 use crate::output::{self, Output};
 use crate::progress::{bar, Bar};
-use crate::{figures, plot};
 
 /// Runs `pareto` and returns the exit code: 0 when every point is optimal, 3 when the problem
 /// is infeasible, 1 when some point did not converge.
@@ -32,8 +31,7 @@ pub fn run(
         contents: output::json(&front)?,
     }];
     if let Some(path) = plot {
-        let svg = plot::render_svg(&figures::pareto(&front.points))
-            .map_err(|e| Exit::failed(e.to_string()))?;
+        let svg = tether_plot::pareto_svg(&front).map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,

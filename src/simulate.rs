@@ -3,7 +3,6 @@
 use crate::exit::Exit;
 use crate::input::{api_exit, load_document};
 use crate::output::{self, Output};
-use crate::{figures, plot};
 
 /// Runs `simulate` on `configs` (none: the built-in default) and returns the exit code.
 pub fn run(
@@ -72,19 +71,8 @@ pub fn run(
         });
     }
     if let Some(path) = plot {
-        let results: Vec<tether_sim::SimResult> = runs.iter().map(|r| r.result()).collect();
-        let drawn: Vec<figures::Run> = runs
-            .iter()
-            .zip(&results)
-            .map(|(r, result)| figures::Run {
-                name: &r.config,
-                result,
-                thrust_n: r.input.system.thrust_n,
-                initial_tug_position_m: r.input.initial_state.tug_position_m,
-            })
-            .collect();
-        let svg = plot::render_svg(&figures::simulation(&drawn))
-            .map_err(|e| Exit::failed(e.to_string()))?;
+        let drawn: Vec<&tether_api::SimulateResponse> = runs.iter().collect();
+        let svg = tether_plot::simulation_svg(&drawn).map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,

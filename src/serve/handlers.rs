@@ -104,8 +104,7 @@ pub async fn simulate(
 
 /// The figure `tether-opt solve --plot` draws for a solve.
 fn solve_svg(cfg: &Config, r: &tether_api::SolveResponse) -> Result<String, ApiError> {
-    let figure = crate::solve::figure(cfg, r).map_err(|e| ApiError::failed(e.message))?;
-    crate::plot::render_svg(&figure).map_err(|e| ApiError::failed(format!("plot: {e}")))
+    tether_plot::solve_svg(cfg, r).map_err(|e| ApiError::failed(format!("plot: {e}")))
 }
 
 /// `POST /v1/solve` (`?plot=svg`: the figure).

@@ -148,7 +148,7 @@ async fn solve_draws_the_clis_figure_as_svg() {
     assert_eq!(a.content_type, "image/svg+xml");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
     let res = tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap();
-    let want = crate::plot::render_svg(&crate::solve::figure(&cfg, &res).unwrap()).unwrap();
+    let want = tether_plot::solve_svg(&cfg, &res).unwrap();
     assert_eq!(a.body, want);
     assert_problem(
         &call(&r, Method::POST, "/v1/solve?plot=png", Some(SMALL)).await,
