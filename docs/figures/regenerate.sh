@@ -34,3 +34,8 @@ sim fig4d-no-compression.svg configs/fig4d.json configs/fig4d-no-compression.jso
 # Fig. 5: case d with F = 150 N (paper's form), and overlaid on the no_compression tether.
 sim fig5.svg configs/fig5.json
 sim fig5-no-compression.svg configs/fig5.json configs/fig5-no-compression.json
+
+# The dispersion demo: histograms of peak tension and docking speed, the drivers' scatter.
+echo "docs/figures/dispersion-demo.svg <- configs/dispersion-demo.json" >&2
+cargo run --release -q -- dispersion configs/dispersion-demo.json \
+    --plot docs/figures/dispersion-demo.svg >/dev/null

@@ -162,10 +162,11 @@ pub fn dispersion(run: &ShardResult, summary: &DispersionSummary) -> Figure {
         req.max_docking_speed_mps
             .map(|l| (format!("limit {l} m/s"), l)),
     );
+    // No-break spaces keep the interval on one line when the title wraps.
+    let p = failure_probability(summary).replace(" (95 % CI ", " (95\u{a0}%\u{a0}CI\u{a0}");
     let mut fig = Figure::new(format!(
-        "tether-opt dispersion: {} samples, {}",
-        summary.samples,
-        failure_probability(summary)
+        "tether-opt dispersion: {} samples, {p}",
+        summary.samples
     ))
     .panel(peak)
     .panel(speed);

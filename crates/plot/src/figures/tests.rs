@@ -374,7 +374,11 @@ fn dispersion_figure_keeps_the_axes_on_the_data() {
         "P(any failure) = {:.4} (95 % CI {:.4}–{:.4})",
         any.probability, any.ci95.lower, any.ci95.upper
     );
-    assert!(fig.title.contains(&p), "{}", fig.title);
+    assert!(
+        fig.title.replace('\u{a0}', " ").contains(&p),
+        "{}",
+        fig.title
+    );
     assert!(summary_line(&summary).contains(&p));
     let speed = &fig.panels[1];
     let max_speed = run
