@@ -56,6 +56,9 @@ pub(crate) fn assign_label_rows(
 
 type Area<'a> = DrawingArea<SVGBackend<'a>, Shift>;
 
+/// A marker with its position in drawing pixels.
+type Placed<'p> = (&'p Marker, (i32, i32));
+
 /// Draws one panel; `legend_w` and `y_label_area` (nominal pixels) are shared by
 /// all panels of the figure so that their plotting areas line up.
 pub(crate) fn draw_panel(
@@ -279,8 +282,8 @@ fn draw_markers<'p>(
     xa: &Axis,
     ya: &Axis,
     area: &Area<'_>,
-) -> Result<Vec<(&'p Marker, (i32, i32))>, PlotError> {
-    let markers: Vec<(&Marker, (i32, i32))> = panel
+) -> Result<Vec<Placed<'p>>, PlotError> {
+    let markers: Vec<Placed<'_>> = panel
         .markers
         .iter()
         .filter(|m| m.x.is_finite() && m.y.is_finite())
@@ -308,7 +311,7 @@ fn relative(area: &Area<'_>, (x, y): (i32, i32)) -> (i32, i32) {
 }
 
 /// The boxes the markers occupy, which labels keep clear of.
-fn marker_boxes(markers: &[(&Marker, (i32, i32))]) -> Vec<BBox> {
+fn marker_boxes(markers: &[Placed<'_>]) -> Vec<BBox> {
     let r = k(MARKER_R);
     markers
         .iter()
@@ -383,7 +386,7 @@ fn place_vline_labels(
 /// Places each in-plot marker label beside its marker (above or below, right or left,
 /// moving away row by row), with a leader line when it moved, or lists it in the legend.
 fn place_marker_labels(
-    markers: &[(&Marker, (i32, i32))],
+    markers: &[Placed<'_>],
     area: &Area<'_>,
     labels: &mut Labels,
     entries: &mut Vec<LegendEntry>,

@@ -111,13 +111,12 @@ impl BBox {
     }
 }
 
-/// Renders the figure to an SVG document in memory.
-///
-
+/// A series' colour: its own palette index, else its position in the panel.
 pub(crate) fn series_color(i: usize, s: &Series) -> RGBColor {
     PALETTE[s.color.unwrap_or(i) % PALETTE.len()]
 }
 
+/// Palette colour `i` (cycled).
 pub(crate) fn palette(i: usize) -> RGBColor {
     PALETTE[i % PALETTE.len()]
 }

@@ -217,7 +217,7 @@ fn slack_and_docking_are_marked() {
     let tension = &fig.panels[1];
     assert_eq!(tension.spans.len(), r.summary.slack_intervals.len());
     assert!(!tension.spans.is_empty());
-    let d = r.summary.docking.clone().unwrap();
+    let d = r.summary.docking.unwrap();
     let docked = fig.panels[0]
         .markers
         .iter()
