@@ -41,7 +41,7 @@
 
 //!
 //! This layer knows nothing of tethers: it takes data series, axes and marks. The figures of
-//! the commands (`crate::figures`) are built on it.
+//! the commands (the figures module) are built on it.
 
 mod axis;
 mod legend;
