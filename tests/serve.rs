@@ -399,7 +399,8 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
         v["state"] == "succeeded"
     });
     assert_eq!(done["progress"], json!({"done": points, "total": points}));
-    assert_eq!(done["result"]["points"].as_array().unwrap().len(), points);
+    let result = get(&a, &s.url(&format!("/v1/jobs/{long}/result")));
+    assert_eq!(result["points"].as_array().unwrap().len(), points);
     let list = get(&a, &s.url("/v1/jobs"));
     assert_eq!(list.as_array().unwrap().len(), 2);
 }
@@ -448,7 +449,13 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     assert_eq!(v["kind"], "pareto");
     // Cancelled by the user this time: it stops within a second and stays cancelled.
     let asked = Instant::now();
-    let (st, _, _) = send(&a, "DELETE", &s.url(&format!("/v1/jobs/{id}")), None, None);
+    let (st, _, _) = send(
+        &a,
+        "POST",
+        &s.url(&format!("/v1/jobs/{id}/cancel")),
+        None,
+        None,
+    );
     assert_eq!(st, 202);
     wait_job(&a, &s, id, Duration::from_secs(1), |v| {
         v["state"] == "cancelled"

@@ -11,8 +11,8 @@ const APP_JS: &str = include_str!("page/app.js");
 /// The page's HTML with the defaults and the script in place.
 pub fn html() -> String {
     let defaults = json!({
-        "system": tether_sim::SystemParams::default(),
-        "optimise": tether_optim::OptimiseSettings::default(),
+        "system": tether_api::Config::default().system,
+        "optimise": tether_api::Optimise::Rigid(Default::default()),
     });
     // `</` cannot end the script element early inside JSON once escaped.
     let defaults = defaults.to_string().replace("</", "<\\/");

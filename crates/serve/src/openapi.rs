@@ -7,8 +7,8 @@ use schemars::generate::SchemaSettings;
 use schemars::SchemaGenerator;
 use serde_json::{json, Map, Value};
 
-use super::problem::Problem;
-use super::routes::ROUTES;
+use crate::problem::Problem;
+use crate::route::Route;
 
 const PREFIX: &str = "#/components/schemas/";
 
@@ -87,12 +87,12 @@ fn parameters(schema: &Value, defs: &Map<String, Value>) -> Vec<Value> {
         .collect()
 }
 
-/// The document.
-pub fn document() -> Value {
+/// The document of the routes `routes`.
+pub fn document(routes: &[Route]) -> Value {
     let mut input = generator(false);
     let mut output = generator(true);
     let mut paths = Map::new();
-    for r in ROUTES {
+    for r in routes {
         let mut op = Map::new();
         op.insert("operationId".into(), json!(r.id));
         op.insert("summary".into(), json!(r.summary));
@@ -120,14 +120,19 @@ pub fn document() -> Value {
         for (ct, f) in r.ok.1 {
             content.insert((*ct).into(), json!({"schema": f(&mut output)}));
         }
-        let mut ok = json!({"description": "Success", "content": content});
+        let mut ok = if content.is_empty() {
+            json!({"description": "Success"})
+        } else {
+            json!({"description": "Success", "content": content})
+        };
         if r.ok.0 == 202 && r.method == "post" {
             ok["headers"] = json!({"Location": {"schema": {"type": "string"},
                                    "description": "The job's URL"}});
             // The job's own operations take the id this answer carries.
-            let links: Map<String, Value> = ROUTES
+            let own = format!("{}/{{id}}", r.path);
+            let links: Map<String, Value> = routes
                 .iter()
-                .filter(|o| o.path == format!("{}/{{id}}", r.path))
+                .filter(|o| o.path == own || o.path.starts_with(&format!("{own}/")))
                 .map(|o| {
                     (
                         o.id.to_string(),

@@ -9,8 +9,8 @@ use axum::middleware::Next;
 use axum::response::{IntoResponse, Response};
 use subtle::ConstantTimeEq;
 
-use super::problem::Problem;
-use super::state::App;
+use crate::problem::Problem;
+use crate::state::App;
 
 /// Whether `given` is the token (constant time in the token's content).
 pub fn token_matches(expected: &[u8], given: &[u8]) -> bool {

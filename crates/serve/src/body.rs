@@ -1,11 +1,13 @@
-//! Reading a request body: `Content-Type: application/json` (415 otherwise) and at most the
-//! body limit (413 otherwise). The bytes are parsed later, strictly, by `tether-api`.
+//! Reading a request body: `Content-Type: application/json` (415 otherwise), at most the
+//! body limit (413 otherwise) and within the body timeout (408 otherwise). The bytes are
+//! parsed later, strictly, by `tether-api`.
 
 use axum::body::Bytes;
 use axum::extract::Request;
 use axum::http::{header, StatusCode};
 
-use super::problem::Problem;
+use crate::options::Limits;
+use crate::problem::Problem;
 
 /// Whether a `Content-Type` value names JSON (`application/json`, any parameters).
 pub fn is_json(value: &str) -> bool {
@@ -22,8 +24,22 @@ fn too_large(limit: usize) -> Problem {
     )
 }
 
-/// The body of a JSON request, checked for its type and size.
-pub async fn json_bytes(req: Request, limit: usize) -> Result<Bytes, Problem> {
+/// 408: the client took longer than the timeout to send its request.
+pub fn too_slow(what: &str, limit: std::time::Duration) -> Problem {
+    Problem::new(
+        StatusCode::REQUEST_TIMEOUT,
+        "request-timeout",
+        "Request timeout",
+        format!(
+            "the {what} did not arrive within {} s",
+            tether_api::number(limit.as_secs_f64())
+        ),
+    )
+}
+
+/// The body of a JSON request, checked for its type, size and time.
+pub async fn json_bytes(req: Request, limits: &Limits) -> Result<Bytes, Problem> {
+    let limit = limits.body_limit;
     let ct = req
         .headers()
         .get(header::CONTENT_TYPE)
@@ -48,8 +64,10 @@ pub async fn json_bytes(req: Request, limit: usize) -> Result<Bytes, Problem> {
     if declared.is_some_and(|n| n > limit as u64) {
         return Err(too_large(limit));
     }
-    axum::body::to_bytes(req.into_body(), limit)
+    let read = axum::body::to_bytes(req.into_body(), limit);
+    tokio::time::timeout(limits.body_timeout, read)
         .await
+        .map_err(|_| too_slow("request body", limits.body_timeout))?
         .map_err(|e| {
             if std::error::Error::source(&e)
                 .is_some_and(|s| s.is::<http_body_util::LengthLimitError>())

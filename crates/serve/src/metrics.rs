@@ -3,14 +3,16 @@
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
+use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
-use axum::extract::{MatchedPath, Request, State};
+use axum::extract::{MatchedPath, Request};
 use axum::middleware::Next;
 use axum::response::Response;
 
-use super::state::App;
+use crate::store::State;
+
 
 /// Upper bounds of the latency histogram's buckets (seconds).
 const BUCKETS: [f64; 14] = [
@@ -34,6 +36,24 @@ struct Inner {
 #[derive(Debug, Default)]
 pub struct Metrics {
     inner: Mutex<Inner>,
+    connections: AtomicUsize,
+}
+
+/// The gauges of one exposition, read from the pool and the store by the caller.
+#[derive(Debug, Clone, Default)]
+pub struct Gauges {
+    /// Tasks waiting for a worker.
+    pub queue_depth: usize,
+    /// Tasks that may wait.
+    pub queue_capacity: usize,
+    /// Workers running a task.
+    pub busy: usize,
+    /// Worker threads.
+    pub workers: usize,
+    /// Connections open now.
+    pub connections: usize,
+    /// Jobs by state (absent when the store does not answer).
+    pub jobs: Option<Vec<(State, u64)>>,
 }
 
 fn escape(s: &str) -> String {
@@ -43,6 +63,17 @@ fn escape(s: &str) -> String {
 }
 
 impl Metrics {
+    /// Counts a connection opened; its guard counts it closed when dropped.
+    pub fn connection(self: &Arc<Self>) -> ConnectionGuard {
+        self.connections.fetch_add(1, Ordering::SeqCst);
+        ConnectionGuard(Arc::clone(self))
+    }
+
+    /// Connections open now.
+    pub fn connections(&self) -> usize {
+        self.connections.load(Ordering::SeqCst)
+    }
+
     /// Records one answered request.
     pub fn observe(&self, method: &str, route: &str, status: u16, seconds: f64) {
         let mut m = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
@@ -62,8 +93,8 @@ impl Metrics {
         h.sum += seconds;
     }
 
-    /// The exposition text.
-    pub fn render(&self, app: &App) -> String {
+    /// The exposition text, with the gauges read by the caller.
+    pub fn render(&self, g: &Gauges) -> String {
         let mut s = String::new();
         {
             let m = self.inner.lock().unwrap_or_else(PoisonError::into_inner);
@@ -110,28 +141,29 @@ impl Metrics {
             (
                 "tether_queue_depth",
                 "Tasks waiting for a worker.",
-                app.pool.depth(),
+                g.queue_depth,
             ),
             (
                 "tether_queue_capacity",
                 "Tasks that may wait for a worker.",
-                app.pool.capacity(),
+                g.queue_capacity,
             ),
+            ("tether_workers_busy", "Workers running a task.", g.busy),
+            ("tether_workers", "Worker threads.", g.workers),
             (
-                "tether_workers_busy",
-                "Workers running a task.",
-                app.pool.busy(),
+                "tether_connections",
+                "Connections open now.",
+                g.connections,
             ),
-            ("tether_workers", "Worker threads.", app.pool.workers()),
         ];
         for (name, help, v) in gauges {
             let _ = writeln!(s, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");
         }
-        if let Ok(counts) = app.jobs.counts() {
+        if let Some(counts) = &g.jobs {
             s.push_str(
                 "# HELP tether_jobs Jobs in the store, by state.\n# TYPE tether_jobs gauge\n",
             );
-            for (state, n) in counts {
+            for (state, n) in counts.iter() {
                 let _ = writeln!(s, "tether_jobs{{state=\"{}\"}} {n}", state.as_str());
             }
         }
@@ -139,8 +171,22 @@ impl Metrics {
     }
 }
 
+/// An open connection, counted in [`Metrics`] until dropped.
+#[derive(Debug)]
+pub struct ConnectionGuard(Arc<Metrics>);
+
+impl Drop for ConnectionGuard {
+    fn drop(&mut self) {
+        self.0.connections.fetch_sub(1, Ordering::SeqCst);
+    }
+}
+
 /// The middleware that records every request under its route's pattern.
-pub async fn track(State(app): State<Arc<App>>, req: Request, next: Next) -> Response {
+pub async fn track(
+    axum::extract::State(metrics): axum::extract::State<Arc<Metrics>>,
+    req: Request,
+    next: Next,
+) -> Response {
     let route = req
         .extensions()
         .get::<MatchedPath>()
@@ -148,7 +194,7 @@ pub async fn track(State(app): State<Arc<App>>, req: Request, next: Next) -> Res
     let method = req.method().to_string();
     let start = Instant::now();
     let r = next.run(req).await;
-    app.metrics.observe(
+    metrics.observe(
         &method,
         &route,
         r.status().as_u16(),

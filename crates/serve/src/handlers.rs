@@ -1,6 +1,6 @@
 //! The handlers: synchronous `simulate`, `solve` (JSON or its figure as SVG) and `verify`;
-//! jobs; health, metrics and the OpenAPI document. Each answers exactly the CLI's JSON or a
-//! problem.
+//! jobs (submit, list, state, result, cancel, delete); health and metrics. Each answers
+//! exactly the CLI's JSON or a problem.
 
 use std::sync::Arc;
 
@@ -13,10 +13,13 @@ use serde::Deserialize;
 use serde_json::Value;
 use tether_api::{ApiError, Config, Document};
 
-use super::body::json_bytes;
-use super::kinds::{self, cli_json, Input};
-use super::problem::Problem;
-use super::state::App;
+use crate::body::json_bytes;
+use crate::jobs::store_problem;
+use crate::kinds::{self, cli_json, Input};
+use crate::metrics::Gauges;
+use crate::problem::Problem;
+use crate::state::App;
+use crate::stream::result_body;
 
 /// The name a request's result carries in its `config` field (the CLI puts the file name
 /// there).
@@ -48,6 +51,9 @@ pub struct SolveQuery {
 pub struct ListQuery {
     /// At most this many jobs, newest first (default 100, at most 1000).
     pub limit: Option<u32>,
+    /// The last id of the previous page: this page lists the jobs after it (older, smaller
+    /// ids). The `Link` header of a full page names the next one.
+    pub after: Option<i64>,
 }
 
 fn query<T: Default>(q: Result<Query<T>, QueryRejection>) -> Result<T, Problem> {
@@ -78,7 +84,8 @@ fn json_ok(body: String) -> Response {
         .into_response()
 }
 
-fn json_value<T: serde::Serialize>(status: StatusCode, v: &T) -> Response {
+/// A JSON answer of `v` with `status`.
+pub fn json_value<T: serde::Serialize>(status: StatusCode, v: &T) -> Response {
     match cli_json(v) {
         Ok(s) => (status, json_ok(s)).into_response(),
         Err(e) => Problem::internal(e.to_string()).into_response(),
@@ -92,7 +99,7 @@ pub async fn simulate(
     req: Request,
 ) -> Result<Response, Problem> {
     let name = name_of(query(q)?.name);
-    let bytes = json_bytes(req, app.settings.body_limit).await?;
+    let bytes = json_bytes(req, &app.limits).await?;
     let body = app
         .compute(move |_| {
             let doc = Document::from_bytes(&bytes)?;
@@ -100,12 +107,6 @@ pub async fn simulate(
         })
         .await?;
     Ok(json_ok(body))
-}
-
-/// The figure `tether-opt solve --plot` draws for a solve.
-fn solve_svg(cfg: &Config, r: &tether_api::SolveResponse) -> Result<String, ApiError> {
-    let figure = crate::solve::figure(cfg, r).map_err(|e| ApiError::failed(e.message))?;
-    crate::plot::render_svg(&figure).map_err(|e| ApiError::failed(format!("plot: {e}")))
 }
 
 /// `POST /v1/solve` (`?plot=svg`: the figure).
@@ -117,13 +118,14 @@ pub async fn solve(
     let q = query(q)?;
     let name = name_of(q.name);
     let plot = q.plot.is_some();
-    let bytes = json_bytes(req, app.settings.body_limit).await?;
+    let bytes = json_bytes(req, &app.limits).await?;
+    let figure = app.figure;
     let body = app
         .compute(move |obs| {
             let cfg = Config::from_bytes(&bytes)?;
             let r = tether_api::solve(&name, &cfg, obs)?;
             if plot {
-                solve_svg(&cfg, &r)
+                figure(&cfg, &r).map_err(ApiError::failed)
             } else {
                 cli_json(&r)
             }
@@ -150,7 +152,7 @@ pub async fn verify(
     req: Request,
 ) -> Result<Response, Problem> {
     let name = name_of(query(q)?.name);
-    let bytes = json_bytes(req, app.settings.body_limit).await?;
+    let bytes = json_bytes(req, &app.limits).await?;
     let body = app
         .compute(move |obs| {
             let doc = Document::from_bytes(&bytes)?;
@@ -236,7 +238,7 @@ async fn blocking<T: Send + 'static>(
 
 /// `POST /v1/jobs`: 202 with `Location`.
 pub async fn create_job(State(app): State<Arc<App>>, req: Request) -> Result<Response, Problem> {
-    let bytes = json_bytes(req, app.settings.body_limit).await?;
+    let bytes = json_bytes(req, &app.limits).await?;
     let (id, view) = blocking(&app, move |app| {
         let (kind, input) = job_request(&bytes).map_err(|e| Problem::from_api(&e))?;
         let id = app.jobs.submit(kind, &input)?;
@@ -255,14 +257,28 @@ fn job_id(raw: &str) -> Result<i64, Problem> {
         .map_err(|_| Problem::not_found(format!("no job {raw}")))
 }
 
-/// `GET /v1/jobs`.
+/// The most jobs one page of `GET /v1/jobs` lists.
+const MAX_PAGE: u32 = 1000;
+
+/// `GET /v1/jobs`: summaries, newest first, a page at a time (`Link: rel="next"` while a page
+/// is full).
 pub async fn list_jobs(
     State(app): State<Arc<App>>,
     q: Result<Query<ListQuery>, QueryRejection>,
 ) -> Result<Response, Problem> {
-    let limit = query(q)?.limit.unwrap_or(100).clamp(1, 1000);
-    let jobs = blocking(&app, move |app| app.jobs.list(limit as usize)).await?;
-    Ok(json_value(StatusCode::OK, &jobs))
+    let q = query(q)?;
+    let limit = q.limit.unwrap_or(100).clamp(1, MAX_PAGE);
+    let after = q.after;
+    let jobs = blocking(&app, move |app| app.jobs.list(after, limit as usize)).await?;
+    let next = jobs
+        .last()
+        .filter(|_| jobs.len() == limit as usize)
+        .map(|j| format!("</v1/jobs?limit={limit}&after={}>; rel=\"next\"", j.id));
+    let mut r = json_value(StatusCode::OK, &jobs);
+    if let Some(v) = next.and_then(|n| HeaderValue::from_str(&n).ok()) {
+        r.headers_mut().insert(header::LINK, v);
+    }
+    Ok(r)
 }
 
 /// `GET /v1/jobs/{id}`.
@@ -275,8 +291,40 @@ pub async fn get_job(
     Ok(json_value(StatusCode::OK, &view))
 }
 
-/// `DELETE /v1/jobs/{id}`: cancels; 202 with the job (its state becomes `cancelled` within a
-/// second).
+/// `GET /v1/jobs/{id}/result`: the result streamed from the store, one chunk at a time.
+pub async fn job_result(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let id = job_id(&id)?;
+    let view = blocking(&app, move |app| app.jobs.get(id)).await?;
+    let Some(bytes) = view.result_bytes else {
+        return Err(Problem::not_found(format!(
+            "job {id} has no result: it is {}",
+            view.state.as_str()
+        )));
+    };
+    // The first chunk is read before answering, so that a store failure is a 503.
+    let a = Arc::clone(&app);
+    let first = tokio::task::spawn_blocking(move || a.jobs.result_chunk(id, 0))
+        .await
+        .unwrap_or_else(|_| Ok(None))
+        .map_err(|e| store_problem(&e))?;
+    let Some(first) = first else {
+        return Err(Problem::not_found(format!("job {id} has no result")));
+    };
+    let mut r = Response::new(result_body(Arc::clone(&app.jobs), id, first));
+    let h = r.headers_mut();
+    h.insert(
+        header::CONTENT_TYPE,
+        HeaderValue::from_static("application/json"),
+    );
+    h.insert(header::CONTENT_LENGTH, HeaderValue::from(bytes));
+    Ok(r)
+}
+
+/// `POST /v1/jobs/{id}/cancel`: 202 with the job (its state becomes `cancelled` within a
+/// second; a finished job is left as it is).
 pub async fn cancel_job(
     State(app): State<Arc<App>>,
     Path(id): Path<String>,
@@ -284,6 +332,17 @@ pub async fn cancel_job(
     let id = job_id(&id)?;
     let view = blocking(&app, move |app| app.jobs.cancel(id)).await?;
     Ok(json_value(StatusCode::ACCEPTED, &view))
+}
+
+/// `DELETE /v1/jobs/{id}`: 204 once a finished job and its result are removed; 409 while it
+/// is queued or running.
+pub async fn delete_job(
+    State(app): State<Arc<App>>,
+    Path(id): Path<String>,
+) -> Result<Response, Problem> {
+    let id = job_id(&id)?;
+    blocking(&app, move |app| app.jobs.delete(id)).await?;
+    Ok(StatusCode::NO_CONTENT.into_response())
 }
 
 /// The answer of `/livez` and `/readyz`.
@@ -336,9 +395,18 @@ pub async fn readyz(State(app): State<Arc<App>>) -> Response {
 /// `GET /metrics`.
 pub async fn metrics(State(app): State<Arc<App>>) -> Response {
     let a = Arc::clone(&app);
-    let text = tokio::task::spawn_blocking(move || a.metrics.render(&a))
-        .await
-        .unwrap_or_default();
+    let text = tokio::task::spawn_blocking(move || {
+        a.metrics.render(&Gauges {
+            queue_depth: a.pool.depth(),
+            queue_capacity: a.pool.capacity(),
+            busy: a.pool.busy(),
+            workers: a.pool.workers(),
+            connections: a.metrics.connections(),
+            jobs: a.jobs.counts().ok(),
+        })
+    })
+    .await
+    .unwrap_or_default();
     (
         [(
             header::CONTENT_TYPE,
@@ -347,11 +415,6 @@ pub async fn metrics(State(app): State<Arc<App>>) -> Response {
         text,
     )
         .into_response()
-}
-
-/// `GET /openapi.json`.
-pub async fn openapi() -> Response {
-    json_value(StatusCode::OK, &super::openapi::document())
 }
 
 /// Anything else: 404 as a problem.

@@ -1,7 +1,8 @@
 //! Long work as jobs: submitted to the store as `queued`, run on the worker pool with a
 //! [`Tracker`] for progress and cancellation, finished as `succeeded`, `failed` or
 //! `cancelled`. At start the jobs a dead process left queued or running are run again; on
-//! shutdown running jobs get a grace period, then are cancelled and queued again.
+//! shutdown running jobs get a grace period, then are cancelled and queued again. What one job
+//! keeps is bounded ([`JobLimits`]) and finished jobs are removed by the retention.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -12,14 +13,15 @@ use axum::http::StatusCode;
 use schemars::JsonSchema;
 use serde::Serialize;
 use serde_json::Value;
-use tether_api::ApiError;
-use tether_optim::{Observer, Tracker};
+use tether_api::{ApiError, Observer as _, Tracker};
 
-use super::kinds::{self, Input, Kind};
-use super::pool::{Pool, Refused};
-use super::problem::Problem;
-use super::store::{Row, State, Store};
-use crate::exit::say;
+use crate::error::StoreError;
+use crate::kinds::{self, Input, Kind, RunError};
+use crate::pool::{Pool, Refused};
+use crate::problem::Problem;
+use crate::sqlite::now_s;
+use crate::store::{JobStore, Retention, Row, State, Transition};
+use crate::options::Log;
 
 /// Progress of a job: `done` of `total` units (points of a front, rounds of a search).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
@@ -30,7 +32,7 @@ pub struct Progress {
     pub total: u64,
 }
 
-/// A job as the API shows it.
+/// A job as the API shows it (its result is at `GET /v1/jobs/{id}/result`).
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 pub struct JobView {
     /// Its id (`/v1/jobs/{id}`).
@@ -45,23 +47,36 @@ pub struct JobView {
     pub created_s: f64,
     /// When it last changed state (seconds since 1970).
     pub updated_s: f64,
-    /// The result, exactly the CLI's JSON, once it succeeded.
+    /// Once it succeeded: the size of its result (exactly the CLI's JSON) in bytes, served at
+    /// `GET /v1/jobs/{id}/result`.
     #[serde(skip_serializing_if = "Option::is_none")]
-    pub result: Option<Value>,
+    pub result_bytes: Option<u64>,
     /// Why it failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<Problem>,
 }
 
+/// What the store keeps of jobs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JobLimits {
+    /// The largest result one job may keep, bytes (`--result-limit`).
+    pub result_bytes: usize,
+    /// Which finished jobs are kept (`--keep-jobs`).
+    pub keep: Retention,
+}
+
 /// The jobs: store, pool and the trackers of unfinished jobs.
 pub struct Jobs {
-    store: Arc<Store>,
+    store: Arc<dyn JobStore>,
     pool: Pool,
     live: Mutex<HashMap<i64, Arc<Tracker>>>,
     stopping: AtomicBool,
+    limits: JobLimits,
+    log: Log,
 }
 
-fn store_problem(e: &rusqlite::Error) -> Problem {
+/// 503 for a store that failed.
+pub fn store_problem(e: &StoreError) -> Problem {
     let mut p = Problem::new(
         StatusCode::SERVICE_UNAVAILABLE,
         "store-unavailable",
@@ -72,14 +87,28 @@ fn store_problem(e: &rusqlite::Error) -> Problem {
     p
 }
 
+fn too_large(limit: usize) -> Problem {
+    Problem::new(
+        StatusCode::UNPROCESSABLE_ENTITY,
+        "result-too-large",
+        "Result too large",
+        format!(
+            "the result is larger than the {limit} bytes a job may keep (--result-limit); \
+             ask for fewer samples or points"
+        ),
+    )
+}
+
 impl Jobs {
-    /// Jobs on `store`, run on `pool`.
-    pub fn new(store: Arc<Store>, pool: Pool) -> Arc<Self> {
+    /// Jobs on `store`, run on `pool`, kept within `limits`; lines for the operator to `log`.
+    pub fn new(store: Arc<dyn JobStore>, pool: Pool, limits: JobLimits, log: Log) -> Arc<Self> {
         Arc::new(Self {
             store,
             pool,
             live: Mutex::new(HashMap::new()),
             stopping: AtomicBool::new(false),
+            limits,
+            log,
         })
     }
 
@@ -88,13 +117,21 @@ impl Jobs {
     }
 
     /// Queues again what a dead process left queued or running; how many.
-    pub fn recover(self: &Arc<Self>) -> rusqlite::Result<usize> {
+    pub fn recover(self: &Arc<Self>) -> Result<usize, StoreError> {
+        self.prune();
         self.store.requeue_running()?;
         let ids = self.store.ids_in(State::Queued)?;
         for &id in &ids {
             let _ = self.enqueue(id, true);
         }
         Ok(ids.len())
+    }
+
+    /// Removes the finished jobs the retention does not keep.
+    fn prune(&self) {
+        if let Err(e) = self.store.prune(self.limits.keep, now_s()) {
+            (self.log)(format_args!("removing old jobs: {e}"));
+        }
     }
 
     fn enqueue(self: &Arc<Self>, id: i64, force: bool) -> Result<(), Refused> {
@@ -112,7 +149,8 @@ impl Jobs {
         r
     }
 
-    /// Validates and queues a job; its id. 422 for invalid input, 503 when the queue is full.
+    /// Validates and queues a job; its id. 422 for invalid input or a result that surely
+    /// passes the limit, 503 when the queue is full.
     pub fn submit(self: &Arc<Self>, kind: &'static Kind, input: &Input) -> Result<i64, Problem> {
         if self.stopping.load(Ordering::SeqCst) {
             return Err(Problem::stopping());
@@ -126,9 +164,24 @@ impl Jobs {
             };
             Problem::from_api(&e)
         })?;
+        let limit = self.limits.result_bytes;
+        if let Some((bytes, field)) = (kind.least_bytes)(input) {
+            if bytes > limit as u64 {
+                let e = ApiError::invalid(
+                    field,
+                    format!(
+                        "the result would take at least {bytes} bytes, more than the {limit} \
+                         a job may keep (--result-limit); ask for fewer samples"
+                    ),
+                )
+                .within("config");
+                return Err(Problem::from_api(&e));
+            }
+        }
         if self.pool.is_full() {
             return Err(Problem::busy());
         }
+        self.prune();
         let config = input.config.to_string();
         let id = self
             .store
@@ -154,12 +207,37 @@ impl Jobs {
         result: Option<&str>,
         error: Option<&str>,
     ) {
-        if let Err(e) = self
-            .store
-            .transition(id, State::Running, to, progress, result, error)
-        {
-            say(format_args!("job {id}: could not record its end: {e}"));
+        let t = Transition {
+            from: State::Running,
+            to,
+            progress,
+            result,
+            error,
+        };
+        if let Err(e) = self.store.transition(id, t) {
+            (self.log)(format_args!("job {id}: could not record its end: {e}"));
         }
+        if to.is_final() {
+            self.prune();
+        }
+    }
+
+    /// Runs the job of `row` with `tracker`: its JSON or why not.
+    fn outcome(&self, row: &Row, tracker: &Tracker) -> Result<String, RunError> {
+        let Some(kind) = kinds::find(&row.kind) else {
+            return Err(ApiError::failed(format!("unknown kind `{}`", row.kind)).into());
+        };
+        let config = serde_json::from_str::<Value>(&row.config)
+            .map_err(|e| ApiError::failed(format!("stored config unreadable: {e}")))?;
+        let input = Input {
+            config,
+            points: row.points,
+        };
+        let name = format!("job-{}", row.id);
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            (kind.run)(&name, &input, tracker, self.limits.result_bytes)
+        }))
+        .unwrap_or_else(|_| Err(ApiError::failed("the run panicked (a bug)").into()))
     }
 
     /// Runs job `id` on this (worker) thread.
@@ -172,51 +250,39 @@ impl Jobs {
                 return;
             }
             Err(e) => {
-                say(format_args!("job {id}: could not read it: {e}"));
+                (self.log)(format_args!("job {id}: could not read it: {e}"));
                 self.live().remove(&id);
                 return;
             }
         };
-        match self
-            .store
-            .transition(id, State::Queued, State::Running, (0, 0), None, None)
-        {
-            Ok(true) => {}
-            _ => {
-                self.live().remove(&id);
-                return;
-            }
+        let start = Transition {
+            from: State::Queued,
+            to: State::Running,
+            progress: (0, 0),
+            result: None,
+            error: None,
+        };
+        if !matches!(self.store.transition(id, start), Ok(true)) {
+            self.live().remove(&id);
+            return;
         }
-        let outcome = match kinds::find(&row.kind) {
-            None => Err(ApiError::failed(format!("unknown kind `{}`", row.kind))),
-            Some(kind) => match serde_json::from_str::<Value>(&row.config) {
-                Err(e) => Err(ApiError::failed(format!("stored config unreadable: {e}"))),
-                Ok(config) => {
-                    let input = Input {
-                        config,
-                        points: row.points,
-                    };
-                    let name = format!("job-{id}");
-                    std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                        (kind.run)(&name, &input, &*tracker)
-                    }))
-                    .unwrap_or_else(|_| Err(ApiError::failed("the run panicked (a bug)")))
-                }
-            },
-        };
+        let outcome = self.outcome(&row, &tracker);
         let progress = tracker.get();
+        let failed = |p: Problem| {
+            let text = serde_json::to_string(&p).unwrap_or_default();
+            self.finish(id, State::Failed, progress, None, Some(&text));
+        };
         match outcome {
             Ok(json) => self.finish(id, State::Succeeded, progress, Some(&json), None),
-            Err(ApiError::Cancelled) if self.stopping.load(Ordering::SeqCst) => {
+            Err(RunError::Api(ApiError::Cancelled)) if self.stopping.load(Ordering::SeqCst) => {
                 // Interrupted by shutdown, not by a user: the next start runs it again.
                 self.finish(id, State::Queued, (0, 0), None, None);
             }
-            Err(ApiError::Cancelled) => self.finish(id, State::Cancelled, progress, None, None),
-            Err(e) => {
-                let p = Problem::from_api(&e);
-                let text = serde_json::to_string(&p).unwrap_or_default();
-                self.finish(id, State::Failed, progress, None, Some(&text));
+            Err(RunError::Api(ApiError::Cancelled)) => {
+                self.finish(id, State::Cancelled, progress, None, None);
             }
+            Err(RunError::Api(e)) => failed(Problem::from_api(&e)),
+            Err(RunError::TooLarge(limit)) => failed(too_large(limit)),
         }
         self.live().remove(&id);
     }
@@ -234,7 +300,7 @@ impl Jobs {
             progress: Progress { done, total },
             created_s: row.created_s,
             updated_s: row.updated_s,
-            result: row.result.and_then(|r| serde_json::from_str(&r).ok()),
+            result_bytes: row.result_bytes,
             error: row.error.and_then(|e| serde_json::from_str(&e).ok()),
         }
     }
@@ -248,10 +314,18 @@ impl Jobs {
         }
     }
 
-    /// The newest `limit` jobs.
-    pub fn list(&self, limit: usize) -> Result<Vec<JobView>, Problem> {
-        let rows = self.store.list(limit).map_err(|e| store_problem(&e))?;
+    /// Jobs newest first: at most `limit`, with ids below `before` when given.
+    pub fn list(&self, before: Option<i64>, limit: usize) -> Result<Vec<JobView>, Problem> {
+        let rows = self
+            .store
+            .list(before, limit)
+            .map_err(|e| store_problem(&e))?;
         Ok(rows.into_iter().map(|r| self.view(r)).collect())
+    }
+
+    /// Chunk `index` of job `id`'s result.
+    pub fn result_chunk(&self, id: i64, index: u64) -> Result<Option<Vec<u8>>, StoreError> {
+        self.store.result_chunk(id, index)
     }
 
     /// Cancels job `id`: a queued job at once, a running one at its next check of the
@@ -267,30 +341,43 @@ impl Jobs {
                 t.cancel();
             }
             if row.state == State::Queued {
+                let t = Transition {
+                    from: State::Queued,
+                    to: State::Cancelled,
+                    progress: row.progress,
+                    result: None,
+                    error: None,
+                };
                 self.store
-                    .transition(
-                        id,
-                        State::Queued,
-                        State::Cancelled,
-                        row.progress,
-                        None,
-                        None,
-                    )
+                    .transition(id, t)
                     .map_err(|e| store_problem(&e))?;
             }
         }
         self.get(id)
     }
 
-    /// The number of jobs in each state (for `/metrics`).
-    pub fn counts(&self) -> rusqlite::Result<Vec<(State, u64)>> {
-        self.store.counts()
+    /// Removes finished job `id` and its result: 404 when there is none, 409 while it is
+    /// queued or running (cancel it first).
+    pub fn delete(&self, id: i64) -> Result<(), Problem> {
+        match self.store.remove_finished(id) {
+            Ok(None) => Err(Problem::not_found(format!("no job {id}"))),
+            Ok(Some(s)) if s.is_final() => Ok(()),
+            Ok(Some(s)) => Err(Problem::new(
+                StatusCode::CONFLICT,
+                "job-unfinished",
+                "Job not finished",
+                format!(
+                    "job {id} is {}: cancel it first (POST /v1/jobs/{id}/cancel), then delete it",
+                    s.as_str()
+                ),
+            )),
+            Err(e) => Err(store_problem(&e)),
+        }
     }
 
-    /// The store (tests).
-    #[cfg(test)]
-    pub fn store(&self) -> &Store {
-        &self.store
+    /// The number of jobs in each state (for `/metrics`).
+    pub fn counts(&self) -> Result<Vec<(State, u64)>, StoreError> {
+        self.store.counts()
     }
 
     /// Whether the store answers.
@@ -312,7 +399,7 @@ impl Jobs {
             return;
         }
         let live: Vec<Arc<Tracker>> = self.live().values().cloned().collect();
-        say(format_args!(
+        (self.log)(format_args!(
             "grace period over: cancelling {} unfinished job(s); they run again on the next start",
             live.len()
         ));

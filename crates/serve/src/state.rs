@@ -1,28 +1,18 @@
-//! The service's shared state — settings, worker pool, jobs, metrics, token — and the one way
-//! a request runs CPU work: on the pool, within the time limit, cancelled past it.
+//! The service's shared state — limits, worker pool, jobs, metrics, token, the solve figure —
+//! and the one way a request runs CPU work: on the pool, within the time limit, cancelled past
+//! it.
 
 use std::sync::Arc;
-use std::time::Duration;
 
-use tether_api::ApiError;
-use tether_optim::{Observer, Tracker};
+use tether_api::{ApiError, Observer, Tracker};
 
-use super::jobs::Jobs;
-use super::metrics::Metrics;
-use super::pool::{Pool, Refused};
-use super::problem::Problem;
-use super::store::Store;
-
-/// Limits of the service.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct Settings {
-    /// Time limit of a synchronous request.
-    pub time_limit: Duration,
-    /// Largest request body (bytes).
-    pub body_limit: usize,
-    /// Grace period of running jobs on shutdown.
-    pub grace: Duration,
-}
+use crate::error::ServeError;
+use crate::jobs::Jobs;
+use crate::metrics::Metrics;
+use crate::options::{Limits, Options, SolveFigure};
+use crate::pool::{Pool, Refused};
+use crate::problem::Problem;
+use crate::store::JobStore;
 
 /// Everything a handler needs.
 pub struct App {
@@ -31,34 +21,34 @@ pub struct App {
     /// The jobs.
     pub jobs: Arc<Jobs>,
     /// Request counters and histograms.
-    pub metrics: Metrics,
+    pub metrics: Arc<Metrics>,
     /// The bearer token `/v1` routes require, if any.
     pub token: Option<Vec<u8>>,
     /// Limits.
-    pub settings: Settings,
+    pub limits: Limits,
+    /// Draws the figure of a solve (`?plot=svg`, the page).
+    pub figure: SolveFigure,
 }
 
 impl App {
     /// Starts the pool and the jobs on `store`, running again what a dead process left.
-    pub fn start(
-        store: Store,
-        workers: usize,
-        queue: usize,
-        token: Option<Vec<u8>>,
-        settings: Settings,
-    ) -> anyhow::Result<Arc<Self>> {
-        let pool = Pool::new(workers, queue)?;
-        let jobs = Jobs::new(Arc::new(store), pool.clone());
-        let n = jobs.recover()?;
+    pub fn start(store: Arc<dyn JobStore>, o: &Options) -> Result<Arc<Self>, ServeError> {
+        let pool = Pool::new(o.workers.get(), o.queue.get()).map_err(|source| ServeError::Io {
+            what: "starting the workers",
+            source,
+        })?;
+        let jobs = Jobs::new(store, pool.clone(), o.limits.jobs, o.log);
+        let n = jobs.recover().map_err(ServeError::Recover)?;
         if n > 0 {
-            crate::exit::say(format_args!("{n} unfinished job(s) queued again"));
+            (o.log)(format_args!("{n} unfinished job(s) queued again"));
         }
         Ok(Arc::new(Self {
             pool,
             jobs,
-            metrics: Metrics::default(),
-            token,
-            settings,
+            metrics: Arc::new(Metrics::default()),
+            token: o.token.clone(),
+            limits: o.limits,
+            figure: o.solve_figure,
         }))
     }
 
@@ -84,10 +74,10 @@ impl App {
             Refused::Full => Problem::busy(),
             Refused::Closed => Problem::stopping(),
         })?;
-        match tokio::time::timeout(self.settings.time_limit, rx).await {
+        match tokio::time::timeout(self.limits.time_limit, rx).await {
             Err(_) => {
                 tracker.cancel();
-                Err(Problem::timeout(self.settings.time_limit))
+                Err(Problem::timeout(self.limits.time_limit))
             }
             Ok(Err(_)) => Err(Problem::stopping()),
             Ok(Ok(Err(_))) => Err(Problem::internal("the computation panicked (a bug)")),

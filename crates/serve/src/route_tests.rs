@@ -12,28 +12,53 @@ use axum::Router;
 use serde_json::{json, Value};
 use tower::ServiceExt as _;
 
-use super::kinds::cli_json;
-use super::routes::{router, ROUTES};
-use super::state::{App, Settings};
-use super::store::Store;
+use crate::kinds::cli_json;
+use crate::options::{Limits, Options};
+use crate::routes::{router, ROUTES};
+use crate::sqlite::SqliteStore;
+use crate::state::App;
 
-fn settings() -> Settings {
-    Settings {
-        time_limit: Duration::from_secs(30),
-        body_limit: 1 << 20,
+fn settings() -> Limits {
+    Limits {
         grace: Duration::from_secs(1),
+        ..Limits::DEFAULT
     }
 }
 
-fn app_with(workers: usize, queue: usize, token: Option<&str>, s: Settings) -> Arc<App> {
-    App::start(
-        Store::memory().unwrap(),
-        workers,
-        queue,
-        token.map(|t| t.as_bytes().to_vec()),
-        s,
+/// A stand-in for the CLI's figure: known text from the solve it is given.
+fn test_figure(
+    cfg: &tether_api::Config,
+    r: &tether_api::SolveResponse,
+) -> Result<String, String> {
+    Ok(format!(
+        "<svg>{} {}</svg>",
+        cfg.system.tug_mass_kg,
+        serde_json::to_value(r).unwrap()["thrust_n"]
+    ))
+}
+
+fn options(workers: usize, queue: usize, token: Option<&str>, s: Limits) -> Options {
+    Options {
+        addr: "127.0.0.1:0".parse().unwrap(),
+        workers: workers.try_into().unwrap(),
+        queue: queue.try_into().unwrap(),
+        store: "unused".into(),
+        token: token.map(|t| t.as_bytes().to_vec()),
+        limits: s,
+        solve_figure: test_figure,
+        log: |_| {},
+    }
+}
+
+fn app_on(store: Arc<SqliteStore>, o: &Options) -> Arc<App> {
+    App::start(store, o).unwrap()
+}
+
+fn app_with(workers: usize, queue: usize, token: Option<&str>, s: Limits) -> Arc<App> {
+    app_on(
+        Arc::new(SqliteStore::memory().unwrap()),
+        &options(workers, queue, token, s),
     )
-    .unwrap()
 }
 
 fn app() -> Arc<App> {
@@ -113,7 +138,7 @@ async fn solve_answers_the_libraries_json() {
     assert_eq!(a.content_type, "application/json");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
     let want =
-        cli_json(&tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap()).unwrap();
+        cli_json(&tether_api::solve("request", &cfg, &tether_api::Silent).unwrap()).unwrap();
     assert_eq!(a.body, want);
     // The name is the caller's.
     let a = call(&r, Method::POST, "/v1/solve?name=mine", Some(SMALL)).await;
@@ -136,7 +161,7 @@ async fn simulate_and_verify_answer_the_libraries_json() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.json()["ok"], json!(true));
     let doc = tether_api::Document::from_bytes(solved.body.as_bytes()).unwrap();
-    let want = tether_api::verify("request", &doc, &tether_optim::Silent).unwrap();
+    let want = tether_api::verify("request", &doc, &tether_api::Silent).unwrap();
     assert_eq!(a.body, cli_json(&want).unwrap());
 }
 
@@ -147,8 +172,8 @@ async fn solve_draws_the_clis_figure_as_svg() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.content_type, "image/svg+xml");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
-    let res = tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap();
-    let want = crate::plot::render_svg(&crate::solve::figure(&cfg, &res).unwrap()).unwrap();
+    let res = tether_api::solve("request", &cfg, &tether_api::Silent).unwrap();
+    let want = test_figure(&cfg, &res).unwrap();
     assert_eq!(a.body, want);
     assert_problem(
         &call(&r, Method::POST, "/v1/solve?plot=png", Some(SMALL)).await,
@@ -301,9 +326,9 @@ async fn a_token_guards_every_v1_route() {
             "{path}"
         );
     }
-    assert!(super::auth::token_matches(b"abc", b"abc"));
-    assert!(!super::auth::token_matches(b"abc", b"abd"));
-    assert!(!super::auth::token_matches(b"abc", b"ab"));
+    assert!(crate::auth::token_matches(b"abc", b"abc"));
+    assert!(!crate::auth::token_matches(b"abc", b"abd"));
+    assert!(!crate::auth::token_matches(b"abc", b"ab"));
 }
 
 async fn wait_for(r: &Router, id: i64, within: Duration, done: impl Fn(&Value) -> bool) -> Value {
@@ -343,12 +368,17 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
     assert_eq!(v["progress"], json!({"done": 4, "total": 4}));
     let cfg = tether_api::Config::from_bytes(br#"{"optimise": {"terms": 8}}"#).unwrap();
-    let want = tether_api::pareto(&format!("job-{id}"), &cfg, 4, &tether_optim::Silent).unwrap();
-    assert_eq!(v["result"], serde_json::to_value(&want).unwrap());
+    let want = tether_api::pareto(&format!("job-{id}"), &cfg, 4, &tether_api::Silent).unwrap();
+    let result = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+    assert_eq!(result.status, StatusCode::OK);
+    assert_eq!(result.content_type, "application/json");
+    // Exactly the CLI's JSON, whose size the job reports.
+    assert_eq!(result.body, cli_json(&want).unwrap());
+    assert_eq!(v["result_bytes"], json!(result.body.len()));
     // Every kind runs.
     let feedforward: Value =
-        serde_json::from_str(include_str!("../../configs/verify-feedforward-f100.json")).unwrap();
-    for kind in super::kinds::names() {
+        serde_json::from_str(include_str!("../../../configs/verify-feedforward-f100.json")).unwrap();
+    for kind in crate::kinds::names() {
         let config = match kind {
             "verify" => feedforward.clone(),
             "dispersion" => json!({"dispersion": {"samples": 8, "parameters":
@@ -360,22 +390,26 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
         assert_eq!(a.status, StatusCode::ACCEPTED, "{kind}: {}", a.body);
         let id = a.json()["id"].as_i64().unwrap();
         let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
+        let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+        assert_eq!(v["result_bytes"], json!(got.body.len()), "{kind}");
+        assert_eq!(got.json()["config"], json!(format!("job-{id}")), "{kind}");
         if kind == "dispersion" {
             let cfg = tether_api::Config::from_value(config).unwrap();
             let opts = tether_api::DispersionOptions::default();
-            let run = tether_api::dispersion_run(&cfg, &opts, &tether_optim::Silent).unwrap();
+            let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
             let want = tether_api::dispersion_summary(&run);
-            assert_eq!(v["result"], serde_json::to_value(&want).unwrap());
+            let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+            assert_eq!(got.json(), serde_json::to_value(&want).unwrap());
         }
     }
     let list = call(&r, Method::GET, "/v1/jobs", None).await.json();
     assert_eq!(
         list.as_array().unwrap().len(),
-        1 + super::kinds::KINDS.len()
+        1 + crate::kinds::KINDS.len()
     );
     assert_eq!(list[0]["id"].as_i64().unwrap(), id_max(&list));
     // A finished job stays as it is when cancelled.
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{id}"), None).await;
+    let a = call(&r, Method::POST, &format!("/v1/jobs/{id}/cancel"), None).await;
     assert_eq!(a.json()["state"], json!("succeeded"));
 }
 
@@ -449,11 +483,11 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
     assert!(m.contains("tether_queue_depth 1\n"), "{m}");
     assert!(m.contains("tether_jobs{state=\"running\"} 1\n"), "{m}");
     // Cancel the queued one, then the running one: it stops within a second.
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{queued}"), None).await;
+    let a = call(&r, Method::POST, &format!("/v1/jobs/{queued}/cancel"), None).await;
     assert_eq!(a.status, StatusCode::ACCEPTED);
     assert_eq!(a.json()["state"], json!("cancelled"));
     let asked = Instant::now();
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
+    let a = call(&r, Method::POST, &format!("/v1/jobs/{running}/cancel"), None).await;
     assert_eq!(a.status, StatusCode::ACCEPTED);
     let v = wait_for(&r, running, Duration::from_secs(1), state_is("cancelled")).await;
     assert!(asked.elapsed() < Duration::from_secs(1));
@@ -462,7 +496,7 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
         v["progress"]["total"].as_u64().unwrap(),
     );
     assert!(done > 0 && done < total, "{v}");
-    assert!(v.get("result").is_none());
+    assert!(v.get("result_bytes").is_none());
     // The queued job never ran; the worker is free again.
     assert_eq!(
         call(&r, Method::GET, &format!("/v1/jobs/{queued}"), None)
@@ -604,7 +638,8 @@ async fn the_page_holds_the_form_with_table_1() {
 
 #[tokio::test]
 async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
-    let app = app();
+    let store = Arc::new(SqliteStore::memory().unwrap());
+    let app = app_on(Arc::clone(&store), &options(2, 16, None, settings()));
     let r = router(Arc::clone(&app));
     // Reads at submission, fails when run: verify needs a law.
     let a = call(
@@ -619,9 +654,9 @@ async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
     let v = wait_for(&r, id, Duration::from_secs(30), state_is("failed")).await;
     assert_eq!(v["error"]["status"], json!(422));
     assert_eq!(v["error"]["errors"][0]["path"], json!("law"));
-    assert!(v.get("result").is_none());
+    assert!(v.get("result_bytes").is_none());
     // Without its table the store does not answer: not ready, and job routes say 503.
-    app.jobs.store().execute("DROP TABLE jobs").unwrap();
+    store.execute("DROP TABLE jobs").unwrap();
     let a = call(&r, Method::GET, "/readyz", None).await;
     let p = assert_problem(&a, StatusCode::SERVICE_UNAVAILABLE);
     assert!(p["detail"].as_str().unwrap().contains("store"), "{p}");

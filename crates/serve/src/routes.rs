@@ -4,23 +4,17 @@
 
 use std::sync::Arc;
 
-use axum::routing::{delete, get, post, MethodRouter};
+use axum::response::Response;
+use axum::routing::{delete, get, post};
 use axum::Router;
 use schemars::{JsonSchema, Schema, SchemaGenerator};
 use tower_http::catch_panic::CatchPanicLayer;
 
-use super::handlers::{self, Health, ListQuery, NameQuery, SolveQuery};
-use super::jobs::JobView;
-use super::state::App;
-use super::{auth, metrics, page};
-
-/// A schema from a generator (`$ref` into the document's components).
-pub type SchemaFn = fn(&mut SchemaGenerator) -> Schema;
-
-/// The schema of `T`.
-pub fn schema<T: JsonSchema>(g: &mut SchemaGenerator) -> Schema {
-    g.subschema_for::<T>()
-}
+use crate::handlers::{self, Health, ListQuery, NameQuery, SolveQuery};
+use crate::jobs::JobView;
+use crate::route::{schema, svg, text, Route};
+use crate::state::App;
+use crate::{auth, metrics, openapi, page};
 
 /// A request document: a config, or a `solve` result read back.
 #[derive(JsonSchema)]
@@ -36,17 +30,19 @@ pub enum DocumentSchema {
 /// A job request: `kind`, `config`, and `points` for a front.
 pub fn job_request(g: &mut SchemaGenerator) -> Schema {
     let doc = g.subschema_for::<DocumentSchema>();
-    let kinds = super::kinds::names();
-    let descr: Vec<String> = super::kinds::KINDS
+    let kinds = crate::kinds::names();
+    let descr: Vec<String> = crate::kinds::KINDS
         .iter()
         .map(|k| format!("`{}`: {}", k.name, k.summary))
         .collect();
     schemars::json_schema!({
         "type": "object",
-        "description": "A job: its kind, its config (default: Table 1) and for `pareto` the number of points.",
+        "description": "A job: its kind, its config and for `pareto` the number of points. \
+                        `config` may be omitted: it is then `{}`, Table 1 with every default.",
         "properties": {
             "kind": {"type": "string", "enum": kinds, "description": descr.join("; ")},
-            "config": doc,
+            "config": {"allOf": [doc], "default": {},
+                       "description": "The document the job runs (default `{}`: Table 1)."},
             "points": {"type": "integer", "minimum": 2, "maximum": tether_api::limits::MAX_PARETO_POINTS,
                        "description": "Points on the front (pareto only; default 20)."}
         },
@@ -58,43 +54,9 @@ pub fn job_request(g: &mut SchemaGenerator) -> Schema {
 /// A list of jobs.
 pub type JobList = Vec<JobView>;
 
-/// An SVG image.
-pub fn svg(_: &mut SchemaGenerator) -> Schema {
-    schemars::json_schema!({"type": "string", "description": "An SVG document."})
-}
-
-/// Text.
-pub fn text(_: &mut SchemaGenerator) -> Schema {
-    schemars::json_schema!({"type": "string"})
-}
-
-/// One route.
-pub struct Route {
-    /// `get`, `post` or `delete`.
-    pub method: &'static str,
-    /// Its path (axum's and OpenAPI's `{param}` syntax).
-    pub path: &'static str,
-    /// Its OpenAPI operation id.
-    pub id: &'static str,
-    /// What it does.
-    pub summary: &'static str,
-    /// Whether it is under `/v1` (the token applies).
-    pub v1: bool,
-    /// The request body's schema (JSON), if it takes one.
-    pub body: Option<SchemaFn>,
-    /// The query's schema (an object whose properties are the parameters).
-    pub query: Option<SchemaFn>,
-    /// The success status and its content types with schemas.
-    pub ok: (u16, &'static [(&'static str, SchemaFn)]),
-    /// The problem statuses it may answer.
-    pub problems: &'static [u16],
-    /// The handler.
-    pub handler: fn() -> MethodRouter<Arc<App>>,
-}
-
 const JSON: &str = "application/json";
 /// Problems every JSON-body route may answer.
-const BODY_PROBLEMS: &[u16] = &[400, 401, 413, 415, 422, 503, 504];
+const BODY_PROBLEMS: &[u16] = &[400, 401, 408, 413, 415, 422, 503, 504];
 
 /// Every route of the service.
 pub const ROUTES: &[Route] = &[
@@ -149,14 +111,15 @@ pub const ROUTES: &[Route] = &[
         body: Some(job_request),
         query: None,
         ok: (202, &[(JSON, schema::<JobView>)]),
-        problems: &[401, 413, 415, 422, 503],
+        problems: &[401, 408, 413, 415, 422, 503],
         handler: || post(handlers::create_job),
     },
     Route {
         method: "get",
         path: "/v1/jobs",
         id: "listJobs",
-        summary: "List jobs, newest first",
+        summary: "List jobs (summaries, newest first), a page at a time: `limit`, then `before` \
+                  the last id of a page (the `Link: rel=next` header)",
         v1: true,
         body: None,
         query: Some(schema::<ListQuery>),
@@ -168,7 +131,7 @@ pub const ROUTES: &[Route] = &[
         method: "get",
         path: "/v1/jobs/{id}",
         id: "getJob",
-        summary: "A job's state, progress and result",
+        summary: "A job's state, progress, error and result size",
         v1: true,
         body: None,
         query: None,
@@ -179,14 +142,40 @@ pub const ROUTES: &[Route] = &[
     Route {
         method: "delete",
         path: "/v1/jobs/{id}",
+        id: "deleteJob",
+        summary: "Remove a finished job and its result (409 while it is queued or running)",
+        v1: true,
+        body: None,
+        query: None,
+        ok: (204, &[]),
+        problems: &[401, 404, 409, 503],
+        handler: || delete(handlers::delete_job),
+    },
+    Route {
+        method: "get",
+        path: "/v1/jobs/{id}/result",
+        id: "getJobResult",
+        summary: "A succeeded job's result: exactly the CLI's JSON, streamed from the store \
+                  (404 while it has none)",
+        v1: true,
+        body: None,
+        query: None,
+        ok: (200, &[(JSON, text)]),
+        problems: &[401, 404, 503],
+        handler: || get(handlers::job_result),
+    },
+    Route {
+        method: "post",
+        path: "/v1/jobs/{id}/cancel",
         id: "cancelJob",
-        summary: "Cancel a job (it stops within a second)",
+        summary: "Cancel a job (a running one stops within a second; a finished one is left as \
+                  it is)",
         v1: true,
         body: None,
         query: None,
         ok: (202, &[(JSON, schema::<JobView>)]),
         problems: &[401, 404, 503],
-        handler: || delete(handlers::cancel_job),
+        handler: || post(handlers::cancel_job),
     },
     Route {
         method: "get",
@@ -234,7 +223,7 @@ pub const ROUTES: &[Route] = &[
         query: None,
         ok: (200, &[(JSON, text)]),
         problems: &[],
-        handler: || get(handlers::openapi),
+        handler: || get(openapi_json),
     },
     Route {
         method: "get",
@@ -249,6 +238,16 @@ pub const ROUTES: &[Route] = &[
         handler: || get(page::index),
     },
 ];
+
+/// The OpenAPI document of [`ROUTES`] as an answer.
+fn openapi_answer() -> Response {
+    handlers::json_value(axum::http::StatusCode::OK, &openapi::document(ROUTES))
+}
+
+/// `GET /openapi.json`.
+async fn openapi_json() -> Response {
+    openapi_answer()
+}
 
 /// The service's router: every route of [`ROUTES`], the token on `/v1`, metrics on all, and
 /// caught panics answered as 500 problems.
@@ -270,12 +269,12 @@ pub fn router(app: Arc<App>) -> Router {
         .fallback(handlers::fallback)
         .method_not_allowed_fallback(handlers::method_not_allowed)
         .layer(axum::middleware::from_fn_with_state(
-            Arc::clone(&app),
+            Arc::clone(&app.metrics),
             metrics::track,
         ))
         .layer(CatchPanicLayer::custom(|_| {
             use axum::response::IntoResponse;
-            super::problem::Problem::internal("the handler panicked (a bug)").into_response()
+            crate::problem::Problem::internal("the handler panicked (a bug)").into_response()
         }))
         .with_state(app)
 }

@@ -2,8 +2,9 @@
 //! it checks at submission, and what it runs on a worker (returning exactly the CLI's JSON).
 
 use serde_json::Value;
-use tether_api::{limits, ApiError, Config, Document};
-use tether_optim::Observer;
+use tether_api::{limits, ApiError, Config, Document, Observer};
+
+use crate::json::{self, Refused};
 
 /// A job's input: the config document and, for the kinds that take one, a point count.
 #[derive(Debug, Clone, PartialEq)]
@@ -12,6 +13,21 @@ pub struct Input {
     pub config: Value,
     /// Points on a front (`pareto`).
     pub points: Option<usize>,
+}
+
+/// Why a job gave no result.
+#[derive(Debug)]
+pub enum RunError {
+    /// The library's error (invalid input found when it ran, a failed run, a cancel).
+    Api(ApiError),
+    /// The result is larger than the store keeps for one job (the limit, bytes).
+    TooLarge(usize),
+}
+
+impl From<ApiError> for RunError {
+    fn from(e: ApiError) -> Self {
+        Self::Api(e)
+    }
 }
 
 /// One kind of job.
@@ -24,13 +40,28 @@ pub struct Kind {
     pub points: Option<usize>,
     /// Reads the input: invalid input is refused at submission (422) with its path.
     pub check: fn(&Input) -> Result<(), ApiError>,
+    /// The fewest bytes its result can take, where the input tells (a simulation's samples):
+    /// a job whose result surely passes the limit is refused at submission.
+    /// With the field of the input that decides it (relative to the config).
+    pub least_bytes: fn(&Input) -> Option<(u64, &'static str)>,
     /// Runs the job, named `name`, on a worker; the observer hears progress and may cancel.
-    pub run: fn(&str, &Input, &dyn Observer) -> Result<String, ApiError>,
+    /// Its JSON may take at most `limit` bytes.
+    pub run: fn(&str, &Input, &dyn Observer, usize) -> Result<String, RunError>,
 }
 
-/// Exactly the CLI's JSON (pretty, a trailing newline).
+/// Exactly the CLI's JSON (pretty, a trailing newline), as a library error if it fails.
 pub fn cli_json<T: serde::Serialize>(v: &T) -> Result<String, ApiError> {
-    crate::output::json(v).map_err(|e| ApiError::failed(e.message))
+    json::pretty(v).map_err(|e| ApiError::failed(format!("could not serialise the result: {e}")))
+}
+
+/// [`cli_json`] within `limit` bytes.
+fn result_json<T: serde::Serialize>(v: &T, limit: usize) -> Result<String, RunError> {
+    json::pretty_within(v, limit).map_err(|e| match e {
+        Refused::TooLarge(n) => RunError::TooLarge(n),
+        Refused::Json(e) => {
+            RunError::Api(ApiError::failed(format!("could not serialise the result: {e}")))
+        }
+    })
 }
 
 fn config(i: &Input) -> Result<Config, ApiError> {
@@ -43,19 +74,16 @@ fn document(i: &Input) -> Result<Document, ApiError> {
 
 /// The checks a submission gets before it is queued: the document reads, and its system is
 /// in range (the rest is checked when the job runs: a failed job then carries the problem).
-fn check_system(system: &tether_sim::SystemParams) -> Result<(), ApiError> {
-    limits::check_system(system).map_err(|e| e.within("system"))
-}
-
 fn check_config(i: &Input) -> Result<(), ApiError> {
-    check_system(&config(i)?.system)
+    limits::check_system(&config(i)?.system).map_err(|e| e.within("system"))
 }
 
 fn check_document(i: &Input) -> Result<(), ApiError> {
-    match document(i)? {
-        Document::Config(c) => check_system(&c.system),
-        Document::Result(r) => check_system(&r.system),
-    }
+    let system = match document(i)? {
+        Document::Config(c) => c.system,
+        Document::Result(r) => r.system,
+    };
+    limits::check_system(&system).map_err(|e| e.within("system"))
 }
 
 fn no_points(i: &Input) -> Result<(), ApiError> {
@@ -72,6 +100,43 @@ fn pareto_points(i: &Input) -> usize {
     i.points.unwrap_or(20)
 }
 
+fn unknown(_: &Input) -> Option<(u64, &'static str)> {
+    None
+}
+
+/// The bytes of the smallest trajectory sample in the result's JSON (every value 0).
+fn least_sample_bytes() -> u64 {
+    let zero = tether_api::Sample {
+        time_s: 0.0,
+        tug_position_m: 0.0,
+        debris_position_m: 0.0,
+        tug_velocity_mps: 0.0,
+        debris_velocity_mps: 0.0,
+        length_m: 0.0,
+        tension_n: 0.0,
+        kind: tether_api::SampleKind::default(),
+    };
+    serde_json::to_string_pretty(&zero).map_or(0, |s| s.len() as u64)
+}
+
+/// A simulation's trajectory: `duration_s / output_step_s` samples at least (the run stops at
+/// docking or at `duration_s`; an early collision stop is not known before the run), each
+/// at least [`least_sample_bytes`].
+fn simulate_bytes(i: &Input) -> Option<(u64, &'static str)> {
+    let (duration, step) = match document(i).ok()? {
+        Document::Config(c) => (c.system.duration_s, c.simulation.output_step_s),
+        Document::Result(r) => (
+            r.system.duration_s,
+            Config::default().simulation.output_step_s,
+        ),
+    };
+    let samples = duration / step;
+    (samples.is_finite() && samples >= 0.0).then(|| {
+        let bytes = (samples.floor() as u64).saturating_mul(least_sample_bytes());
+        (bytes, "simulation.output_step_s")
+    })
+}
+
 /// Every kind of job. To add one, add an entry here.
 pub const KINDS: &[Kind] = &[
     Kind {
@@ -81,7 +146,8 @@ pub const KINDS: &[Kind] = &[
                   (peak_tension)",
         points: None,
         check: |i| no_points(i).and_then(|()| check_config(i)),
-        run: |name, i, obs| cli_json(&tether_api::solve(name, &config(i)?, obs)?),
+        least_bytes: unknown,
+        run: |name, i, obs, limit| result_json(&tether_api::solve(name, &config(i)?, obs)?, limit),
     },
     Kind {
         name: "pareto",
@@ -98,13 +164,10 @@ pub const KINDS: &[Kind] = &[
             }
             check_config(i)
         },
-        run: |name, i, obs| {
-            cli_json(&tether_api::pareto(
-                name,
-                &config(i)?,
-                pareto_points(i),
-                obs,
-            )?)
+        least_bytes: unknown,
+        run: |name, i, obs, limit| {
+            let front = tether_api::pareto(name, &config(i)?, pareto_points(i), obs)?;
+            result_json(&front, limit)
         },
     },
     Kind {
@@ -112,14 +175,18 @@ pub const KINDS: &[Kind] = &[
         summary: "tether-opt simulate of one config or solve result",
         points: None,
         check: |i| no_points(i).and_then(|()| check_document(i)),
-        run: |name, i, _| cli_json(&tether_api::simulate(name, &document(i)?)?),
+        least_bytes: simulate_bytes,
+        run: |name, i, _, limit| result_json(&tether_api::simulate(name, &document(i)?)?, limit),
     },
     Kind {
         name: "verify",
         summary: "tether-opt verify of one config or solve result",
         points: None,
         check: |i| no_points(i).and_then(|()| check_document(i)),
-        run: |name, i, obs| cli_json(&tether_api::verify(name, &document(i)?, obs)?),
+        least_bytes: unknown,
+        run: |name, i, obs, limit| {
+            result_json(&tether_api::verify(name, &document(i)?, obs)?, limit)
+        },
     },
     Kind {
         name: "dispersion",
@@ -133,13 +200,14 @@ pub const KINDS: &[Kind] = &[
             tether_api::dispersion_settings(&cfg, &tether_api::DispersionOptions::default())
                 .map(|_| ())
         },
-        run: |_, i, obs| {
+        least_bytes: unknown,
+        run: |_, i, obs, limit| {
             let run = tether_api::dispersion_run(
                 &config(i)?,
                 &tether_api::DispersionOptions::default(),
                 obs,
             )?;
-            cli_json(&tether_api::dispersion_summary(&run))
+            result_json(&tether_api::dispersion_summary(&run), limit)
         },
     },
 ];

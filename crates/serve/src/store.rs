@@ -1,0 +1,200 @@
+//! The job store as an interface: what the service keeps of a job (its request, state,
+//! progress, error and result) and the calls it makes on it. [`crate::SqliteStore`] is the
+//! implementation today; another database goes behind the same trait.
+//!
+//! A result is kept as a sequence of chunks of at most [`CHUNK_BYTES`] and read back one
+//! chunk at a time, so answering `GET /v1/jobs/{id}/result` never holds a whole result in
+//! memory.
+
+use std::time::Duration;
+
+use crate::error::StoreResult;
+
+/// A job's state.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, serde::Serialize, serde::Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "lowercase")]
+pub enum State {
+    /// Waiting for a worker.
+    Queued,
+    /// On a worker now.
+    Running,
+    /// Finished with a result.
+    Succeeded,
+    /// Finished without one (`error` says why).
+    Failed,
+    /// Cancelled by `POST /v1/jobs/{id}/cancel`.
+    Cancelled,
+}
+
+impl State {
+    /// Every state, in the order of a job's life.
+    pub const ALL: [State; 5] = [
+        State::Queued,
+        State::Running,
+        State::Succeeded,
+        State::Failed,
+        State::Cancelled,
+    ];
+
+    /// Its name in the store and the API.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            State::Queued => "queued",
+            State::Running => "running",
+            State::Succeeded => "succeeded",
+            State::Failed => "failed",
+            State::Cancelled => "cancelled",
+        }
+    }
+
+    /// The state named `s`.
+    pub fn parse(s: &str) -> Option<Self> {
+        State::ALL.into_iter().find(|x| x.as_str() == s)
+    }
+
+    /// Whether the job is over.
+    pub fn is_final(self) -> bool {
+        matches!(self, State::Succeeded | State::Failed | State::Cancelled)
+    }
+}
+
+/// One job as stored, without its result (see [`JobStore::result_chunk`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Row {
+    /// Its id.
+    pub id: i64,
+    /// Its kind (`pareto`, `solve`, ...).
+    pub kind: String,
+    /// The config it runs (JSON text, as validated).
+    pub config: String,
+    /// Pareto points, for the kinds that take them.
+    pub points: Option<usize>,
+    /// Its state.
+    pub state: State,
+    /// Progress recorded at its last transition (live progress is kept in memory).
+    pub progress: (u64, u64),
+    /// The size of its result in bytes, once it succeeded.
+    pub result_bytes: Option<u64>,
+    /// Its problem (JSON text), once failed.
+    pub error: Option<String>,
+    /// When it was submitted (seconds since 1970).
+    pub created_s: f64,
+    /// When it last changed state (seconds since 1970).
+    pub updated_s: f64,
+}
+
+/// How one job ends: its state, progress, and its result or its error.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Transition<'a> {
+    /// The state it must be in (the move fails when it is not: someone moved it first).
+    pub from: State,
+    /// The state it moves to.
+    pub to: State,
+    /// Its progress.
+    pub progress: (u64, u64),
+    /// Its result (JSON text), when it succeeded.
+    pub result: Option<&'a str>,
+    /// Its problem (JSON text), when it failed.
+    pub error: Option<&'a str>,
+}
+
+/// The most bytes of a result one chunk holds.
+pub const CHUNK_BYTES: usize = 256 * 1024;
+
+/// Which finished jobs the store keeps: the newest `count`, and those finished less than
+/// `age` ago (`--keep-jobs`). Unfinished jobs are always kept.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Retention {
+    /// The most finished jobs kept (the newest).
+    pub count: Option<u64>,
+    /// How long a finished job is kept after it finished.
+    pub age: Option<Duration>,
+}
+
+impl Retention {
+    /// The default: the newest 1000 finished jobs, none older than 30 days.
+    pub const DEFAULT: Retention = Retention {
+        count: Some(1000),
+        age: Some(Duration::from_secs(30 * 86_400)),
+    };
+
+    /// Reads `--keep-jobs`: `N` (a count), `AGE` (`90s`, `30m`, `12h`, `7d`), both joined by
+    /// a comma (`1000,7d`), or `all` (keep every job).
+    pub fn parse(s: &str) -> Result<Self, String> {
+        let mut r = Retention::default();
+        if s.trim() == "all" {
+            return Ok(r);
+        }
+        for part in s.split(',').map(str::trim) {
+            let unit = part
+                .char_indices()
+                .last()
+                .filter(|(_, c)| c.is_ascii_alphabetic());
+            match unit {
+                None => {
+                    let n: u64 = part.parse().map_err(|_| {
+                        format!("`{part}`: expected a count of jobs, an age (30m, 12h, 7d) or `all`")
+                    })?;
+                    if r.count.replace(n).is_some() {
+                        return Err("two counts given".into());
+                    }
+                }
+                Some((i, u)) => {
+                    let per = match u {
+                        's' => 1,
+                        'm' => 60,
+                        'h' => 3600,
+                        'd' => 86_400,
+                        _ => return Err(format!("`{part}`: the unit of an age is s, m, h or d")),
+                    };
+                    let n: u64 = part[..i]
+                        .parse()
+                        .ok()
+                        .filter(|n| *n > 0)
+                        .ok_or_else(|| format!("`{part}`: expected a whole, positive age"))?;
+                    let secs = n
+                        .checked_mul(per)
+                        .filter(|s| *s <= 100 * 365 * 86_400)
+                        .ok_or_else(|| format!("`{part}`: at most 100 years"))?;
+                    if r.age.replace(Duration::from_secs(secs)).is_some() {
+                        return Err("two ages given".into());
+                    }
+                }
+            }
+        }
+        Ok(r)
+    }
+}
+
+/// Where jobs are kept. Every call is short and synchronous (the service calls it off the
+/// async threads); a result is written whole when its job ends and read back chunk by chunk.
+pub trait JobStore: Send + Sync {
+    /// Whether the store answers (for `/readyz`).
+    fn healthy(&self) -> bool;
+    /// Records a new queued job; its id.
+    fn insert(&self, kind: &str, config: &str, points: Option<usize>) -> StoreResult<i64>;
+    /// Removes a job and its result; whether there was one.
+    fn remove(&self, id: i64) -> StoreResult<bool>;
+    /// Removes a finished job and its result; `Ok(None)` when there is no job `id`,
+    /// `Ok(Some(state))` with the state it was in (removed only when final).
+    fn remove_finished(&self, id: i64) -> StoreResult<Option<State>>;
+    /// One job.
+    fn get(&self, id: i64) -> StoreResult<Option<Row>>;
+    /// Jobs, newest first: at most `limit`, those with an id below `before` when given.
+    fn list(&self, before: Option<i64>, limit: usize) -> StoreResult<Vec<Row>>;
+    /// The ids of the jobs in a state, oldest first.
+    fn ids_in(&self, state: State) -> StoreResult<Vec<i64>>;
+    /// The number of jobs in each state.
+    fn counts(&self) -> StoreResult<Vec<(State, u64)>>;
+    /// Moves a job as `t` says; whether it was in `t.from`.
+    fn transition(&self, id: i64, t: Transition<'_>) -> StoreResult<bool>;
+    /// Chunk `index` of job `id`'s result (`None` past its end or when it has none).
+    fn result_chunk(&self, id: i64, index: u64) -> StoreResult<Option<Vec<u8>>>;
+    /// Puts every running job back in the queue (at start: the previous process died).
+    fn requeue_running(&self) -> StoreResult<usize>;
+    /// Removes the finished jobs `keep` does not keep, as of `now_s` (seconds since 1970);
+    /// how many.
+    fn prune(&self, keep: Retention, now_s: f64) -> StoreResult<usize>;
+}
