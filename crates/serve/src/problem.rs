@@ -130,8 +130,20 @@ impl Problem {
     /// (the input could not be run), a cancelled run 503 (only the server cancels a
     /// synchronous call: on shutdown; a timeout is answered before).
     pub fn from_api(e: &ApiError) -> Self {
+        let issues = e.issues();
+        if let Some(first) = issues.first() {
+            // The detail names the first offending field; `errors` lists every one.
+            let mut p = Self::invalid(&first.path.to_string(), &first.message);
+            p.errors = issues
+                .iter()
+                .map(|i| FieldError {
+                    path: i.path.to_string(),
+                    message: i.message.clone(),
+                })
+                .collect();
+            return p;
+        }
         match e {
-            ApiError::Invalid { path, message } => Self::invalid(&path.to_string(), message),
             ApiError::Cancelled => Self::stopping(),
             other => Self::new(
                 StatusCode::UNPROCESSABLE_ENTITY,
