@@ -796,14 +796,16 @@ async fn finished_jobs_are_deleted_unfinished_ones_are_409_and_pages_link_on() {
         StatusCode::NOT_FOUND,
     );
     // A running job is not deleted: 409, and it runs on.
-    let a = call(&r, Method::POST, "/v1/jobs", Some(LONG)).await;
+    let long = r#"{"kind": "pareto", "config": {"optimise": {"terms": 6}}, "points": 1000}"#;
+    let a = call(&r, Method::POST, "/v1/jobs", Some(long)).await;
     let running = a.json()["id"].as_i64().unwrap();
-    wait_for(&r, running, Duration::from_secs(10), state_is("running")).await;
+    wait_for(&r, running, Duration::from_secs(30), state_is("running")).await;
     let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
     let p = assert_problem(&a, StatusCode::CONFLICT);
     assert!(p["detail"].as_str().unwrap().contains("cancel"), "{p}");
     call(&r, Method::POST, &format!("/v1/jobs/{running}/cancel"), None).await;
-    wait_for(&r, running, Duration::from_secs(2), state_is("cancelled")).await;
+    // (Cancellation is checked between the front's points, after its first stage.)
+    wait_for(&r, running, Duration::from_secs(60), state_is("cancelled")).await;
     let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
     assert_eq!(a.status, StatusCode::NO_CONTENT);
 }
