@@ -512,3 +512,143 @@ fn a_body_over_the_limit_is_413() {
     assert_eq!(st, 413);
     assert_eq!(ct, "application/problem+json");
 }
+
+/// A raw connection to the server: what it answers to `sent` (then nothing more), read until
+/// it closes or `within` passes; and how long that took.
+fn raw(s: &Server, sent: &[u8], within: Duration) -> (String, Duration) {
+    use std::io::{Read, Write};
+    let addr = s.base.trim_start_matches("http://");
+    let mut c = std::net::TcpStream::connect(addr).unwrap();
+    c.set_read_timeout(Some(within)).unwrap();
+    let t = Instant::now();
+    c.write_all(sent).unwrap();
+    let mut got = Vec::new();
+    let _ = c.read_to_end(&mut got);
+    (String::from_utf8_lossy(&got).into_owned(), t.elapsed())
+}
+
+/// The status and the problem of a raw HTTP answer.
+fn problem_of(answer: &str) -> (u16, Value) {
+    let status = answer
+        .split(' ')
+        .nth(1)
+        .and_then(|s| s.parse().ok())
+        .unwrap_or_else(|| panic!("no status in {answer:?}"));
+    let (head, body) = answer.split_once("\r\n\r\n").unwrap();
+    assert!(
+        head.to_ascii_lowercase()
+            .contains("content-type: application/problem+json"),
+        "{head}"
+    );
+    let p: Value = serde_json::from_str(body).unwrap();
+    assert_eq!(p["status"], json!(status));
+    assert!(!p["detail"].as_str().unwrap().is_empty());
+    (status, p)
+}
+
+#[test]
+fn slow_heads_and_bodies_are_408_and_a_long_query_is_414_as_problems() {
+    let dir = tmpdir("slow");
+    let s = Server::start(
+        &dir.join("jobs.sqlite"),
+        &["--header-timeout", "1", "--body-timeout", "1"],
+        &[],
+    );
+    // Unfinished headers: 408 once the header timeout passes, then the connection closes.
+    let (a, took) = raw(&s, b"GET /livez HTTP/1.1\r\nHost: x\r\n", Duration::from_secs(10));
+    assert_eq!(problem_of(&a).0, 408, "{a}");
+    assert!(
+        took >= Duration::from_millis(900) && took < Duration::from_secs(5),
+        "{took:?}"
+    );
+    // A body that stops short of its length: 408 once the body timeout passes.
+    let head = "POST /v1/simulate HTTP/1.1\r\nHost: x\r\nContent-Type: application/json\r\n\
+                Content-Length: 100\r\n\r\n{\"system\":";
+    let (a, took) = raw(&s, head.as_bytes(), Duration::from_secs(10));
+    let (status, p) = problem_of(&a);
+    assert_eq!(status, 408, "{a}");
+    assert!(p["detail"].as_str().unwrap().contains("body"), "{p}");
+    assert!(took < Duration::from_secs(5), "{took:?}");
+    // A query string of 100 kB: 414 with a problem, not an empty body.
+    let q = format!("GET /v1/jobs?x={} HTTP/1.1\r\nHost: x\r\n\r\n", "a".repeat(100_000));
+    let (a, _) = raw(&s, q.as_bytes(), Duration::from_secs(10));
+    assert_eq!(problem_of(&a).0, 414, "{a}");
+    // The server answers as before.
+    let (st, _, _) = send(&agent(), "GET", &s.url("/livez"), None, None);
+    assert_eq!(st, 200);
+}
+
+#[test]
+fn connections_past_the_limit_are_503_and_held_ones_are_released() {
+    use std::io::Write;
+    let dir = tmpdir("conns");
+    let s = Server::start(
+        &dir.join("jobs.sqlite"),
+        &["--max-connections", "8", "--header-timeout", "2"],
+        &[],
+    );
+    let addr = s.base.trim_start_matches("http://").to_string();
+    // 8 connections that never finish their heads hold the limit...
+    let held: Vec<std::net::TcpStream> = (0..8)
+        .map(|_| {
+            let mut c = std::net::TcpStream::connect(&addr).unwrap();
+            c.write_all(b"GET /livez HTTP/1.1\r\n").unwrap();
+            c
+        })
+        .collect();
+    std::thread::sleep(Duration::from_millis(300));
+    // ... so the next ones are refused at once with a problem.
+    for _ in 0..20 {
+        let (a, took) = raw(&s, b"GET /livez HTTP/1.1\r\nHost: x\r\n\r\n", Duration::from_secs(5));
+        assert_eq!(problem_of(&a).0, 503, "{a}");
+        assert!(took < Duration::from_secs(1), "{took:?}");
+    }
+    // The held ones are answered 408 and closed within the header timeout; then the server
+    // serves again.
+    let t = Instant::now();
+    for mut c in held {
+        use std::io::Read;
+        c.set_read_timeout(Some(Duration::from_secs(10))).unwrap();
+        let mut got = String::new();
+        let _ = c.read_to_string(&mut got);
+        assert_eq!(problem_of(&got).0, 408, "{got}");
+    }
+    assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
+    let (st, _, _) = send(&agent(), "GET", &s.url("/livez"), None, None);
+    assert_eq!(st, 200);
+    let m = send(&agent(), "GET", &s.url("/metrics"), None, None).2;
+    assert!(
+        m.contains("tether_http_requests_total{method=\"-\",route=\"connection\",status=\"503\"} 20"),
+        "{m}"
+    );
+}
+
+#[test]
+fn the_issue_sized_simulation_job_is_refused_and_the_solve_figure_is_the_clis() {
+    let dir = tmpdir("bounded");
+    let s = Server::start(&dir.join("jobs.sqlite"), &[], &[]);
+    let a = agent();
+    let (st, ct, b) = post(
+        &a,
+        &s.url("/v1/jobs"),
+        r#"{"kind":"simulate","config":{"simulation":{"output_step_s":5e-5}}}"#,
+    );
+    assert_eq!(st, 422, "{b}");
+    assert_eq!(ct, "application/problem+json");
+    let p: Value = serde_json::from_str(&b).unwrap();
+    assert_eq!(p["errors"][0]["path"], "config.simulation.output_step_s");
+    assert!(get(&a, &s.url("/v1/jobs")).as_array().unwrap().is_empty());
+    // The figure the service draws is the one `tether-opt solve --plot` writes.
+    let cfg = dir.join("small.json");
+    std::fs::write(&cfg, r#"{"optimise": {"terms": 8}}"#).unwrap();
+    let svg = dir.join("small.svg");
+    cli(&["solve", cfg.to_str().unwrap(), "--plot", svg.to_str().unwrap()]);
+    let (st, ct, b) = post(
+        &a,
+        &s.url("/v1/solve?plot=svg"),
+        r#"{"optimise": {"terms": 8}}"#,
+    );
+    assert_eq!(st, 200, "{b}");
+    assert_eq!(ct, "image/svg+xml");
+    assert_eq!(b, std::fs::read_to_string(&svg).unwrap());
+}
