@@ -888,3 +888,54 @@ async fn a_job_without_config_runs_table_1_as_the_schema_says() {
     }
     assert_eq!(results[0], results[1]);
 }
+
+#[tokio::test]
+async fn the_page_lists_the_choices_of_every_enumerated_field_from_the_schema() {
+    let r = router(app());
+    let a = call(&r, Method::GET, "/", None).await;
+    let start = a
+        .body
+        .find("<script id=\"defaults\" type=\"application/json\">")
+        .unwrap();
+    let rest = &a.body[start..];
+    let d: Value =
+        serde_json::from_str(&rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()])
+            .unwrap();
+    // Independently: the values the strict reader accepts for each field.
+    let accepts = |path: &str, v: &str| {
+        let mut cfg = json!({});
+        let keys: Vec<&str> = path.split('.').collect();
+        let mut o = &mut cfg;
+        for k in &keys[..keys.len() - 1] {
+            o = o.as_object_mut().unwrap().entry(*k).or_insert(json!({}));
+        }
+        o[keys[keys.len() - 1]] = json!(v);
+        tether_api::Config::from_value(cfg).is_ok()
+    };
+    for (path, want) in [
+        ("system.tether.tension", vec!["paper", "no_compression"]),
+        ("optimise.family", vec!["cosine", "odd_cosine"]),
+        ("optimise.objective", vec!["peak_tension", "work"]),
+        ("optimise.model", vec!["rigid", "viscoelastic"]),
+    ] {
+        let got: Vec<&str> = d["choices"][path]
+            .as_array()
+            .unwrap_or_else(|| panic!("{path}: {}", d["choices"]))
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        let mut sorted = got.clone();
+        sorted.sort_unstable();
+        let mut want = want;
+        want.sort_unstable();
+        assert_eq!(sorted, want, "{path}");
+        assert!(!accepts(path, "no-such-value"), "{path}");
+    }
+    for path in ["system.tether.tension", "optimise.family", "optimise.objective"] {
+        for v in d["choices"][path].as_array().unwrap() {
+            assert!(accepts(path, v.as_str().unwrap()), "{path} {v}");
+        }
+    }
+    // A numeric field is no choice.
+    assert!(d["choices"].get("system.tug_mass_kg").is_none());
+}
