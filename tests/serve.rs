@@ -624,7 +624,7 @@ fn connections_past_the_limit_are_503_and_held_ones_are_released() {
 }
 
 #[test]
-fn the_issue_sized_simulation_job_is_refused_and_the_solve_figure_is_the_clis() {
+fn a_simulation_job_too_large_to_keep_is_refused_and_the_figure_is_the_clis() {
     let dir = tmpdir("bounded");
     let s = Server::start(&dir.join("jobs.sqlite"), &[], &[]);
     let a = agent();

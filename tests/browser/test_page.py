@@ -1,6 +1,8 @@
 """The page at `/` in headless Chromium (Debian's, driven by selenium through
 /usr/bin/chromedriver): the form holds Table 1, Solve shows the numbers the API answers and the
-figure, Verify checks the solved law, a bad value shows its path. Run by
+figure, Verify checks the solved law, a bad value shows its path once and marks its field, a
+failed solve clears what the previous one showed, enumerated fields are selects of the values
+the schema lists. Run by
 scripts/test-service.sh with TETHER_URL set to a running server."""
 
 import io
@@ -109,3 +111,80 @@ def test_a_bad_value_shows_its_path(browser):
     WebDriverWait(browser, 30).until(lambda d: "422" in text(d, "error"))
     assert "system.tug_mass_kg" in text(browser, "error")
     browser.save_screenshot(os.path.join(SHOTS, "page-error.png"))
+
+
+def test_enumerated_fields_are_selects_of_the_schemas_values(browser):
+    browser.get(URL + "/")
+    with urllib.request.urlopen(URL + "/openapi.json", timeout=60) as r:
+        schemas = json.load(r)["components"]["schemas"]
+
+    def consts(name):
+        return sorted(v["const"] for v in schemas[name]["oneOf"])
+
+    for path, name in [("system.tether.tension", "TensionForm"),
+                       ("optimise.family", "Family"),
+                       ("optimise.objective", "Objective")]:
+        el = field(browser, path)
+        assert el.tag_name == "select", path
+        options = sorted(o.get_attribute("value") for o in el.find_elements(By.TAG_NAME, "option"))
+        assert options == consts(name), path
+    model = field(browser, "optimise.model")
+    assert model.tag_name == "select"
+    assert model.get_attribute("value") == "rigid"
+    # A choice made in a select is what the request carries.
+    browser.execute_script(
+        "const s = document.getElementById('f-optimise-family'); s.value = 'odd_cosine';")
+    assert browser.execute_script("return config();")["optimise"]["family"] == "odd_cosine"
+
+
+def test_a_failed_solve_clears_the_previous_result_and_marks_the_field(browser):
+    browser.get(URL + "/")
+    terms = field(browser, "optimise.terms")
+    terms.clear()
+    terms.send_keys("8")
+    browser.find_element(By.ID, "solve").click()
+    WebDriverWait(browser, 60).until(lambda d: text(d, "r-status") == "optimal")
+    WebDriverWait(browser, 60).until(lambda d: d.execute_script(
+        "return !!document.getElementById('figure-img');"))
+    assert text(browser, "r-thrust") != "–"
+    assert browser.find_element(By.ID, "law").get_attribute("value") != ""
+
+    mass = field(browser, "system.tug_mass_kg")
+    mass.clear()
+    mass.send_keys("-5")
+    browser.find_element(By.ID, "solve").click()
+    WebDriverWait(browser, 30).until(lambda d: "422" in text(d, "error"))
+    # Nothing of the previous solve stays on screen under the error.
+    for id_ in ["r-status", "r-thrust", "r-peak", "r-bound", "r-gap", "r-certificate"]:
+        assert text(browser, id_) == "–", id_
+    assert browser.find_elements(By.ID, "figure-img") == []
+    assert browser.find_element(By.ID, "law").get_attribute("value") == ""
+    # The error names the field once, and the field is marked.
+    error = text(browser, "error")
+    assert error.count("system.tug_mass_kg") == 1, error
+    mass = field(browser, "system.tug_mass_kg")
+    assert mass.get_attribute("aria-invalid") == "true"
+    assert "invalid" in mass.get_attribute("class")
+    assert [f.get_attribute("name") for f in browser.find_elements(By.CSS_SELECTOR, "#form .invalid")] \
+        == ["system.tug_mass_kg"]
+    browser.save_screenshot(os.path.join(SHOTS, "page-failed-solve.png"))
+
+    # Fixed and solved again: the mark goes, the results come back.
+    mass.clear()
+    mass.send_keys("756")
+    browser.find_element(By.ID, "solve").click()
+    WebDriverWait(browser, 60).until(lambda d: text(d, "r-status") == "optimal")
+    assert browser.find_elements(By.CSS_SELECTOR, "#form .invalid") == []
+    assert text(browser, "error") == ""
+
+
+def test_a_law_pasted_by_hand_is_kept_when_a_solve_fails(browser):
+    browser.get(URL + "/")
+    law = browser.find_element(By.ID, "law")
+    law.send_keys('{"law": {"family": "odd_cosine", "coefficients": [1.0]}}')
+    mass = field(browser, "system.tug_mass_kg")
+    mass.clear()
+    mass.send_keys("-5")
+    browser.find_element(By.ID, "solve").click()
+    WebDriverWait(browser, 30).until(lambda d: "422" in text(d, "error"))
+    assert "odd_cosine" in browser.find_element(By.ID, "law").get_attribute("value")

@@ -686,7 +686,7 @@ async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
 
 #[tokio::test]
 async fn a_result_past_the_limit_is_refused_at_submission_or_fails_the_job() {
-    // The issue's case: 1e6 samples over the default 50 s, far past the default limit.
+    // 1e6 samples over the default 50 s, far past the default limit.
     let r = router(app());
     let body = r#"{"kind": "simulate", "config": {"simulation": {"output_step_s": 5e-5}}}"#;
     let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;

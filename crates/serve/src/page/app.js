@@ -1,6 +1,9 @@
-// The page's logic: a form built from the defaults, Solve (JSON and the SVG figure) and Verify.
+// The page's logic: a form built from the defaults (a select for every field whose schema
+// lists its values), Solve (JSON and the SVG figure) and Verify. A failed request clears what
+// an earlier one showed and marks the fields its problem names.
 "use strict";
 const defaults = JSON.parse(document.getElementById("defaults").textContent);
+const choices = defaults.choices || {};
 
 // One input per leaf of a defaults object; names are dotted paths ("system.tether.stiffness_n").
 function addFields(parent, value, path) {
@@ -12,9 +15,25 @@ function addFields(parent, value, path) {
     }
     const label = document.createElement("label");
     label.textContent = p.split(".").slice(1).join(".");
+    const id = "f-" + p.replace(/\./g, "-");
+    if (choices[p]) {
+      const select = document.createElement("select");
+      select.name = p;
+      select.id = id;
+      for (const c of choices[p]) {
+        const o = document.createElement("option");
+        o.value = c;
+        o.textContent = c;
+        select.appendChild(o);
+      }
+      select.value = String(v);
+      label.appendChild(select);
+      parent.appendChild(label);
+      continue;
+    }
     const input = document.createElement("input");
     input.name = p;
-    input.id = "f-" + p.replace(/\./g, "-");
+    input.id = id;
     if (typeof v === "boolean") {
       input.type = "checkbox";
       input.checked = v;
@@ -43,7 +62,7 @@ function setPath(obj, path, v) {
 
 function config() {
   const cfg = {};
-  for (const input of document.querySelectorAll("#form input[name]")) {
+  for (const input of document.querySelectorAll("#form input[name], #form select[name]")) {
     if (input.type === "checkbox") setPath(cfg, input.name, input.checked);
     else if (input.dataset.kind === "number") {
       if (input.value.trim() !== "") setPath(cfg, input.name, Number(input.value));
@@ -59,27 +78,75 @@ function headers() {
   return h;
 }
 
-async function problemText(r) {
+// A problem answer as text: its title, then each offending field once (or the detail when
+// it names none).
+async function problemOf(r) {
   try {
     const p = await r.json();
-    const fields = (p.errors || []).map(e => `  ${e.path || "(document)"}: ${e.message}`);
-    return [`${p.status} ${p.title}: ${p.detail}`, ...fields].join("\n");
+    const errors = p.errors || [];
+    const lines = errors.length
+      ? errors.map(e => `${e.path || "(document)"}: ${e.message}`)
+      : [p.detail];
+    return { text: [`${p.status} ${p.title}`, ...lines].join("\n"), errors };
   } catch (_) {
-    return `${r.status} ${r.statusText}`;
+    return { text: `${r.status} ${r.statusText}`, errors: [] };
   }
 }
 
 const fmt = (x, d) => (x === null || x === undefined) ? "–" : Number(x).toFixed(d);
+const RESULTS = ["r-status", "r-thrust", "r-peak", "r-bound", "r-gap", "r-certificate"];
+// The law the last solve put in the Verify box (cleared with its results).
+let solvedLaw = null;
+
+// Forgets what an earlier solve showed: numbers, figure, the law it filled in, marks.
+function clearResults() {
+  for (const id of RESULTS) document.getElementById(id).textContent = "–";
+  document.getElementById("figure").textContent = "";
+  document.getElementById("error").textContent = "";
+  const law = document.getElementById("law");
+  if (solvedLaw !== null && law.value === solvedLaw) {
+    law.value = "";
+    document.getElementById("verdict").textContent = "";
+  }
+  solvedLaw = null;
+  for (const el of document.querySelectorAll("#form .invalid")) {
+    el.classList.remove("invalid");
+    el.removeAttribute("aria-invalid");
+    el.removeAttribute("title");
+  }
+  for (const el of document.querySelectorAll("#form .field-error")) el.remove();
+}
+
+// Marks the form field of each error path (or the closest field above it in the document).
+function markFields(errors) {
+  for (const e of errors) {
+    let path = e.path || "";
+    let el = null;
+    while (path && !(el = document.querySelector(`#form [name="${CSS.escape(path)}"]`))) {
+      path = path.includes(".") ? path.slice(0, path.lastIndexOf(".")) : "";
+    }
+    if (!el) continue;
+    el.classList.add("invalid");
+    el.setAttribute("aria-invalid", "true");
+    el.title = e.message;
+    const note = document.createElement("span");
+    note.className = "field-error";
+    note.textContent = e.message;
+    el.parentElement.appendChild(note);
+  }
+}
 
 async function solve() {
+  clearResults();
   const err = document.getElementById("error");
-  err.textContent = "";
   document.getElementById("r-status").textContent = "solving…";
   const body = JSON.stringify(config());
   const r = await fetch("/v1/solve", { method: "POST", headers: headers(), body });
   if (!r.ok) {
-    err.textContent = await problemText(r);
+    const p = await problemOf(r);
     document.getElementById("r-status").textContent = "–";
+    err.textContent = p.text;
+    markFields(p.errors);
     return;
   }
   const s = await r.json();
@@ -91,7 +158,8 @@ async function solve() {
   const c = s.certificate;
   document.getElementById("r-certificate").textContent =
     c ? (c.certified ? "certified" : "not certified") : "–";
-  document.getElementById("law").value = JSON.stringify(s, null, 2);
+  solvedLaw = JSON.stringify(s, null, 2);
+  document.getElementById("law").value = solvedLaw;
   const f = await fetch("/v1/solve?plot=svg", { method: "POST", headers: headers(), body });
   const fig = document.getElementById("figure");
   fig.textContent = "";
@@ -102,7 +170,7 @@ async function solve() {
     img.src = URL.createObjectURL(await f.blob());
     fig.appendChild(img);
   } else {
-    err.textContent = await problemText(f);
+    err.textContent = (await problemOf(f)).text;
   }
 }
 
@@ -114,7 +182,7 @@ async function verify() {
     method: "POST", headers: headers(), body: document.getElementById("law").value,
   });
   if (!r.ok) {
-    out.textContent = await problemText(r);
+    out.textContent = (await problemOf(r)).text;
     out.className = "bad";
     return;
   }
