@@ -90,10 +90,7 @@ fn token(args: &Args) -> Result<Option<Vec<u8>>, Exit> {
 }
 
 /// The figure `tether-opt solve --plot` draws, as SVG.
-fn solve_figure(
-    cfg: &tether_api::Config,
-    r: &tether_api::SolveResponse,
-) -> Result<String, String> {
+fn solve_figure(cfg: &tether_api::Config, r: &tether_api::SolveResponse) -> Result<String, String> {
     let figure = crate::solve::figure(cfg, r).map_err(|e| e.message)?;
     crate::plot::render_svg(&figure).map_err(|e| format!("plot: {e}"))
 }

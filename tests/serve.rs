@@ -555,7 +555,11 @@ fn slow_heads_and_bodies_are_408_and_a_long_query_is_414_as_problems() {
         &[],
     );
     // Unfinished headers: 408 once the header timeout passes, then the connection closes.
-    let (a, took) = raw(&s, b"GET /livez HTTP/1.1\r\nHost: x\r\n", Duration::from_secs(10));
+    let (a, took) = raw(
+        &s,
+        b"GET /livez HTTP/1.1\r\nHost: x\r\n",
+        Duration::from_secs(10),
+    );
     assert_eq!(problem_of(&a).0, 408, "{a}");
     assert!(
         took >= Duration::from_millis(900) && took < Duration::from_secs(5),
@@ -570,7 +574,10 @@ fn slow_heads_and_bodies_are_408_and_a_long_query_is_414_as_problems() {
     assert!(p["detail"].as_str().unwrap().contains("body"), "{p}");
     assert!(took < Duration::from_secs(5), "{took:?}");
     // A query string of 100 kB: 414 with a problem, not an empty body.
-    let q = format!("GET /v1/jobs?x={} HTTP/1.1\r\nHost: x\r\n\r\n", "a".repeat(100_000));
+    let q = format!(
+        "GET /v1/jobs?x={} HTTP/1.1\r\nHost: x\r\n\r\n",
+        "a".repeat(100_000)
+    );
     let (a, _) = raw(&s, q.as_bytes(), Duration::from_secs(10));
     assert_eq!(problem_of(&a).0, 414, "{a}");
     // The server answers as before.
@@ -599,7 +606,11 @@ fn connections_past_the_limit_are_503_and_held_ones_are_released() {
     std::thread::sleep(Duration::from_millis(300));
     // ... so the next ones are refused at once with a problem.
     for _ in 0..20 {
-        let (a, took) = raw(&s, b"GET /livez HTTP/1.1\r\nHost: x\r\n\r\n", Duration::from_secs(5));
+        let (a, took) = raw(
+            &s,
+            b"GET /livez HTTP/1.1\r\nHost: x\r\n\r\n",
+            Duration::from_secs(5),
+        );
         assert_eq!(problem_of(&a).0, 503, "{a}");
         assert!(took < Duration::from_secs(1), "{took:?}");
     }
@@ -618,7 +629,9 @@ fn connections_past_the_limit_are_503_and_held_ones_are_released() {
     assert_eq!(st, 200);
     let m = send(&agent(), "GET", &s.url("/metrics"), None, None).2;
     assert!(
-        m.contains("tether_http_requests_total{method=\"-\",route=\"connection\",status=\"503\"} 20"),
+        m.contains(
+            "tether_http_requests_total{method=\"-\",route=\"connection\",status=\"503\"} 20"
+        ),
         "{m}"
     );
 }
@@ -642,7 +655,12 @@ fn a_simulation_job_too_large_to_keep_is_refused_and_the_figure_is_the_clis() {
     let cfg = dir.join("small.json");
     std::fs::write(&cfg, r#"{"optimise": {"terms": 8}}"#).unwrap();
     let svg = dir.join("small.svg");
-    cli(&["solve", cfg.to_str().unwrap(), "--plot", svg.to_str().unwrap()]);
+    cli(&[
+        "solve",
+        cfg.to_str().unwrap(),
+        "--plot",
+        svg.to_str().unwrap(),
+    ]);
     let (st, ct, b) = post(
         &a,
         &s.url("/v1/solve?plot=svg"),

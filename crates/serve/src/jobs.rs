@@ -17,11 +17,11 @@ use tether_api::{ApiError, Observer as _, Tracker};
 
 use crate::error::StoreError;
 use crate::kinds::{self, Input, Kind, RunError};
+use crate::options::Log;
 use crate::pool::{Pool, Refused};
 use crate::problem::Problem;
 use crate::sqlite::now_s;
 use crate::store::{JobStore, Retention, Row, State, Transition};
-use crate::options::Log;
 
 /// Progress of a job: `done` of `total` units (points of a front, rounds of a search).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]

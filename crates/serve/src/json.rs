@@ -52,9 +52,8 @@ pub fn pretty_within<T: serde::Serialize>(v: &T, limit: usize) -> Result<String,
         Err(e) => return Err(Refused::Json(e)),
     }
     w.buf.push(b'\n');
-    String::from_utf8(w.buf).map_err(|e| {
-        Refused::Json(serde_json::Error::io(std::io::Error::other(e.to_string())))
-    })
+    String::from_utf8(w.buf)
+        .map_err(|e| Refused::Json(serde_json::Error::io(std::io::Error::other(e.to_string()))))
 }
 
 #[cfg(test)]

@@ -58,9 +58,9 @@ pub fn cli_json<T: serde::Serialize>(v: &T) -> Result<String, ApiError> {
 fn result_json<T: serde::Serialize>(v: &T, limit: usize) -> Result<String, RunError> {
     json::pretty_within(v, limit).map_err(|e| match e {
         Refused::TooLarge(n) => RunError::TooLarge(n),
-        Refused::Json(e) => {
-            RunError::Api(ApiError::failed(format!("could not serialise the result: {e}")))
-        }
+        Refused::Json(e) => RunError::Api(ApiError::failed(format!(
+            "could not serialise the result: {e}"
+        ))),
     })
 }
 

@@ -27,13 +27,13 @@ mod page;
 mod pool;
 mod problem;
 mod route;
+#[cfg(test)]
+mod route_tests;
 mod routes;
 mod sqlite;
 mod state;
 mod store;
 mod stream;
-#[cfg(test)]
-mod route_tests;
 
 use std::sync::Arc;
 

@@ -13,7 +13,6 @@ use axum::response::Response;
 
 use crate::store::State;
 
-
 /// Upper bounds of the latency histogram's buckets (seconds).
 const BUCKETS: [f64; 14] = [
     0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1.0, 2.5, 10.0, 30.0,
@@ -150,11 +149,7 @@ impl Metrics {
             ),
             ("tether_workers_busy", "Workers running a task.", g.busy),
             ("tether_workers", "Worker threads.", g.workers),
-            (
-                "tether_connections",
-                "Connections open now.",
-                g.connections,
-            ),
+            ("tether_connections", "Connections open now.", g.connections),
         ];
         for (name, help, v) in gauges {
             let _ = writeln!(s, "# HELP {name} {help}\n# TYPE {name} gauge\n{name} {v}");

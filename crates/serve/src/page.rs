@@ -41,7 +41,10 @@ fn choices(root: &Value, node: &Value) -> Option<Vec<String>> {
     if let Some(e) = node.get("enum").and_then(Value::as_array) {
         return e.iter().map(|v| v.as_str().map(String::from)).collect();
     }
-    let alts = node.get("oneOf").or_else(|| node.get("anyOf"))?.as_array()?;
+    let alts = node
+        .get("oneOf")
+        .or_else(|| node.get("anyOf"))?
+        .as_array()?;
     alts.iter()
         .map(|a| resolve(root, a).get("const")?.as_str().map(String::from))
         .collect()
@@ -83,8 +86,8 @@ fn enums(root: &Value, node: &Value, defaults: &Value, path: &str, out: &mut Map
 /// The page's data: the defaults, and the choices of each enumerated field.
 fn page_data() -> Value {
     let system = serde_json::to_value(tether_api::Config::default().system).unwrap_or_default();
-    let optimise = serde_json::to_value(tether_api::Optimise::Rigid(Default::default()))
-        .unwrap_or_default();
+    let optimise =
+        serde_json::to_value(tether_api::Optimise::Rigid(Default::default())).unwrap_or_default();
     let schema = serde_json::to_value(tether_api::schema()).unwrap_or_default();
     let mut choices = Map::new();
     for (section, defaults) in [("system", &system), ("optimise", &optimise)] {

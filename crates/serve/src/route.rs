@@ -50,4 +50,3 @@ pub struct Route {
     /// The handler.
     pub handler: fn() -> MethodRouter<Arc<App>>,
 }
-

@@ -26,10 +26,7 @@ fn settings() -> Limits {
 }
 
 /// A stand-in for the CLI's figure: known text from the solve it is given.
-fn test_figure(
-    cfg: &tether_api::Config,
-    r: &tether_api::SolveResponse,
-) -> Result<String, String> {
+fn test_figure(cfg: &tether_api::Config, r: &tether_api::SolveResponse) -> Result<String, String> {
     Ok(format!(
         "<svg>{} {}</svg>",
         cfg.system.tug_mass_kg,
@@ -137,8 +134,7 @@ async fn solve_answers_the_libraries_json() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.content_type, "application/json");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
-    let want =
-        cli_json(&tether_api::solve("request", &cfg, &tether_api::Silent).unwrap()).unwrap();
+    let want = cli_json(&tether_api::solve("request", &cfg, &tether_api::Silent).unwrap()).unwrap();
     assert_eq!(a.body, want);
     // The name is the caller's.
     let a = call(&r, Method::POST, "/v1/solve?name=mine", Some(SMALL)).await;
@@ -376,8 +372,10 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     assert_eq!(result.body, cli_json(&want).unwrap());
     assert_eq!(v["result_bytes"], json!(result.body.len()));
     // Every kind runs.
-    let feedforward: Value =
-        serde_json::from_str(include_str!("../../../configs/verify-feedforward-f100.json")).unwrap();
+    let feedforward: Value = serde_json::from_str(include_str!(
+        "../../../configs/verify-feedforward-f100.json"
+    ))
+    .unwrap();
     for kind in crate::kinds::names() {
         let config = match kind {
             "verify" => feedforward.clone(),
@@ -490,7 +488,13 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
     assert_eq!(a.status, StatusCode::ACCEPTED);
     assert_eq!(a.json()["state"], json!("cancelled"));
     let asked = Instant::now();
-    let a = call(&r, Method::POST, &format!("/v1/jobs/{running}/cancel"), None).await;
+    let a = call(
+        &r,
+        Method::POST,
+        &format!("/v1/jobs/{running}/cancel"),
+        None,
+    )
+    .await;
     assert_eq!(a.status, StatusCode::ACCEPTED);
     let v = wait_for(&r, running, Duration::from_secs(1), state_is("cancelled")).await;
     assert!(asked.elapsed() < Duration::from_secs(1));
@@ -709,11 +713,21 @@ async fn a_result_past_the_limit_is_refused_at_submission_or_fails_the_job() {
     let mut s = settings();
     s.jobs.result_bytes = full.len() - 1;
     let r = router(app_with(1, 4, None, s));
-    let a = call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "simulate"}"#)).await;
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "simulate"}"#),
+    )
+    .await;
     assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
     let id = a.json()["id"].as_i64().unwrap();
     let v = wait_for(&r, id, Duration::from_secs(30), state_is("failed")).await;
-    assert_eq!(v["error"]["type"], json!("/problems/result-too-large"), "{v}");
+    assert_eq!(
+        v["error"]["type"],
+        json!("/problems/result-too-large"),
+        "{v}"
+    );
     assert!(v.get("result_bytes").is_none());
     assert_problem(
         &call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await,
@@ -723,7 +737,13 @@ async fn a_result_past_the_limit_is_refused_at_submission_or_fails_the_job() {
     let mut s = settings();
     s.jobs.result_bytes = full.len();
     let r = router(app_with(1, 4, None, s));
-    let a = call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "simulate"}"#)).await;
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "simulate"}"#),
+    )
+    .await;
     let id = a.json()["id"].as_i64().unwrap();
     wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
     let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
@@ -754,7 +774,13 @@ async fn finished_jobs_are_deleted_unfinished_ones_are_409_and_pages_link_on() {
     let r = router(app_with(1, 4, None, settings()));
     let mut ids = Vec::new();
     for _ in 0..3 {
-        let a = call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "simulate"}"#)).await;
+        let a = call(
+            &r,
+            Method::POST,
+            "/v1/jobs",
+            Some(r#"{"kind": "simulate"}"#),
+        )
+        .await;
         let id = a.json()["id"].as_i64().unwrap();
         wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
         ids.push(id);
@@ -789,7 +815,10 @@ async fn finished_jobs_are_deleted_unfinished_ones_are_409_and_pages_link_on() {
         format!("/v1/jobs/{}", ids[0]),
         format!("/v1/jobs/{}/result", ids[0]),
     ] {
-        assert_problem(&call(&r, Method::GET, &path, None).await, StatusCode::NOT_FOUND);
+        assert_problem(
+            &call(&r, Method::GET, &path, None).await,
+            StatusCode::NOT_FOUND,
+        );
     }
     assert_problem(
         &call(&r, Method::DELETE, &format!("/v1/jobs/{}", ids[0]), None).await,
@@ -803,7 +832,13 @@ async fn finished_jobs_are_deleted_unfinished_ones_are_409_and_pages_link_on() {
     let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
     let p = assert_problem(&a, StatusCode::CONFLICT);
     assert!(p["detail"].as_str().unwrap().contains("cancel"), "{p}");
-    call(&r, Method::POST, &format!("/v1/jobs/{running}/cancel"), None).await;
+    call(
+        &r,
+        Method::POST,
+        &format!("/v1/jobs/{running}/cancel"),
+        None,
+    )
+    .await;
     // (Cancellation is checked between the front's points, after its first stage.)
     wait_for(&r, running, Duration::from_secs(60), state_is("cancelled")).await;
     let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
@@ -818,7 +853,13 @@ async fn retention_keeps_the_newest_finished_jobs() {
     let r = router(app_on(Arc::clone(&store), &options(1, 4, None, s)));
     let mut ids = Vec::new();
     for _ in 0..4 {
-        let a = call(&r, Method::POST, "/v1/jobs", Some(r#"{"kind": "simulate"}"#)).await;
+        let a = call(
+            &r,
+            Method::POST,
+            "/v1/jobs",
+            Some(r#"{"kind": "simulate"}"#),
+        )
+        .await;
         let id = a.json()["id"].as_i64().unwrap();
         wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
         ids.push(id);
@@ -870,12 +911,15 @@ fn keep_jobs_reads_counts_ages_and_all() {
 async fn a_job_without_config_runs_table_1_as_the_schema_says() {
     let r = router(app());
     let doc = call(&r, Method::GET, "/openapi.json", None).await.json();
-    let schema = &doc["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]["application/json"]
-        ["schema"];
+    let schema =
+        &doc["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]["application/json"]["schema"];
     assert_eq!(schema["required"], json!(["kind"]));
     assert_eq!(schema["properties"]["config"]["default"], json!({}));
     let mut results = Vec::new();
-    for body in [r#"{"kind": "simulate"}"#, r#"{"kind": "simulate", "config": {}}"#] {
+    for body in [
+        r#"{"kind": "simulate"}"#,
+        r#"{"kind": "simulate", "config": {}}"#,
+    ] {
         let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;
         assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
         let id = a.json()["id"].as_i64().unwrap();
@@ -931,7 +975,11 @@ async fn the_page_lists_the_choices_of_every_enumerated_field_from_the_schema() 
         assert_eq!(sorted, want, "{path}");
         assert!(!accepts(path, "no-such-value"), "{path}");
     }
-    for path in ["system.tether.tension", "optimise.family", "optimise.objective"] {
+    for path in [
+        "system.tether.tension",
+        "optimise.family",
+        "optimise.objective",
+    ] {
         for v in d["choices"][path].as_array().unwrap() {
             assert!(accepts(path, v.as_str().unwrap()), "{path} {v}");
         }

@@ -135,7 +135,9 @@ impl Retention {
             match unit {
                 None => {
                     let n: u64 = part.parse().map_err(|_| {
-                        format!("`{part}`: expected a count of jobs, an age (30m, 12h, 7d) or `all`")
+                        format!(
+                            "`{part}`: expected a count of jobs, an age (30m, 12h, 7d) or `all`"
+                        )
                     })?;
                     if r.count.replace(n).is_some() {
                         return Err("two counts given".into());
