@@ -17,11 +17,11 @@ use tether_api::{ApiError, Observer as _, Tracker};
 
 use crate::error::StoreError;
 use crate::kinds::{self, Input, Kind, RunError};
-use crate::options::Log;
+use crate::options::{JobLimits, Log};
 use crate::pool::{Pool, Refused};
 use crate::problem::Problem;
 use crate::sqlite::now_s;
-use crate::store::{JobStore, Retention, Row, State, Transition};
+use crate::store::{JobStore, Row, State, Transition};
 
 /// Progress of a job: `done` of `total` units (points of a front, rounds of a search).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
@@ -54,15 +54,6 @@ pub struct JobView {
     /// Why it failed.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub error: Option<Problem>,
-}
-
-/// What the store keeps of jobs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub struct JobLimits {
-    /// The largest result one job may keep, bytes (`--result-limit`).
-    pub result_bytes: usize,
-    /// Which finished jobs are kept (`--keep-jobs`).
-    pub keep: Retention,
 }
 
 /// The jobs: store, pool and the trackers of unfinished jobs.

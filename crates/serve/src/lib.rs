@@ -10,7 +10,7 @@
 //! Module layers (lowest first; a module uses only its own layer or lower ones):
 //! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `options`, `kinds`, `metrics` →
 //! `jobs` → `state` → `body`, `auth`, `stream`, `page`, `route` → `handlers`, `openapi` →
-//! `routes` → `conn` → this root.
+//! `routes` → `conn` → this root (`tests/layering.rs` checks it).
 
 mod auth;
 mod body;
@@ -40,10 +40,9 @@ use std::sync::Arc;
 // The service's interface: its options and limits, the store it keeps jobs in, its errors.
 /// Why the service could not start; a store call's error.
 pub use error::{ServeError, StoreError, StoreResult};
-/// What the store keeps of jobs: the result size limit and the retention.
-pub use jobs::JobLimits;
-/// What a front end passes: address, workers, store, token, limits, figure, log.
-pub use options::{Limits, Log, Options, SolveFigure};
+/// What a front end passes: address, workers, store, token, limits (with what the store keeps
+/// of jobs), figure, log.
+pub use options::{JobLimits, Limits, Log, Options, SolveFigure};
 /// The SQLite job store.
 pub use sqlite::SqliteStore;
 /// The job store's interface, and what it stores.

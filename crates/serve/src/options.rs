@@ -7,7 +7,6 @@ use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use crate::jobs::JobLimits;
 use crate::store::Retention;
 
 /// Draws the figure of a solve as an SVG document (`POST /v1/solve?plot=svg`, the page), or
@@ -64,6 +63,15 @@ impl Default for Limits {
     fn default() -> Self {
         Self::DEFAULT
     }
+}
+
+/// What the store keeps of jobs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct JobLimits {
+    /// The largest result one job may keep, bytes (`--result-limit`).
+    pub result_bytes: usize,
+    /// Which finished jobs are kept (`--keep-jobs`).
+    pub keep: Retention,
 }
 
 /// Everything [`crate::serve`] needs.

@@ -106,6 +106,9 @@ impl SqliteStore {
         conn.pragma_update(None, "auto_vacuum", "INCREMENTAL")?;
         conn.pragma_update(None, "journal_mode", "WAL")?;
         conn.pragma_update(None, "synchronous", "FULL")?;
+        // The write-ahead log is cut back to this size after a checkpoint (a large result
+        // passes through it).
+        conn.pragma_update(None, "journal_size_limit", 8 << 20)?;
         conn.execute_batch(SCHEMA)?;
         Self::migrate(&conn)?;
         Ok(Self {
@@ -207,6 +210,9 @@ impl JobStore for SqliteStore {
             delete_job(&tx, id)?;
         }
         tx.commit()?;
+        if state.is_final() {
+            c.execute_batch("PRAGMA incremental_vacuum")?;
+        }
         Ok(Some(state))
     }
 
