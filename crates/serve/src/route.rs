@@ -22,6 +22,11 @@ pub fn svg(_: &mut SchemaGenerator) -> Schema {
     schemars::json_schema!({"type": "string", "description": "An SVG document."})
 }
 
+/// Any JSON document (a job's result: the CLI's JSON of its kind).
+pub fn any_json(_: &mut SchemaGenerator) -> Schema {
+    schemars::json_schema!({"description": "The job's result: exactly the CLI's JSON for its kind."})
+}
+
 /// Text.
 pub fn text(_: &mut SchemaGenerator) -> Schema {
     schemars::json_schema!({"type": "string"})

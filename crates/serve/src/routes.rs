@@ -12,7 +12,7 @@ use tower_http::catch_panic::CatchPanicLayer;
 
 use crate::handlers::{self, Health, ListQuery, NameQuery, SolveQuery};
 use crate::jobs::JobView;
-use crate::route::{schema, svg, text, Route};
+use crate::route::{any_json, schema, svg, text, Route};
 use crate::state::App;
 use crate::{auth, metrics, openapi, page};
 
@@ -160,7 +160,7 @@ pub const ROUTES: &[Route] = &[
         v1: true,
         body: None,
         query: None,
-        ok: (200, &[(JSON, text)]),
+        ok: (200, &[(JSON, any_json)]),
         problems: &[401, 404, 503],
         handler: || get(handlers::job_result),
     },
