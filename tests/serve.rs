@@ -670,3 +670,23 @@ fn a_simulation_job_too_large_to_keep_is_refused_and_the_figure_is_the_clis() {
     assert_eq!(ct, "image/svg+xml");
     assert_eq!(b, std::fs::read_to_string(&svg).unwrap());
 }
+
+#[test]
+fn a_keep_alive_connection_is_closed_when_its_next_head_stalls() {
+    let dir = tmpdir("keepalive");
+    let s = Server::start(&dir.join("jobs.sqlite"), &["--header-timeout", "1"], &[]);
+    // One whole request, then the start of another that never ends.
+    let sent = b"GET /livez HTTP/1.1\r\nHost: x\r\n\r\nGET /livez HTTP/1.1\r\nHost: x\r\n";
+    let (a, took) = raw(&s, sent, Duration::from_secs(10));
+    assert!(a.starts_with("HTTP/1.1 200"), "{a}");
+    assert_eq!(a.matches("HTTP/1.1 ").count(), 1, "{a}");
+    assert!(took < Duration::from_secs(5), "held {took:?}");
+    // A later request on a connection gets the request-line limit as a problem too.
+    let long = format!(
+        "GET /livez HTTP/1.1\r\nHost: x\r\n\r\nGET /v1/jobs?x={} HTTP/1.1\r\nHost: x\r\nConnection: close\r\n\r\n",
+        "a".repeat(20_000)
+    );
+    let (a, _) = raw(&s, long.as_bytes(), Duration::from_secs(10));
+    let second = &a[a.rfind("HTTP/1.1 ").unwrap()..];
+    assert_eq!(problem_of(second).0, 414, "{a}");
+}

@@ -1,9 +1,9 @@
-//! The listener: every connection counted against a limit, its request head read by this
-//! module within the header timeout and checked for size (so that a slow or oversized head
-//! is answered with a problem, not dropped), then handed to hyper for one request.
-//!
-//! One request per connection (`Connection: close`): each request's head passes the same
-//! checks, and no idle connection is held open.
+//! The listener: every connection counted against a limit, its first request head read by
+//! this module within the header timeout and checked for size (so that a slow or oversized
+//! head is answered with a problem, not dropped), then handed to hyper, which serves it and
+//! the later requests of a keep-alive connection. A later request's head must come within the
+//! same timeout (hyper closes the connection otherwise, which also ends an idle keep-alive
+//! connection) and its request line is checked by the router (414 as a problem).
 
 use std::io;
 use std::pin::Pin;
@@ -166,7 +166,7 @@ async fn refuse(mut s: TcpStream, p: Problem, metrics: &Metrics) {
     let _ = tokio::time::timeout(LINGER * 2, write).await;
 }
 
-/// Serves one connection: its head, then one request through hyper.
+/// Serves one connection: its first head, then its requests through hyper.
 async fn connection(
     mut s: TcpStream,
     router: Router,
@@ -186,7 +186,6 @@ async fn connection(
         inner: s,
     });
     let conn = hyper::server::conn::http1::Builder::new()
-        .keep_alive(false)
         .timer(TokioTimer::new())
         .header_read_timeout(limits.header_timeout)
         .serve_connection(io, TowerToHyperService::new(router));

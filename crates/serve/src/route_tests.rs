@@ -987,3 +987,24 @@ async fn the_page_lists_the_choices_of_every_enumerated_field_from_the_schema() 
     // A numeric field is no choice.
     assert!(d["choices"].get("system.tug_mass_kg").is_none());
 }
+
+#[tokio::test]
+async fn a_request_line_past_the_limit_is_414_as_a_problem() {
+    let r = router(app());
+    let max = Limits::DEFAULT.max_uri_bytes;
+    // "/v1/jobs?x=" is 11 bytes: the longest allowed line passes, one byte more does not.
+    let ok = format!("/v1/jobs?x={}", "a".repeat(max - 11));
+    assert_eq!(
+        call(&r, Method::GET, &ok, None).await.status,
+        StatusCode::OK
+    );
+    let long = format!("/v1/jobs?x={}", "a".repeat(max - 10));
+    let p = assert_problem(
+        &call(&r, Method::GET, &long, None).await,
+        StatusCode::URI_TOO_LONG,
+    );
+    assert!(
+        p["detail"].as_str().unwrap().contains(&max.to_string()),
+        "{p}"
+    );
+}

@@ -249,6 +249,27 @@ async fn openapi_json() -> Response {
     openapi_answer()
 }
 
+/// A request line longer than the limit: 414 as a problem (the listener checks the first
+/// request of a connection before this; here the later ones of a keep-alive connection).
+async fn uri_limit(
+    axum::extract::State(max): axum::extract::State<usize>,
+    req: axum::extract::Request,
+    next: axum::middleware::Next,
+) -> Response {
+    use axum::response::IntoResponse;
+    let len = req.uri().path_and_query().map_or(0, |p| p.as_str().len());
+    if len > max {
+        return crate::problem::Problem::new(
+            axum::http::StatusCode::URI_TOO_LONG,
+            "uri-too-long",
+            "URI too long",
+            format!("the request line is longer than {max} bytes"),
+        )
+        .into_response();
+    }
+    next.run(req).await
+}
+
 /// The service's router: every route of [`ROUTES`], the token on `/v1`, metrics on all, and
 /// caught panics answered as 500 problems.
 pub fn router(app: Arc<App>) -> Router {
@@ -268,6 +289,10 @@ pub fn router(app: Arc<App>) -> Router {
     open.merge(v1)
         .fallback(handlers::fallback)
         .method_not_allowed_fallback(handlers::method_not_allowed)
+        .layer(axum::middleware::from_fn_with_state(
+            app.limits.max_uri_bytes,
+            uri_limit,
+        ))
         .layer(axum::middleware::from_fn_with_state(
             Arc::clone(&app.metrics),
             metrics::track,
