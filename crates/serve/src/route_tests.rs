@@ -12,28 +12,50 @@ use axum::Router;
 use serde_json::{json, Value};
 use tower::ServiceExt as _;
 
-use super::kinds::cli_json;
-use super::routes::{router, ROUTES};
-use super::state::{App, Settings};
-use super::store::Store;
+use crate::kinds::cli_json;
+use crate::options::{Limits, Options};
+use crate::routes::{router, ROUTES};
+use crate::sqlite::SqliteStore;
+use crate::state::App;
 
-fn settings() -> Settings {
-    Settings {
-        time_limit: Duration::from_secs(30),
-        body_limit: 1 << 20,
+fn settings() -> Limits {
+    Limits {
         grace: Duration::from_secs(1),
+        ..Limits::DEFAULT
     }
 }
 
-fn app_with(workers: usize, queue: usize, token: Option<&str>, s: Settings) -> Arc<App> {
-    App::start(
-        Store::memory().unwrap(),
-        workers,
-        queue,
-        token.map(|t| t.as_bytes().to_vec()),
-        s,
+/// A stand-in for the CLI's figure: known text from the solve it is given.
+fn test_figure(cfg: &tether_api::Config, r: &tether_api::SolveResponse) -> Result<String, String> {
+    Ok(format!(
+        "<svg>{} {}</svg>",
+        cfg.system.tug_mass_kg,
+        serde_json::to_value(r).unwrap()["thrust_n"]
+    ))
+}
+
+fn options(workers: usize, queue: usize, token: Option<&str>, s: Limits) -> Options {
+    Options {
+        addr: "127.0.0.1:0".parse().unwrap(),
+        workers: workers.try_into().unwrap(),
+        queue: queue.try_into().unwrap(),
+        store: "unused".into(),
+        token: token.map(|t| t.as_bytes().to_vec()),
+        limits: s,
+        solve_figure: test_figure,
+        log: |_| {},
+    }
+}
+
+fn app_on(store: Arc<SqliteStore>, o: &Options) -> Arc<App> {
+    App::start(store, o).unwrap()
+}
+
+fn app_with(workers: usize, queue: usize, token: Option<&str>, s: Limits) -> Arc<App> {
+    app_on(
+        Arc::new(SqliteStore::memory().unwrap()),
+        &options(workers, queue, token, s),
     )
-    .unwrap()
 }
 
 fn app() -> Arc<App> {
@@ -112,8 +134,7 @@ async fn solve_answers_the_libraries_json() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.content_type, "application/json");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
-    let want =
-        cli_json(&tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap()).unwrap();
+    let want = cli_json(&tether_api::solve("request", &cfg, &tether_api::Silent).unwrap()).unwrap();
     assert_eq!(a.body, want);
     // The name is the caller's.
     let a = call(&r, Method::POST, "/v1/solve?name=mine", Some(SMALL)).await;
@@ -136,7 +157,7 @@ async fn simulate_and_verify_answer_the_libraries_json() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.json()["ok"], json!(true));
     let doc = tether_api::Document::from_bytes(solved.body.as_bytes()).unwrap();
-    let want = tether_api::verify("request", &doc, &tether_optim::Silent).unwrap();
+    let want = tether_api::verify("request", &doc, &tether_api::Silent).unwrap();
     assert_eq!(a.body, cli_json(&want).unwrap());
 }
 
@@ -147,8 +168,8 @@ async fn solve_draws_the_clis_figure_as_svg() {
     assert_eq!(a.status, StatusCode::OK, "{}", a.body);
     assert_eq!(a.content_type, "image/svg+xml");
     let cfg = tether_api::Config::from_bytes(SMALL.as_bytes()).unwrap();
-    let res = tether_api::solve("request", &cfg, &tether_optim::Silent).unwrap();
-    let want = tether_plot::solve_svg(&cfg, &res).unwrap();
+    let res = tether_api::solve("request", &cfg, &tether_api::Silent).unwrap();
+    let want = test_figure(&cfg, &res).unwrap();
     assert_eq!(a.body, want);
     assert_problem(
         &call(&r, Method::POST, "/v1/solve?plot=png", Some(SMALL)).await,
@@ -301,9 +322,9 @@ async fn a_token_guards_every_v1_route() {
             "{path}"
         );
     }
-    assert!(super::auth::token_matches(b"abc", b"abc"));
-    assert!(!super::auth::token_matches(b"abc", b"abd"));
-    assert!(!super::auth::token_matches(b"abc", b"ab"));
+    assert!(crate::auth::token_matches(b"abc", b"abc"));
+    assert!(!crate::auth::token_matches(b"abc", b"abd"));
+    assert!(!crate::auth::token_matches(b"abc", b"ab"));
 }
 
 async fn wait_for(r: &Router, id: i64, within: Duration, done: impl Fn(&Value) -> bool) -> Value {
@@ -343,12 +364,19 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
     assert_eq!(v["progress"], json!({"done": 4, "total": 4}));
     let cfg = tether_api::Config::from_bytes(br#"{"optimise": {"terms": 8}}"#).unwrap();
-    let want = tether_api::pareto(&format!("job-{id}"), &cfg, 4, &tether_optim::Silent).unwrap();
-    assert_eq!(v["result"], serde_json::to_value(&want).unwrap());
+    let want = tether_api::pareto(&format!("job-{id}"), &cfg, 4, &tether_api::Silent).unwrap();
+    let result = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+    assert_eq!(result.status, StatusCode::OK);
+    assert_eq!(result.content_type, "application/json");
+    // Exactly the CLI's JSON, whose size the job reports.
+    assert_eq!(result.body, cli_json(&want).unwrap());
+    assert_eq!(v["result_bytes"], json!(result.body.len()));
     // Every kind runs.
-    let feedforward: Value =
-        serde_json::from_str(include_str!("../../configs/verify-feedforward-f100.json")).unwrap();
-    for kind in super::kinds::names() {
+    let feedforward: Value = serde_json::from_str(include_str!(
+        "../../../configs/verify-feedforward-f100.json"
+    ))
+    .unwrap();
+    for kind in crate::kinds::names() {
         let config = match kind {
             "verify" => feedforward.clone(),
             "dispersion" => json!({"dispersion": {"samples": 8, "parameters":
@@ -360,22 +388,29 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
         assert_eq!(a.status, StatusCode::ACCEPTED, "{kind}: {}", a.body);
         let id = a.json()["id"].as_i64().unwrap();
         let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
+        let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+        assert_eq!(v["result_bytes"], json!(got.body.len()), "{kind}");
+        if kind != "dispersion" {
+            // (A dispersion summary names no config.)
+            assert_eq!(got.json()["config"], json!(format!("job-{id}")), "{kind}");
+        }
         if kind == "dispersion" {
             let cfg = tether_api::Config::from_value(config).unwrap();
             let opts = tether_api::DispersionOptions::default();
-            let run = tether_api::dispersion_run(&cfg, &opts, &tether_optim::Silent).unwrap();
+            let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
             let want = tether_api::dispersion_summary(&run);
-            assert_eq!(v["result"], serde_json::to_value(&want).unwrap());
+            let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+            assert_eq!(got.json(), serde_json::to_value(&want).unwrap());
         }
     }
     let list = call(&r, Method::GET, "/v1/jobs", None).await.json();
     assert_eq!(
         list.as_array().unwrap().len(),
-        1 + super::kinds::KINDS.len()
+        1 + crate::kinds::KINDS.len()
     );
     assert_eq!(list[0]["id"].as_i64().unwrap(), id_max(&list));
     // A finished job stays as it is when cancelled.
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{id}"), None).await;
+    let a = call(&r, Method::POST, &format!("/v1/jobs/{id}/cancel"), None).await;
     assert_eq!(a.json()["state"], json!("succeeded"));
 }
 
@@ -449,11 +484,17 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
     assert!(m.contains("tether_queue_depth 1\n"), "{m}");
     assert!(m.contains("tether_jobs{state=\"running\"} 1\n"), "{m}");
     // Cancel the queued one, then the running one: it stops within a second.
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{queued}"), None).await;
+    let a = call(&r, Method::POST, &format!("/v1/jobs/{queued}/cancel"), None).await;
     assert_eq!(a.status, StatusCode::ACCEPTED);
     assert_eq!(a.json()["state"], json!("cancelled"));
     let asked = Instant::now();
-    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
+    let a = call(
+        &r,
+        Method::POST,
+        &format!("/v1/jobs/{running}/cancel"),
+        None,
+    )
+    .await;
     assert_eq!(a.status, StatusCode::ACCEPTED);
     let v = wait_for(&r, running, Duration::from_secs(1), state_is("cancelled")).await;
     assert!(asked.elapsed() < Duration::from_secs(1));
@@ -462,7 +503,7 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
         v["progress"]["total"].as_u64().unwrap(),
     );
     assert!(done > 0 && done < total, "{v}");
-    assert!(v.get("result").is_none());
+    assert!(v.get("result_bytes").is_none());
     // The queued job never ran; the worker is free again.
     assert_eq!(
         call(&r, Method::GET, &format!("/v1/jobs/{queued}"), None)
@@ -604,7 +645,8 @@ async fn the_page_holds_the_form_with_table_1() {
 
 #[tokio::test]
 async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
-    let app = app();
+    let store = Arc::new(SqliteStore::memory().unwrap());
+    let app = app_on(Arc::clone(&store), &options(2, 16, None, settings()));
     let r = router(Arc::clone(&app));
     // Reads at submission, fails when run: verify needs a law.
     let a = call(
@@ -619,9 +661,9 @@ async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
     let v = wait_for(&r, id, Duration::from_secs(30), state_is("failed")).await;
     assert_eq!(v["error"]["status"], json!(422));
     assert_eq!(v["error"]["errors"][0]["path"], json!("law"));
-    assert!(v.get("result").is_none());
+    assert!(v.get("result_bytes").is_none());
     // Without its table the store does not answer: not ready, and job routes say 503.
-    app.jobs.store().execute("DROP TABLE jobs").unwrap();
+    store.execute("DROP TABLE jobs").unwrap();
     let a = call(&r, Method::GET, "/readyz", None).await;
     let p = assert_problem(&a, StatusCode::SERVICE_UNAVAILABLE);
     assert!(p["detail"].as_str().unwrap().contains("store"), "{p}");
@@ -643,5 +685,326 @@ async fn a_failing_job_keeps_its_problem_and_a_broken_store_is_not_ready() {
             .await
             .status,
         StatusCode::OK
+    );
+}
+
+#[tokio::test]
+async fn a_result_past_the_limit_is_refused_at_submission_or_fails_the_job() {
+    // 1e6 samples over the default 50 s, far past the default limit.
+    let r = router(app());
+    let body = r#"{"kind": "simulate", "config": {"simulation": {"output_step_s": 5e-5}}}"#;
+    let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;
+    let p = assert_problem(&a, StatusCode::UNPROCESSABLE_ENTITY);
+    assert_eq!(
+        p["errors"][0]["path"],
+        json!("config.simulation.output_step_s"),
+        "{p}"
+    );
+    assert!(call(&r, Method::GET, "/v1/jobs", None)
+        .await
+        .json()
+        .as_array()
+        .unwrap()
+        .is_empty());
+    // The default simulation's result, run synchronously, sets a limit just below it: the
+    // submission cannot know a trajectory's exact size, so the job runs and fails.
+    let doc = tether_api::Document::from_bytes(b"{}").unwrap();
+    let full = cli_json(&tether_api::simulate("job-1", &doc).unwrap()).unwrap();
+    let mut s = settings();
+    s.jobs.result_bytes = full.len() - 1;
+    let r = router(app_with(1, 4, None, s));
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "simulate"}"#),
+    )
+    .await;
+    assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
+    let id = a.json()["id"].as_i64().unwrap();
+    let v = wait_for(&r, id, Duration::from_secs(30), state_is("failed")).await;
+    assert_eq!(
+        v["error"]["type"],
+        json!("/problems/result-too-large"),
+        "{v}"
+    );
+    assert!(v.get("result_bytes").is_none());
+    assert_problem(
+        &call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await,
+        StatusCode::NOT_FOUND,
+    );
+    // At the limit exactly it is kept, and served byte for byte.
+    let mut s = settings();
+    s.jobs.result_bytes = full.len();
+    let r = router(app_with(1, 4, None, s));
+    let a = call(
+        &r,
+        Method::POST,
+        "/v1/jobs",
+        Some(r#"{"kind": "simulate"}"#),
+    )
+    .await;
+    let id = a.json()["id"].as_i64().unwrap();
+    wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
+    let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+    assert_eq!(got.body, full.replace("job-1", &format!("job-{id}")));
+}
+
+#[tokio::test]
+async fn a_result_larger_than_a_chunk_streams_back_whole() {
+    // A simulation whose JSON spans several chunks of the store.
+    let r = router(app());
+    let config = json!({"simulation": {"output_step_s": 0.005}});
+    let body = json!({"kind": "simulate", "config": config}).to_string();
+    let a = call(&r, Method::POST, "/v1/jobs", Some(&body)).await;
+    assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
+    let id = a.json()["id"].as_i64().unwrap();
+    let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
+    let doc = tether_api::Document::from_value(config).unwrap();
+    let want = cli_json(&tether_api::simulate(&format!("job-{id}"), &doc).unwrap()).unwrap();
+    assert!(want.len() > 3 * crate::store::CHUNK_BYTES, "{}", want.len());
+    let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+    assert_eq!(got.headers[header::CONTENT_LENGTH], want.len().to_string());
+    assert_eq!(v["result_bytes"], json!(want.len()));
+    assert!(got.body == want, "the streamed result differs");
+}
+
+#[tokio::test]
+async fn finished_jobs_are_deleted_unfinished_ones_are_409_and_pages_link_on() {
+    let r = router(app_with(1, 4, None, settings()));
+    let mut ids = Vec::new();
+    for _ in 0..3 {
+        let a = call(
+            &r,
+            Method::POST,
+            "/v1/jobs",
+            Some(r#"{"kind": "simulate"}"#),
+        )
+        .await;
+        let id = a.json()["id"].as_i64().unwrap();
+        wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
+        ids.push(id);
+    }
+    // Pages of two, newest first; the full page names the next.
+    let a = call(&r, Method::GET, "/v1/jobs?limit=2", None).await;
+    let page: Vec<i64> = a
+        .json()
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["id"].as_i64().unwrap())
+        .collect();
+    assert_eq!(page, vec![ids[2], ids[1]]);
+    // Summaries: no result inline.
+    assert!(a.json()[0].get("result").is_none());
+    let next = a.headers[header::LINK].to_str().unwrap().to_string();
+    assert_eq!(
+        next,
+        format!("</v1/jobs?limit=2&after={}>; rel=\"next\"", ids[1])
+    );
+    let url = &next[1..next.find('>').unwrap()];
+    let a = call(&r, Method::GET, url, None).await;
+    assert_eq!(a.json().as_array().unwrap().len(), 1);
+    assert_eq!(a.json()[0]["id"], json!(ids[0]));
+    assert!(!a.headers.contains_key(header::LINK));
+    // Delete a finished job: 204, then it is gone, with its result.
+    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{}", ids[0]), None).await;
+    assert_eq!(a.status, StatusCode::NO_CONTENT);
+    assert!(a.body.is_empty());
+    for path in [
+        format!("/v1/jobs/{}", ids[0]),
+        format!("/v1/jobs/{}/result", ids[0]),
+    ] {
+        assert_problem(
+            &call(&r, Method::GET, &path, None).await,
+            StatusCode::NOT_FOUND,
+        );
+    }
+    assert_problem(
+        &call(&r, Method::DELETE, &format!("/v1/jobs/{}", ids[0]), None).await,
+        StatusCode::NOT_FOUND,
+    );
+    // A running job is not deleted: 409, and it runs on.
+    let long = r#"{"kind": "pareto", "config": {"optimise": {"terms": 6}}, "points": 1000}"#;
+    let a = call(&r, Method::POST, "/v1/jobs", Some(long)).await;
+    let running = a.json()["id"].as_i64().unwrap();
+    wait_for(&r, running, Duration::from_secs(30), state_is("running")).await;
+    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
+    let p = assert_problem(&a, StatusCode::CONFLICT);
+    assert!(p["detail"].as_str().unwrap().contains("cancel"), "{p}");
+    call(
+        &r,
+        Method::POST,
+        &format!("/v1/jobs/{running}/cancel"),
+        None,
+    )
+    .await;
+    // (Cancellation is checked between the front's points, after its first stage.)
+    wait_for(&r, running, Duration::from_secs(60), state_is("cancelled")).await;
+    let a = call(&r, Method::DELETE, &format!("/v1/jobs/{running}"), None).await;
+    assert_eq!(a.status, StatusCode::NO_CONTENT);
+}
+
+#[tokio::test]
+async fn retention_keeps_the_newest_finished_jobs() {
+    let mut s = settings();
+    s.jobs.keep = crate::store::Retention::parse("2").unwrap();
+    let store = Arc::new(SqliteStore::memory().unwrap());
+    let r = router(app_on(Arc::clone(&store), &options(1, 4, None, s)));
+    let mut ids = Vec::new();
+    for _ in 0..4 {
+        let a = call(
+            &r,
+            Method::POST,
+            "/v1/jobs",
+            Some(r#"{"kind": "simulate"}"#),
+        )
+        .await;
+        let id = a.json()["id"].as_i64().unwrap();
+        wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
+        ids.push(id);
+    }
+    let list: Vec<i64> = call(&r, Method::GET, "/v1/jobs", None)
+        .await
+        .json()
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|j| j["id"].as_i64().unwrap())
+        .collect();
+    assert_eq!(list, vec![ids[3], ids[2]]);
+    // Their results went with them.
+    use crate::store::JobStore as _;
+    assert_eq!(store.result_chunk(ids[0], 0).unwrap(), None);
+    // By age: a job finished 61 s ago is past `1m`.
+    let kept = store
+        .prune(
+            crate::store::Retention::parse("1m").unwrap(),
+            crate::sqlite::now_s() + 61.0,
+        )
+        .unwrap();
+    assert_eq!(kept, 2);
+    assert!(store.list(None, 10).unwrap().is_empty());
+}
+
+#[test]
+fn keep_jobs_reads_counts_ages_and_all() {
+    use crate::store::Retention;
+    assert_eq!(
+        Retention::parse("1000,7d").unwrap(),
+        Retention {
+            count: Some(1000),
+            age: Some(Duration::from_secs(7 * 86_400)),
+        }
+    );
+    assert_eq!(
+        Retention::parse("90s").unwrap().age,
+        Some(Duration::from_secs(90))
+    );
+    assert_eq!(Retention::parse("all").unwrap(), Retention::default());
+    for bad in ["", "x", "7w", "0d", "1,2", "1d,2h", "-3", "99999999999d"] {
+        assert!(Retention::parse(bad).is_err(), "{bad}");
+    }
+}
+
+#[tokio::test]
+async fn a_job_without_config_runs_table_1_as_the_schema_says() {
+    let r = router(app());
+    let doc = call(&r, Method::GET, "/openapi.json", None).await.json();
+    let schema =
+        &doc["paths"]["/v1/jobs"]["post"]["requestBody"]["content"]["application/json"]["schema"];
+    assert_eq!(schema["required"], json!(["kind"]));
+    assert_eq!(schema["properties"]["config"]["default"], json!({}));
+    let mut results = Vec::new();
+    for body in [
+        r#"{"kind": "simulate"}"#,
+        r#"{"kind": "simulate", "config": {}}"#,
+    ] {
+        let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;
+        assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
+        let id = a.json()["id"].as_i64().unwrap();
+        wait_for(&r, id, Duration::from_secs(30), state_is("succeeded")).await;
+        let mut v = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None)
+            .await
+            .json();
+        v["config"] = json!("job");
+        results.push(v);
+    }
+    assert_eq!(results[0], results[1]);
+}
+
+#[tokio::test]
+async fn the_page_lists_the_choices_of_every_enumerated_field_from_the_schema() {
+    let r = router(app());
+    let a = call(&r, Method::GET, "/", None).await;
+    let start = a
+        .body
+        .find("<script id=\"defaults\" type=\"application/json\">")
+        .unwrap();
+    let rest = &a.body[start..];
+    let d: Value =
+        serde_json::from_str(&rest[rest.find('>').unwrap() + 1..rest.find("</script>").unwrap()])
+            .unwrap();
+    // Independently: the values the strict reader accepts for each field.
+    let accepts = |path: &str, v: &str| {
+        let mut cfg = json!({});
+        let keys: Vec<&str> = path.split('.').collect();
+        let mut o = &mut cfg;
+        for k in &keys[..keys.len() - 1] {
+            o = o.as_object_mut().unwrap().entry(*k).or_insert(json!({}));
+        }
+        o[keys[keys.len() - 1]] = json!(v);
+        tether_api::Config::from_value(cfg).is_ok()
+    };
+    for (path, want) in [
+        ("system.tether.tension", vec!["paper", "no_compression"]),
+        ("optimise.family", vec!["cosine", "odd_cosine"]),
+        ("optimise.objective", vec!["peak_tension", "work"]),
+        ("optimise.model", vec!["rigid", "viscoelastic"]),
+    ] {
+        let got: Vec<&str> = d["choices"][path]
+            .as_array()
+            .unwrap_or_else(|| panic!("{path}: {}", d["choices"]))
+            .iter()
+            .map(|v| v.as_str().unwrap())
+            .collect();
+        let mut sorted = got.clone();
+        sorted.sort_unstable();
+        let mut want = want;
+        want.sort_unstable();
+        assert_eq!(sorted, want, "{path}");
+        assert!(!accepts(path, "no-such-value"), "{path}");
+    }
+    for path in [
+        "system.tether.tension",
+        "optimise.family",
+        "optimise.objective",
+    ] {
+        for v in d["choices"][path].as_array().unwrap() {
+            assert!(accepts(path, v.as_str().unwrap()), "{path} {v}");
+        }
+    }
+    // A numeric field is no choice.
+    assert!(d["choices"].get("system.tug_mass_kg").is_none());
+}
+
+#[tokio::test]
+async fn a_request_line_past_the_limit_is_414_as_a_problem() {
+    let r = router(app());
+    let max = Limits::DEFAULT.max_uri_bytes;
+    // "/v1/jobs?x=" is 11 bytes: the longest allowed line passes, one byte more does not.
+    let ok = format!("/v1/jobs?x={}", "a".repeat(max - 11));
+    assert_eq!(
+        call(&r, Method::GET, &ok, None).await.status,
+        StatusCode::OK
+    );
+    let long = format!("/v1/jobs?x={}", "a".repeat(max - 10));
+    let p = assert_problem(
+        &call(&r, Method::GET, &long, None).await,
+        StatusCode::URI_TOO_LONG,
+    );
+    assert!(
+        p["detail"].as_str().unwrap().contains(&max.to_string()),
+        "{p}"
     );
 }
