@@ -19,7 +19,8 @@ export PATH="$VENV/bin:$PATH"
 
 echo "== test dependencies"
 python -m pip install --quiet --disable-pip-version-check \
-    "maturin>=1.9.4,<2" "pytest>=8,<10" "numpy>=1.24,<3" "dask[distributed]>=2024.1"
+    "maturin>=1.9.4,<2" "pytest>=8,<10" "numpy>=1.24,<3" "dask[distributed]>=2024.1" \
+    "mypy>=1.10,<2"
 
 PROFILE="${TETHER_OPT_WHEEL_PROFILE:-wheel-test}"
 echo "== building and installing crates/py (abi3 wheel, cargo profile $PROFILE)"

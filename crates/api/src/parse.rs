@@ -103,7 +103,37 @@ fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ApiError {
     } else {
         FieldPath::parse(&path)
     };
+    let message = plain_expected(message);
     ApiError::Invalid { path, message }
+}
+
+/// serde's `invalid type: …, expected T` / `invalid value: …, expected T` with the Rust type
+/// `T` it names in plain words: serde writes a primitive's `Expected` as the type's name and
+/// a struct's as `struct Name`, the one place a Rust word reaches a message.
+fn plain_expected(message: String) -> String {
+    const WORDS: [(&str, &str); 12] = [
+        ("f64", "a number"),
+        ("f32", "a number"),
+        ("usize", "a whole number ≥ 0"),
+        ("u64", "a whole number ≥ 0"),
+        ("u32", "a whole number ≥ 0"),
+        ("u16", "a whole number ≥ 0"),
+        ("u8", "a whole number ≥ 0"),
+        ("isize", "a whole number"),
+        ("i64", "a whole number"),
+        ("i32", "a whole number"),
+        ("i16", "a whole number"),
+        ("i8", "a whole number"),
+    ];
+    let Some((head, expected)) = message.rsplit_once(", expected ") else {
+        return message;
+    };
+    match WORDS.iter().find(|(rust, _)| *rust == expected) {
+        Some((_, words)) => format!("{head}, expected {words}"),
+        // A struct's `Expected` is `struct SystemParams`: a JSON object.
+        None if expected.starts_with("struct ") => format!("{head}, expected an object"),
+        None => message,
+    }
 }
 
 fn path_is_root(p: &str) -> bool {
@@ -233,6 +263,25 @@ mod tests {
         assert_eq!(e.path().unwrap().to_string(), "optimise.scenarios[0].name");
         let e = err(br#"{"law": 1, "law": 2}"#);
         assert_eq!(e.path().unwrap().to_string(), "law");
+    }
+
+    #[test]
+    fn expected_types_in_plain_words() {
+        #[derive(Debug, serde::Deserialize)]
+        #[allow(dead_code)]
+        struct T {
+            x: f64,
+            n: usize,
+        }
+        let e = typed::<T>(serde_json::json!({"x": "a", "n": 1})).unwrap_err();
+        assert_eq!(e.path().unwrap().to_string(), "x");
+        assert!(e.message().ends_with(", expected a number"), "{e}");
+        let e = typed::<T>(serde_json::json!({"x": 1, "n": -1})).unwrap_err();
+        assert!(e.message().ends_with(", expected a whole number ≥ 0"), "{e}");
+        let e = typed::<T>(serde_json::json!({"x": 1, "n": 2.5})).unwrap_err();
+        assert!(e.message().ends_with(", expected a whole number ≥ 0"), "{e}");
+        let e = typed::<T>(serde_json::json!(5)).unwrap_err();
+        assert!(e.message().ends_with(", expected an object"), "{e}");
     }
 
     #[test]

@@ -8,8 +8,7 @@ use std::hint::black_box;
 use std::time::Duration;
 
 use criterion::{criterion_group, criterion_main, Criterion};
-use tether_api::{Config, Document};
-use tether_optim::Silent;
+use tether_api::{Config, Document, Silent};
 
 /// The config of the 50,000-sample run: output every 0.9 ms up to docking at 48.41 s.
 const FIFTY_K: &[u8] = br#"{"simulation": {"output_step_s": 0.0009}}"#;

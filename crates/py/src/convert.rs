@@ -9,8 +9,7 @@ use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde::Serialize;
 use serde_json::Value;
-use tether_api::ApiError;
-use tether_sim::Sample;
+use tether_api::{ApiError, Sample, SampleKind};
 
 use crate::error::failed;
 
@@ -63,7 +62,7 @@ impl Columns {
             marks: Vec::new(),
         };
         for (i, s) in samples.iter().enumerate() {
-            if s.kind != tether_sim::SampleKind::Output {
+            if s.kind != SampleKind::Output {
                 if let Ok(serde_json::Value::String(k)) = serde_json::to_value(s.kind) {
                     c.marks.push((i, k));
                 }

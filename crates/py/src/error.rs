@@ -1,7 +1,9 @@
 //! `tether-api` errors as Python exceptions: invalid input raises `tether_opt.InvalidInput`
-//! (a `ValueError`, with `.path` and `.message`), a failed run `tether_opt.RunFailed`. The
-//! exception classes live in the Python half (`tether_opt/_errors.py`) so that they pickle
-//! and can be subclassed like any Python exception.
+//! (a `ValueError`, with `.errors`, every offending field, and `.path` / `.message`, the
+//! first), a failed run `tether_opt.RunFailed`, a call stopped by its `cancel` handle or its
+//! `timeout` `tether_opt.Cancelled` / `tether_opt.TimedOut`. The exception classes live in
+//! the Python half (`tether_opt/_errors.py`) so that they pickle and can be subclassed like
+//! any Python exception.
 
 use pyo3::prelude::*;
 use tether_api::ApiError;
@@ -21,7 +23,7 @@ fn raise<'py>(py: Python<'py>, class: &str, args: impl pyo3::call::PyCallArgs<'p
     }
 }
 
-/// `tether_opt.InvalidInput(path, message)`.
+/// `tether_opt.InvalidInput(path, message)`: one offending field.
 pub fn invalid(py: Python<'_>, path: &str, message: &str) -> PyErr {
     raise(py, "InvalidInput", (path, message))
 }
@@ -31,12 +33,30 @@ pub fn failed(py: Python<'_>, message: &str) -> PyErr {
     raise(py, "RunFailed", (message,))
 }
 
-/// The Python exception of an API error. A cancelled call is reported by the caller of the
-/// watched run (the pending `KeyboardInterrupt` or the callback's exception); reaching here
-/// with one means nothing asked for it, so it is a failed run.
+/// `tether_opt.Cancelled(message)`, or `tether_opt.TimedOut(message)` when the call's
+/// timeout stopped it.
+pub fn cancelled(py: Python<'_>, timed_out: bool, message: &str) -> PyErr {
+    let class = if timed_out { "TimedOut" } else { "Cancelled" };
+    raise(py, class, (message,))
+}
+
+/// The Python exception of an API error: invalid input lists every issue
+/// ([`ApiError::issues`]), the first giving `.path` and `.message`. A cancelled call is
+/// reported by the caller of the watched run (the pending `KeyboardInterrupt`, the callback's
+/// exception, or [`cancelled`]); reaching here with one means nothing asked for it, so it is
+/// a failed run.
 pub fn to_py(py: Python<'_>, e: &ApiError) -> PyErr {
-    match e.path() {
-        Some(path) if e.is_invalid() => invalid(py, &path.to_string(), &e.message()),
-        _ => failed(py, &e.to_string()),
+    let issues: Vec<(String, String)> = e
+        .issues()
+        .into_iter()
+        .map(|i| (i.path.to_string(), i.message))
+        .collect();
+    match (e.path(), issues.first()) {
+        (Some(_), Some((path, message))) => {
+            let (path, message) = (path.clone(), message.clone());
+            raise(py, "InvalidInput", (path, message, issues))
+        }
+        (Some(path), None) => invalid(py, &path.to_string(), &e.message()),
+        (None, _) => failed(py, &e.to_string()),
     }
 }

@@ -1,16 +1,17 @@
-//! The operations as Python functions: `simulate`, `solve`, `verify`, `pareto` and `schema`
-//! of `tether-api`, each taking the input's name and its JSON document as bytes.
+//! The operations as Python functions: `simulate`, `solve`, `verify`, `pareto`, `schema` and
+//! the dispersion of `tether-api`, each taking the input's name and its JSON document as
+//! bytes. The Python half (`tether_opt/__init__.py`, `_args.py`) has checked the arguments'
+//! kinds and ranges of representation (whole numbers ≥ 0 below 2⁶⁴, a finite timeout > 0);
+//! the request layer checks their values.
 
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
 use serde_json::Value;
-use tether_api::limits::MAX_PARETO_POINTS;
-use tether_api::{ApiError, Config, Document, Optimise};
-use tether_optim::Silent;
+use tether_api::{ApiError, Config, Document, Optimise, Shard, ShardResult, Silent};
 
 use crate::convert::{document, to_python, Columns};
 use crate::error::{invalid, to_py};
-use crate::watch::watched;
+use crate::watch::{watched, Stop};
 
 /// Runs `simulate` on a config or a `solve` result: the CLI's document with its
 /// `trajectory` replaced by a dict of numpy columns (see [`Columns`]).
@@ -33,18 +34,22 @@ pub fn simulate<'py>(py: Python<'py>, name: &str, document: &[u8]) -> PyResult<B
 }
 
 /// Runs `solve` on a config: the CLI's document. A viscoelastic solve (`min_thrust`,
-/// `peak_tension` design) is watched (progress, Ctrl-C); a rigid one runs directly.
+/// `peak_tension` design), or any solve given a `cancel` handle or a `timeout`, is watched
+/// (progress, Ctrl-C, the stop); a rigid one (milliseconds) runs directly.
 #[pyfunction]
-#[pyo3(signature = (name, config, progress=None))]
+#[pyo3(signature = (name, config, progress=None, cancel=None, timeout=None))]
 pub fn solve<'py>(
     py: Python<'py>,
     name: &str,
     config: &[u8],
     progress: Option<Bound<'py, PyAny>>,
+    cancel: Option<Bound<'py, PyAny>>,
+    timeout: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let stop = Stop::new(cancel.as_ref(), timeout);
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
-    let doc = if matches!(cfg.optimise, Some(Optimise::Viscoelastic(_))) {
-        watched(py, progress.as_ref(), |obs| {
+    let doc = if stop.is_set() || matches!(cfg.optimise, Some(Optimise::Viscoelastic(_))) {
+        watched(py, progress.as_ref(), &stop, |obs| {
             document(&tether_api::solve(name, &cfg, obs)?)
         })?
     } else {
@@ -54,39 +59,45 @@ pub fn solve<'py>(
     to_python(py, &doc)
 }
 
-/// Runs `verify` on a config or a `solve` result: the CLI's report.
+/// Runs `verify` on a config or a `solve` result: the CLI's report. Watched (progress,
+/// Ctrl-C, the stop): a scenario check runs a simulation per scenario and tension form.
 #[pyfunction]
-#[pyo3(signature = (name, document))]
-pub fn verify<'py>(py: Python<'py>, name: &str, document: &[u8]) -> PyResult<Bound<'py, PyAny>> {
-    let doc = py
-        .detach(|| -> Result<Value, ApiError> {
-            let doc = Document::from_bytes(document)?;
-            crate::convert::document(&tether_api::verify(name, &doc, &Silent)?)
-        })
-        .map_err(|e| to_py(py, &e))?;
+#[pyo3(signature = (name, document, progress=None, cancel=None, timeout=None))]
+pub fn verify<'py>(
+    py: Python<'py>,
+    name: &str,
+    document: &[u8],
+    progress: Option<Bound<'py, PyAny>>,
+    cancel: Option<Bound<'py, PyAny>>,
+    timeout: Option<f64>,
+) -> PyResult<Bound<'py, PyAny>> {
+    let stop = Stop::new(cancel.as_ref(), timeout);
+    let doc = watched(py, progress.as_ref(), &stop, |obs| {
+        let doc = Document::from_bytes(document)?;
+        crate::convert::document(&tether_api::verify(name, &doc, obs)?)
+    })?;
     to_python(py, &doc)
 }
 
 /// Runs `pareto` with `points` points on a config: the CLI's document. Watched (progress,
-/// Ctrl-C).
+/// Ctrl-C, the stop).
 #[pyfunction]
-#[pyo3(signature = (name, config, points, progress=None))]
+#[pyo3(signature = (name, config, points, progress=None, cancel=None, timeout=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn pareto<'py>(
     py: Python<'py>,
     name: &str,
     config: &[u8],
-    points: i64,
+    points: u64,
     progress: Option<Bound<'py, PyAny>>,
+    cancel: Option<Bound<'py, PyAny>>,
+    timeout: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
-    let Ok(n) = usize::try_from(points) else {
-        return Err(invalid(
-            py,
-            "points",
-            &format!("must be in 2..={MAX_PARETO_POINTS}, got {points}"),
-        ));
-    };
+    let stop = Stop::new(cancel.as_ref(), timeout);
+    // Past usize (a 32-bit build) is past the limit too: the request layer names it.
+    let n = usize::try_from(points).unwrap_or(usize::MAX);
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
-    let doc = watched(py, progress.as_ref(), |obs| {
+    let doc = watched(py, progress.as_ref(), &stop, |obs| {
         document(&tether_api::pareto(name, &cfg, n, obs)?)
     })?;
     to_python(py, &doc)
@@ -102,9 +113,10 @@ pub fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// Runs the config's Monte Carlo dispersion: the summary document of `tether-opt dispersion`
 /// for a whole run, or with `shard = (k, n)` that shard's records (the document
 /// `--shard K/N --out` writes; [`dispersion_merge`] of all of them gives the whole run's
-/// summary). Watched (progress, Ctrl-C).
+/// summary). Watched (progress, Ctrl-C, the stop).
 #[pyfunction]
-#[pyo3(signature = (config, shard=None, samples=None, seed=None, progress=None))]
+#[pyo3(signature = (config, shard=None, samples=None, seed=None, progress=None, cancel=None, timeout=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn dispersion<'py>(
     py: Python<'py>,
     config: &[u8],
@@ -112,12 +124,15 @@ pub fn dispersion<'py>(
     samples: Option<u64>,
     seed: Option<u64>,
     progress: Option<Bound<'py, PyAny>>,
+    cancel: Option<Bound<'py, PyAny>>,
+    timeout: Option<f64>,
 ) -> PyResult<Bound<'py, PyAny>> {
+    let stop = Stop::new(cancel.as_ref(), timeout);
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
     let shard = match shard {
         None => None,
         Some((index, count)) => {
-            let s = tether_optim::Shard { index, count };
+            let s = Shard { index, count };
             s.validate().map_err(|_| {
                 invalid(
                     py,
@@ -134,7 +149,7 @@ pub fn dispersion<'py>(
         shard,
     };
     let whole = shard.is_none_or(|s| s.count == 1);
-    let doc = watched(py, progress.as_ref(), |obs| {
+    let doc = watched(py, progress.as_ref(), &stop, |obs| {
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
         if whole {
             document(&tether_api::dispersion_summary(&run))
@@ -155,7 +170,7 @@ pub fn dispersion_merge<'py>(py: Python<'py>, shards: Vec<Vec<u8>>) -> PyResult<
             for (k, bytes) in shards.iter().enumerate() {
                 let v = tether_api::parse::document(bytes)
                     .map_err(|e| e.within(format!("shards[{k}]")))?;
-                let s: tether_optim::ShardResult =
+                let s: ShardResult =
                     tether_api::parse::typed(v).map_err(|e| e.within(format!("shards[{k}]")))?;
                 parsed.push(s);
             }

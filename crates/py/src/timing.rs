@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use pyo3::prelude::*;
 use tether_api::{Config, Document};
-use tether_optim::Silent;
+use tether_api::Silent;
 
 use crate::convert::{document as document_of, to_python};
 use crate::error::{invalid, to_py};

@@ -55,13 +55,86 @@ def test_malformed_json_text_and_duplicate_keys():
 def test_nan_is_not_json():
     with pytest.raises(tether_opt.InvalidInput) as e:
         tether_opt.solve({"system": {"thrust_n": math.nan}})
-    assert e.value.path == ""
+    assert e.value.path == "system.thrust_n"
+    for bad, path in (
+        ({"law": {"family": "odd_cosine", "coefficients": [1.0, math.inf]}}, "law.coefficients[1]"),
+        ({"system": {"tug_mass_kg": -math.inf}}, "system.tug_mass_kg"),
+    ):
+        with pytest.raises(tether_opt.InvalidInput) as e:
+            tether_opt.simulate(bad)
+        assert e.value.path == path
+        assert "finite" in e.value.message
 
 
 def test_missing_file(tmp_path):
     with pytest.raises(tether_opt.InvalidInput) as e:
         tether_opt.solve(tmp_path / "nope.json")
     assert "nope.json" in e.value.message
+
+
+def test_missing_file_is_a_file_not_found_error(tmp_path):
+    path = tmp_path / "nope.json"
+    with pytest.raises(FileNotFoundError) as e:
+        tether_opt.simulate(str(path))
+    assert e.value.filename == str(path)
+    assert isinstance(e.value, tether_opt.InvalidInput)
+    assert str(path) in str(e.value)
+    back = pickle.loads(pickle.dumps(e.value))
+    assert isinstance(back, FileNotFoundError) and back.filename == str(path)
+
+
+def test_reading_is_bounded_by_the_document_limit(tmp_path):
+    import resource
+
+    limit = tether_opt._core.MAX_DOCUMENT_BYTES
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    for call in (tether_opt.simulate, tether_opt.verify, tether_opt.solve):
+        with pytest.raises(tether_opt.InvalidInput) as e:
+            call("/dev/zero")
+        assert e.value.path == ""
+        assert str(limit) in e.value.message and "/dev/zero" in e.value.message
+    # The peak resident set grew by at most a few documents' worth (kB on Linux), not by
+    # what /dev/zero would give.
+    grown_kb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss - before
+    assert grown_kb * 1024 < 8 * limit, grown_kb
+    # A file of exactly the limit is read (and refused by the parser for what it holds); one
+    # byte more is refused by its size.
+    at = tmp_path / "at.json"
+    at.write_bytes(b" " * limit)
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.simulate(at)
+    assert "empty document" in e.value.message
+    over = tmp_path / "over.json"
+    over.write_bytes(b" " * (limit + 1))
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.simulate(over)
+    assert str(limit) in e.value.message
+
+
+def test_messages_are_in_plain_words():
+    cases = [
+        ({"system": {"tug_mass_kg": "heavy"}}, "system.tug_mass_kg", "expected a number"),
+        ({"optimise": {"terms": 2.5}}, "optimise.terms", "expected a whole number ≥ 0"),
+        ({"optimise": {"terms": -1}}, "optimise.terms", "expected a whole number ≥ 0"),
+    ]
+    for cfg, path, words in cases:
+        with pytest.raises(tether_opt.InvalidInput) as e:
+            tether_opt.solve(cfg)
+        assert e.value.path == path
+        assert words in e.value.message, e.value.message
+        for rust in ("f64", "usize", "u64", "u32", "i64"):
+            assert rust not in e.value.message, e.value.message
+
+
+def test_errors_list_every_offending_field():
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.solve({"system": {"tug_mass_kg": -1.0}})
+    assert e.value.errors == [(e.value.path, e.value.message)]
+    assert e.value.errors[0].path == "system.tug_mass_kg"
+    many = tether_opt.InvalidInput("a", "one", [("a", "one"), ("b.c", "two")])
+    assert str(many) == "a: one\nb.c: two"
+    back = pickle.loads(pickle.dumps(many))
+    assert back.errors == many.errors and back.path == "a"
 
 
 def test_pareto_points_out_of_range():

@@ -14,12 +14,19 @@ data. The computation runs in Rust with the GIL released. See docs/python.md.
 
 from __future__ import annotations
 
-import json
-from typing import Any, Callable, Dict, Optional, Sequence, Tuple
+from typing import Any, Callable, Dict, Mapping, Optional, Protocol, Sequence, Tuple
 
-from . import _core
-from ._errors import InvalidInput, RunFailed, TetherOptError
-from ._input import Source, document
+from . import _args, _core
+from ._errors import (
+    Cancelled,
+    FieldIssue,
+    InputNotFound,
+    InvalidInput,
+    RunFailed,
+    TetherOptError,
+    TimedOut,
+)
+from ._input import Source, document, encode
 from ._results import Report, SimResult, Trajectory
 
 __version__: str = _core.__version__
@@ -37,9 +44,14 @@ __all__ = [
     "Report",
     "TetherOptError",
     "InvalidInput",
+    "InputNotFound",
+    "FieldIssue",
     "RunFailed",
+    "Cancelled",
+    "TimedOut",
     "Source",
     "Progress",
+    "CancelHandle",
     "__version__",
 ]
 
@@ -48,13 +60,16 @@ __all__ = [
 #: raised by it.
 Progress = Callable[[int, int], Any]
 
+
+class CancelHandle(Protocol):
+    """What ``cancel=`` takes: anything with ``is_set()``, such as a ``threading.Event``.
+    Set it from any thread; the call stops within about 50 ms of the computation's next
+    check and raises :class:`Cancelled`."""
+
+    def is_set(self) -> bool: ...
+
+
 _DEFAULT: Dict[str, Any] = {}
-
-
-def _checked(progress: Optional[Progress]) -> Optional[Progress]:
-    if progress is not None and not callable(progress):
-        raise TypeError(f"progress must be callable, got {type(progress).__name__}")
-    return progress
 
 
 def simulate(config: Source | None = None, *, name: str | None = None) -> SimResult:
@@ -73,6 +88,8 @@ def solve(
     *,
     name: str | None = None,
     progress: Optional[Progress] = None,
+    cancel: Optional[CancelHandle] = None,
+    timeout: Optional[float] = None,
 ) -> Dict[str, Any]:
     """Optimises the law and thrust of a config (its ``optimise`` section), like
     ``tether-opt solve``: the same document, ``status`` included. ``None`` solves the
@@ -80,19 +97,34 @@ def solve(
 
     With ``optimise.model = "viscoelastic"`` this is the least thrust of a law over capture
     scenarios (``objective = "min_thrust"``) or a feedforward design (``"peak_tension"``);
-    those report to ``progress(done, total)`` and stop on Ctrl-C (``KeyboardInterrupt``).
-    Infeasible and unconverged solves are answers (``status``), not exceptions.
+    those report to ``progress(done, total)`` and stop on Ctrl-C (``KeyboardInterrupt``), on
+    ``cancel.is_set()`` (:class:`Cancelled`) and after ``timeout`` seconds
+    (:class:`TimedOut`). Infeasible and unconverged solves are answers (``status``), not
+    exceptions.
     """
     n, doc = document(_DEFAULT if config is None else config, name)
-    return _core.solve(n, doc, _checked(progress))
+    return _core.solve(
+        n, doc, _args.progress(progress), _args.cancel(cancel), _args.timeout(timeout)
+    )
 
 
-def verify(config_or_result: Source, *, name: str | None = None) -> Report:
+def verify(
+    config_or_result: Source,
+    *,
+    name: str | None = None,
+    progress: Optional[Progress] = None,
+    cancel: Optional[CancelHandle] = None,
+    timeout: Optional[float] = None,
+) -> Report:
     """Checks a law over the whole manoeuvre, like ``tether-opt verify``: a config (its
     ``verify`` section says what is required) or a ``solve`` result (its ``optimise``
-    section)."""
+    section). Stops on Ctrl-C, ``cancel`` and ``timeout`` as :func:`solve` does."""
     n, doc = document(config_or_result, name)
-    return Report(_core.verify(n, doc))
+    return Report(
+        _core.verify(
+            n, doc, _args.progress(progress), _args.cancel(cancel), _args.timeout(timeout)
+        )
+    )
 
 
 def pareto(
@@ -101,12 +133,23 @@ def pareto(
     *,
     name: str | None = None,
     progress: Optional[Progress] = None,
+    cancel: Optional[CancelHandle] = None,
+    timeout: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The front of certified peak tension against work (thrust), like
-    ``tether-opt pareto --points N``; the config's ``optimise.thrust_n`` must be a range.
-    Reports to ``progress(done, total)`` and stops on Ctrl-C (``KeyboardInterrupt``)."""
-    n, doc = document(_DEFAULT if config is None else config, name)
-    return _core.pareto(n, doc, int(points), _checked(progress))
+    ``tether-opt pareto --points N`` (``points``: a whole number in 2..=1000); the config's
+    ``optimise.thrust_n`` must be a range. Reports to ``progress(done, total)`` and stops on
+    Ctrl-C (``KeyboardInterrupt``), ``cancel`` and ``timeout`` as :func:`solve` does."""
+    n = _args.whole(points, "points")
+    name, doc = document(_DEFAULT if config is None else config, name)
+    return _core.pareto(
+        name,
+        doc,
+        n,
+        _args.progress(progress),
+        _args.cancel(cancel),
+        _args.timeout(timeout),
+    )
 
 
 def dispersion(
@@ -116,21 +159,44 @@ def dispersion(
     samples: Optional[int] = None,
     seed: Optional[int] = None,
     progress: Optional[Progress] = None,
+    cancel: Optional[CancelHandle] = None,
+    timeout: Optional[float] = None,
 ) -> Dict[str, Any]:
     """The Monte Carlo dispersion of the config's law over its ``dispersion`` section, like
     ``tether-opt dispersion``: the summary (failure probabilities with Clopper-Pearson
     intervals, quantiles, worst samples, sensitivities). With ``shard=(k, n)`` only shard k's
     samples run and their records are returned; ``dispersion_merge`` of all n shards equals
-    the whole run's summary exactly. Sample i depends only on (seed, i)."""
+    the whole run's summary exactly. Sample i depends only on (seed, i). ``samples`` and
+    ``seed`` (whole numbers) override the section's. Stops on Ctrl-C, ``cancel`` and
+    ``timeout`` as :func:`solve` does."""
     _, doc = document(config, None)
-    k_n = None if shard is None else (int(shard[0]), int(shard[1]))
-    return _core.dispersion(doc, k_n, samples, seed, _checked(progress))
+    return _core.dispersion(
+        doc,
+        _args.shard(shard),
+        _args.optional_whole(samples, "samples"),
+        _args.optional_whole(seed, "seed"),
+        _args.progress(progress),
+        _args.cancel(cancel),
+        _args.timeout(timeout),
+    )
 
 
-def dispersion_merge(shards: Sequence[Dict[str, Any]]) -> Dict[str, Any]:
+def dispersion_merge(shards: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
     """The summary of a dispersion from all of its shards' records (``dispersion(...,
-    shard=(k, n))`` for k = 0..n-1), in any order: exactly the single run's summary."""
-    return _core.dispersion_merge([json.dumps(s).encode("utf-8") for s in shards])
+    shard=(k, n))`` for k = 0..n-1), in any order: exactly the single run's summary. An
+    error inside shard k names its path from ``shards[k]``."""
+    if not isinstance(shards, (list, tuple)):
+        raise InvalidInput(
+            "shards", f"expected a list of shard documents, got {type(shards).__name__}"
+        )
+    docs = []
+    for k, s in enumerate(shards):
+        if not isinstance(s, Mapping):
+            raise InvalidInput(
+                f"shards[{k}]", f"expected a shard document (a dict), got {type(s).__name__}"
+            )
+        docs.append(encode(s, f"shards[{k}]"))
+    return _core.dispersion_merge(docs)
 
 
 def schema() -> Dict[str, Any]:
