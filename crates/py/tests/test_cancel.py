@@ -68,15 +68,20 @@ def test_a_handle_never_set_changes_nothing():
     assert tether_opt.verify(law, cancel=cancel, timeout=600) == tether_opt.verify(law)
 
 
-def test_timeout_stops_a_long_design(configs):
+def test_timeout_stops_a_long_pareto():
     t0 = time.perf_counter()
     with pytest.raises(tether_opt.TimedOut) as e:
-        tether_opt.solve(configs / "design-reel-1.json", timeout=0.3)
+        tether_opt.pareto(None, 1000, timeout=0.3)
     elapsed = time.perf_counter() - t0
     assert isinstance(e.value, TimeoutError) and isinstance(e.value, tether_opt.Cancelled)
     assert "0.3 s" in str(e.value)
-    # The design takes several seconds; it stops at its next check after the timeout.
-    assert 0.3 <= elapsed < 5.0
+    # The front takes several seconds; it stops at the next point after the timeout.
+    assert 0.3 <= elapsed < 3.0
+
+
+def test_timeout_stops_a_design(configs):
+    with pytest.raises(tether_opt.TimedOut):
+        tether_opt.solve(configs / "design-reel-1.json", timeout=0.3)
 
 
 def test_timeout_stops_a_dispersion():
