@@ -277,9 +277,15 @@ mod tests {
         assert_eq!(e.path().unwrap().to_string(), "x");
         assert!(e.message().ends_with(", expected a number"), "{e}");
         let e = typed::<T>(serde_json::json!({"x": 1, "n": -1})).unwrap_err();
-        assert!(e.message().ends_with(", expected a whole number ≥ 0"), "{e}");
+        assert!(
+            e.message().ends_with(", expected a whole number ≥ 0"),
+            "{e}"
+        );
         let e = typed::<T>(serde_json::json!({"x": 1, "n": 2.5})).unwrap_err();
-        assert!(e.message().ends_with(", expected a whole number ≥ 0"), "{e}");
+        assert!(
+            e.message().ends_with(", expected a whole number ≥ 0"),
+            "{e}"
+        );
         let e = typed::<T>(serde_json::json!(5)).unwrap_err();
         assert!(e.message().ends_with(", expected an object"), "{e}");
     }

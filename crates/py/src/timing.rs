@@ -5,8 +5,7 @@
 use std::time::Instant;
 
 use pyo3::prelude::*;
-use tether_api::{Config, Document};
-use tether_api::Silent;
+use tether_api::{Config, Document, Silent};
 
 use crate::convert::{document as document_of, to_python};
 use crate::error::{invalid, to_py};

@@ -177,11 +177,9 @@ where
                 // so the last count is reported, then collect.
                 let finished = !matches!(rx.recv_timeout(POLL), Err(RecvTimeoutError::Timeout));
                 if pending.is_none() {
-                    if let Err(e) =
-                        Python::attach(|py| {
-                            poll(py, w, (stop, deadline), callback.as_ref(), &mut reported)
-                        })
-                    {
+                    if let Err(e) = Python::attach(|py| {
+                        poll(py, w, (stop, deadline), callback.as_ref(), &mut reported)
+                    }) {
                         w.cancel();
                         pending = Some(e);
                     }
