@@ -69,7 +69,7 @@ pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// counters a front end can poll from another thread).
 pub use tether_optim::{Observer, Silent, Tracker};
 pub use tether_sim::{Event, EventKind, Model, SimResult, TensionForm};
-/// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
-pub use tether_sim::{Sample, SampleKind};
 /// The JSON path an error names, and its segments (a key or an index).
 pub use tether_sim::{FieldPath, Segment};
+/// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
+pub use tether_sim::{Sample, SampleKind};
