@@ -1,5 +1,6 @@
 //! docs/limits.md's table of physical ranges is the parameter registry: same fields, same
 //! order, same numbers and reasons.
+#![allow(clippy::unwrap_used)]
 
 use tether_sim::{Param, Section};
 

@@ -83,6 +83,7 @@ impl FromStr for Shard {
     }
 }
 
+/// What one run produced: the inputs (so shards can be checked to belong together), the shard,
 /// and one record per sample of the shard, sorted by index. A merged result has shard `0/1`.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
@@ -132,17 +133,17 @@ pub fn run_dispersion(
         // The rigid model takes only some laws and capture states (a series law, x1 − x2 = L0,
         // equal velocities), and none of those is drawn (settings validation): the nominal
         // sample, a closed form, says whether every sample can run.
-        match simulate(
+        let nominal = simulate(
             &sys0,
             s.tension,
             &law0,
             &init0,
             &s.sample_settings(sys0.duration_s),
-        ) {
-            Err(e @ (SimError::InvalidParameter { .. } | SimError::UnsupportedLaw { .. })) => {
-                return Err(e.into())
-            }
-            _ => {}
+        );
+        if let Err(e @ (SimError::InvalidParameter { .. } | SimError::UnsupportedLaw { .. })) =
+            nominal
+        {
+            return Err(e.into());
         }
     }
     let ctx = Context {

@@ -134,8 +134,6 @@ impl SampleRecord {
     }
 }
 
-/// What one run produced: the inputs (so shards can be checked to belong together), the shard,
-
 /// The inputs every sample shares.
 pub(super) struct Context<'a> {
     pub(super) s: &'a DispersionSettings,

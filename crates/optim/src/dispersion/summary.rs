@@ -149,8 +149,8 @@ fn sensitivity(name: &str, j: usize, records: &[SampleRecord], failed: &[bool]) 
             .then(records[a].index.cmp(&records[b].index))
     });
     let mut ranges: Vec<Option<[f64; 2]>> = vec![None; 5];
-    let mut counts = vec![0u64; 5];
-    let mut fails = vec![0u64; 5];
+    let mut counts = [0u64; 5];
+    let mut fails = [0u64; 5];
     for (rank, &k) in order.iter().enumerate() {
         let q = (5 * rank / n.max(1)).min(4);
         let v = value(k);
