@@ -4,7 +4,8 @@
 /// A number as a message shows it: plain decimals for 1e-4 <= |v| < 1e15 (and 0), exponent
 /// form outside (`1e-300`, not three hundred digits; `2.5e20`). Shortest round-trip digits
 /// either way, so the value shown is the value read; `NaN`, `Infinity` and `-Infinity` as a
-/// JSON reader writes them.
+/// JSON reader writes them. A negative zero is shown as `0` (a reel rate of "-0 m/s" reads as
+/// a sign that is not there).
 ///
 /// ```
 /// use tether_sim::number;
@@ -14,6 +15,7 @@
 /// assert_eq!(number(0.05), "0.05");
 /// assert_eq!(number(1720.0), "1720");
 /// assert_eq!(number(0.0), "0");
+/// assert_eq!(number(-0.0), "0");
 /// assert_eq!(number(-1.9984014443252818e-15), "-1.9984014443252818e-15");
 /// assert_eq!(number(f64::NAN), "NaN");
 /// assert_eq!(number(f64::NEG_INFINITY), "-Infinity");
@@ -25,8 +27,11 @@ pub fn number(v: f64) -> String {
     if v.is_infinite() {
         return if v > 0.0 { "Infinity" } else { "-Infinity" }.into();
     }
+    if v == 0.0 {
+        return "0".into();
+    }
     let a = v.abs();
-    if v == 0.0 || (1e-4..1e15).contains(&a) {
+    if (1e-4..1e15).contains(&a) {
         format!("{v}")
     } else {
         format!("{v:e}")
