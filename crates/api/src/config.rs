@@ -214,16 +214,22 @@ pub struct SolveResult {
     pub peak_tension_n: Option<f64>,
     /// See `peak_tension_n`.
     pub min_tension_n: Option<f64>,
+    /// The box of masses a robust rigid solve certified its law over (`verify` checks the
+    /// requirements at its four corners; see docs/robust.md).
+    pub mass_box: Option<tether_optim::MassBox>,
 }
 
-/// The keys a `solve` result carries besides its sections: the fields of the rigid solution,
-/// the threshold and the design.
+/// The keys a `solve` result carries besides its sections: the fields of every kind of
+/// solve (rigid, threshold, design, and their robust forms: mass box, drawn scenarios).
 fn result_keys() -> Vec<String> {
     let mut keys = Vec::new();
     for schema in [
         schemars::schema_for!(tether_optim::Solution),
         schemars::schema_for!(tether_optim::Threshold),
         schemars::schema_for!(tether_optim::Design),
+        schemars::schema_for!(tether_optim::RobustSolution),
+        schemars::schema_for!(tether_optim::robust::RobustThreshold),
+        schemars::schema_for!(tether_optim::RobustDesign),
     ] {
         if let Some(props) = schema.get("properties").and_then(Value::as_object) {
             keys.extend(props.keys().cloned());
@@ -274,6 +280,7 @@ impl SolveResult {
             thrust_n: num("thrust_n")?,
             peak_tension_n: num("peak_tension_n")?,
             min_tension_n: num("min_tension_n")?,
+            mass_box: parse::section(get("mass_box"), "mass_box")?,
         })
     }
 }

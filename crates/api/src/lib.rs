@@ -49,14 +49,16 @@ pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{
     scenario_runs, solve, DesignSolve, RigidSolve, ScenarioRuns, SolveResponse, ThresholdSolve,
 };
-pub use verify::{verify, RigidReport, ScenarioReport, ScenarioViolation, VerifyReport};
+pub use verify::{
+    verify, CornerCheck, RigidReport, ScenarioReport, ScenarioViolation, VerifyReport,
+};
 
 // What a caller of the operations needs from the libraries, so that a front end (or a crate
 // embedding tether-opt) depends on tether-api alone.
+/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
+pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// Progress, messages and cancellation for long operations ([`Silent`]: none; [`Tracker`]:
 /// counters a front end can poll from another thread).
 pub use tether_optim::{Observer, Silent, Tracker};
-/// A `solve` result's status, and the dispersion's shard types (`--shard K/N`, merge).
-pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};

@@ -92,8 +92,11 @@ fn config_of(doc: &Document) -> Result<(Config, Option<(f64, f64)>)> {
                     ),
                 ));
             };
+            // A mass-box result's extrema are over its box, not the nominal system's.
             let certified = match (&r.optimise, r.peak_tension_n, r.min_tension_n) {
-                (Some(Optimise::Rigid(_)), Some(p), Some(m)) => Some((p, m)),
+                (Some(Optimise::Rigid(_)), Some(p), Some(m)) if r.mass_box.is_none() => {
+                    Some((p, m))
+                }
                 _ => None,
             };
             Ok((

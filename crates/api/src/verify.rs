@@ -6,7 +6,8 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_optim::{
-    first_violation, Check, ElasticProblem, Observer, Requirements, ScenarioOutcome, Status,
+    first_violation, Check, ElasticProblem, MassBox, Observer, Requirements, ScenarioOutcome,
+    Status,
 };
 use tether_sim::{LawSpec, SystemParams, TensionForm};
 
@@ -32,9 +33,32 @@ pub struct RigidReport {
     pub thrust_n: f64,
     /// The law checked.
     pub law: LawSpec,
-    /// The earliest failing check.
+    /// The earliest failing check (with a box of masses: over its corners).
     pub first_violation: Option<Check>,
-    /// Every check, failing ones first.
+    /// Every check, failing ones first (with a box of masses: every corner's, corner by
+    /// corner, as listed in `corners`).
+    pub checks: Vec<Check>,
+    /// The box of masses of a robust rigid result: the requirements are checked at its four
+    /// corners, which decide the whole box (docs/robust.md, "The corners decide the whole box").
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mass_box: Option<MassBox>,
+    /// The check at each corner of `mass_box` (empty without one).
+    #[serde(skip_serializing_if = "Vec::is_empty")]
+    pub corners: Vec<CornerCheck>,
+}
+
+/// The requirements checked at one corner of a box of masses.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct CornerCheck {
+    /// m1 at this corner (kg).
+    pub tug_mass_kg: f64,
+    /// m2 at this corner (kg).
+    pub debris_mass_kg: f64,
+    /// Every requirement holds at this corner.
+    pub ok: bool,
+    /// The earliest failing check at this corner.
+    pub first_violation: Option<Check>,
+    /// Every check at this corner, failing ones first.
     pub checks: Vec<Check>,
 }
 
@@ -109,23 +133,20 @@ impl VerifyReport {
     /// per scenario × form.
     pub fn cases(&self) -> Vec<(String, bool, String)> {
         match self {
+            Self::Rigid(r) if !r.corners.is_empty() => r
+                .corners
+                .iter()
+                .flat_map(|k| {
+                    let at = corner_name(k);
+                    k.checks
+                        .iter()
+                        .map(move |c| (format!("{} at {at}", c.requirement), c.ok, check_text(c)))
+                })
+                .collect(),
             Self::Rigid(r) => r
                 .checks
                 .iter()
-                .map(|c| {
-                    let msg = if c.ok {
-                        format!("holds: worst value {} at t = {} s (limit {})", c.value, c.time_s, c.limit)
-                    } else {
-                        format!(
-                            "first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
-                            c.first_failure_s.unwrap_or(c.time_s),
-                            c.value,
-                            c.time_s,
-                            c.limit
-                        )
-                    };
-                    (c.requirement.clone(), c.ok, msg)
-                })
+                .map(|c| (c.requirement.clone(), c.ok, check_text(c)))
                 .collect(),
             Self::Scenarios(s) => s
                 .scenarios
@@ -149,14 +170,13 @@ impl VerifyReport {
     pub fn failure(&self) -> Option<String> {
         match self {
             Self::Rigid(r) => r.first_violation.as_ref().map(|c| {
-                format!(
-                    "{} — first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
-                    c.requirement,
-                    c.first_failure_s.unwrap_or(c.time_s),
-                    c.value,
-                    c.time_s,
-                    c.limit
-                )
+                let at = r
+                    .corners
+                    .iter()
+                    .find(|k| k.first_violation.as_ref() == Some(c))
+                    .map(|k| format!(" at {}", corner_name(k)))
+                    .unwrap_or_default();
+                format!("{}{at} — {}", c.requirement, check_text(c))
             }),
             Self::Scenarios(s) => s.first_violation.as_ref().map(|v| {
                 format!(
@@ -169,6 +189,33 @@ impl VerifyReport {
             }),
         }
     }
+}
+
+/// A check's outcome in words.
+fn check_text(c: &Check) -> String {
+    if c.ok {
+        format!(
+            "holds: worst value {} at t = {} s (limit {})",
+            c.value, c.time_s, c.limit
+        )
+    } else {
+        format!(
+            "first fails at t = {:.6} s; worst value {:.6} at t = {:.6} s (limit {})",
+            c.first_failure_s.unwrap_or(c.time_s),
+            c.value,
+            c.time_s,
+            c.limit
+        )
+    }
+}
+
+/// A corner of a box of masses, named by its masses.
+fn corner_name(k: &CornerCheck) -> String {
+    format!(
+        "corner m1 = {} kg, m2 = {} kg",
+        crate::number(k.tug_mass_kg),
+        crate::number(k.debris_mass_kg)
+    )
 }
 
 /// Checks requirements are meaningful for a gate (paths relative to the requirements).
@@ -185,6 +232,7 @@ fn check_requirements(r: &Requirements) -> Result<()> {
     Ok(())
 }
 
+/// A rigid check of `law`, at `system` or, given a box of masses, at each of its four corners.
 fn rigid(
     name: &str,
     system: &SystemParams,
@@ -192,6 +240,7 @@ fn rigid(
     requirements: Requirements,
     section: &str,
     origin: String,
+    mass_box: Option<MassBox>,
 ) -> Result<VerifyReport> {
     check_requirements(&requirements).map_err(|e| e.within(section))?;
     if !law.is_series() {
@@ -206,19 +255,60 @@ fn rigid(
         ));
     }
     input::law_size(law).map_err(|e| e.within("law"))?;
-    let v = tether_optim::verify(system, law, &requirements)
-        .map_err(|e| relabel(ApiError::from(e), "requirements", section))?;
-    crate::finite::checked(VerifyReport::Rigid(Box::new(RigidReport {
+    let check = |system: &SystemParams| {
+        tether_optim::verify(system, law, &requirements)
+            .map_err(|e| relabel(ApiError::from(e), "requirements", section))
+    };
+    let mut report = RigidReport {
         config: name.to_string(),
-        ok: v.ok,
+        ok: true,
         model: "rigid".into(),
-        requirements,
+        requirements: requirements.clone(),
         requirements_from: origin,
         thrust_n: system.thrust_n,
         law: law.clone(),
-        first_violation: v.first_violation,
-        checks: v.checks,
-    })))
+        first_violation: None,
+        checks: Vec::new(),
+        mass_box,
+        corners: Vec::new(),
+    };
+    match mass_box {
+        None => {
+            let v = check(system)?;
+            report.ok = v.ok;
+            report.first_violation = v.first_violation;
+            report.checks = v.checks;
+        }
+        Some(b) => {
+            b.validate()
+                .map_err(|e| ApiError::from(e).within("mass_box"))?;
+            for (m1, m2) in b.corners() {
+                let v = check(&SystemParams {
+                    tug_mass_kg: m1,
+                    debris_mass_kg: m2,
+                    ..*system
+                })?;
+                report.checks.extend(v.checks.iter().cloned());
+                report.corners.push(CornerCheck {
+                    tug_mass_kg: m1,
+                    debris_mass_kg: m2,
+                    ok: v.ok,
+                    first_violation: v.first_violation,
+                    checks: v.checks,
+                });
+            }
+            report.ok = report.corners.iter().all(|k| k.ok);
+            report.first_violation = report
+                .corners
+                .iter()
+                .filter_map(|k| k.first_violation.clone())
+                .min_by(|a, b| {
+                    let at = |c: &Check| c.first_failure_s.unwrap_or(c.time_s);
+                    at(a).total_cmp(&at(b))
+                });
+        }
+    }
+    crate::finite::checked(VerifyReport::Rigid(Box::new(report)))
 }
 
 fn scenarios(
@@ -303,17 +393,31 @@ fn from_result(name: &str, r: &SolveResult, observer: &dyn Observer) -> Result<V
                 max_reel_speed_mps: o.max_reel_speed_mps,
                 max_reel_accel_mps2: o.max_reel_accel_mps2,
             };
+            let origin = match r.mass_box {
+                None => {
+                    "the result's optimise section, checked against the rigid tether (the \
+                         model it was solved for)"
+                }
+                Some(_) => {
+                    "the result's optimise section, checked against the rigid tether at \
+                            the four corners of its mass_box (they decide the whole box)"
+                }
+            };
             rigid(
                 name,
                 &system,
                 law,
                 req,
                 "optimise",
-                "the result's optimise section, checked against the rigid tether (the model it \
-                 was solved for)"
-                    .into(),
+                origin.into(),
+                r.mass_box,
             )
         }
+        Optimise::Viscoelastic(_) if r.mass_box.is_some() => Err(ApiError::invalid(
+            "mass_box",
+            "a box of masses belongs to a rigid result (a viscoelastic robust result lists its \
+             drawn parameters instead)",
+        )),
         Optimise::Viscoelastic(s) => {
             let cfg = crate::Config {
                 system,
@@ -391,5 +495,5 @@ pub fn verify(name: &str, doc: &Document, observer: &dyn Observer) -> Result<Ver
              checked against the rigid tether",
         ),
     };
-    rigid(name, &system, law, req, "verify", origin.into())
+    rigid(name, &system, law, req, "verify", origin.into(), None)
 }

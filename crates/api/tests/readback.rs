@@ -1,0 +1,137 @@
+//! Every kind of `solve` result reads back as an input: rigid, threshold, design, robust mass
+//! box and robust scenario results each simulate and verify; a mass-box result is verified at
+//! the four corners of its box.
+#![allow(clippy::unwrap_used)]
+
+use approx::assert_relative_eq;
+use serde_json::{json, Value};
+use tether_api::{simulate, solve, verify, Config, Document, Silent, Status, VerifyReport};
+
+/// Solves `cfg`, checks the result is optimal and returns it as JSON.
+fn solved(cfg: Value) -> Value {
+    let c = Config::from_value(cfg.clone()).unwrap();
+    let r = solve("t", &c, &Silent).unwrap();
+    assert_eq!(r.status(), Status::Optimal, "{cfg}: {:?}", r.message());
+    serde_json::to_value(&r).unwrap()
+}
+
+/// Reads `result` back, simulates it at its own system and law, and verifies it.
+fn reads_back(result: &Value) -> VerifyReport {
+    let d = Document::from_value(result.clone()).unwrap();
+    assert!(matches!(d, Document::Result(_)));
+    let run = simulate("r", &d).unwrap();
+    assert_eq!(
+        serde_json::to_value(&run.input.law).unwrap(),
+        result["law"],
+        "the law simulated is the result's"
+    );
+    assert_eq!(run.input.system.thrust_n, result["thrust_n"].as_f64().unwrap());
+    verify("r", &d, &Silent).unwrap()
+}
+
+fn viscoelastic_light() -> Value {
+    json!({"model": "viscoelastic", "thrust_tolerance_n": 0.5,
+           "scenarios": [{"name": "rest", "tug_position_m": 20}]})
+}
+
+#[test]
+fn rigid_threshold_and_design_results_read_back() {
+    let rigid = solved(json!({"optimise": {"terms": 6}}));
+    assert!(reads_back(&rigid).ok());
+
+    let mut t = viscoelastic_light();
+    t["objective"] = json!("min_thrust");
+    t["law"] = json!({"family": "odd_cosine", "coefficients": [1.0, 0.0]});
+    let threshold = solved(json!({"optimise": t}));
+    assert!(reads_back(&threshold).ok(), "the threshold passes its scenarios");
+
+    let mut d = viscoelastic_light();
+    d["thrust_n"] = json!(80);
+    d["design"] = json!({"starts": 1, "rigid_seeds": false});
+    let design = solved(json!({"optimise": d}));
+    assert!(reads_back(&design).ok(), "the design passes its scenarios");
+}
+
+/// The mass box of docs/robust.md read back: `verify` checks the four corners, each passes,
+/// and each corner's exact minimum tension is the one the solve certified at that corner.
+#[test]
+fn a_mass_box_result_reads_back_and_is_verified_at_its_corners() {
+    let r = solved(json!({"optimise": {"uncertainty": {
+        "tug_mass_kg": [680.4, 831.6], "debris_mass_kg": [1376, 2064]}}}));
+    let report = reads_back(&r);
+    assert!(report.ok(), "{:?}", report.failure());
+    let VerifyReport::Rigid(v) = &report else {
+        panic!("a mass-box result is checked against the rigid tether")
+    };
+    assert_eq!(v.corners.len(), 4);
+    let certified = r["corners"].as_array().unwrap();
+    assert_eq!(certified.len(), 4);
+    for (k, c) in v.corners.iter().zip(certified) {
+        assert_eq!(k.tug_mass_kg, c["tug_mass_kg"].as_f64().unwrap());
+        assert_eq!(k.debris_mass_kg, c["debris_mass_kg"].as_f64().unwrap());
+        assert!(k.ok && k.first_violation.is_none());
+        let tension = k
+            .checks
+            .iter()
+            .find(|c| c.requirement.starts_with("tension T(t) >"))
+            .unwrap();
+        // Both are exact roots of dT/dx of the same polynomial.
+        assert_relative_eq!(
+            tension.value,
+            c["min_tension_n"].as_f64().unwrap(),
+            max_relative = 1e-9
+        );
+    }
+    // Each corner is reported in words.
+    assert_eq!(
+        report.cases().len(),
+        v.corners.iter().map(|k| k.checks.len()).sum::<usize>()
+    );
+    assert!(report.cases()[0].0.contains("m1 = 680.4 kg"), "{:?}", report.cases());
+
+    // A requirement the box cannot meet fails at a named corner: the least of the four
+    // minimum tensions is the one that fails first as T_min rises above it.
+    let least = v.corners.iter().map(|k| {
+        k.checks
+            .iter()
+            .find(|c| c.requirement.starts_with("tension"))
+            .unwrap()
+            .value
+    });
+    let least = least.fold(f64::INFINITY, f64::min);
+    let mut edited = r.clone();
+    edited["optimise"]["min_tension_n"] = json!(least + 0.5);
+    let fails = verify("r", &Document::from_value(edited).unwrap(), &Silent).unwrap();
+    assert!(!fails.ok());
+    assert!(fails.failure().unwrap().contains("at corner m1 ="), "{:?}", fails.failure());
+
+    // The box itself is read as strictly as the rest of the result.
+    let mut bad = r.clone();
+    bad["mass_box"]["tug_mass_kg"] = json!([900, 700]);
+    let e = Document::from_value(bad)
+        .and_then(|d| verify("r", &d, &Silent).map(|_| ()))
+        .unwrap_err();
+    assert_eq!(e.path().unwrap().to_string(), "mass_box.tug_mass_kg[0]", "{e}");
+}
+
+/// A robust threshold over drawn scenarios (ε = 0.3, β = 0.1, d = 1: 7 scenarios) reads
+/// back: it simulates, and `verify` checks its law at its thrust in the scenarios of its
+/// `optimise` section (the drawn ones are not part of a result).
+#[test]
+fn robust_scenario_results_read_back() {
+    let mut t = viscoelastic_light();
+    t["objective"] = json!("min_thrust");
+    t["law"] = json!({"family": "odd_cosine", "coefficients": [1.0, 0.0]});
+    t.as_object_mut().unwrap().remove("scenarios");
+    t["uncertainty"] = json!({
+        "parameters": {"debris_mass_kg": {"uniform": [1500, 2000]}},
+        "violation_probability": 0.3, "confidence": 0.1, "check_samples": 5});
+    let r = solved(json!({"optimise": t}));
+    assert!(r.get("guarantee").is_some(), "a robust threshold: {r}");
+    let VerifyReport::Scenarios(v) = reads_back(&r) else {
+        panic!("a viscoelastic result is checked over scenarios")
+    };
+    assert_eq!(v.thrust_n, r["thrust_n"].as_f64().unwrap());
+    assert_eq!(serde_json::to_value(&v.law).unwrap(), r["law"]);
+    assert!(!v.scenarios.is_empty());
+}
