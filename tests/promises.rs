@@ -119,6 +119,74 @@ fn names_the_input(input: &Value, path: &str) -> bool {
     true
 }
 
+/// The config's JSON Schema, as `tether-opt schema` prints it.
+fn schema() -> &'static Value {
+    static SCHEMA: std::sync::OnceLock<Value> = std::sync::OnceLock::new();
+    SCHEMA.get_or_init(|| {
+        let out = Command::new(env!("CARGO_BIN_EXE_tether-opt"))
+            .arg("schema")
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        serde_json::from_slice(&out.stdout).unwrap()
+    })
+}
+
+/// The subschemas `node` stands for: itself, what it refers to, and its alternatives.
+fn alternatives<'a>(root: &'a Value, node: &'a Value, out: &mut Vec<&'a Value>) {
+    if out.len() > 256 {
+        return;
+    }
+    out.push(node);
+    if let Some(r) = node.get("$ref").and_then(Value::as_str) {
+        let name = r.trim_start_matches("#/$defs/");
+        if let Some(d) = root["$defs"].get(name) {
+            alternatives(root, d, out);
+        }
+    }
+    for key in ["anyOf", "oneOf", "allOf"] {
+        for n in node.get(key).and_then(Value::as_array).into_iter().flatten() {
+            alternatives(root, n, out);
+        }
+    }
+}
+
+/// Whether a path (`a.b[0].c`, as the CLI writes it) names a place the schema accepts: each
+/// key a property (or an additional property where any key is allowed), each index an item.
+fn schema_has(path: &str) -> bool {
+    let root = schema();
+    let mut here: Vec<&Value> = vec![root];
+    for part in path.split('.') {
+        let (key, rest) = part.split_once('[').unwrap_or((part, ""));
+        let mut steps = vec![Seg::Key(key.to_string())];
+        for idx in rest.split('[').filter(|s| !s.is_empty()) {
+            steps.push(Seg::At(idx.trim_end_matches(']').parse().unwrap_or(0)));
+        }
+        for step in steps {
+            let mut all = Vec::new();
+            for n in &here {
+                alternatives(root, n, &mut all);
+            }
+            here = all
+                .into_iter()
+                .filter_map(|n| match &step {
+                    Seg::Key(k) => n.get("properties").and_then(|p| p.get(k)).or_else(|| {
+                        n.get("additionalProperties").filter(|a| a.is_object())
+                    }),
+                    Seg::At(i) => n
+                        .get("prefixItems")
+                        .and_then(|p| p.get(*i))
+                        .or_else(|| n.get("items").filter(|a| a.is_object())),
+                })
+                .collect();
+            if here.is_empty() {
+                return false;
+            }
+        }
+    }
+    true
+}
+
 const EXTREMES: [f64; 9] = [0.0, -1.0, 1e308, -1e308, 1e-300, 5e-324, 1e15, 2.5, -0.0];
 
 /// A mutation: which kind, where (an index into the document's paths, modulo their number),
@@ -386,6 +454,10 @@ fn check(args: &[&str], input: &str) {
                         named,
                         "{what}: names «{path}», which the input does not hold"
                     );
+                    assert!(
+                        schema_has(path),
+                        "{what}: names «{path}», a path the config schema does not accept"
+                    );
                 }
             }
         }
@@ -491,6 +563,15 @@ fn mutations_do_what_they_say() {
     assert!(names_the_input(&seed, "law.coefficients[0]"));
     assert!(names_the_input(&seed, "system.tug_mass_kg"));
     assert!(!names_the_input(&seed, "simulation.rtol"));
+    // The schema's paths: through references, alternatives, arrays and maps.
+    assert!(schema_has("system.tether.stiffness_n"));
+    assert!(schema_has("optimise.step_s"));
+    assert!(schema_has("optimise.scenarios[1].tug_position_m"));
+    assert!(schema_has("law.reference.coefficients[1]"));
+    assert!(schema_has("optimise.uncertainty.tug_mass_kg[0]"));
+    assert!(!schema_has("optimise.length_floor_m"));
+    assert!(!schema_has("optimise.simulation.step_s"));
+    assert!(!schema_has("system.bogus"));
     assert!(outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains(": 1"));
     assert!(!outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains("inf"));
 }

@@ -159,6 +159,14 @@ impl Optimise {
 impl Config {
     /// Reads a config from a parsed document, naming the path of a bad key or value.
     pub fn from_value(v: Value) -> Result<Self> {
+        // The typed reading names the first fault in its own words; the schema then lists
+        // every other one, so that a document with several bad fields reports them all.
+        let issues = |v: &Value| crate::schema::issues(v);
+        let whole = v.clone();
+        Self::read(v).map_err(|e| e.with_issues(issues(&whole)))
+    }
+
+    fn read(v: Value) -> Result<Self> {
         let Value::Object(mut map) = v else {
             return Err(ApiError::invalid("", "expected a JSON object"));
         };

@@ -12,12 +12,15 @@ use thiserror::Error;
 pub enum ApiError {
     /// The input is malformed or a value is out of range. `path` is the JSON path of the bad
     /// value in the request document (`system.tug_mass_kg`; empty: the document itself).
-    #[error("{}", join(path, message))]
+    #[error("{}", listed(path, message, more))]
     Invalid {
         /// Where.
         path: FieldPath,
         /// What is wrong, in words, with the value given.
         message: String,
+        /// Every other offending field of the same document, in document order (the first is
+        /// `path`); see [`ApiError::issues`].
+        more: Vec<FieldIssue>,
     },
     /// The input was valid but the run could not complete (an integration that failed, a
     /// solver failure).
@@ -39,13 +42,54 @@ fn join(path: &FieldPath, message: &str) -> String {
     }
 }
 
+/// The first issue, then every other one on a line of its own.
+fn listed(path: &FieldPath, message: &str, more: &[FieldIssue]) -> String {
+    let mut out = join(path, message);
+    for i in more {
+        out.push('\n');
+        out.push_str(&join(&i.path, &i.message));
+    }
+    out
+}
+
 impl ApiError {
     /// Invalid input at `path`.
     pub fn invalid(path: impl Into<FieldPath>, message: impl Into<String>) -> Self {
         Self::Invalid {
             path: path.into(),
             message: message.into(),
+            more: Vec::new(),
         }
+    }
+
+    /// Invalid input at every one of `issues` (document order; `None` when there are none).
+    pub fn invalid_all(issues: Vec<FieldIssue>) -> Option<Self> {
+        let mut issues = issues.into_iter();
+        let first = issues.next()?;
+        Some(Self::Invalid {
+            path: first.path,
+            message: first.message,
+            more: issues.collect(),
+        })
+    }
+
+    /// This error with `others` listed after its own issues, leaving out those at a path on the
+    /// way to or below one already listed (the same fault seen twice).
+    #[must_use]
+    pub fn with_issues(self, others: Vec<FieldIssue>) -> Self {
+        let mut all = self.issues();
+        if all.is_empty() {
+            return self;
+        }
+        for o in others {
+            let overlaps = all
+                .iter()
+                .any(|i| i.path.starts_with(&o.path) || o.path.starts_with(&i.path));
+            if !overlaps {
+                all.push(o);
+            }
+        }
+        Self::invalid_all(all).unwrap_or(self)
     }
 
     /// A failed run.
@@ -59,10 +103,24 @@ impl ApiError {
     #[must_use]
     pub fn within(self, prefix: impl Into<FieldPath>) -> Self {
         match self {
-            Self::Invalid { path, message } => Self::Invalid {
-                path: path.within(prefix),
+            Self::Invalid {
+                path,
                 message,
-            },
+                more,
+            } => {
+                let prefix = prefix.into();
+                Self::Invalid {
+                    path: path.within(prefix.clone()),
+                    message,
+                    more: more
+                        .into_iter()
+                        .map(|i| FieldIssue {
+                            path: i.path.within(prefix.clone()),
+                            message: i.message,
+                        })
+                        .collect(),
+                }
+            }
             other => other,
         }
     }
@@ -93,10 +151,16 @@ impl ApiError {
     /// `errors`, Python in `InvalidInput.errors`.
     pub fn issues(&self) -> Vec<FieldIssue> {
         match self {
-            Self::Invalid { path, message } => vec![FieldIssue {
+            Self::Invalid {
+                path,
+                message,
+                more,
+            } => std::iter::once(FieldIssue {
                 path: path.clone(),
                 message: message.clone(),
-            }],
+            })
+            .chain(more.iter().cloned())
+            .collect(),
             _ => Vec::new(),
         }
     }
@@ -150,10 +214,10 @@ impl From<SimError> for ApiError {
             requirement,
         } = &e
         {
-            return Self::Invalid {
-                path: field.clone(),
-                message: format!("{requirement}, got {}", number(*value)),
-            };
+            return Self::invalid(
+                field.clone(),
+                format!("{requirement}, got {}", number(*value)),
+            );
         }
         if let SimError::IntegrationFailed { time_s, reason } = &e {
             return Self::failed(format!(
@@ -167,7 +231,7 @@ impl From<SimError> for ApiError {
                 let full = e.to_string();
                 let prefix = format!("{path}: ");
                 let message = full.strip_prefix(&prefix).unwrap_or(&full).to_string();
-                Self::Invalid { path, message }
+                Self::invalid(path, message)
             }
             None => Self::failed(e.to_string()),
         }
@@ -181,10 +245,7 @@ impl From<OptimError> for ApiError {
                 field,
                 value,
                 requirement,
-            } => Self::Invalid {
-                path: field,
-                message: format!("{requirement}, got {}", value_text(&value)),
-            },
+            } => Self::invalid(field, format!("{requirement}, got {}", value_text(&value))),
             OptimError::Sim(s) => s.into(),
             OptimError::Cancelled => Self::Cancelled,
             other => Self::failed(other.to_string()),

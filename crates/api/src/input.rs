@@ -50,7 +50,11 @@ pub fn law_size(law: &LawSpec) -> Result<()> {
 /// `requirements`) to the config section the user wrote (`to`, e.g. `verify`).
 pub fn relabel(e: ApiError, from: &str, to: &str) -> ApiError {
     match e {
-        ApiError::Invalid { path, message } => {
+        ApiError::Invalid {
+            path,
+            message,
+            more,
+        } => {
             let p = FieldPath::parse(from);
             let path = if path.starts_with(&p) {
                 let rest: Vec<_> = path.segments()[p.segments().len()..].to_vec();
@@ -65,7 +69,11 @@ pub fn relabel(e: ApiError, from: &str, to: &str) -> ApiError {
             } else {
                 path
             };
-            ApiError::Invalid { path, message }
+            ApiError::Invalid {
+                path,
+                message,
+                more,
+            }
         }
         other => other,
     }

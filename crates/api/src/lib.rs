@@ -13,14 +13,25 @@
 //! - [`schema`]: the config's JSON Schema; [`limits`]: every bound on an input
 //!   (`docs/limits.md`); [`finite`]: the last check of every operation, finite numbers only.
 //!
+//! Embedding, as the README's section "From Rust" shows it (a crate that depends on
+//! tether-api alone; `tests/readme.rs` checks the two stay the same):
+//!
 //! ```
-//! use tether_api::{solve, Document, verify};
-//! let cfg = tether_api::Config::from_bytes(br#"{"optimise": {"terms": 8}}"#)?;
-//! let law = solve("example", &cfg, &tether_optim::Silent)?;
-//! // The result is a valid input to verify (and to simulate).
-//! let doc = Document::from_value(serde_json::to_value(&law).unwrap())?;
-//! assert!(verify("example", &doc, &tether_optim::Silent)?.ok());
-//! # Ok::<(), tether_api::ApiError>(())
+//! use tether_api::{simulate, solve, verify, ApiError, Config, Silent, Status};
+//!
+//! let cfg = Config::from_bytes(br#"{"optimise": {"terms": 8}}"#)?;
+//! let law = solve("example", &cfg, &Silent)?;
+//! assert_eq!(law.status(), Status::Optimal);
+//! let doc = law.as_document()?; // as its JSON read back from a file
+//! assert!(verify("example", &doc, &Silent)?.ok());
+//! let run = simulate("example", &doc)?;
+//! assert!(run.summary.peak_tension_n > 0.0);
+//! // Invalid input lists every offending field with its JSON path.
+//! let bad = br#"{"system": {"tug_mass_kg": "heavy"}, "optimise": {"terms": -1}}"#;
+//! let issues = Config::from_bytes(bad).err().map(|e| e.issues()).unwrap_or_default();
+//! let paths: Vec<String> = issues.iter().map(|i| i.path.to_string()).collect();
+//! assert_eq!(paths, ["optimise.terms", "system.tug_mass_kg"]);
+//! # Ok::<(), ApiError>(())
 //! ```
 
 mod config;

@@ -103,7 +103,36 @@ fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ApiError {
     } else {
         FieldPath::parse(&path)
     };
-    ApiError::Invalid { path, message }
+    ApiError::invalid(path, plain_words(&message))
+}
+
+/// A deserialiser's message with the Rust type it expected said in words (`expected f64` →
+/// `expected a number`).
+fn plain_words(message: &str) -> String {
+    const WORDS: [(&str, &str); 11] = [
+        ("expected f64", "expected a number"),
+        ("expected f32", "expected a number"),
+        ("expected usize", "expected a whole number ≥ 0"),
+        ("expected u64", "expected a whole number ≥ 0"),
+        ("expected u32", "expected a whole number ≥ 0"),
+        ("expected u16", "expected a whole number ≥ 0"),
+        ("expected u8", "expected a whole number ≥ 0"),
+        ("expected i64", "expected a whole number"),
+        ("expected i32", "expected a whole number"),
+        ("expected a boolean", "expected true or false"),
+        ("expected a sequence", "expected a list"),
+    ];
+    let mut out = message.to_string();
+    for (rust, words) in WORDS {
+        if let Some(at) = out.find(rust) {
+            let end = at + rust.len();
+            // Only the whole word: `expected u8` is not the start of `expected u80`.
+            if !out[end..].starts_with(|c: char| c.is_ascii_alphanumeric()) {
+                out.replace_range(at..end, words);
+            }
+        }
+    }
+    out
 }
 
 fn path_is_root(p: &str) -> bool {

@@ -10,7 +10,7 @@ use tether_optim::{
 };
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
-use crate::config::{Config, Optimise, Uncertainty};
+use crate::config::{Config, Document, Optimise, Uncertainty};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error, relabel};
 use crate::limits::{self, MAX_SCENARIOS};
@@ -143,6 +143,14 @@ impl SolveResponse {
             Self::RobustThreshold(t) => t.threshold.message.as_deref(),
             Self::RobustDesign(d) => d.design.message.as_deref(),
         }
+    }
+
+    /// The response read back as an input document, exactly as its JSON written to a file
+    /// and read again would be (a valid `simulate` and `verify` input).
+    pub fn as_document(&self) -> Result<Document> {
+        let v = serde_json::to_value(self)
+            .map_err(|e| ApiError::failed(format!("the response is not JSON: {e}")))?;
+        Document::from_value(v)
     }
 
     /// The law and thrust found, when there is one.

@@ -25,7 +25,10 @@ fn reads_back(result: &Value) -> VerifyReport {
         result["law"],
         "the law simulated is the result's"
     );
-    assert_eq!(run.input.system.thrust_n, result["thrust_n"].as_f64().unwrap());
+    assert_eq!(
+        run.input.system.thrust_n,
+        result["thrust_n"].as_f64().unwrap()
+    );
     verify("r", &d, &Silent).unwrap()
 }
 
@@ -43,7 +46,10 @@ fn rigid_threshold_and_design_results_read_back() {
     t["objective"] = json!("min_thrust");
     t["law"] = json!({"family": "odd_cosine", "coefficients": [1.0, 0.0]});
     let threshold = solved(json!({"optimise": t}));
-    assert!(reads_back(&threshold).ok(), "the threshold passes its scenarios");
+    assert!(
+        reads_back(&threshold).ok(),
+        "the threshold passes its scenarios"
+    );
 
     let mut d = viscoelastic_light();
     d["thrust_n"] = json!(80);
@@ -87,7 +93,11 @@ fn a_mass_box_result_reads_back_and_is_verified_at_its_corners() {
         report.cases().len(),
         v.corners.iter().map(|k| k.checks.len()).sum::<usize>()
     );
-    assert!(report.cases()[0].0.contains("m1 = 680.4 kg"), "{:?}", report.cases());
+    assert!(
+        report.cases()[0].0.contains("m1 = 680.4 kg"),
+        "{:?}",
+        report.cases()
+    );
 
     // A requirement the box cannot meet fails at a named corner: the least of the four
     // minimum tensions is the one that fails first as T_min rises above it.
@@ -103,7 +113,11 @@ fn a_mass_box_result_reads_back_and_is_verified_at_its_corners() {
     edited["optimise"]["min_tension_n"] = json!(least + 0.5);
     let fails = verify("r", &Document::from_value(edited).unwrap(), &Silent).unwrap();
     assert!(!fails.ok());
-    assert!(fails.failure().unwrap().contains("at corner m1 ="), "{:?}", fails.failure());
+    assert!(
+        fails.failure().unwrap().contains("at corner m1 ="),
+        "{:?}",
+        fails.failure()
+    );
 
     // The box itself is read as strictly as the rest of the result.
     let mut bad = r.clone();
@@ -111,7 +125,11 @@ fn a_mass_box_result_reads_back_and_is_verified_at_its_corners() {
     let e = Document::from_value(bad)
         .and_then(|d| verify("r", &d, &Silent).map(|_| ()))
         .unwrap_err();
-    assert_eq!(e.path().unwrap().to_string(), "mass_box.tug_mass_kg[0]", "{e}");
+    assert_eq!(
+        e.path().unwrap().to_string(),
+        "mass_box.tug_mass_kg[0]",
+        "{e}"
+    );
 }
 
 /// A robust threshold over drawn scenarios (ε = 0.3, β = 0.1, d = 1: 7 scenarios) reads

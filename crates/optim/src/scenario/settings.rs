@@ -165,6 +165,10 @@ impl Scenario {
                 _ => None,
             };
             let last = match (key(0), key(1), key(2)) {
+                // The simulation settings of a run are this section's own keys.
+                (Some("simulation"), Some(k), None) => {
+                    return Some(FieldPath::root().key("settings").key(k))
+                }
                 (Some("initial_state"), Some(k), None) => k,
                 (Some("system"), Some("tether"), Some(k)) if overridden(k) => k,
                 (Some("system"), Some(k), None) if overridden(k) => k,
@@ -504,6 +508,19 @@ impl ElasticSettings {
             1,
             MAX_THRESHOLD_CANDIDATES,
         )?;
+        // Every run stops at a length floor below the docking radius; the floor is not a key
+        // of this section, so the radius is what is named.
+        let floor = SimSettings::default().length_floor_m;
+        if self.docking_radius_m <= floor {
+            return Err(OptimError::invalid(
+                "docking_radius_m",
+                num(self.docking_radius_m),
+                format!(
+                    "must be > {} m (the length floor at which every run stops)",
+                    num(floor)
+                ),
+            ));
+        }
         // The simulation settings' fields are this section's own keys of the same names.
         self.sim_settings().validate().map_err(OptimError::from)?;
         let d = &self.design;
