@@ -72,13 +72,11 @@ pub fn run(
         });
     }
     if let Some(path) = plot {
-        let results: Vec<tether_sim::SimResult> = runs.iter().map(|r| r.result()).collect();
         let drawn: Vec<figures::Run> = runs
             .iter()
-            .zip(&results)
-            .map(|(r, result)| figures::Run {
+            .map(|r| figures::Run {
                 name: &r.config,
-                result,
+                result: r.result(),
                 thrust_n: r.input.system.thrust_n,
                 initial_tug_position_m: r.input.initial_state.tug_position_m,
             })

@@ -3,7 +3,9 @@
 //! trailing garbage), run through every command by the built binary in a temporary directory.
 //! Whatever the input: no panic, abort or signal, an exit code in {0, 1, 2, 3}, exit 2 naming
 //! a path of the input (or the document itself), no non-finite number in a success, no file
-//! left after a failure, no hang. `PROPTEST_CASES` sets the cases per command (default 40).
+//! left after a failure, no hang; exit 2 names a path the config schema accepts. The same
+//! promises hold for mutated dispersion sections, mutated scenario overrides and merges of a
+//! mutated shard. `PROPTEST_CASES` sets the cases per command (default 40).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod common;
@@ -145,7 +147,12 @@ fn alternatives<'a>(root: &'a Value, node: &'a Value, out: &mut Vec<&'a Value>) 
         }
     }
     for key in ["anyOf", "oneOf", "allOf"] {
-        for n in node.get(key).and_then(Value::as_array).into_iter().flatten() {
+        for n in node
+            .get(key)
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
             alternatives(root, n, out);
         }
     }
@@ -170,9 +177,10 @@ fn schema_has(path: &str) -> bool {
             here = all
                 .into_iter()
                 .filter_map(|n| match &step {
-                    Seg::Key(k) => n.get("properties").and_then(|p| p.get(k)).or_else(|| {
-                        n.get("additionalProperties").filter(|a| a.is_object())
-                    }),
+                    Seg::Key(k) => n
+                        .get("properties")
+                        .and_then(|p| p.get(k))
+                        .or_else(|| n.get("additionalProperties").filter(|a| a.is_object())),
                     Seg::At(i) => n
                         .get("prefixItems")
                         .and_then(|p| p.get(*i))
@@ -338,7 +346,16 @@ struct Run {
 }
 
 fn run(args: &[&str], stdin: &str) -> Run {
+    run_with(args, stdin, &[])
+}
+
+/// [`run`] in a directory that holds `files` (name, contents) first; those are not reported
+/// among the files the run left.
+fn run_with(args: &[&str], stdin: &str, given: &[(String, String)]) -> Run {
     let dir = tempfile::tempdir().unwrap();
+    for (name, text) in given {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
     let mut child = Command::new(env!("CARGO_BIN_EXE_tether-opt"))
         .current_dir(dir.path())
         .args(args)
@@ -389,6 +406,12 @@ fn run(args: &[&str], stdin: &str) -> Run {
     // Read every file the run left before the directory goes.
     let files = std::fs::read_dir(dir.path())
         .unwrap()
+        .filter(|e| {
+            let name = e.as_ref().unwrap().file_name();
+            !given
+                .iter()
+                .any(|(n, _)| name.to_string_lossy() == n.as_str())
+        })
         .map(|e| {
             let e = e.unwrap();
             let text = std::fs::read_to_string(e.path()).unwrap_or_default();
@@ -474,6 +497,115 @@ fn check(args: &[&str], input: &str) {
     }
 }
 
+/// The seeds whose `section` holds something to mutate, each reduced to what the command
+/// reads, with only `section` mutated (a mutation elsewhere is the other properties').
+fn section_seeds(section: &str, key: &str) -> Vec<Value> {
+    let v: Vec<Value> = seeds()
+        .into_iter()
+        .map(|(_, v)| v)
+        .filter(|v| v[section].get(key).is_some())
+        .collect();
+    assert!(!v.is_empty(), "configs/ holds a {section}.{key}");
+    v
+}
+
+/// `seed` with `mutations` applied inside `seed[section]` only.
+fn mutate_section(seed: &Value, section: &str, m: &[Mutation]) -> String {
+    let mut whole = seed.clone();
+    let text = mutate(&seed[section], m);
+    match serde_json::from_str::<Value>(&text) {
+        Ok(inner) => {
+            whole[section] = inner;
+            serde_json::to_string_pretty(&whole).unwrap()
+        }
+        // A text mutation (truncated, trailing garbage) of the section: the whole document is
+        // cut at the same place.
+        Err(_) => {
+            let mut outer = serde_json::to_string_pretty(&{
+                let mut w = whole.clone();
+                w[section] = json!("@@");
+                w
+            })
+            .unwrap();
+            outer = outer.replacen("\"@@\"", &text, 1);
+            outer
+        }
+    }
+}
+
+/// The shards of a small run of each dispersion seed (computed once): two shard files, the
+/// input of `dispersion merge`.
+fn shards() -> &'static Vec<[String; 2]> {
+    static SHARDS: std::sync::OnceLock<Vec<[String; 2]>> = std::sync::OnceLock::new();
+    SHARDS.get_or_init(|| {
+        section_seeds("dispersion", "parameters")
+            .iter()
+            .map(|cfg| {
+                let text = serde_json::to_string(cfg).unwrap();
+                let shard = |k: &str| {
+                    let r = run(
+                        &[
+                            "dispersion",
+                            "-",
+                            "--samples",
+                            "6",
+                            "--shard",
+                            k,
+                            "--out",
+                            "s.json",
+                        ],
+                        &text,
+                    );
+                    assert_eq!(r.code, Some(0), "{}", r.stderr);
+                    r.files.into_iter().find(|(n, _)| n == "s.json").unwrap().1
+                };
+                [shard("0/2"), shard("1/2")]
+            })
+            .collect()
+    })
+}
+
+/// The promises for `dispersion merge` of two shard files, `a` mutated: an exit in
+/// {0, 1, 2, 3}, no panic, exit 2 naming a shard file, a success finite, nothing left behind.
+fn check_merge(a: &str, b: &str) {
+    let given = [
+        ("a.json".to_string(), a.to_string()),
+        ("b.json".to_string(), b.to_string()),
+    ];
+    let r = run_with(
+        &["dispersion", "merge", "a.json", "b.json", "--out", "m.json"],
+        "",
+        &given,
+    );
+    let what = format!("merge of\n{a}\n→ stderr: {}", r.stderr);
+    let code = r
+        .code
+        .unwrap_or_else(|| panic!("{what}: ended by a signal (a crash)"));
+    assert!((0..=3).contains(&code), "{what}: exit {code}");
+    assert!(!r.stderr.contains("panicked"), "{what}: a panic message");
+    for (name, text) in &r.files {
+        assert!(
+            !name.starts_with(".tether-opt-"),
+            "{what}: a staged file was left: {name}"
+        );
+        if code == 0 {
+            assert_finite_text(&format!("{what} ({name})"), text);
+        }
+    }
+    match code {
+        0 => assert_finite_text(&what, &r.stdout),
+        2 => {
+            assert!(r.files.is_empty(), "{what}: files left after invalid input");
+            let line = r.stderr.lines().next().unwrap_or("");
+            assert!(
+                line.contains("a.json") || line.contains("b.json"),
+                "{what}: the message names the shard file"
+            );
+        }
+        _ => {}
+    }
+}
+
 fn config() -> ProptestConfig {
     let cases = std::env::var("PROPTEST_CASES")
         .ok()
@@ -526,6 +658,50 @@ proptest! {
     #[test]
     fn pareto_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
         property(3, seed, &m);
+    }
+
+    /// Mutated dispersion sections (the distributions, their supports, the settings).
+    #[test]
+    fn dispersion_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        let seeds = section_seeds("dispersion", "parameters");
+        let input = mutate_section(pick(&seeds, seed), "dispersion", &m);
+        check(&["dispersion", "-", "--samples", "4", "--out", "r.json"], &input);
+    }
+
+    /// Mutated scenario overrides: the min_thrust configs with explicit scenarios that
+    /// override every system field they may, checked by `verify` (each scenario × form run).
+    #[test]
+    fn scenario_overrides_keep_their_promises(seed in any::<usize>(), m in mutations()) {
+        let seeds: Vec<Value> = seeds()
+            .into_iter()
+            .map(|(_, v)| v)
+            .filter(|v| v["optimise"]["objective"] == json!("min_thrust"))
+            .collect();
+        let mut doc = pick(&seeds, seed).clone();
+        let scenarios = json!([
+            {"name": "a", "tug_position_m": 20, "stiffness_n": 6000, "damping_ns": 4000,
+             "tug_mass_kg": 756, "debris_mass_kg": 1720},
+            {"name": "d", "tug_position_m": 26, "tug_velocity_mps": 0.1}
+        ]);
+        doc["optimise"]["scenarios"] = scenarios;
+        let optimise = mutate_section(&json!({"s": doc["optimise"]["scenarios"]}), "s", &m);
+        let input = match serde_json::from_str::<Value>(&optimise) {
+            Ok(v) => {
+                doc["optimise"]["scenarios"] = v["s"].clone();
+                serde_json::to_string_pretty(&doc).unwrap()
+            }
+            Err(_) => optimise,
+        };
+        check(&["verify", "-"], &input);
+    }
+
+    /// Merges of a mutated shard with its intact partner.
+    #[test]
+    fn merge_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        let all = shards();
+        let [a, b] = pick(all, seed);
+        let a: Value = serde_json::from_str(a).unwrap();
+        check_merge(&mutate(&a, &m), b);
     }
 }
 

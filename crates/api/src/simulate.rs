@@ -4,8 +4,7 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_sim::{
-    Event, InitialState, LawSpec, Model, Sample, SimError, SimResult, SimSettings, Summary,
-    SystemParams, TensionForm,
+    InitialState, LawSpec, Model, SimError, SimResult, SimSettings, SystemParams, TensionForm,
 };
 
 use crate::config::{Config, Document, Optimise};
@@ -54,12 +53,11 @@ pub struct SimulateResponse {
     pub config: String,
     /// What was run.
     pub input: SimulateInput,
-    /// Peak/minimum tension, work, collisions, docking.
-    pub summary: Summary,
-    /// Collisions, slack/taut switches, docking, the end.
-    pub events: Vec<Event>,
-    /// The trajectory at `simulation.output_step_s`.
-    pub trajectory: Vec<Sample>,
+    /// The run: its summary (peak/minimum tension, work, collisions, docking), its events and
+    /// its trajectory at `simulation.output_step_s`, as the simulator returned them (a figure
+    /// draws from it by reference).
+    #[serde(flatten)]
+    pub run: SimResult,
     /// For a rigid `solve` result run on the viscoelastic model: how far this run is from the
     /// certified rigid extrema.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -67,13 +65,23 @@ pub struct SimulateResponse {
 }
 
 impl SimulateResponse {
-    /// The run as a [`SimResult`] (for figures).
-    pub fn result(&self) -> SimResult {
-        SimResult {
-            summary: self.summary.clone(),
-            events: self.events.clone(),
-            trajectory: self.trajectory.clone(),
-        }
+    /// The run (for figures).
+    pub fn result(&self) -> &SimResult {
+        &self.run
+    }
+}
+
+/// The run's fields read through the response (`response.summary`, `response.trajectory`).
+impl std::ops::Deref for SimulateResponse {
+    type Target = SimResult;
+    fn deref(&self) -> &SimResult {
+        &self.run
+    }
+}
+
+impl std::ops::DerefMut for SimulateResponse {
+    fn deref_mut(&mut self) -> &mut SimResult {
+        &mut self.run
     }
 }
 
@@ -153,9 +161,7 @@ pub fn simulate(name: &str, doc: &Document) -> Result<SimulateResponse> {
             initial_state: i.initial,
             simulation: i.settings,
         },
-        summary: r.summary,
-        events: r.events,
-        trajectory: r.trajectory,
+        run: r,
         rigid_certificate,
     })
 }

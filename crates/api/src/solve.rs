@@ -242,7 +242,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
             if let Some(f) = solution.thrust_n {
                 system.thrust_n = f;
             }
-            Ok(SolveResponse::RobustRigid(Box::new(RobustRigidSolve {
+            crate::finite::checked(SolveResponse::RobustRigid(Box::new(RobustRigidSolve {
                 solution,
                 config: name.to_string(),
                 system,
@@ -273,7 +273,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::RobustThreshold(Box::new(
+                    crate::finite::checked(SolveResponse::RobustThreshold(Box::new(
                         RobustThresholdSolve {
                             threshold: t,
                             config: name.to_string(),
@@ -288,12 +288,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::RobustDesign(Box::new(RobustDesignSolve {
-                        design: d,
-                        config: name.to_string(),
-                        system: out_system,
-                        optimise: s,
-                    })))
+                    crate::finite::checked(SolveResponse::RobustDesign(Box::new(
+                        RobustDesignSolve {
+                            design: d,
+                            config: name.to_string(),
+                            system: out_system,
+                            optimise: s,
+                        },
+                    )))
                 }
             }
         }

@@ -42,7 +42,8 @@ fn schema_has(path: &str) -> bool {
             .into_iter()
             .filter_map(|n| {
                 if step.starts_with('[') {
-                    n.get("items").or_else(|| n.get("prefixItems").and_then(|p| p.get(0)))
+                    n.get("items")
+                        .or_else(|| n.get("prefixItems").and_then(|p| p.get(0)))
                 } else {
                     n.get("properties").and_then(|p| p.get(step))
                 }
@@ -67,7 +68,11 @@ fn three_bad_fields_are_three_issues() {
     p.sort();
     assert_eq!(
         p,
-        ["optimise.terms", "simulation.integrator", "system.tug_mass_kg"],
+        [
+            "optimise.terms",
+            "simulation.integrator",
+            "system.tug_mass_kg"
+        ],
         "{e}"
     );
     // The display lists each on its own line, the first as before.
@@ -86,9 +91,18 @@ fn one_bad_field_is_one_issue() {
 #[test]
 fn messages_say_types_in_words() {
     for (v, words) in [
-        (json!({"system": {"tug_mass_kg": "heavy"}}), "expected a number"),
-        (json!({"optimise": {"terms": -1}}), "expected a whole number ≥ 0"),
-        (json!({"optimise": {"samples": 2.5}}), "expected a whole number ≥ 0"),
+        (
+            json!({"system": {"tug_mass_kg": "heavy"}}),
+            "expected a number",
+        ),
+        (
+            json!({"optimise": {"terms": -1}}),
+            "expected a whole number ≥ 0",
+        ),
+        (
+            json!({"optimise": {"samples": 2.5}}),
+            "expected a whole number ≥ 0",
+        ),
     ] {
         let e = error_of(v.clone());
         let text = e.to_string();
