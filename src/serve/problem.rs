@@ -131,7 +131,19 @@ impl Problem {
     /// synchronous call: on shutdown; a timeout is answered before).
     pub fn from_api(e: &ApiError) -> Self {
         match e {
-            ApiError::Invalid { path, message } => Self::invalid(&path.to_string(), message),
+            ApiError::Invalid { path, message, .. } => {
+                let mut p = Self::invalid(&path.to_string(), message);
+                // Every offending field of the document, the first being `detail`'s.
+                p.errors = e
+                    .issues()
+                    .into_iter()
+                    .map(|i| FieldError {
+                        path: i.path.to_string(),
+                        message: i.message,
+                    })
+                    .collect();
+                p
+            }
             ApiError::Cancelled => Self::stopping(),
             other => Self::new(
                 StatusCode::UNPROCESSABLE_ENTITY,

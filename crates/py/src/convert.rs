@@ -26,23 +26,12 @@ pub fn to_python<'py>(py: Python<'py>, value: &Value) -> PyResult<Bound<'py, PyA
         .map_err(|e| failed(py, &format!("could not convert the result: {e}")))
 }
 
-/// A trajectory as columns, named as the fields of [`Sample`] in the CLI's JSON.
+/// A trajectory as columns, named as the fields of [`Sample`] in the CLI's JSON
+/// ([`Sample::COLUMNS`]).
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct Columns {
-    /// `time_s`.
-    pub time_s: Vec<f64>,
-    /// `tug_position_m`.
-    pub tug_position_m: Vec<f64>,
-    /// `debris_position_m`.
-    pub debris_position_m: Vec<f64>,
-    /// `tug_velocity_mps`.
-    pub tug_velocity_mps: Vec<f64>,
-    /// `debris_velocity_mps`.
-    pub debris_velocity_mps: Vec<f64>,
-    /// `length_m`.
-    pub length_m: Vec<f64>,
-    /// `tension_n`.
-    pub tension_n: Vec<f64>,
+    /// One vector per name of [`Sample::COLUMNS`], in that order.
+    pub values: [Vec<f64>; Sample::COLUMNS.len()],
     /// The samples that are not regular output samples (events, located tension extrema, the
     /// end), as (index, `kind` as the CLI's JSON writes it).
     pub marks: Vec<(usize, String)>,
@@ -53,13 +42,7 @@ impl Columns {
     pub fn of(samples: &[Sample]) -> Self {
         let n = samples.len();
         let mut c = Self {
-            time_s: Vec::with_capacity(n),
-            tug_position_m: Vec::with_capacity(n),
-            debris_position_m: Vec::with_capacity(n),
-            tug_velocity_mps: Vec::with_capacity(n),
-            debris_velocity_mps: Vec::with_capacity(n),
-            length_m: Vec::with_capacity(n),
-            tension_n: Vec::with_capacity(n),
+            values: std::array::from_fn(|_| Vec::with_capacity(n)),
             marks: Vec::new(),
         };
         for (i, s) in samples.iter().enumerate() {
@@ -68,13 +51,9 @@ impl Columns {
                     c.marks.push((i, k));
                 }
             }
-            c.time_s.push(s.time_s);
-            c.tug_position_m.push(s.tug_position_m);
-            c.debris_position_m.push(s.debris_position_m);
-            c.tug_velocity_mps.push(s.tug_velocity_mps);
-            c.debris_velocity_mps.push(s.debris_velocity_mps);
-            c.length_m.push(s.length_m);
-            c.tension_n.push(s.tension_n);
+            for (column, v) in c.values.iter_mut().zip(s.values()) {
+                column.push(v);
+            }
         }
         c
     }
@@ -83,16 +62,9 @@ impl Columns {
     /// vectors are handed to numpy without a copy.
     pub fn into_python(self, py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
         let d = PyDict::new(py);
-        d.set_item("time_s", self.time_s.into_pyarray(py))?;
-        d.set_item("tug_position_m", self.tug_position_m.into_pyarray(py))?;
-        d.set_item("debris_position_m", self.debris_position_m.into_pyarray(py))?;
-        d.set_item("tug_velocity_mps", self.tug_velocity_mps.into_pyarray(py))?;
-        d.set_item(
-            "debris_velocity_mps",
-            self.debris_velocity_mps.into_pyarray(py),
-        )?;
-        d.set_item("length_m", self.length_m.into_pyarray(py))?;
-        d.set_item("tension_n", self.tension_n.into_pyarray(py))?;
+        for (name, column) in Sample::COLUMNS.into_iter().zip(self.values) {
+            d.set_item(name, column.into_pyarray(py))?;
+        }
         let marks = PyDict::new(py);
         for (i, k) in self.marks {
             marks.set_item(i, k)?;

@@ -77,6 +77,31 @@ pub struct Sample {
 }
 
 impl Sample {
+    /// The numeric columns of a sample, in field order, named as its JSON keys: the CSV
+    /// header and the Python columns are these (a test checks them against the JSON).
+    pub const COLUMNS: [&'static str; 7] = [
+        "time_s",
+        "tug_position_m",
+        "debris_position_m",
+        "tug_velocity_mps",
+        "debris_velocity_mps",
+        "length_m",
+        "tension_n",
+    ];
+
+    /// The values of [`Sample::COLUMNS`], in the same order.
+    pub fn values(&self) -> [f64; 7] {
+        [
+            self.time_s,
+            self.tug_position_m,
+            self.debris_position_m,
+            self.tug_velocity_mps,
+            self.debris_velocity_mps,
+            self.length_m,
+            self.tension_n,
+        ]
+    }
+
     /// The same point marked as `kind`.
     #[must_use]
     pub fn marked(mut self, kind: SampleKind) -> Self {
@@ -291,6 +316,45 @@ impl Record {
             },
             events,
             trajectory: samples,
+        }
+    }
+}
+
+#[cfg(test)]
+mod column_tests {
+    #![allow(clippy::unwrap_used)]
+    use super::*;
+
+    /// The columns are the JSON keys of a sample, in order, each with its own value.
+    #[test]
+    fn columns_are_the_json_keys_with_their_values() {
+        let s = Sample {
+            time_s: 1.0,
+            tug_position_m: 2.0,
+            debris_position_m: 3.0,
+            tug_velocity_mps: 4.0,
+            debris_velocity_mps: 5.0,
+            length_m: 6.0,
+            tension_n: 7.0,
+            kind: SampleKind::Output,
+        };
+        let json = serde_json::to_value(s).unwrap();
+        let keys: Vec<&str> = json
+            .as_object()
+            .unwrap()
+            .keys()
+            .map(String::as_str)
+            .collect();
+        let mut sorted_columns = Sample::COLUMNS.to_vec();
+        sorted_columns.sort_unstable();
+        let mut sorted_keys = keys.clone();
+        sorted_keys.sort_unstable();
+        assert_eq!(
+            sorted_keys, sorted_columns,
+            "every numeric field is a column"
+        );
+        for (name, v) in Sample::COLUMNS.iter().zip(s.values()) {
+            assert_eq!(json[name].as_f64().unwrap(), v, "{name}");
         }
     }
 }
