@@ -1,7 +1,7 @@
 //! Validated inputs built from a config: the system with its physical ranges, a law within
 //! the size limits, the initial state and the simulation settings. Paths are the config's.
 
-use tether_optim::OptimError;
+use tether_optim::{Input, OptimError};
 use tether_sim::{FieldPath, InitialState, LawSpec, LengthLaw, SimSettings, SystemParams};
 
 use crate::config::Config;
@@ -46,56 +46,40 @@ pub fn law_size(law: &LawSpec) -> Result<()> {
     }
 }
 
-/// Relabels an error whose path starts with the library's name for an input (`from`, e.g.
-/// `requirements`) to the config section the user wrote (`to`, e.g. `verify`).
-pub fn relabel(e: ApiError, from: &str, to: &str) -> ApiError {
-    match e {
-        ApiError::Invalid {
-            path,
+/// An optimiser error seen from the document: the input its field belongs to is placed where
+/// `place` says the document holds it (`None`: a field named without an input), and the
+/// field's path relative to that input is kept.
+pub fn placed(e: OptimError, place: impl Fn(Option<Input>) -> FieldPath) -> ApiError {
+    let split = e.split();
+    match (ApiError::from(e), split) {
+        (ApiError::Invalid { message, more, .. }, Some((input, field))) => ApiError::Invalid {
+            path: field.within(place(Some(input))),
             message,
             more,
-        } => {
-            let p = FieldPath::parse(from);
-            let path = if path.starts_with(&p) {
-                let rest: Vec<_> = path.segments()[p.segments().len()..].to_vec();
-                let mut out = FieldPath::parse(to);
-                for s in rest {
-                    out = match s {
-                        tether_sim::Segment::Key(k) => out.key(&k),
-                        tether_sim::Segment::Index(i) => out.index(i),
-                    };
-                }
-                out
-            } else {
-                path
-            };
-            ApiError::Invalid {
-                path,
-                message,
-                more,
-            }
-        }
-        other => other,
+        },
+        (invalid @ ApiError::Invalid { .. }, None) => invalid.within(place(None)),
+        (other, _) => other,
     }
 }
 
-/// An optimiser error seen from the config: settings paths are under `optimise`, system
-/// paths under `system`, law paths under `law` (or `optimise.law` when the law came from
-/// there).
-pub fn optimise_error(e: OptimError, law_in_optimise: bool) -> ApiError {
-    let e = ApiError::from(e);
-    let Some(path) = e.path() else {
-        return e;
-    };
-    let first = path.to_string();
-    let head = first.split(['.', '[']).next().unwrap_or("").to_string();
-    match head.as_str() {
-        "settings" => relabel(e, "settings", "optimise"),
-        "optimise" | "system" | "initial_state" => e,
-        "law" if law_in_optimise => e.within("optimise"),
-        "law" => e,
-        _ => e.within("optimise"),
+/// Where a config holds each input of an optimiser call: the settings (and anything named
+/// without an input) in `optimise`, the system, law and initial state in their sections (the
+/// law in `optimise.law` when it came from there), a box of masses or dispersed parameters in
+/// `optimise.uncertainty`.
+pub fn config_place(input: Option<Input>, law_in_optimise: bool) -> FieldPath {
+    match input {
+        Some(Input::System) => "system".into(),
+        Some(Input::InitialState) => "initial_state".into(),
+        Some(Input::Law) if law_in_optimise => FieldPath::from("optimise").key("law"),
+        Some(Input::Law) => "law".into(),
+        Some(Input::MassBox | Input::Uncertainty) => FieldPath::from("optimise").key("uncertainty"),
+        _ => "optimise".into(),
     }
+}
+
+/// An optimiser error seen from a config ([`config_place`]).
+pub fn optimise_error(e: OptimError, law_in_optimise: bool) -> ApiError {
+    placed(e, |i| config_place(i, law_in_optimise))
 }
 
 impl SimInput {

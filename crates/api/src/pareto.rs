@@ -8,7 +8,6 @@ use tether_sim::SystemParams;
 
 use crate::config::{Config, Optimise};
 use crate::error::{ApiError, Result};
-use crate::input::optimise_error;
 use crate::limits::MAX_PARETO_POINTS;
 use crate::solve::rigid_problem;
 
@@ -68,9 +67,11 @@ pub fn pareto(
     };
     let problem = rigid_problem(cfg, &settings)?;
     let front = tether_optim::pareto(&problem, points, observer).map_err(|e| {
-        let e = optimise_error(e, false);
-        // The library names the point count and the thrust range after its own inputs.
-        crate::input::relabel(e, "optimise.points", "points")
+        // The point count is the call's own argument (`points`), named without an input.
+        crate::input::placed(e, |i| match i {
+            None => tether_sim::FieldPath::root(),
+            other => crate::input::config_place(other, false),
+        })
     })?;
     let s = &problem.system;
     crate::finite::checked(ParetoResponse {

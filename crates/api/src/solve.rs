@@ -12,7 +12,7 @@ use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
 use crate::config::{Config, Document, Optimise, Uncertainty};
 use crate::error::{ApiError, Result};
-use crate::input::{self, optimise_error, relabel};
+use crate::input::{self, optimise_error};
 use crate::limits::{self, MAX_SCENARIOS};
 
 /// A rigid solve: every field of [`Solution`], then the config name, the system (with the
@@ -231,13 +231,8 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     "with the rigid model the uncertainty is a box of masses",
                 ));
             };
-            let solution = tether_optim::solve_robust(&problem, b).map_err(|e| {
-                relabel(
-                    optimise_error(e, false),
-                    "optimise.mass_box",
-                    "optimise.uncertainty",
-                )
-            })?;
+            let solution =
+                tether_optim::solve_robust(&problem, b).map_err(|e| optimise_error(e, false))?;
             let mut system = cfg.system;
             if let Some(f) = solution.thrust_n {
                 system.thrust_n = f;

@@ -6,14 +6,14 @@
 use schemars::JsonSchema;
 use serde::Serialize;
 use tether_optim::{
-    first_violation, Check, ElasticProblem, MassBox, Observer, Requirements, ScenarioOutcome,
-    Status,
+    first_violation, Check, ElasticProblem, Input, MassBox, Observer, Requirements,
+    ScenarioOutcome, Status,
 };
-use tether_sim::{LawSpec, SystemParams, TensionForm};
+use tether_sim::{FieldPath, LawSpec, SystemParams, TensionForm};
 
 use crate::config::{Document, Optimise, SolveResult};
 use crate::error::{ApiError, Result};
-use crate::input::{self, optimise_error, relabel};
+use crate::input::{self, optimise_error};
 use crate::solve::elastic_problem;
 
 /// A rigid check: the requirements and the outcome of each.
@@ -256,8 +256,12 @@ fn rigid(
     }
     input::law_size(law).map_err(|e| e.within("law"))?;
     let check = |system: &SystemParams| {
-        tether_optim::verify(system, law, &requirements)
-            .map_err(|e| relabel(ApiError::from(e), "requirements", section))
+        tether_optim::verify(system, law, &requirements).map_err(|e| {
+            input::placed(e, |i| match i {
+                Some(Input::Requirements) => section.into(),
+                other => input::config_place(other, false),
+            })
+        })
     };
     let mut report = RigidReport {
         config: name.to_string(),
@@ -322,8 +326,10 @@ fn scenarios(
     input::law_size(law).map_err(|e| e.within(law_path))?;
     let system = &problem.system;
     let outcomes = tether_optim::evaluate(problem, law, observer).map_err(|e| {
-        let e = optimise_error(e, false);
-        relabel(e, "law", law_path)
+        input::placed(e, |i| match i {
+            Some(Input::Law) => FieldPath::parse(law_path),
+            other => input::config_place(other, false),
+        })
     })?;
     let first = first_violation(&outcomes).map(|(o, v)| ScenarioViolation {
         scenario: o.scenario.clone(),

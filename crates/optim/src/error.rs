@@ -76,5 +76,79 @@ impl OptimError {
     }
 }
 
+/// Which input of a call an error's field belongs to: the calls of this crate take a system,
+/// settings (a problem's `settings`, or requirements), a law, an initial state, a box of
+/// masses or an uncertainty, and name their fields from there (`settings.terms`). A caller
+/// maps the input to the place it holds it (a config section) with [`OptimError::split`].
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Input {
+    /// `system.…`: the two-body system.
+    System,
+    /// `settings.…`: the optimiser's settings.
+    Settings,
+    /// `requirements.…`: what `verify` requires.
+    Requirements,
+    /// `law.…`: the law passed to the call.
+    Law,
+    /// `initial_state.…`: the capture state.
+    InitialState,
+    /// `mass_box.…`: a robust solve's box of masses.
+    MassBox,
+    /// `uncertainty.…`: a robust solve's dispersed parameters.
+    Uncertainty,
+}
+
+impl Input {
+    /// Every input, with the key its fields are named under.
+    pub const ALL: [(Input, &'static str); 7] = [
+        (Input::System, "system"),
+        (Input::Settings, "settings"),
+        (Input::Requirements, "requirements"),
+        (Input::Law, "law"),
+        (Input::InitialState, "initial_state"),
+        (Input::MassBox, "mass_box"),
+        (Input::Uncertainty, "uncertainty"),
+    ];
+
+    /// The key this input's fields are named under.
+    pub fn key(self) -> &'static str {
+        Self::ALL
+            .iter()
+            .find(|(i, _)| *i == self)
+            .map_or("", |(_, k)| k)
+    }
+}
+
+impl OptimError {
+    /// The input the error's field belongs to and the field relative to it (`settings.terms`
+    /// → (`Settings`, `terms`)); `None` for an error without a field, or with one that names
+    /// no input (a setting validated on its own).
+    ///
+    /// ```
+    /// use tether_optim::{Input, Problem};
+    /// let mut p = Problem::table1();
+    /// p.settings.terms = 0;
+    /// let (input, field) = p.validate().unwrap_err().split().unwrap();
+    /// assert_eq!((input, field.to_string().as_str()), (Input::Settings, "terms"));
+    /// ```
+    pub fn split(&self) -> Option<(Input, FieldPath)> {
+        let field = self.field()?;
+        let (first, rest) = field.segments().split_first()?;
+        let tether_sim::Segment::Key(key) = first else {
+            return None;
+        };
+        let (input, _) = Input::ALL.iter().find(|(_, k)| k == key)?;
+        let mut relative = FieldPath::root();
+        for s in rest {
+            relative = match s {
+                tether_sim::Segment::Key(k) => relative.key(k),
+                tether_sim::Segment::Index(i) => relative.index(*i),
+            };
+        }
+        Some((*input, relative))
+    }
+}
+
 /// Result alias for this crate.
 pub type Result<T, E = OptimError> = std::result::Result<T, E>;

@@ -42,7 +42,7 @@ pub use bound::{
 };
 pub use certificate::{BoundCheck, Certificate, Side, MAX_CERT_INTERVALS};
 pub use design::{design, Design, DesignIteration};
-pub use error::{OptimError, Result};
+pub use error::{Input, OptimError, Result};
 pub use exact::TIGHTENING_REL;
 pub use pareto::{pareto, START_FRACTION};
 pub use problem::{

@@ -15,13 +15,11 @@ use std::ops::Deref;
 /// `{"family": "elastic_feedforward", "reference": {"family": "odd_cosine", "coefficients": [1.0]},
 /// "shaping_time_s": null, "max_reel_speed_mps": null, "max_reel_accel_mps2": null}` (the last
 /// three optional).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(
-    tag = "family",
-    rename_all = "snake_case",
-    deny_unknown_fields,
-    try_from = "RawLaw"
-)]
+///
+/// This enum is the one shape of a law: its JSON Schema is derived from it, and it is read
+/// through a private flat struct so that an error inside a law keeps its path.
+#[derive(Debug, Clone, PartialEq, Serialize, schemars::JsonSchema)]
+#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
 pub enum LawSpec {
     /// The paper's series (5): L = L0/2 (1 + Σ_{i=0}^{n} a_{2i+1} cos((2i+1)ωt)), with
     /// coefficients `[a1, a3, …, a_{2n+1}]` summing to 1 (eq. (7), sum from i = 0).
@@ -56,44 +54,11 @@ pub enum LawSpec {
     },
 }
 
-/// The JSON shape of a [`LawSpec`], for its schema only (reading goes through [`RawLaw`]).
-#[derive(schemars::JsonSchema)]
-#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
-#[allow(dead_code)]
-enum LawSpecSchema {
-    /// The paper's series (5), coefficients `[a1, a3, …]` summing to 1.
-    OddCosine {
-        /// `[a1, a3, …]`.
-        coefficients: Vec<f64>,
-    },
-    /// A full cosine series, coefficients `[c0, c1, …, cK]`.
-    Cosine {
-        /// `[c0, c1, …, cK]`.
-        coefficients: Vec<f64>,
-    },
-    /// The elastic feedforward law: the unstretched length that makes the viscoelastic tether
-    /// reproduce the rigid tension of `reference`.
-    ElasticFeedforward {
-        /// The rigid reference: an `odd_cosine` or `cosine` law.
-        reference: SeriesSpec,
-        /// Shaping time τ (s) of the start transient; default `null`.
-        #[serde(default)]
-        shaping_time_s: Option<f64>,
-        /// Largest reel speed |L̇| (m/s); default `null` (unlimited).
-        #[serde(default)]
-        max_reel_speed_mps: Option<f64>,
-        /// Largest reel acceleration |L̈| (m/s²); default `null` (unlimited).
-        #[serde(default)]
-        max_reel_accel_mps2: Option<f64>,
-    },
-}
-
-impl schemars::JsonSchema for LawSpec {
-    fn schema_name() -> std::borrow::Cow<'static, str> {
-        "LawSpec".into()
-    }
-    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        LawSpecSchema::json_schema(generator)
+impl<'de> Deserialize<'de> for LawSpec {
+    fn deserialize<D: serde::Deserializer<'de>>(d: D) -> std::result::Result<Self, D::Error> {
+        RawLaw::deserialize(d)?
+            .try_into()
+            .map_err(serde::de::Error::custom)
     }
 }
 
@@ -356,29 +321,30 @@ impl<'de> Deserialize<'de> for SeriesSpec {
     }
 }
 
-/// The JSON shape of a [`SeriesSpec`], for its schema only.
-#[derive(schemars::JsonSchema)]
-#[serde(tag = "family", rename_all = "snake_case", deny_unknown_fields)]
-#[allow(dead_code)]
-enum SeriesSpecSchema {
-    /// The paper's series (5), coefficients `[a1, a3, …]` summing to 1.
-    OddCosine {
-        /// `[a1, a3, …]`.
-        coefficients: Vec<f64>,
-    },
-    /// A full cosine series, coefficients `[c0, c1, …, cK]`.
-    Cosine {
-        /// `[c0, c1, …, cK]`.
-        coefficients: Vec<f64>,
-    },
-}
-
+/// A series spec's schema is [`LawSpec`]'s without the `elastic_feedforward` family (derived,
+/// so the two cannot drift apart).
 impl schemars::JsonSchema for SeriesSpec {
     fn schema_name() -> std::borrow::Cow<'static, str> {
         "SeriesSpec".into()
     }
     fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        SeriesSpecSchema::json_schema(generator)
+        let mut schema = LawSpec::json_schema(generator);
+        if let Some(families) = schema.get_mut("oneOf").and_then(|v| v.as_array_mut()) {
+            families.retain(|f| {
+                f.pointer("/properties/family/const")
+                    .and_then(|v| v.as_str())
+                    != Some("elastic_feedforward")
+            });
+        }
+        if let Some(m) = schema.as_object_mut() {
+            m.insert(
+                "description".into(),
+                "A cosine-series law (`odd_cosine` or `cosine`): the reference of a feedforward \
+                 law."
+                    .into(),
+            );
+        }
+        schema
     }
 }
 
