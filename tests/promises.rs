@@ -597,9 +597,10 @@ fn check_merge(a: &str, b: &str) {
         2 => {
             assert!(r.files.is_empty(), "{what}: files left after invalid input");
             let line = r.stderr.lines().next().unwrap_or("");
+            // The shard by its file, or by its place in the list given (`shards[1]`).
             assert!(
-                line.contains("a.json") || line.contains("b.json"),
-                "{what}: the message names the shard file"
+                line.contains("a.json") || line.contains("b.json") || line.contains("shards["),
+                "{what}: the message names the shard"
             );
         }
         _ => {}

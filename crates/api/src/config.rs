@@ -6,7 +6,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tether_optim::{ElasticSettings, OptimiseSettings, Requirements, Status};
-use tether_sim::{InitialState, LawSpec, SimSettings, SystemParams};
+use tether_sim::{FieldPath, InitialState, LawSpec, Segment, SimSettings, SystemParams};
 
 use crate::error::{ApiError, Result};
 use crate::parse;
@@ -160,10 +160,33 @@ impl Config {
     /// Reads a config from a parsed document, naming the path of a bad key or value.
     pub fn from_value(v: Value) -> Result<Self> {
         // The typed reading names the first fault in its own words; the schema then lists
-        // every other one, so that a document with several bad fields reports them all.
-        let issues = |v: &Value| crate::schema::issues(v);
+        // every other one, so that a document with several bad fields reports them all. A
+        // typed error at a place the schema does not have, other than an unknown key of a
+        // known object (a section written as a list, read by position: `system[5]`), gives
+        // way to the schema's own account.
         let whole = v.clone();
-        Self::read(v).map_err(|e| e.with_issues(issues(&whole)))
+        Self::read(v).map_err(|e| {
+            let issues = crate::schema::issues(&whole);
+            let elsewhere = e.path().is_some_and(|p| {
+                let segs = p.segments();
+                let parent_known = segs.len() < 2 || {
+                    let mut parent = FieldPath::root();
+                    for s in &segs[..segs.len() - 1] {
+                        parent = match s {
+                            Segment::Key(k) => parent.key(k),
+                            Segment::Index(i) => parent.index(*i),
+                        };
+                    }
+                    crate::schema::has(&parent)
+                };
+                let by_position = matches!(segs.last(), Some(Segment::Index(_)));
+                !crate::schema::has(p) && (by_position || !parent_known)
+            });
+            match ApiError::invalid_all(issues.clone()) {
+                Some(schema_account) if elsewhere => schema_account,
+                _ => e.with_issues(issues),
+            }
+        })
     }
 
     fn read(v: Value) -> Result<Self> {

@@ -116,3 +116,57 @@ fn type_words(kind: &TypeKind) -> String {
             .join(" or "),
     }
 }
+
+/// Whether `path` names a place the config schema has: each key a property (through
+/// references and alternatives, or any key of a map), each index an item of a list.
+pub(crate) fn has(path: &FieldPath) -> bool {
+    static SCHEMA: OnceLock<Value> = OnceLock::new();
+    let root = SCHEMA.get_or_init(schema);
+    let mut here: Vec<&Value> = vec![root];
+    for seg in path.segments() {
+        let mut all = Vec::new();
+        for n in here {
+            alternatives(root, n, &mut all);
+        }
+        here = all
+            .into_iter()
+            .filter_map(|n| match seg {
+                tether_sim::Segment::Key(k) => n
+                    .get("properties")
+                    .and_then(|p| p.get(k.as_str()))
+                    .or_else(|| n.get("additionalProperties").filter(|a| a.is_object())),
+                tether_sim::Segment::Index(i) => n
+                    .get("prefixItems")
+                    .and_then(|p| p.get(*i))
+                    .or_else(|| n.get("items").filter(|a| a.is_object())),
+            })
+            .collect();
+        if here.is_empty() {
+            return false;
+        }
+    }
+    true
+}
+
+/// `node`, what it refers to and its alternatives (`anyOf`, `oneOf`, `allOf`), depth-bounded.
+fn alternatives<'a>(root: &'a Value, node: &'a Value, out: &mut Vec<&'a Value>) {
+    if out.len() > 256 {
+        return;
+    }
+    out.push(node);
+    if let Some(r) = node.get("$ref").and_then(Value::as_str) {
+        if let Some(d) = root["$defs"].get(r.trim_start_matches("#/$defs/")) {
+            alternatives(root, d, out);
+        }
+    }
+    for key in ["anyOf", "oneOf", "allOf"] {
+        for n in node
+            .get(key)
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
+            alternatives(root, n, out);
+        }
+    }
+}

@@ -88,6 +88,15 @@ fn one_bad_field_is_one_issue() {
     assert_eq!(paths(&e), ["optimise.bogus"], "{e}");
 }
 
+/// A section written as a list is read by position by the typed reading (`system[5]`, not a
+/// place of the schema): the schema's account names the section instead.
+#[test]
+fn a_section_given_as_a_list_is_named_as_the_section() {
+    let e = error_of(json!({"system": [0.001, 0.001, 0.001, 0.001, 0.001, 0.001]}));
+    assert_eq!(paths(&e), ["system"], "{e}");
+    assert!(e.to_string().contains("expected an object"), "{e}");
+}
+
 #[test]
 fn messages_say_types_in_words() {
     for (v, words) in [
