@@ -195,6 +195,16 @@ fn schema_has(path: &str) -> bool {
     true
 }
 
+/// Whether an error's path is one the schema accepts, or an unknown key given in an object
+/// the schema has (the key itself is the fault).
+fn schema_names(path: &str) -> bool {
+    schema_has(path)
+        || path
+            .rsplit_once('.')
+            .is_some_and(|(parent, last)| !last.contains('[') && schema_has(parent))
+        || (!path.contains(['.', '[']) && schema().get("properties").is_some())
+}
+
 const EXTREMES: [f64; 9] = [0.0, -1.0, 1e308, -1e308, 1e-300, 5e-324, 1e15, 2.5, -0.0];
 
 /// A mutation: which kind, where (an index into the document's paths, modulo their number),
@@ -478,7 +488,7 @@ fn check(args: &[&str], input: &str) {
                         "{what}: names «{path}», which the input does not hold"
                     );
                     assert!(
-                        schema_has(path),
+                        schema_names(path),
                         "{what}: names «{path}», a path the config schema does not accept"
                     );
                 }
@@ -685,13 +695,20 @@ proptest! {
             {"name": "d", "tug_position_m": 26, "tug_velocity_mps": 0.1}
         ]);
         doc["optimise"]["scenarios"] = scenarios;
-        let optimise = mutate_section(&json!({"s": doc["optimise"]["scenarios"]}), "s", &m);
-        let input = match serde_json::from_str::<Value>(&optimise) {
+        let text = mutate(&doc["optimise"]["scenarios"], &m);
+        let input = match serde_json::from_str::<Value>(&text) {
             Ok(v) => {
-                doc["optimise"]["scenarios"] = v["s"].clone();
+                doc["optimise"]["scenarios"] = v;
                 serde_json::to_string_pretty(&doc).unwrap()
             }
-            Err(_) => optimise,
+            // A text mutation (a key given twice, a cut, trailing garbage): the same text in
+            // the whole document.
+            Err(_) => {
+                doc["optimise"]["scenarios"] = json!("@@");
+                serde_json::to_string_pretty(&doc)
+                    .unwrap()
+                    .replacen("\"@@\"", &text, 1)
+            }
         };
         check(&["verify", "-"], &input);
     }
@@ -749,6 +766,12 @@ fn mutations_do_what_they_say() {
     assert!(!schema_has("optimise.length_floor_m"));
     assert!(!schema_has("optimise.simulation.step_s"));
     assert!(!schema_has("system.bogus"));
+    assert!(
+        schema_names("system.bogus"),
+        "an unknown key of a known object"
+    );
+    assert!(!schema_names("system[5]"));
+    assert!(!schema_names("optimise.simulation.step_s"));
     assert!(outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains(": 1"));
     assert!(!outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains("inf"));
 }
