@@ -3,7 +3,9 @@
 //! trailing garbage), run through every command by the built binary in a temporary directory.
 //! Whatever the input: no panic, abort or signal, an exit code in {0, 1, 2, 3}, exit 2 naming
 //! a path of the input (or the document itself), no non-finite number in a success, no file
-//! left after a failure, no hang. `PROPTEST_CASES` sets the cases per command (default 40).
+//! left after a failure, no hang; exit 2 names a path the config schema accepts. The same
+//! promises hold for mutated dispersion sections, mutated scenario overrides and merges of a
+//! mutated shard. `PROPTEST_CASES` sets the cases per command (default 40).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 mod common;
@@ -117,6 +119,90 @@ fn names_the_input(input: &Value, path: &str) -> bool {
         }
     }
     true
+}
+
+/// The config's JSON Schema, as `tether-opt schema` prints it.
+fn schema() -> &'static Value {
+    static SCHEMA: std::sync::OnceLock<Value> = std::sync::OnceLock::new();
+    SCHEMA.get_or_init(|| {
+        let out = Command::new(env!("CARGO_BIN_EXE_tether-opt"))
+            .arg("schema")
+            .output()
+            .unwrap();
+        assert!(out.status.success());
+        serde_json::from_slice(&out.stdout).unwrap()
+    })
+}
+
+/// The subschemas `node` stands for: itself, what it refers to, and its alternatives.
+fn alternatives<'a>(root: &'a Value, node: &'a Value, out: &mut Vec<&'a Value>) {
+    if out.len() > 256 {
+        return;
+    }
+    out.push(node);
+    if let Some(r) = node.get("$ref").and_then(Value::as_str) {
+        let name = r.trim_start_matches("#/$defs/");
+        if let Some(d) = root["$defs"].get(name) {
+            alternatives(root, d, out);
+        }
+    }
+    for key in ["anyOf", "oneOf", "allOf"] {
+        for n in node
+            .get(key)
+            .and_then(Value::as_array)
+            .into_iter()
+            .flatten()
+        {
+            alternatives(root, n, out);
+        }
+    }
+}
+
+/// Whether a path (`a.b[0].c`, as the CLI writes it) names a place the schema accepts: each
+/// key a property (or an additional property where any key is allowed), each index an item.
+fn schema_has(path: &str) -> bool {
+    let root = schema();
+    let mut here: Vec<&Value> = vec![root];
+    for part in path.split('.') {
+        let (key, rest) = part.split_once('[').unwrap_or((part, ""));
+        let mut steps = vec![Seg::Key(key.to_string())];
+        for idx in rest.split('[').filter(|s| !s.is_empty()) {
+            steps.push(Seg::At(idx.trim_end_matches(']').parse().unwrap_or(0)));
+        }
+        for step in steps {
+            let mut all = Vec::new();
+            for n in &here {
+                alternatives(root, n, &mut all);
+            }
+            here = all
+                .into_iter()
+                .filter_map(|n| match &step {
+                    Seg::Key(k) => n
+                        .get("properties")
+                        .and_then(|p| p.get(k))
+                        .or_else(|| n.get("additionalProperties").filter(|a| a.is_object())),
+                    Seg::At(i) => n
+                        .get("prefixItems")
+                        .and_then(|p| p.get(*i))
+                        .or_else(|| n.get("items").filter(|a| a.is_object())),
+                })
+                .collect();
+            if here.is_empty() {
+                return false;
+            }
+        }
+    }
+    true
+}
+
+/// Whether an error's path is one the schema accepts, or an unknown key given in an object
+/// the schema has (the key itself is the fault).
+fn schema_names(path: &str) -> bool {
+    schema_has(path)
+        || path
+            .rsplit_once('.')
+            .is_some_and(|(parent, last)| !last.contains('[') && schema_has(parent))
+        || (!path.contains(['.', '[']) && schema().get("properties").is_some())
 }
 
 const EXTREMES: [f64; 9] = [0.0, -1.0, 1e308, -1e308, 1e-300, 5e-324, 1e15, 2.5, -0.0];
@@ -270,7 +356,16 @@ struct Run {
 }
 
 fn run(args: &[&str], stdin: &str) -> Run {
+    run_with(args, stdin, &[])
+}
+
+/// [`run`] in a directory that holds `files` (name, contents) first; those are not reported
+/// among the files the run left.
+fn run_with(args: &[&str], stdin: &str, given: &[(String, String)]) -> Run {
     let dir = tempfile::tempdir().unwrap();
+    for (name, text) in given {
+        std::fs::write(dir.path().join(name), text).unwrap();
+    }
     let mut child = Command::new(env!("CARGO_BIN_EXE_tether-opt"))
         .current_dir(dir.path())
         .args(args)
@@ -321,6 +416,12 @@ fn run(args: &[&str], stdin: &str) -> Run {
     // Read every file the run left before the directory goes.
     let files = std::fs::read_dir(dir.path())
         .unwrap()
+        .filter(|e| {
+            let name = e.as_ref().unwrap().file_name();
+            !given
+                .iter()
+                .any(|(n, _)| name.to_string_lossy() == n.as_str())
+        })
         .map(|e| {
             let e = e.unwrap();
             let text = std::fs::read_to_string(e.path()).unwrap_or_default();
@@ -386,6 +487,10 @@ fn check(args: &[&str], input: &str) {
                         named,
                         "{what}: names «{path}», which the input does not hold"
                     );
+                    assert!(
+                        schema_names(path),
+                        "{what}: names «{path}», a path the config schema does not accept"
+                    );
                 }
             }
         }
@@ -399,6 +504,116 @@ fn check(args: &[&str], input: &str) {
                 );
             }
         }
+    }
+}
+
+/// The seeds whose `section` holds something to mutate, each reduced to what the command
+/// reads, with only `section` mutated (a mutation elsewhere is the other properties').
+fn section_seeds(section: &str, key: &str) -> Vec<Value> {
+    let v: Vec<Value> = seeds()
+        .into_iter()
+        .map(|(_, v)| v)
+        .filter(|v| v[section].get(key).is_some())
+        .collect();
+    assert!(!v.is_empty(), "configs/ holds a {section}.{key}");
+    v
+}
+
+/// `seed` with `mutations` applied inside `seed[section]` only.
+fn mutate_section(seed: &Value, section: &str, m: &[Mutation]) -> String {
+    let mut whole = seed.clone();
+    let text = mutate(&seed[section], m);
+    match serde_json::from_str::<Value>(&text) {
+        Ok(inner) => {
+            whole[section] = inner;
+            serde_json::to_string_pretty(&whole).unwrap()
+        }
+        // A text mutation (truncated, trailing garbage) of the section: the whole document is
+        // cut at the same place.
+        Err(_) => {
+            let mut outer = serde_json::to_string_pretty(&{
+                let mut w = whole.clone();
+                w[section] = json!("@@");
+                w
+            })
+            .unwrap();
+            outer = outer.replacen("\"@@\"", &text, 1);
+            outer
+        }
+    }
+}
+
+/// The shards of a small run of each dispersion seed (computed once): two shard files, the
+/// input of `dispersion merge`.
+fn shards() -> &'static Vec<[String; 2]> {
+    static SHARDS: std::sync::OnceLock<Vec<[String; 2]>> = std::sync::OnceLock::new();
+    SHARDS.get_or_init(|| {
+        section_seeds("dispersion", "parameters")
+            .iter()
+            .map(|cfg| {
+                let text = serde_json::to_string(cfg).unwrap();
+                let shard = |k: &str| {
+                    let r = run(
+                        &[
+                            "dispersion",
+                            "-",
+                            "--samples",
+                            "6",
+                            "--shard",
+                            k,
+                            "--out",
+                            "s.json",
+                        ],
+                        &text,
+                    );
+                    assert_eq!(r.code, Some(0), "{}", r.stderr);
+                    r.files.into_iter().find(|(n, _)| n == "s.json").unwrap().1
+                };
+                [shard("0/2"), shard("1/2")]
+            })
+            .collect()
+    })
+}
+
+/// The promises for `dispersion merge` of two shard files, `a` mutated: an exit in
+/// {0, 1, 2, 3}, no panic, exit 2 naming a shard file, a success finite, nothing left behind.
+fn check_merge(a: &str, b: &str) {
+    let given = [
+        ("a.json".to_string(), a.to_string()),
+        ("b.json".to_string(), b.to_string()),
+    ];
+    let r = run_with(
+        &["dispersion", "merge", "a.json", "b.json", "--out", "m.json"],
+        "",
+        &given,
+    );
+    let what = format!("merge of\n{a}\n→ stderr: {}", r.stderr);
+    let code = r
+        .code
+        .unwrap_or_else(|| panic!("{what}: ended by a signal (a crash)"));
+    assert!((0..=3).contains(&code), "{what}: exit {code}");
+    assert!(!r.stderr.contains("panicked"), "{what}: a panic message");
+    for (name, text) in &r.files {
+        assert!(
+            !name.starts_with(".tether-opt-"),
+            "{what}: a staged file was left: {name}"
+        );
+        if code == 0 {
+            assert_finite_text(&format!("{what} ({name})"), text);
+        }
+    }
+    match code {
+        0 => assert_finite_text(&what, &r.stdout),
+        2 => {
+            assert!(r.files.is_empty(), "{what}: files left after invalid input");
+            let line = r.stderr.lines().next().unwrap_or("");
+            // The shard by its file, or by its place in the list given (`shards[1]`).
+            assert!(
+                line.contains("a.json") || line.contains("b.json") || line.contains("shards["),
+                "{what}: the message names the shard"
+            );
+        }
+        _ => {}
     }
 }
 
@@ -455,6 +670,57 @@ proptest! {
     fn pareto_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
         property(3, seed, &m);
     }
+
+    /// Mutated dispersion sections (the distributions, their supports, the settings).
+    #[test]
+    fn dispersion_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        let seeds = section_seeds("dispersion", "parameters");
+        let input = mutate_section(pick(&seeds, seed), "dispersion", &m);
+        check(&["dispersion", "-", "--samples", "4", "--out", "r.json"], &input);
+    }
+
+    /// Mutated scenario overrides: the min_thrust configs with explicit scenarios that
+    /// override every system field they may, checked by `verify` (each scenario × form run).
+    #[test]
+    fn scenario_overrides_keep_their_promises(seed in any::<usize>(), m in mutations()) {
+        let seeds: Vec<Value> = seeds()
+            .into_iter()
+            .map(|(_, v)| v)
+            .filter(|v| v["optimise"]["objective"] == json!("min_thrust"))
+            .collect();
+        let mut doc = pick(&seeds, seed).clone();
+        let scenarios = json!([
+            {"name": "a", "tug_position_m": 20, "stiffness_n": 6000, "damping_ns": 4000,
+             "tug_mass_kg": 756, "debris_mass_kg": 1720},
+            {"name": "d", "tug_position_m": 26, "tug_velocity_mps": 0.1}
+        ]);
+        doc["optimise"]["scenarios"] = scenarios;
+        let text = mutate(&doc["optimise"]["scenarios"], &m);
+        let input = match serde_json::from_str::<Value>(&text) {
+            Ok(v) => {
+                doc["optimise"]["scenarios"] = v;
+                serde_json::to_string_pretty(&doc).unwrap()
+            }
+            // A text mutation (a key given twice, a cut, trailing garbage): the same text in
+            // the whole document.
+            Err(_) => {
+                doc["optimise"]["scenarios"] = json!("@@");
+                serde_json::to_string_pretty(&doc)
+                    .unwrap()
+                    .replacen("\"@@\"", &text, 1)
+            }
+        };
+        check(&["verify", "-"], &input);
+    }
+
+    /// Merges of a mutated shard with its intact partner.
+    #[test]
+    fn merge_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
+        let all = shards();
+        let [a, b] = pick(all, seed);
+        let a: Value = serde_json::from_str(a).unwrap();
+        check_merge(&mutate(&a, &m), b);
+    }
 }
 
 /// The mutations do what they say (a known answer for each kind on a small document).
@@ -491,6 +757,21 @@ fn mutations_do_what_they_say() {
     assert!(names_the_input(&seed, "law.coefficients[0]"));
     assert!(names_the_input(&seed, "system.tug_mass_kg"));
     assert!(!names_the_input(&seed, "simulation.rtol"));
+    // The schema's paths: through references, alternatives, arrays and maps.
+    assert!(schema_has("system.tether.stiffness_n"));
+    assert!(schema_has("optimise.step_s"));
+    assert!(schema_has("optimise.scenarios[1].tug_position_m"));
+    assert!(schema_has("law.reference.coefficients[1]"));
+    assert!(schema_has("optimise.uncertainty.tug_mass_kg[0]"));
+    assert!(!schema_has("optimise.length_floor_m"));
+    assert!(!schema_has("optimise.simulation.step_s"));
+    assert!(!schema_has("system.bogus"));
+    assert!(
+        schema_names("system.bogus"),
+        "an unknown key of a known object"
+    );
+    assert!(!schema_names("system[5]"));
+    assert!(!schema_names("optimise.simulation.step_s"));
     assert!(outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains(": 1"));
     assert!(!outside_strings(r#"{"message": "infeasible: \"inf\"", "x": 1}"#).contains("inf"));
 }

@@ -6,7 +6,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tether_optim::{ElasticSettings, OptimiseSettings, Requirements, Status};
-use tether_sim::{InitialState, LawSpec, SimSettings, SystemParams};
+use tether_sim::{FieldPath, InitialState, LawSpec, Segment, SimSettings, SystemParams};
 
 use crate::error::{ApiError, Result};
 use crate::parse;
@@ -159,6 +159,37 @@ impl Optimise {
 impl Config {
     /// Reads a config from a parsed document, naming the path of a bad key or value.
     pub fn from_value(v: Value) -> Result<Self> {
+        // The typed reading names the first fault in its own words; the schema then lists
+        // every other one, so that a document with several bad fields reports them all. A
+        // typed error at a place the schema does not have, other than an unknown key of a
+        // known object (a section written as a list, read by position: `system[5]`), gives
+        // way to the schema's own account.
+        let whole = v.clone();
+        Self::read(v).map_err(|e| {
+            let issues = crate::schema::issues(&whole);
+            let elsewhere = e.path().is_some_and(|p| {
+                let segs = p.segments();
+                let parent_known = segs.len() < 2 || {
+                    let mut parent = FieldPath::root();
+                    for s in &segs[..segs.len() - 1] {
+                        parent = match s {
+                            Segment::Key(k) => parent.key(k),
+                            Segment::Index(i) => parent.index(*i),
+                        };
+                    }
+                    crate::schema::has(&parent)
+                };
+                let by_position = matches!(segs.last(), Some(Segment::Index(_)));
+                !crate::schema::has(p) && (by_position || !parent_known)
+            });
+            match ApiError::invalid_all(issues.clone()) {
+                Some(schema_account) if elsewhere => schema_account,
+                _ => e.with_issues(issues),
+            }
+        })
+    }
+
+    fn read(v: Value) -> Result<Self> {
         let Value::Object(mut map) = v else {
             return Err(ApiError::invalid("", "expected a JSON object"));
         };
@@ -214,16 +245,22 @@ pub struct SolveResult {
     pub peak_tension_n: Option<f64>,
     /// See `peak_tension_n`.
     pub min_tension_n: Option<f64>,
+    /// The box of masses a robust rigid solve certified its law over (`verify` checks the
+    /// requirements at its four corners; see docs/robust.md).
+    pub mass_box: Option<tether_optim::MassBox>,
 }
 
-/// The keys a `solve` result carries besides its sections: the fields of the rigid solution,
-/// the threshold and the design.
+/// The keys a `solve` result carries besides its sections: the fields of every kind of
+/// solve (rigid, threshold, design, and their robust forms: mass box, drawn scenarios).
 fn result_keys() -> Vec<String> {
     let mut keys = Vec::new();
     for schema in [
         schemars::schema_for!(tether_optim::Solution),
         schemars::schema_for!(tether_optim::Threshold),
         schemars::schema_for!(tether_optim::Design),
+        schemars::schema_for!(tether_optim::RobustSolution),
+        schemars::schema_for!(tether_optim::robust::RobustThreshold),
+        schemars::schema_for!(tether_optim::RobustDesign),
     ] {
         if let Some(props) = schema.get("properties").and_then(Value::as_object) {
             keys.extend(props.keys().cloned());
@@ -274,6 +311,7 @@ impl SolveResult {
             thrust_n: num("thrust_n")?,
             peak_tension_n: num("peak_tension_n")?,
             min_tension_n: num("min_tension_n")?,
+            mass_box: parse::section(get("mass_box"), "mass_box")?,
         })
     }
 }

@@ -103,8 +103,7 @@ fn path_error<E: fmt::Display>(e: serde_path_to_error::Error<E>) -> ApiError {
     } else {
         FieldPath::parse(&path)
     };
-    let message = plain_expected(message);
-    ApiError::Invalid { path, message }
+    ApiError::invalid(path, plain_expected(message))
 }
 
 /// serde's `invalid type: …, expected T` / `invalid value: …, expected T` with the Rust type

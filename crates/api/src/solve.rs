@@ -10,10 +10,10 @@ use tether_optim::{
 };
 use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
 
-use crate::config::{Config, Optimise, Uncertainty};
+use crate::config::{Config, Document, Optimise, Uncertainty};
 use crate::curve::{rigid_curve, RigidCurve};
 use crate::error::{ApiError, Result};
-use crate::input::{self, optimise_error, relabel};
+use crate::input::{self, optimise_error};
 use crate::limits::{self, MAX_SCENARIOS};
 
 /// A rigid solve: every field of [`Solution`], then the config name, the system (with the
@@ -150,6 +150,14 @@ impl SolveResponse {
         }
     }
 
+    /// The response read back as an input document, exactly as its JSON written to a file
+    /// and read again would be (a valid `simulate` and `verify` input).
+    pub fn as_document(&self) -> Result<Document> {
+        let v = serde_json::to_value(self)
+            .map_err(|e| ApiError::failed(format!("the response is not JSON: {e}")))?;
+        Document::from_value(v)
+    }
+
     /// The law and thrust found, when there is one.
     pub fn law_and_thrust(&self) -> Option<(&LawSpec, f64)> {
         match self {
@@ -228,18 +236,13 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     "with the rigid model the uncertainty is a box of masses",
                 ));
             };
-            let solution = tether_optim::solve_robust(&problem, b).map_err(|e| {
-                relabel(
-                    optimise_error(e, false),
-                    "optimise.mass_box",
-                    "optimise.uncertainty",
-                )
-            })?;
+            let solution =
+                tether_optim::solve_robust(&problem, b).map_err(|e| optimise_error(e, false))?;
             let mut system = cfg.system;
             if let Some(f) = solution.thrust_n {
                 system.thrust_n = f;
             }
-            Ok(SolveResponse::RobustRigid(Box::new(RobustRigidSolve {
+            crate::finite::checked(SolveResponse::RobustRigid(Box::new(RobustRigidSolve {
                 solution,
                 config: name.to_string(),
                 system,
@@ -270,7 +273,7 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::RobustThreshold(Box::new(
+                    crate::finite::checked(SolveResponse::RobustThreshold(Box::new(
                         RobustThresholdSolve {
                             threshold: t,
                             config: name.to_string(),
@@ -285,12 +288,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
-                    Ok(SolveResponse::RobustDesign(Box::new(RobustDesignSolve {
-                        design: d,
-                        config: name.to_string(),
-                        system: out_system,
-                        optimise: s,
-                    })))
+                    crate::finite::checked(SolveResponse::RobustDesign(Box::new(
+                        RobustDesignSolve {
+                            design: d,
+                            config: name.to_string(),
+                            system: out_system,
+                            optimise: s,
+                        },
+                    )))
                 }
             }
         }

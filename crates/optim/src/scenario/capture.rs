@@ -193,6 +193,10 @@ impl Scenario {
                 _ => None,
             };
             let last = match (key(0), key(1), key(2)) {
+                // The simulation settings of a run are this section's own keys.
+                (Some("simulation"), Some(k), None) => {
+                    return Some(FieldPath::root().key("settings").key(k))
+                }
                 (Some("initial_state"), Some(k), None) => k,
                 (Some("system"), Some("tether"), Some(k)) if overridden(k) => k,
                 (Some("system"), Some(k), None) if overridden(k) => k,

@@ -275,6 +275,19 @@ impl ElasticSettings {
             1,
             MAX_THRESHOLD_CANDIDATES,
         )?;
+        // Every run stops at a length floor below the docking radius; the floor is not a key
+        // of this section, so the radius is what is named.
+        let floor = SimSettings::default().length_floor_m;
+        if self.docking_radius_m <= floor {
+            return Err(OptimError::invalid(
+                "docking_radius_m",
+                tether_sim::number(self.docking_radius_m),
+                format!(
+                    "must be > {} m (the length floor at which every run stops)",
+                    tether_sim::number(floor)
+                ),
+            ));
+        }
         // The simulation settings' fields are this section's own keys of the same names.
         self.sim_settings().validate().map_err(OptimError::from)?;
         let d = &self.design;
