@@ -759,3 +759,28 @@ fn a_rigid_dispersion_of_a_state_the_rigid_model_cannot_take_is_refused() {
     .unwrap();
     assert!(run.samples.iter().all(|r| r.outcome != Outcome::Error));
 }
+
+/// A shard file whose settings were edited into ones no config may have (a uniform whose
+/// bounds are swapped) is refused naming them, before any draw is recomputed from them.
+#[test]
+fn merge_refuses_edited_settings_before_drawing_from_them() {
+    let (p, init) = nominal();
+    let mut s = settings(EXAMPLE);
+    s.samples = 4;
+    let law = LawSpec::paper_law8();
+    let mut shard = run_dispersion(&p, &law, &init, &s, Shard::WHOLE, &Silent).unwrap();
+    let at = shard
+        .settings
+        .parameters
+        .0
+        .iter()
+        .position(|(q, _)| *q == Param::TugPosition)
+        .expect("the example disperses x1(0)");
+    shard.settings.parameters.0[at].1 = Distribution::Uniform([1e15, 26.0]);
+    let e = merge_shards(&[shard]).unwrap_err();
+    let path = e.field().map(ToString::to_string).unwrap_or_default();
+    assert!(
+        path.starts_with("shards[0].settings.parameters"),
+        "{path}: {e}"
+    );
+}

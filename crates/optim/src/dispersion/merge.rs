@@ -28,6 +28,12 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             format!("must be all {count} shards of shards[0] ({})", first.shard),
         ));
     }
+    // A shard file's inputs are checked as a config's are before any draw is recomputed from
+    // them (the shards' inputs must all equal these, checked below).
+    first
+        .settings
+        .validate(&first.system, &first.initial)
+        .map_err(|e| e.within(FieldPath::from("shards").index(0).key("settings")))?;
     let mut seen = vec![false; shards.len()];
     let width = first.settings.parameters.len();
     for (k, sh) in shards.iter().enumerate() {
