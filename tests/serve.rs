@@ -414,7 +414,7 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     let (st, _, b) = post(
         &a,
         &s.url("/v1/jobs"),
-        r#"{"kind": "pareto", "config": {"optimise": {"terms": 24}}, "points": 1000}"#,
+        r#"{"kind": "pareto", "config": {"optimise": {"terms": 12}}, "points": 1000}"#,
     );
     assert_eq!(st, 202, "{b}");
     let id = serde_json::from_str::<Value>(&b).unwrap()["id"]
