@@ -55,3 +55,13 @@ pub enum PlotError {
     #[error("the scenario runs of the figure: {0}")]
     Runs(#[from] tether_api::ApiError),
 }
+
+/// A closure turning a plotters error met while drawing `what` into [`PlotError::Draw`]. It
+/// lives here, below every engine module, so the modules that draw (render, panel, series,
+/// legend) share it without importing each other.
+pub(crate) fn draw_err<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> PlotError {
+    move |e| PlotError::Draw {
+        what,
+        message: e.to_string(),
+    }
+}

@@ -6,12 +6,11 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::model::LineStyle;
-use super::render::draw_err;
 use super::style::{
     font, k, kw, text_width, wrap, LEGEND_FONT, LINE_EM, MARGIN, MARKER_R, PAD, REF_STYLES,
     SERIES_WIDTH, SWATCH,
 };
-use crate::error::PlotError;
+use crate::error::{draw_err, PlotError};
 
 /// What a legend entry shows before its text.
 #[derive(Debug, Clone, Copy, PartialEq)]

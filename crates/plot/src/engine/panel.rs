@@ -10,7 +10,6 @@ use super::axis::Axis;
 use super::legend::{draw_legend, LegendEntry, Swatch};
 use super::model::{Marker, Panel, VLine, SCALE};
 use super::plan::PanelPlan;
-use super::render::draw_err;
 use super::series::draw_series;
 use super::series::Chart;
 use super::style::{
@@ -18,7 +17,7 @@ use super::style::{
     LABEL_FONT, LINE_EM, MARGIN, MARKER_R, REF_STYLES, SERIES_WIDTH, TICK_FONT, VLINE_GREY,
     X_LABEL_AREA,
 };
-use crate::error::PlotError;
+use crate::error::{draw_err, PlotError};
 
 /// Assigns vertical-line labels to text rows so they do not overlap.
 /// `items` are (pixel x, pixel width, right-aligned?) in x order; returns each

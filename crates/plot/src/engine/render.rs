@@ -7,7 +7,7 @@ use super::model::{Figure, MAX_FIGURE_SIZE, MIN_PANEL_HEIGHT, MIN_PANEL_WIDTH, S
 use super::panel::draw_panel;
 use super::plan::plan_panel;
 use super::style::{font, k, wrap, FIG_TITLE_FONT, LINE_EM, MARGIN};
-use crate::error::PlotError;
+use crate::error::{draw_err, PlotError};
 
 /// plus the title) and a `viewBox` [`SCALE`] times finer.
 ///
@@ -111,11 +111,4 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     let fine = format!("<svg width=\"{fine_w}\" height=\"{fine_h}\"");
     let nominal = format!("<svg width=\"{width}\" height=\"{height}\"");
     Ok(buf.replacen(&fine, &nominal, 1))
-}
-
-pub(crate) fn draw_err<E: std::fmt::Display>(what: &'static str) -> impl Fn(E) -> PlotError {
-    move |e| PlotError::Draw {
-        what,
-        message: e.to_string(),
-    }
 }

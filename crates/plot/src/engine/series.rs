@@ -5,9 +5,8 @@ use plotters::coord::types::RangedCoordf64;
 use plotters::prelude::*;
 
 use super::model::{LineStyle, Series};
-use super::render::draw_err;
 use super::style::{k, kw, SERIES_WIDTH};
-use crate::error::PlotError;
+use crate::error::{draw_err, PlotError};
 
 /// The chart a panel draws on.
 pub(crate) type Chart<'a, 'b> =
