@@ -1,7 +1,9 @@
-//! The curves a rigid `solve` certified: L, dL/dt and T (eq. (10)) of its law at its thrust,
-//! at evenly spaced times over [0, t_k] — what the `solve` figure draws.
+//! What a `solve` response carries for its figure: the curves a rigid solve certified (L,
+//! dL/dt and T (eq. (10)) of its law at its thrust, at evenly spaced times over [0, t_k]), and
+//! for a viscoelastic solve its law simulated in every capture scenario.
 
-use tether_sim::{LawSpec, Rigid, SeriesLaw, SystemParams};
+use tether_optim::ElasticSettings;
+use tether_sim::{LawSpec, LengthLaw, Rigid, SeriesLaw, SimResult, SystemParams, TensionForm};
 
 use crate::error::{ApiError, Result};
 
@@ -40,4 +42,46 @@ pub fn rigid_curve(system: &SystemParams, law: &LawSpec, thrust_n: f64) -> Resul
         c.tension_n.push(rigid.tension(t));
     }
     Ok(c)
+}
+
+/// One capture scenario simulated under each tension form, for a figure.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ScenarioRuns {
+    /// Scenario name.
+    pub name: String,
+    /// x1(0) (m).
+    pub tug_position_m: f64,
+    /// One run per tension form.
+    pub runs: Vec<(TensionForm, SimResult)>,
+}
+
+/// Simulates `law` at `thrust` in every scenario × form of `s` with the settings' integrator
+/// (the runs a scenario figure draws).
+pub fn scenario_runs(
+    system: &SystemParams,
+    law: &LawSpec,
+    thrust: f64,
+    s: &ElasticSettings,
+) -> Result<Vec<ScenarioRuns>> {
+    let base = system.with_thrust(thrust);
+    let set = s.sim_settings();
+    let mut out = Vec::new();
+    for sc in s.scenario_list(system) {
+        let p = sc.system(&base);
+        let init = sc.initial_state();
+        let built = LengthLaw::build(law, &p, &init)
+            .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
+        let mut runs = Vec::new();
+        for form in s.tension.list() {
+            let r = tether_sim::simulate(&p, form, &built, &init, &set)
+                .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
+            runs.push((form, r));
+        }
+        out.push(ScenarioRuns {
+            name: sc.name.clone(),
+            tug_position_m: sc.tug_position_m,
+            runs,
+        });
+    }
+    Ok(out)
 }

@@ -38,7 +38,7 @@ mod solve;
 mod verify;
 
 pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
-pub use curve::{rigid_curve, RigidCurve, RIGID_CURVE_POINTS};
+pub use curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns, RIGID_CURVE_POINTS};
 pub use dispersion::{
     dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
     DispersionOptions,
@@ -48,9 +48,7 @@ pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;
 pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
-pub use solve::{
-    scenario_runs, solve, DesignSolve, RigidSolve, ScenarioRuns, SolveResponse, ThresholdSolve,
-};
+pub use solve::{solve, DesignSolve, RigidSolve, SolveResponse, ThresholdSolve};
 /// The number formatter of every message (shortest round-trip, exponent form for large and
 /// small magnitudes), shared with the libraries.
 pub use tether_sim::number;

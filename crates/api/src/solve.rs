@@ -8,10 +8,10 @@ use tether_optim::{
     Design, ElasticObjective, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Solution, Status, Threshold,
 };
-use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
+use tether_sim::{LawSpec, SystemParams};
 
 use crate::config::{Config, Optimise, Uncertainty};
-use crate::curve::{rigid_curve, RigidCurve};
+use crate::curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error, relabel};
 use crate::limits::{self, MAX_SCENARIOS};
@@ -49,6 +49,10 @@ pub struct ThresholdSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A feedforward design over capture scenarios.
@@ -63,6 +67,10 @@ pub struct DesignSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A robust rigid solve: the law certified over a box of masses.
@@ -91,6 +99,10 @@ pub struct RobustThresholdSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A robust feedforward design (the scenario approach).
@@ -105,6 +117,10 @@ pub struct RobustDesignSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// The response of `solve`, by what was solved.
@@ -270,12 +286,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(Some(&t.law).zip(t.thrust_n), cfg, &s)?;
                     Ok(SolveResponse::RobustThreshold(Box::new(
                         RobustThresholdSolve {
                             threshold: t,
                             config: name.to_string(),
                             system: out_system,
                             optimise: s,
+                            runs,
                         },
                     )))
                 }
@@ -285,11 +303,13 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(d.law.as_ref().zip(d.thrust_n), cfg, &s)?;
                     Ok(SolveResponse::RobustDesign(Box::new(RobustDesignSolve {
                         design: d,
                         config: name.to_string(),
                         system: out_system,
                         optimise: s,
+                        runs,
                     })))
                 }
             }
@@ -330,12 +350,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(Some(&law).zip(t.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::Threshold(Box::new(ThresholdSolve {
                         threshold: t,
                         law,
                         config: name.to_string(),
                         system: out_system,
                         optimise: s,
+                        runs,
                     })))
                 }
                 _ => {
@@ -344,11 +366,13 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(d.law.as_ref().zip(d.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::Design(Box::new(DesignSolve {
                         design: d,
                         config: name.to_string(),
                         system: out_system,
                         optimise: s,
+                        runs,
                     })))
                 }
             }
@@ -356,44 +380,15 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
     }
 }
 
-/// One capture scenario simulated under each tension form, for a figure.
-#[derive(Debug, Clone)]
-pub struct ScenarioRuns {
-    /// Scenario name.
-    pub name: String,
-    /// x1(0) (m).
-    pub tug_position_m: f64,
-    /// One run per tension form.
-    pub runs: Vec<(TensionForm, SimResult)>,
-}
-
-/// Simulates `law` at `thrust` in every scenario × form of `s` with the settings' integrator
-/// (the runs a scenario figure draws).
-pub fn scenario_runs(
-    system: &SystemParams,
-    law: &LawSpec,
-    thrust: f64,
+/// The scenario runs a viscoelastic response carries for its figure: every scenario × form of
+/// `s` at the result's law and thrust, simulated once here (the optimiser's own runs are
+/// summaries), `None` when the solve found no law.
+fn scenario_runs_of(
+    result: Option<(&LawSpec, f64)>,
+    cfg: &Config,
     s: &ElasticSettings,
-) -> Result<Vec<ScenarioRuns>> {
-    let base = system.with_thrust(thrust);
-    let set = s.sim_settings();
-    let mut out = Vec::new();
-    for sc in s.scenario_list(system) {
-        let p = sc.system(&base);
-        let init = sc.initial_state();
-        let built = LengthLaw::build(law, &p, &init)
-            .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
-        let mut runs = Vec::new();
-        for form in s.tension.list() {
-            let r = tether_sim::simulate(&p, form, &built, &init, &set)
-                .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
-            runs.push((form, r));
-        }
-        out.push(ScenarioRuns {
-            name: sc.name.clone(),
-            tug_position_m: sc.tug_position_m,
-            runs,
-        });
-    }
-    Ok(out)
+) -> Result<Option<Vec<ScenarioRuns>>> {
+    result
+        .map(|(law, f)| scenario_runs(&cfg.system, law, f, s))
+        .transpose()
 }

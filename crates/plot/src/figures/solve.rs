@@ -1,7 +1,7 @@
 //! The `solve` figure: the rigid law's curves with its certified extrema, or one panel per
 //! capture scenario for a viscoelastic solve.
 
-use tether_api::{Config, Optimise, RigidSolve, SolveResponse};
+use tether_api::{Config, Optimise, RigidSolve, ScenarioRuns, SolveResponse};
 
 use crate::engine::{render_svg, Figure, HLine, LineStyle, Marker, Panel, Series};
 use crate::error::PlotError;
@@ -103,26 +103,43 @@ fn no_law(r: &SolveResponse) -> Figure {
     })
 }
 
+/// The scenario runs a viscoelastic response carries (`None` for a rigid one, and for a
+/// viscoelastic one that was read back from its JSON, which does not hold them).
+fn carried_runs(r: &SolveResponse) -> Option<&[ScenarioRuns]> {
+    match r {
+        SolveResponse::Threshold(t) => t.runs.as_deref(),
+        SolveResponse::Design(d) => d.runs.as_deref(),
+        SolveResponse::RobustThreshold(t) => t.runs.as_deref(),
+        SolveResponse::RobustDesign(d) => d.runs.as_deref(),
+        _ => None,
+    }
+}
+
 /// The figure of a solve of `cfg`: L, L̇ and T (rigid) or one panel per scenario
-/// (viscoelastic, from [`tether_api::scenario_runs`]); a titled empty figure when there is no
-/// law to draw.
+/// (viscoelastic); a titled empty figure when there is no law to draw.
+///
+/// A viscoelastic figure draws the scenario runs the response carries, so a response fresh
+/// from [`tether_api::solve`] is not simulated again. Only a response read back without them
+/// (from a result document, or from Python's result dict) has its law re-run, through
+/// [`tether_api::scenario_runs`] with `cfg`'s settings — the same runs the solve would carry.
 pub fn solve(cfg: &Config, r: &SolveResponse) -> Result<Figure, PlotError> {
     match (r, r.law_and_thrust()) {
         (_, None) => Ok(no_law(r)),
         (SolveResponse::Rigid(rs), Some(_)) => Ok(solution(rs).unwrap_or_else(|| no_law(r))),
         (_, Some((law, f))) => {
+            let what = match r {
+                SolveResponse::Threshold(_) | SolveResponse::RobustThreshold(_) => "min_thrust",
+                _ => "peak_tension",
+            };
+            let title = format!("tether-opt solve: {what} at F = {f:.2} N");
+            if let Some(runs) = carried_runs(r) {
+                return Ok(super::scenarios(&title, runs));
+            }
             let Some(Optimise::Viscoelastic(s)) = &cfg.optimise else {
                 return Ok(no_law(r));
             };
             let runs = tether_api::scenario_runs(&cfg.system, law, f, s)?;
-            let what = match r {
-                SolveResponse::Threshold(_) => "min_thrust",
-                _ => "peak_tension",
-            };
-            Ok(super::scenarios(
-                &format!("tether-opt solve: {what} at F = {f:.2} N"),
-                &runs,
-            ))
+            Ok(super::scenarios(&title, &runs))
         }
     }
 }

@@ -406,3 +406,43 @@ fn dispersion_figure_keeps_the_axes_on_the_data() {
     assert!(scatter.x_label.contains(", "), "{}", scatter.x_label);
     assert_readable(&render_svg(&fig).unwrap());
 }
+
+/// A viscoelastic solve response carries its scenario runs, and its figure draws them: with a
+/// config that holds no viscoelastic settings (so nothing could be re-run) it is still the
+/// scenario figure, and it is byte-identical to the figure of the same response read back
+/// without its runs, which re-runs them from the config.
+#[test]
+fn viscoelastic_solve_figure_draws_the_runs_it_carries() {
+    let path = format!(
+        "{}/../../configs/threshold-law8-no-compression.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let cfg = tether_api::Config::from_bytes(&std::fs::read(path).unwrap()).unwrap();
+    let r = tether_api::solve("t", &cfg, &tether_api::Silent).unwrap();
+    let tether_api::SolveResponse::Threshold(t) = &r else {
+        panic!("a min_thrust config")
+    };
+    let (law, f) = r.law_and_thrust().unwrap();
+    let carried = t.runs.as_ref().unwrap();
+    let Some(tether_api::Optimise::Viscoelastic(s)) = &cfg.optimise else {
+        panic!("a viscoelastic config")
+    };
+    // The runs carried are the runs of the result's law at its thrust.
+    assert_eq!(
+        carried,
+        &tether_api::scenario_runs(&cfg.system, law, f, s).unwrap()
+    );
+    let no_settings = tether_api::Config::default();
+    let from_carried = solve_svg(&no_settings, &r).unwrap();
+    assert!(from_carried.contains("min_thrust at F ="));
+    assert!(from_carried.contains("scenario "));
+    let mut read_back = r.clone();
+    if let tether_api::SolveResponse::Threshold(t) = &mut read_back {
+        t.runs = None;
+    }
+    assert_eq!(solve_svg(&cfg, &read_back).unwrap(), from_carried);
+    // Without runs and without the settings to re-run them, the figure says it has no law.
+    assert!(solve_svg(&no_settings, &read_back)
+        .unwrap()
+        .contains("no law"));
+}
