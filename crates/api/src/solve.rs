@@ -3,7 +3,7 @@
 //! (`peak_tension`). The response is a valid `simulate` and `verify` input.
 
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tether_optim::{
     Design, ElasticObjective, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Solution, Status, Threshold,
@@ -18,7 +18,7 @@ use crate::limits::{self, MAX_SCENARIOS};
 
 /// A rigid solve: every field of [`Solution`], then the config name, the system (with the
 /// solution's thrust) and the settings used.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RigidSolve {
     /// The solution.
     #[serde(flatten)]
@@ -36,7 +36,7 @@ pub struct RigidSolve {
 }
 
 /// A least-thrust search over capture scenarios.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ThresholdSolve {
     /// The threshold.
     #[serde(flatten)]
@@ -56,7 +56,7 @@ pub struct ThresholdSolve {
 }
 
 /// A feedforward design over capture scenarios.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct DesignSolve {
     /// The design.
     #[serde(flatten)]
@@ -74,7 +74,7 @@ pub struct DesignSolve {
 }
 
 /// A robust rigid solve: the law certified over a box of masses.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustRigidSolve {
     /// The robust solution.
     #[serde(flatten)]
@@ -88,7 +88,7 @@ pub struct RobustRigidSolve {
 }
 
 /// A robust least-thrust search (the scenario approach).
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustThresholdSolve {
     /// The robust threshold.
     #[serde(flatten)]
@@ -106,7 +106,7 @@ pub struct RobustThresholdSolve {
 }
 
 /// A robust feedforward design (the scenario approach).
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustDesignSolve {
     /// The robust design.
     #[serde(flatten)]
@@ -391,4 +391,43 @@ fn scenario_runs_of(
     result
         .map(|(law, f)| scenario_runs(&cfg.system, law, f, s))
         .transpose()
+}
+
+/// The response `solve` gave for `cfg`, read back from its JSON document `result` (a front end
+/// that holds only the document: Python's result dict, a saved `--out` file), for its figure.
+/// The variant is the one `solve` makes of `cfg`. A rigid result gets its curves again
+/// ([`rigid_curve`], closed form); a viscoelastic one has no runs (the JSON does not hold
+/// them), so its figure re-runs them. A document that is not such a result is invalid input.
+pub fn solve_response_of(cfg: &Config, result: serde_json::Value) -> Result<SolveResponse> {
+    fn read<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<Box<T>> {
+        serde_path_to_error::deserialize(v)
+            .map(Box::new)
+            .map_err(|e| {
+                let at = e.path().to_string();
+                ApiError::invalid(
+                    if at == "." { String::new() } else { at },
+                    format!("not a solve result of this config: {}", e.inner()),
+                )
+            })
+    }
+    let elastic = |s: &ElasticSettings| s.objective == ElasticObjective::MinThrust;
+    let response = match (&cfg.optimise, cfg.uncertainty.is_some()) {
+        (None | Some(Optimise::Rigid(_)), true) => SolveResponse::RobustRigid(read(result)?),
+        (None | Some(Optimise::Rigid(_)), false) => {
+            let mut r: Box<RigidSolve> = read(result)?;
+            if let (Some(law), Some(f)) = (&r.solution.law, r.solution.thrust_n) {
+                r.curve = Some(rigid_curve(&input::system(&cfg.system)?, law, f)?);
+            }
+            SolveResponse::Rigid(r)
+        }
+        (Some(Optimise::Viscoelastic(s)), true) if elastic(s) => {
+            SolveResponse::RobustThreshold(read(result)?)
+        }
+        (Some(Optimise::Viscoelastic(_)), true) => SolveResponse::RobustDesign(read(result)?),
+        (Some(Optimise::Viscoelastic(s)), false) if elastic(s) => {
+            SolveResponse::Threshold(read(result)?)
+        }
+        (Some(Optimise::Viscoelastic(_)), false) => SolveResponse::Design(read(result)?),
+    };
+    Ok(response)
 }

@@ -446,3 +446,27 @@ fn viscoelastic_solve_figure_draws_the_runs_it_carries() {
         .unwrap()
         .contains("no law"));
 }
+
+/// A solve response read back from its JSON document draws the same figure as the response
+/// itself: the rigid curves are made again from the law, the viscoelastic runs re-run.
+#[test]
+fn solve_figure_of_a_read_back_result_is_the_same() {
+    let path = format!(
+        "{}/../../configs/threshold-law8-no-compression.json",
+        env!("CARGO_MANIFEST_DIR")
+    );
+    let elastic = tether_api::Config::from_bytes(&std::fs::read(path).unwrap()).unwrap();
+    for cfg in [tether_api::Config::default(), elastic] {
+        let r = tether_api::solve("t", &cfg, &tether_api::Silent).unwrap();
+        let doc = serde_json::to_value(&r).unwrap();
+        let back = tether_api::solve_response_of(&cfg, doc).unwrap();
+        assert_eq!(
+            solve_svg(&cfg, &back).unwrap(),
+            solve_svg(&cfg, &r).unwrap()
+        );
+    }
+    // A document that is not a solve result of the config is refused with its path.
+    let bad = serde_json::json!({"status": "optimal", "config": 3});
+    let e = tether_api::solve_response_of(&tether_api::Config::default(), bad).unwrap_err();
+    assert!(e.to_string().contains("not a solve result"), "{e}");
+}
