@@ -7,12 +7,14 @@
 //! and `schema` return the CLI's document as a dict, `simulate` the document without its
 //! trajectory plus the trajectory as numpy columns. The GIL is released while Rust computes;
 //! long calls report progress to an optional callable and stop on Ctrl-C, a `cancel` handle
-//! set from any thread or a `timeout` ([`watch`](crate::watch)). Errors become
+//! set from any thread or a `timeout` ([`watch`](crate::watch)). A `solve` result dict is
+//! drawn as the CLI's `--plot` draws it ([`figures`](crate::figures)). Errors become
 //! `tether_opt.InvalidInput` (every offending field), `tether_opt.RunFailed` and
 //! `tether_opt.Cancelled` ([`error`](crate::error)).
 
 pub mod convert;
 pub mod error;
+pub mod figures;
 pub mod ops;
 pub mod timing;
 pub mod watch;
@@ -40,6 +42,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ops::schema, m)?)?;
     m.add_function(wrap_pyfunction!(ops::dispersion, m)?)?;
     m.add_function(wrap_pyfunction!(ops::dispersion_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::plot_solve, m)?)?;
     m.add_function(wrap_pyfunction!(timing::time_rust, m)?)?;
     Ok(())
 }

@@ -14,7 +14,8 @@ data. The computation runs in Rust with the GIL released. See docs/python.md.
 
 from __future__ import annotations
 
-from typing import Any, Callable, Dict, Mapping, Optional, Protocol, Sequence, Tuple
+import os
+from typing import Any, Callable, Dict, Mapping, Optional, Protocol, Sequence, Tuple, Union
 
 from . import _args, _core
 from ._errors import (
@@ -26,7 +27,7 @@ from ._errors import (
     TetherOptError,
     TimedOut,
 )
-from ._input import Source, document, encode
+from ._input import Source, document, encode, plain
 from ._results import Report, SimResult, Trajectory
 
 __version__: str = _core.__version__
@@ -39,6 +40,7 @@ __all__ = [
     "schema",
     "dispersion",
     "dispersion_merge",
+    "plot",
     "SimResult",
     "Trajectory",
     "Report",
@@ -202,3 +204,28 @@ def dispersion_merge(shards: Sequence[Mapping[str, Any]]) -> Dict[str, Any]:
 def schema() -> Dict[str, Any]:
     """The JSON Schema (draft 2020-12) of a config, like ``tether-opt schema``."""
     return _core.schema()
+
+
+def plot(
+    result: Mapping[str, Any],
+    path: Union[str, "os.PathLike[str]", None] = None,
+    *,
+    config: Source | None = None,
+) -> str:
+    """The figure of a :func:`solve` result, as ``tether-opt solve --plot`` draws it: the
+    same SVG, byte for byte, for the same config. ``config`` is what was solved (``None``:
+    the built-in default, as for :func:`solve`). Returns the SVG text and, given ``path``,
+    writes it there.
+
+    A rigid result is drawn from its law (closed form); a viscoelastic result dict does not
+    hold its scenario runs, so drawing it simulates them again."""
+    if not isinstance(result, Mapping):
+        raise InvalidInput(
+            "result", f"expected a solve result (a dict), got {type(result).__name__}"
+        )
+    _, doc = document(_DEFAULT if config is None else config, None)
+    svg = _core.plot_solve(doc, plain(result, "result"))
+    if path is not None:
+        with open(path, "wb") as f:
+            f.write(svg.encode("utf-8"))
+    return svg

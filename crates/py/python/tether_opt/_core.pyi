@@ -13,6 +13,7 @@ __all__ = [
     "schema",
     "dispersion",
     "dispersion_merge",
+    "plot_solve",
     "_time_rust",
 ]
 
@@ -54,4 +55,5 @@ def dispersion(
     timeout: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 def dispersion_merge(shards: List[bytes]) -> Dict[str, Any]: ...
+def plot_solve(config: bytes, result: Dict[str, Any]) -> str: ...
 def _time_rust(op: str, document: bytes, repeat: int) -> List[float]: ...
