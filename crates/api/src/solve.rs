@@ -3,22 +3,22 @@
 //! (`peak_tension`). The response is a valid `simulate` and `verify` input.
 
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tether_optim::{
     Design, ElasticObjective, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Solution, Status, Threshold,
 };
-use tether_sim::{LawSpec, LengthLaw, SimResult, SystemParams, TensionForm};
+use tether_sim::{LawSpec, SystemParams};
 
 use crate::config::{Config, Document, Optimise, Uncertainty};
-use crate::curve::{rigid_curve, RigidCurve};
+use crate::curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns};
 use crate::error::{ApiError, Result};
 use crate::input::{self, optimise_error};
 use crate::limits::{self, MAX_SCENARIOS};
 
 /// A rigid solve: every field of [`Solution`], then the config name, the system (with the
 /// solution's thrust) and the settings used.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RigidSolve {
     /// The solution.
     #[serde(flatten)]
@@ -36,7 +36,7 @@ pub struct RigidSolve {
 }
 
 /// A least-thrust search over capture scenarios.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ThresholdSolve {
     /// The threshold.
     #[serde(flatten)]
@@ -49,10 +49,14 @@ pub struct ThresholdSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A feedforward design over capture scenarios.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct DesignSolve {
     /// The design.
     #[serde(flatten)]
@@ -63,10 +67,14 @@ pub struct DesignSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A robust rigid solve: the law certified over a box of masses.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustRigidSolve {
     /// The robust solution.
     #[serde(flatten)]
@@ -80,7 +88,7 @@ pub struct RobustRigidSolve {
 }
 
 /// A robust least-thrust search (the scenario approach).
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustThresholdSolve {
     /// The robust threshold.
     #[serde(flatten)]
@@ -91,10 +99,14 @@ pub struct RobustThresholdSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// A robust feedforward design (the scenario approach).
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RobustDesignSolve {
     /// The robust design.
     #[serde(flatten)]
@@ -105,6 +117,10 @@ pub struct RobustDesignSolve {
     pub system: SystemParams,
     /// The settings used.
     pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
 }
 
 /// The response of `solve`, by what was solved.
@@ -273,12 +289,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(Some(&t.law).zip(t.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::RobustThreshold(Box::new(
                         RobustThresholdSolve {
                             threshold: t,
                             config: name.to_string(),
                             system: out_system,
                             optimise: s,
+                            runs,
                         },
                     )))
                 }
@@ -288,12 +306,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(d.law.as_ref().zip(d.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::RobustDesign(Box::new(
                         RobustDesignSolve {
                             design: d,
                             config: name.to_string(),
                             system: out_system,
                             optimise: s,
+                            runs,
                         },
                     )))
                 }
@@ -335,12 +355,14 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = t.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(Some(&law).zip(t.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::Threshold(Box::new(ThresholdSolve {
                         threshold: t,
                         law,
                         config: name.to_string(),
                         system: out_system,
                         optimise: s,
+                        runs,
                     })))
                 }
                 _ => {
@@ -349,11 +371,13 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                     if let Some(f) = d.thrust_n {
                         out_system.thrust_n = f;
                     }
+                    let runs = scenario_runs_of(d.law.as_ref().zip(d.thrust_n), cfg, &s)?;
                     crate::finite::checked(SolveResponse::Design(Box::new(DesignSolve {
                         design: d,
                         config: name.to_string(),
                         system: out_system,
                         optimise: s,
+                        runs,
                     })))
                 }
             }
@@ -361,44 +385,54 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
     }
 }
 
-/// One capture scenario simulated under each tension form, for a figure.
-#[derive(Debug, Clone)]
-pub struct ScenarioRuns {
-    /// Scenario name.
-    pub name: String,
-    /// x1(0) (m).
-    pub tug_position_m: f64,
-    /// One run per tension form.
-    pub runs: Vec<(TensionForm, SimResult)>,
+/// The scenario runs a viscoelastic response carries for its figure: every scenario × form of
+/// `s` at the result's law and thrust, simulated once here (the optimiser's own runs are
+/// summaries), `None` when the solve found no law.
+fn scenario_runs_of(
+    result: Option<(&LawSpec, f64)>,
+    cfg: &Config,
+    s: &ElasticSettings,
+) -> Result<Option<Vec<ScenarioRuns>>> {
+    result
+        .map(|(law, f)| scenario_runs(&cfg.system, law, f, s))
+        .transpose()
 }
 
-/// Simulates `law` at `thrust` in every scenario × form of `s` with the settings' integrator
-/// (the runs a scenario figure draws).
-pub fn scenario_runs(
-    system: &SystemParams,
-    law: &LawSpec,
-    thrust: f64,
-    s: &ElasticSettings,
-) -> Result<Vec<ScenarioRuns>> {
-    let base = system.with_thrust(thrust);
-    let set = s.sim_settings();
-    let mut out = Vec::new();
-    for sc in s.scenario_list(system) {
-        let p = sc.system(&base);
-        let init = sc.initial_state();
-        let built = LengthLaw::build(law, &p, &init)
-            .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
-        let mut runs = Vec::new();
-        for form in s.tension.list() {
-            let r = tether_sim::simulate(&p, form, &built, &init, &set)
-                .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
-            runs.push((form, r));
-        }
-        out.push(ScenarioRuns {
-            name: sc.name.clone(),
-            tug_position_m: sc.tug_position_m,
-            runs,
-        });
+/// The response `solve` gave for `cfg`, read back from its JSON document `result` (a front end
+/// that holds only the document: Python's result dict, a saved `--out` file), for its figure.
+/// The variant is the one `solve` makes of `cfg`. A rigid result gets its curves again
+/// ([`rigid_curve`], closed form); a viscoelastic one has no runs (the JSON does not hold
+/// them), so its figure re-runs them. A document that is not such a result is invalid input.
+pub fn solve_response_of(cfg: &Config, result: serde_json::Value) -> Result<SolveResponse> {
+    fn read<T: serde::de::DeserializeOwned>(v: serde_json::Value) -> Result<Box<T>> {
+        serde_path_to_error::deserialize(v)
+            .map(Box::new)
+            .map_err(|e| {
+                let at = e.path().to_string();
+                ApiError::invalid(
+                    if at == "." { String::new() } else { at },
+                    format!("not a solve result of this config: {}", e.inner()),
+                )
+            })
     }
-    Ok(out)
+    let elastic = |s: &ElasticSettings| s.objective == ElasticObjective::MinThrust;
+    let response = match (&cfg.optimise, cfg.uncertainty.is_some()) {
+        (None | Some(Optimise::Rigid(_)), true) => SolveResponse::RobustRigid(read(result)?),
+        (None | Some(Optimise::Rigid(_)), false) => {
+            let mut r: Box<RigidSolve> = read(result)?;
+            if let (Some(law), Some(f)) = (&r.solution.law, r.solution.thrust_n) {
+                r.curve = Some(rigid_curve(&input::system(&cfg.system)?, law, f)?);
+            }
+            SolveResponse::Rigid(r)
+        }
+        (Some(Optimise::Viscoelastic(s)), true) if elastic(s) => {
+            SolveResponse::RobustThreshold(read(result)?)
+        }
+        (Some(Optimise::Viscoelastic(_)), true) => SolveResponse::RobustDesign(read(result)?),
+        (Some(Optimise::Viscoelastic(s)), false) if elastic(s) => {
+            SolveResponse::Threshold(read(result)?)
+        }
+        (Some(Optimise::Viscoelastic(_)), false) => SolveResponse::Design(read(result)?),
+    };
+    Ok(response)
 }
