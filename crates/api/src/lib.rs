@@ -82,5 +82,7 @@ pub use tether_optim::{Observer, Silent, Tracker};
 pub use tether_sim::{Event, EventKind, Model, SimResult, TensionForm};
 /// The JSON path an error names, and its segments (a key or an index).
 pub use tether_sim::{FieldPath, Segment};
+/// The parameter registry: every dispersible or overridable field with its name, unit and range.
+pub use tether_sim::{Param, Range as ParamRange};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};

@@ -2,7 +2,7 @@
 //! scatter of the two parameters that drive failures most) and the one-line summary the CLI
 //! prints after a run.
 
-use tether_api::{DispersionSummary, Mode, ShardResult};
+use tether_api::{DispersionSummary, Mode, Param, ShardResult};
 
 use crate::engine::{render_svg, Figure, LineStyle, Marker, Panel, Series, VLine};
 use crate::error::PlotError;
@@ -27,35 +27,32 @@ pub fn failure_probability(summary: &DispersionSummary) -> String {
 /// The one-line summary of a dispersion: samples, P(any failure) with its interval, and the
 /// parameter that drives failures most (by name and unit).
 pub fn summary_line(summary: &DispersionSummary) -> String {
-    let driver = summary
-        .drivers
-        .first()
-        .map_or_else(|| "none".to_string(), |d| parameter_label(d));
+    // A driver is named only when something failed: with no failure every parameter's
+    // failure rate is flat and the first listed says nothing.
+    let failed = summary.mode(Mode::Any).count > 0;
+    let driver = match summary.drivers.first() {
+        Some(d) if failed => format!(", top driver: {}", parameter_label(d)),
+        _ => String::new(),
+    };
+    let plural = if summary.samples == 1 { "" } else { "s" };
     format!(
-        "{} samples, {}, top driver: {driver}",
+        "{} sample{plural}, {}{driver}",
         summary.samples,
         failure_probability(summary)
     )
 }
 
-/// A parameter key as an axis label: its words, then the unit its suffix names
-/// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`). A key without a
-/// known unit suffix is shown as words.
+/// A parameter key as an axis label: its words, then its unit from the parameter registry
+/// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
+/// `damping, N·s`). A key that is no parameter is shown as words.
 pub fn parameter_label(key: &str) -> String {
-    const UNITS: [(&str, &str); 6] = [
-        ("_mps", "m/s"),
-        ("_ns", "N·s"),
-        ("_kg", "kg"),
-        ("_n", "N"),
-        ("_m", "m"),
-        ("_s", "s"),
-    ];
-    for (suffix, unit) in UNITS {
-        if let Some(stem) = key.strip_suffix(suffix).filter(|s| !s.is_empty()) {
-            return format!("{}, {unit}", stem.replace('_', " "));
+    match Param::from_name(key) {
+        Some(p) => {
+            let words = key.rsplit_once('_').map_or(key, |(stem, _)| stem);
+            format!("{}, {}", words.replace('_', " "), p.unit())
         }
+        None => key.replace('_', " "),
     }
-    key.replace('_', " ")
 }
 
 /// A step-line histogram of `values` binned over their own range: (x, count) corners. About

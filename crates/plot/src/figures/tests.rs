@@ -470,3 +470,26 @@ fn solve_figure_of_a_read_back_result_is_the_same() {
     let e = tether_api::solve_response_of(&tether_api::Config::default(), bad).unwrap_err();
     assert!(e.to_string().contains("not a solve result"), "{e}");
 }
+
+/// The one-line summary names a driver only when something failed, and counts in words.
+#[test]
+fn the_summary_line_names_a_driver_only_for_failures() {
+    let cfg = tether_api::Config::from_bytes(
+        br#"{"dispersion": {"parameters": {"tug_position_m": {"uniform": [20, 20.5]}}}}"#,
+    )
+    .unwrap();
+    let opts = |n| tether_api::DispersionOptions {
+        samples: Some(n),
+        seed: None,
+        shard: None,
+    };
+    for n in [1, 3] {
+        let run = tether_api::dispersion_run(&cfg, &opts(n), &tether_api::Silent).unwrap();
+        let summary = tether_api::dispersion_summary(&run);
+        assert_eq!(summary.mode(tether_api::Mode::Any).count, 0);
+        let line = summary_line(&summary);
+        let count = if n == 1 { "1 sample," } else { "3 samples," };
+        assert!(line.starts_with(count), "{line}");
+        assert!(!line.contains("driver"), "{line}");
+    }
+}
