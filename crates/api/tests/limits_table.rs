@@ -37,3 +37,51 @@ fn the_limits_table_is_the_registry() {
         assert_eq!(row[3], r.why, "{row:?}");
     }
 }
+
+/// The table of bounds on sizes and work states each bound with the number the code enforces:
+/// the row of `field` shows `value` beside the constant's name.
+#[test]
+fn the_size_table_states_the_enforced_numbers() {
+    let doc = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/../../docs/limits.md"))
+        .unwrap();
+    let row = |field: &str| -> String {
+        doc.lines()
+            .find(|l| l.starts_with(&format!("| {field} |")))
+            .unwrap_or_else(|| panic!("no row for {field}"))
+            .to_string()
+    };
+    use tether_api::limits;
+    let cases = [
+        (
+            "`optimise.samples`",
+            format!("8 ..= {} (`MAX_SAMPLES`)", tether_optim::MAX_SAMPLES),
+        ),
+        (
+            "`optimise.samples` × `optimise.terms`",
+            format!("≤ {} (`MAX_LP_SIZE`)", limits::MAX_LP_SIZE),
+        ),
+        (
+            "`optimise.terms`",
+            format!("≤ {} (`MAX_TERMS`)", tether_optim::MAX_TERMS),
+        ),
+        (
+            "`pareto --points`",
+            format!("2 ..= {} (`MAX_PARETO_POINTS`)", limits::MAX_PARETO_POINTS),
+        ),
+        (
+            "`optimise.scenarios`",
+            format!("1 ..= {} entries (`MAX_SCENARIOS`)", limits::MAX_SCENARIOS),
+        ),
+        (
+            "the document",
+            format!(
+                "≤ {} MiB (`MAX_DOCUMENT_BYTES`)",
+                limits::MAX_DOCUMENT_BYTES >> 20
+            ),
+        ),
+    ];
+    for (field, want) in cases {
+        let r = row(field);
+        assert!(r.contains(&want), "{field}: want {want:?} in {r}");
+    }
+}

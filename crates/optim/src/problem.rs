@@ -157,7 +157,7 @@ pub struct OptimiseSettings {
     /// Optional limit on |L̈| (m/s²), > 0.
     pub max_reel_accel_mps2: Option<f64>,
     /// Initial number of grid points in θ = ωt (uniform in θ, so x = cos θ clusters at the
-    /// ends); the exchange adds the exact violators. ≥ 8, ≤ 100000; default 32 (the
+    /// ends); the exchange adds the exact violators. ≥ 8, ≤ 10000 ([`MAX_SAMPLES`]); default 32 (the
     /// exchange converges in about the same number of rounds from 16 to 64 points, and LP time
     /// grows with the number of rows).
     pub samples: usize,
