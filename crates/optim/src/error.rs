@@ -102,11 +102,11 @@ pub enum Input {
 impl Input {
     /// Every input, with the key its fields are named under.
     pub const ALL: [(Input, &'static str); 7] = [
-        (Input::System, "system"),
+        (Input::System, tether_sim::Input::System.key()),
         (Input::Settings, "settings"),
         (Input::Requirements, "requirements"),
-        (Input::Law, "law"),
-        (Input::InitialState, "initial_state"),
+        (Input::Law, tether_sim::Input::Law.key()),
+        (Input::InitialState, tether_sim::Input::InitialState.key()),
         (Input::MassBox, "mass_box"),
         (Input::Uncertainty, "uncertainty"),
     ];

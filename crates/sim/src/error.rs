@@ -2,6 +2,7 @@
 
 use thiserror::Error;
 
+use crate::input::Input;
 use crate::number::number;
 use crate::path::FieldPath;
 
@@ -96,6 +97,14 @@ impl SimError {
             family: family.to_string(),
             requirement,
         }
+    }
+
+    /// The input the error's field belongs to and the field relative to it
+    /// (`system.tether.stiffness_n` → ([`Input::System`], `tether.stiffness_n`)); `None` for
+    /// an error without a field, or with one named relative to a single input (a system
+    /// validated on its own names `tug_mass_kg`).
+    pub fn split(&self) -> Option<(Input, FieldPath)> {
+        Input::split(self.field()?)
     }
 
     /// The same error seen from a document that holds this input at `prefix`

@@ -34,6 +34,7 @@
 
 use crate::error::{Result, SimError};
 use crate::initial::InitialState;
+use crate::input::Input;
 use crate::params::SystemParams;
 use crate::series::{LawEval, SeriesLaw};
 pub use crate::spec::FeedforwardOptions;
@@ -156,7 +157,7 @@ impl FeedforwardLaw {
     /// Builds the law from a cosine-series `reference`, its shaping and winch limits, the
     /// system and the capture state.
     ///
-    /// Errors carry full config paths: `system.…` (any invalid parameter, or
+    /// Errors name their input first ([`Input`]): `system.…` (any invalid parameter, or
     /// `system.tether.stiffness_n` when EA = 0), `initial_state.…` (an invalid state, including a
     /// non-positive separation x1(0) − x2(0)), `law.shaping_time_s`, `law.max_reel_speed_mps`,
     /// `law.max_reel_accel_mps2` (not finite and > 0, or a limit too small to reel in within 10
@@ -181,12 +182,14 @@ impl FeedforwardLaw {
         params: &SystemParams,
         initial: &InitialState,
     ) -> Result<Self> {
-        params.validate().map_err(|e| e.within("system"))?;
-        options.validate().map_err(|e| e.within("law"))?;
-        initial.validate().map_err(|e| e.within("initial_state"))?;
+        params.validate().map_err(|e| e.within(Input::System))?;
+        options.validate().map_err(|e| e.within(Input::Law))?;
+        initial
+            .validate()
+            .map_err(|e| e.within(Input::InitialState))?;
         if let LawSpec::ElasticFeedforward { .. } = reference {
             return Err(SimError::unsupported_law(
-                "law.reference.family",
+                Input::Law.field("reference.family"),
                 reference.family_name(),
                 "must be a cosine-series family (odd_cosine or cosine)",
             ));
@@ -194,7 +197,7 @@ impl FeedforwardLaw {
         let (ea, c) = (params.tether.stiffness_n, params.tether.damping_ns);
         if ea <= 0.0 {
             return Err(SimError::invalid(
-                "system.tether.stiffness_n",
+                Input::System.field("tether.stiffness_n"),
                 ea,
                 "elastic_feedforward needs EA > 0",
             ));
@@ -202,7 +205,8 @@ impl FeedforwardLaw {
         let d0 = initial.tug_position_m - initial.debris_position_m;
         let l0 = params.initial_length_m;
         let tk = params.duration_s;
-        let reference = SeriesLaw::new(reference, d0, tk).map_err(|e| e.within("law.reference"))?;
+        let reference = SeriesLaw::new(reference, d0, tk)
+            .map_err(|e| e.within(Input::Law.field("reference")))?;
         let omega = reference.omega();
         let m = params.reduced_mass();
         let cc = reference.cosine_coefficients();
@@ -269,7 +273,7 @@ impl FeedforwardLaw {
             // With a slack tether only the thrust decelerates closing bodies: F/m1.
             let follow = params.thrust_n / params.tug_mass_kg;
             let limited = track(|t| law.target(t), l0, tk, &limits, landing, follow)
-                .map_err(|e| e.within("law"))?;
+                .map_err(|e| e.within(Input::Law))?;
             law.winch = Some(limited);
         }
         Ok(law)
@@ -303,7 +307,7 @@ impl FeedforwardLaw {
             let s = self.strain(t);
             if !s.strain.is_finite() || !s.rate.is_finite() {
                 return Err(SimError::invalid(
-                    "system.tether.damping_ns",
+                    Input::System.field("tether.damping_ns"),
                     self.params.tether.damping_ns,
                     "gives a non-finite strain rate in elastic_feedforward (C/EA too small)",
                 ));
@@ -314,7 +318,7 @@ impl FeedforwardLaw {
         }
         if min_strain.0 <= -1.0 {
             return Err(SimError::invalid(
-                "law.reference",
+                Input::Law.field("reference"),
                 min_strain.0,
                 "needs a planned strain ε > −1 on [0, t_k] for L = l/(1 + ε) (T_ref/EA is too negative), smallest ε",
             ));
@@ -324,7 +328,7 @@ impl FeedforwardLaw {
             let e = self.target(t);
             if !(e.ldot.is_finite() && e.lddot.is_finite()) {
                 return Err(SimError::invalid(
-                    "system.tether.damping_ns",
+                    Input::System.field("tether.damping_ns"),
                     self.params.tether.damping_ns,
                     "gives non-finite winch rates in elastic_feedforward (C/EA too small)",
                 ));

@@ -5,6 +5,7 @@
 use crate::error::Result;
 use crate::feedforward::FeedforwardLaw;
 use crate::initial::InitialState;
+use crate::input::Input;
 use crate::params::SystemParams;
 pub use crate::series::{LawEval, SeriesLaw, BOUNDARY_TOLERANCE};
 pub use crate::spec::{LawSpec, SeriesSpec};
@@ -34,8 +35,9 @@ impl LengthLaw {
     /// use `params.initial_length_m` and `params.duration_s` (as [`Self::from_spec`]; the
     /// initial state is not looked at); `elastic_feedforward` builds a [`FeedforwardLaw`].
     ///
-    /// Errors carry full config paths: `system.…`, `initial_state.…`, and `law.…` (e.g.
-    /// `law.coefficients`, `law.reference.family`), so callers should not prefix them.
+    /// Errors name their input first ([`Input`]): `system.…`, `initial_state.…`, and `law.…`
+    /// (e.g. `law.coefficients`, `law.reference.family`); a caller that holds an input
+    /// elsewhere places it with [`SimError::split`](crate::SimError::split).
     ///
     /// ```
     /// use tether_sim::*;
@@ -59,9 +61,9 @@ impl LengthLaw {
                 )?)))
             }
             _ => {
-                params.validate().map_err(|e| e.within("system"))?;
+                params.validate().map_err(|e| e.within(Input::System))?;
                 Self::from_spec(spec, params.initial_length_m, params.duration_s)
-                    .map_err(|e| e.within("law"))
+                    .map_err(|e| e.within(Input::Law))
             }
         }
     }

@@ -19,6 +19,7 @@ pub mod error;
 pub mod events;
 pub mod feedforward;
 pub mod initial;
+mod input;
 pub mod integrate;
 pub mod law;
 mod number;
@@ -37,6 +38,8 @@ pub mod winch;
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
+/// Which input of a call (system, law, capture state, settings) an error's field belongs to.
+pub use input::Input;
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 /// The number formatter of every message (errors, reasons, reports) in the workspace.
 pub use number::number;

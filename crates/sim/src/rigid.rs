@@ -5,6 +5,7 @@ use crate::chebyshev;
 use crate::error::{Result, SimError};
 use crate::events::{Event, EventKind};
 use crate::initial::InitialState;
+use crate::input::Input;
 use crate::law::{LengthLaw, SeriesLaw};
 use crate::params::SystemParams;
 use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
@@ -58,14 +59,14 @@ impl Rigid {
         let tol = 1e-12;
         if (law.initial_length() - params.initial_length_m).abs() > tol * params.initial_length_m {
             return Err(SimError::invalid(
-                "law.initial_length_m",
+                Input::Law.field("initial_length_m"),
                 law.initial_length(),
                 "must equal system.initial_length_m",
             ));
         }
         if (law.duration() - params.duration_s).abs() > tol * params.duration_s {
             return Err(SimError::invalid(
-                "law.duration_s",
+                Input::Law.field("duration_s"),
                 law.duration(),
                 "must equal system.duration_s",
             ));
@@ -238,7 +239,7 @@ pub(crate) fn simulate_rigid(
 ) -> Result<SimResult> {
     let Some(series) = law.as_series() else {
         return Err(SimError::unsupported_law(
-            "law.family",
+            Input::Law.field("family"),
             "elastic_feedforward",
             "the rigid model needs a cosine-series law (odd_cosine or cosine)",
         ));
@@ -247,14 +248,14 @@ pub(crate) fn simulate_rigid(
     let l0 = params.initial_length_m;
     if (initial.tug_position_m - initial.debris_position_m - l0).abs() > 1e-9 * l0 {
         return Err(SimError::invalid(
-            "initial_state.tug_position_m",
+            Input::InitialState.field("tug_position_m"),
             initial.tug_position_m,
             "must equal debris_position_m + initial_length_m for the rigid model",
         ));
     }
     if (initial.tug_velocity_mps - initial.debris_velocity_mps).abs() > 1e-12 {
         return Err(SimError::invalid(
-            "initial_state.tug_velocity_mps",
+            Input::InitialState.field("tug_velocity_mps"),
             initial.tug_velocity_mps,
             "must equal debris_velocity_mps for the rigid model (l̇(0) = 0)",
         ));

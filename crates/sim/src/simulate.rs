@@ -5,6 +5,7 @@
 use crate::driver::run_viscoelastic;
 use crate::error::{Result, SimError};
 pub use crate::initial::InitialState;
+use crate::input::Input;
 use crate::law::LengthLaw;
 use crate::params::SystemParams;
 pub use crate::params::TensionForm;
@@ -35,10 +36,12 @@ pub fn simulate(
     settings: &SimSettings,
 ) -> Result<SimResult> {
     params.validate()?;
-    initial.validate().map_err(|e| e.within("initial_state"))?;
+    initial
+        .validate()
+        .map_err(|e| e.within(Input::InitialState))?;
     settings
         .validate_for(params, law.duration())
-        .map_err(|e| e.within("simulation"))?;
+        .map_err(|e| e.within(Input::Simulation))?;
     if settings.model == Model::Viscoelastic && settings.integrator == Integrator::Rk4 {
         // Classic RK4 is stable for |h·λ| up to about 2.8 on the real and imaginary axes. At the
         // start the tether's fastest rates are its natural frequency √(EA/(L M)) and its
@@ -50,7 +53,7 @@ pub fn simulate(
             .max(params.tether.damping_ns / (l * m));
         if settings.step_s * rate > 2.5 {
             return Err(SimError::invalid(
-                "simulation.step_s",
+                Input::Simulation.field("step_s"),
                 settings.step_s,
                 "must be small enough for RK4 on this tether: step_s·max(√(EA/(L0·M)), C/(L0·M)) <= 2.5",
             ));

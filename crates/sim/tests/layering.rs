@@ -11,6 +11,7 @@ const LAYERS: &[(&str, &[&str])] = &[
         "base maths",
         &[
             "path",
+            "input",
             "number",
             "error",
             "chebyshev",
