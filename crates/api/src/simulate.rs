@@ -131,13 +131,11 @@ fn config_of(doc: &Document) -> Result<(Config, Option<(f64, f64)>)> {
 pub fn simulate(name: &str, doc: &Document) -> Result<SimulateResponse> {
     let (cfg, certified) = config_of(doc)?;
     let i = SimInput::from_config(&cfg)?;
-    let form = i.params.tether.tension;
-    let r = tether_sim::simulate(&i.params, form, &i.law, &i.initial, &i.settings).map_err(
-        |e| match e {
+    let r =
+        tether_sim::simulate(&i.params, &i.law, &i.initial, &i.settings).map_err(|e| match e {
             SimError::IntegrationFailed { .. } => ApiError::failed(e.to_string()),
             other => ApiError::from(other),
-        },
-    )?;
+        })?;
     let rigid_certificate = certified
         .filter(|_| r.summary.model == Model::Viscoelastic)
         .map(|(peak, min)| RigidComparison {
@@ -156,7 +154,7 @@ pub fn simulate(name: &str, doc: &Document) -> Result<SimulateResponse> {
         config: name.to_string(),
         input: SimulateInput {
             system: i.params,
-            tension: form,
+            tension: i.params.tether.tension,
             law: i.law_spec,
             initial_state: i.initial,
             simulation: i.settings,

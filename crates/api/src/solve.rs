@@ -390,7 +390,7 @@ pub fn scenario_runs(
             .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
         let mut runs = Vec::new();
         for form in s.tension.list() {
-            let r = tether_sim::simulate(&p, form, &built, &init, &set)
+            let r = tether_sim::simulate(&p.with_tension(form), &built, &init, &set)
                 .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
             runs.push((form, r));
         }

@@ -60,7 +60,14 @@ fn bench_dispersion(c: &mut Criterion) {
             ..SimSettings::default()
         };
         g.bench_function("simulate", |b| {
-            b.iter(|| simulate(black_box(&p), TensionForm::Paper, &l, &x0, &set))
+            b.iter(|| {
+                simulate(
+                    black_box(&p.with_tension(TensionForm::Paper)),
+                    &l,
+                    &x0,
+                    &set,
+                )
+            })
         });
     }
     let mut s10k = s.clone();

@@ -235,8 +235,7 @@ fn failure_probability_of_a_bisected_threshold() {
     };
     let collides = |x: f64| {
         simulate(
-            &p,
-            TensionForm::Paper,
+            &p.with_tension(TensionForm::Paper),
             &law,
             &InitialState::at_rest(x),
             &set,
@@ -394,7 +393,13 @@ fn replay_reproduces_a_sample_of_the_full_run() {
         assert_eq!(sys.tug_mass_kg, p.tug_mass_kg);
         // Simulating it alone gives the same scalars.
         let l = LengthLaw::build(&law, &sys, &x0).unwrap();
-        let r = simulate(&sys, TensionForm::Paper, &l, &x0, &SimSettings::default()).unwrap();
+        let r = simulate(
+            &sys.with_tension(TensionForm::Paper),
+            &l,
+            &x0,
+            &SimSettings::default(),
+        )
+        .unwrap();
         assert_relative_eq!(
             r.summary.peak_tension_n,
             rec.peak_tension_n.unwrap(),

@@ -34,7 +34,13 @@ fn feedforward(c: &mut Criterion) {
         });
         g.bench_function(format!("simulate_{name}"), |b| {
             b.iter(|| {
-                let r = simulate(&p, TensionForm::NoCompression, &law, &init, &set).expect("runs");
+                let r = simulate(
+                    &p.with_tension(TensionForm::NoCompression),
+                    &law,
+                    &init,
+                    &set,
+                )
+                .expect("runs");
                 black_box(r.summary.steps)
             })
         });

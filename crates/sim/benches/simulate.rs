@@ -30,15 +30,20 @@ fn fig4d(c: &mut Criterion) {
             output_step_s: 0.1,
             ..SimSettings::default()
         };
-        let steps = simulate(&p, TensionForm::Paper, &law, &init, &set)
+        let steps = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set)
             .expect("runs")
             .summary
             .steps;
         g.throughput(Throughput::Elements(steps));
         g.bench_function(name, |b| {
             b.iter(|| {
-                let r =
-                    simulate(black_box(&p), TensionForm::Paper, &law, &init, &set).expect("runs");
+                let r = simulate(
+                    black_box(&p.with_tension(TensionForm::Paper)),
+                    &law,
+                    &init,
+                    &set,
+                )
+                .expect("runs");
                 black_box(r.summary.steps)
             })
         });
@@ -49,7 +54,7 @@ fn fig4d(c: &mut Criterion) {
         stop_at: StopAt::Docking,
         ..SimSettings::default()
     };
-    let end = simulate(&p, TensionForm::Paper, &law, &init, &set)
+    let end = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set)
         .expect("runs")
         .summary
         .end_time_s;

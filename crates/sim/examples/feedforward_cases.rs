@@ -67,7 +67,7 @@ fn unlimited(p: &SystemParams) -> Result<()> {
         let law = LengthLaw::build(&spec(FeedforwardOptions::default()), p, &init)?;
         let ff = law.as_feedforward().unwrap();
         for form in FORMS {
-            let r = simulate(p, form, &law, &init, &settings())?;
+            let r = simulate(&p.with_tension(form), &law, &init, &settings())?;
             let s = &r.summary;
             let dock = s.docking.unwrap();
             let tmax = (0..=1000)
@@ -120,7 +120,7 @@ fn limited_table(p: &SystemParams, title: &str, sets: &[FeedforwardOptions]) -> 
             let ex = ff.rate_extrema();
             let w = ff.winch_report();
             for form in FORMS {
-                let r = simulate(p, form, &law, &init, &settings())?;
+                let r = simulate(&p.with_tension(form), &law, &init, &settings())?;
                 let s = &r.summary;
                 let dock = s.docking.map_or("—".to_string(), |d| {
                     format!("{:.3} | {:.4}", d.time_s, d.relative_speed_mps)

@@ -41,7 +41,7 @@ fn main() -> Result<(), SimError> {
         set
     };
     let end = if bare {
-        simulate(&p, TensionForm::Paper, &law, &init, &set)?
+        simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set)?
             .summary
             .end_time_s
     } else {
@@ -55,7 +55,7 @@ fn main() -> Result<(), SimError> {
             std::hint::black_box(bare_rk4::bare_rk4(&p, init.tug_position_m, set.step_s, n));
             n
         } else {
-            simulate(&p, TensionForm::Paper, &law, &init, &set)?
+            simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set)?
                 .summary
                 .steps
         };

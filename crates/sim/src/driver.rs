@@ -296,7 +296,7 @@ impl<'a> Driver<'a> {
         Self {
             model,
             set,
-            k: Coefficients::new(&model.params, model.form),
+            k: Coefficients::new(&model.params),
             ev,
             dopri,
             tk,
@@ -758,7 +758,7 @@ impl<'a> Driver<'a> {
         let record = Record {
             model: Model::Viscoelastic,
             integrator: Some(self.set.integrator),
-            tension_form: Some(self.model.form),
+            tension_form: Some(self.model.params.tether.tension),
             extremes: self.ext,
             events: self.events,
             event_points: self.event_points,

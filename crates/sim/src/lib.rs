@@ -7,7 +7,7 @@
 //! use tether_sim::*;
 //! let p = SystemParams::table1();
 //! let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)?;
-//! let run = simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(20.0), &SimSettings::default())?;
+//! let run = simulate(&p, &law, &InitialState::at_rest(20.0), &SimSettings::default())?;
 //! assert!(!run.summary.collided);
 //! assert!(run.summary.docking.is_some());
 //! # Ok::<(), SimError>(())

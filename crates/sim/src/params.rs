@@ -109,6 +109,14 @@ impl SystemParams {
         self.thrust_n = thrust_n;
         self
     }
+
+    /// The same system with another tension form (how a caller runs one system under both
+    /// forms: the form is the system's, `tether.tension`).
+    #[must_use]
+    pub fn with_tension(mut self, form: TensionForm) -> Self {
+        self.tether.tension = form;
+        self
+    }
 }
 
 /// How the tension of a taut tether is formed from strain and strain rate.

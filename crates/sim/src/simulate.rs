@@ -24,13 +24,12 @@ use crate::viscoelastic::Viscoelastic;
 /// let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
 /// let init = InitialState::stretched(p.initial_length_m, 1.3); // Fig. 4d
 /// let set = SimSettings { stop_at: StopAt::Docking, ..SimSettings::default() };
-/// let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+/// let r = simulate(&p, &law, &init, &set).unwrap();
 /// assert!(r.summary.collided);
 /// assert!((r.summary.first_collision_s.unwrap() - 13.0).abs() < 1.5);
 /// ```
 pub fn simulate(
     params: &SystemParams,
-    form: TensionForm,
     law: &LengthLaw,
     initial: &InitialState,
     settings: &SimSettings,
@@ -65,7 +64,6 @@ pub fn simulate(
             &Viscoelastic {
                 params: *params,
                 law: law.clone(),
-                form,
             },
             initial,
             settings,

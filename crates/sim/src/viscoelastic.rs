@@ -42,12 +42,10 @@ pub struct TetherForce {
 /// The viscoelastic two-body system, eqs. (24)–(28), under a commanded length law.
 #[derive(Debug, Clone)]
 pub struct Viscoelastic {
-    /// System parameters (masses, thrust, EA, C).
+    /// System parameters (masses, thrust, EA, C and the tension form, `tether.tension`).
     pub params: SystemParams,
     /// The commanded unstretched length L(t).
     pub law: LengthLaw,
-    /// Which tension form.
-    pub form: TensionForm,
 }
 
 /// Below this length (m) the strain's division by L is guarded; runs end well above it at the
@@ -69,13 +67,13 @@ impl Viscoelastic {
     /// side.
     #[inline]
     pub fn force_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> TetherForce {
-        Coefficients::new(&self.params, self.form).force(u, y, taut)
+        Coefficients::new(&self.params).force(u, y, taut)
     }
 
     /// The right-hand side of eqs. (24)–(28) with the switch given (see [`Self::force_in`]).
     #[inline]
     pub fn rhs_in(&self, u: &LawEval, y: &[f64; STATE_LEN], taut: bool) -> [f64; STATE_LEN] {
-        Coefficients::new(&self.params, self.form).rhs(u, y, taut)
+        Coefficients::new(&self.params).rhs(u, y, taut)
     }
 
     /// Mechanical energy: kinetic energy plus the tether's elastic energy EA·L·ε²/2 while taut.
@@ -146,16 +144,16 @@ pub(crate) struct Coefficients {
 }
 
 impl Coefficients {
-    /// The constants of `params` under `form`.
+    /// The constants of `params` under its tension form.
     #[inline]
-    pub(crate) fn new(params: &SystemParams, form: TensionForm) -> Self {
+    pub(crate) fn new(params: &SystemParams) -> Self {
         Self {
             stiffness: params.tether.stiffness_n,
             damping: params.tether.damping_ns,
             thrust: params.thrust_n,
             inv_m1: 1.0 / params.tug_mass_kg,
             inv_m2: 1.0 / params.debris_mass_kg,
-            no_compression: form == TensionForm::NoCompression,
+            no_compression: params.tether.tension == TensionForm::NoCompression,
         }
     }
 

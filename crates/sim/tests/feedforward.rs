@@ -175,7 +175,7 @@ fn simulation_reproduces_the_reference_tension_for_taut_starts() {
         let init = InitialState::stretched(p.initial_length_m, factor);
         let law = LengthLaw::Feedforward(Box::new(ff.clone()));
         for form in [TensionForm::Paper, TensionForm::NoCompression] {
-            let r = simulate(&p, form, &law, &init, &tight()).unwrap();
+            let r = simulate(&p.with_tension(form), &law, &init, &tight()).unwrap();
             assert!(r.summary.slack_intervals.is_empty(), "case {name}: slack");
             let (dt, dl) = tracking(&ff, &r);
             assert!(dt < 1e-6, "case {name} {form:?}: tension error {dt:e}");
@@ -184,7 +184,10 @@ fn simulation_reproduces_the_reference_tension_for_taut_starts() {
                 rtol: 1e-11,
                 ..tight()
             };
-            let (dt2, _) = tracking(&ff, &simulate(&p, form, &law, &init, &finer).unwrap());
+            let (dt2, _) = tracking(
+                &ff,
+                &simulate(&p.with_tension(form), &law, &init, &finer).unwrap(),
+            );
             assert!(
                 dt2 < dt / 4.0,
                 "case {name}: error {dt:e} -> {dt2:e} does not follow rtol"
@@ -207,7 +210,7 @@ fn docking_of_the_paper_cases() {
         let init = InitialState::stretched(p.initial_length_m, factor);
         let law = LengthLaw::build(&spec, &p, &init).unwrap();
         for form in [TensionForm::Paper, TensionForm::NoCompression] {
-            let r = simulate(&p, form, &law, &init, &set).unwrap();
+            let r = simulate(&p.with_tension(form), &law, &init, &set).unwrap();
             let s = &r.summary;
             assert!(
                 !s.collided,
@@ -238,7 +241,7 @@ fn docking_of_the_paper_cases() {
     // Contrast: law (8) itself, commanded as the length, collides in case d (Fig. 4d).
     let init = InitialState::stretched(p.initial_length_m, 1.3);
     let law8 = LengthLaw::build(&LawSpec::paper_law8(), &p, &init).unwrap();
-    let r = simulate(&p, TensionForm::Paper, &law8, &init, &set).unwrap();
+    let r = simulate(&p.with_tension(TensionForm::Paper), &law8, &init, &set).unwrap();
     assert!(r.summary.collided);
 }
 
@@ -300,7 +303,7 @@ fn zero_damping_jumps_at_capture_then_tracks_exactly() {
         );
         let init = InitialState::stretched(p.initial_length_m, factor);
         let law = LengthLaw::Feedforward(Box::new(ff.clone()));
-        let r = simulate(&p, TensionForm::Paper, &law, &init, &tight()).unwrap();
+        let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &tight()).unwrap();
         assert!(!r.summary.collided, "case {name}");
         assert!(r.summary.docking.unwrap().relative_speed_mps < 0.1);
         // After the jump the start is on the reference, so even the slack start tracks it.
@@ -326,10 +329,10 @@ fn captured_relative_velocity_is_absorbed_not_rejected() {
     let at_rest = InitialState::stretched(p.initial_length_m, 1.15);
     assert_eq!(law, LengthLaw::build(&spec, &p, &at_rest).unwrap());
     for form in [TensionForm::Paper, TensionForm::NoCompression] {
-        let r = simulate(&p, form, &law, &init, &tight()).unwrap();
+        let r = simulate(&p.with_tension(form), &law, &init, &tight()).unwrap();
         assert!(!r.summary.collided);
         let dock = r.summary.docking.unwrap();
-        let ref_dock = simulate(&p, form, &law, &at_rest, &tight())
+        let ref_dock = simulate(&p.with_tension(form), &law, &at_rest, &tight())
             .unwrap()
             .summary
             .docking
@@ -352,8 +355,8 @@ fn rk4_path_falls_back_to_eval() {
         integrator: Integrator::Rk4,
         ..SimSettings::default()
     };
-    let a = simulate(&p, TensionForm::Paper, &law, &init, &rk4).unwrap();
-    let b = simulate(&p, TensionForm::Paper, &law, &init, &tight()).unwrap();
+    let a = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &rk4).unwrap();
+    let b = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &tight()).unwrap();
     assert_abs_diff_eq!(
         a.summary.docking.unwrap().time_s,
         b.summary.docking.unwrap().time_s,
@@ -435,8 +438,7 @@ fn invalid_inputs_name_the_field() {
         ..SimSettings::default()
     };
     let e = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law,
         &InitialState::at_rest(20.0),
         &rigid,

@@ -12,8 +12,7 @@ fn law8(p: &SystemParams) -> LengthLaw {
 
 fn run(p: &SystemParams, set: &SimSettings) -> Result<SimResult> {
     simulate(
-        p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law8(p),
         &InitialState::at_rest(p.initial_length_m),
         set,

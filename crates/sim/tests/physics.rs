@@ -110,8 +110,7 @@ fn fig3_a1_0_6_gives_negative_tension_and_a1_1_does_not() {
         ..SimSettings::default()
     };
     let r = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law,
         &InitialState::at_rest(20.0),
         &set,
@@ -130,8 +129,7 @@ fn rigid_run_follows_the_closed_form_and_docks_where_l_meets_the_radius() {
         ..SimSettings::default()
     };
     let r = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law,
         &InitialState::at_rest(20.0),
         &set,
@@ -187,7 +185,7 @@ fn stiff_viscoelastic_tether_converges_to_the_rigid_closed_form() {
             output_step_s: 0.5,
             ..SimSettings::default()
         };
-        let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+        let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set).unwrap();
         assert!(!r.summary.collided);
         let worst = r
             .trajectory
@@ -210,8 +208,7 @@ fn stiff_viscoelastic_tether_converges_to_the_rigid_closed_form() {
 fn fig4d_collides_near_13_and_33_s_and_fig5_does_not() {
     let p = SystemParams::table1();
     let r = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law8(),
         &InitialState::stretched(20.0, 1.3),
         &continue_through(Integrator::Rk4),
@@ -225,8 +222,7 @@ fn fig4d_collides_near_13_and_33_s_and_fig5_does_not() {
     assert_eq!(r.summary.first_collision_s, Some(c[0]));
     // By default a run stops at the first collision.
     let stop = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law8(),
         &InitialState::stretched(20.0, 1.3),
         &SimSettings::default(),
@@ -236,8 +232,7 @@ fn fig4d_collides_near_13_and_33_s_and_fig5_does_not() {
     assert_abs_diff_eq!(stop.summary.end_time_s, c[0], epsilon = 1e-3);
     // Fig. 5: F = 150 N, the paper's tension form: no collision, docking.
     let r5 = simulate(
-        &p.with_thrust(150.0),
-        TensionForm::Paper,
+        &p.with_thrust(150.0).with_tension(TensionForm::Paper),
         &law8(),
         &InitialState::stretched(20.0, 1.3),
         &SimSettings::default(),
@@ -247,8 +242,8 @@ fn fig4d_collides_near_13_and_33_s_and_fig5_does_not() {
     assert_eq!(r5.summary.end_reason, EndReason::Docking);
     // … but a tether that cannot push does collide at 150 N.
     let r5n = simulate(
-        &p.with_thrust(150.0),
-        TensionForm::NoCompression,
+        &p.with_thrust(150.0)
+            .with_tension(TensionForm::NoCompression),
         &law8(),
         &InitialState::stretched(20.0, 1.3),
         &SimSettings::default(),
@@ -268,10 +263,15 @@ fn rk4_and_dopri_agree_on_event_times() {
         (1.15, TensionForm::NoCompression),
     ] {
         let init = InitialState::stretched(20.0, factor);
-        let a = simulate(&p, form, &law8(), &init, &continue_through(Integrator::Rk4)).unwrap();
+        let a = simulate(
+            &p.with_tension(form),
+            &law8(),
+            &init,
+            &continue_through(Integrator::Rk4),
+        )
+        .unwrap();
         let b = simulate(
-            &p,
-            form,
+            &p.with_tension(form),
             &law8(),
             &init,
             &continue_through(Integrator::Dopri5),
@@ -314,9 +314,8 @@ fn without_damping_or_thrust_momentum_is_conserved_and_energy_balances_the_winch
     let model = Viscoelastic {
         params: p,
         law: law.clone(),
-        form: TensionForm::Paper,
     };
-    let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+    let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set).unwrap();
     assert!(
         r.summary.slack_intervals.len() + r.events.len() > 1,
         "the run must switch at least once"
@@ -368,7 +367,7 @@ fn a_collision_inside_one_huge_slack_step_is_found() {
         stop_at: StopAt::Docking,
         ..SimSettings::default()
     };
-    let r = simulate(&p, TensionForm::Paper, &law8(), &init, &set).unwrap();
+    let r = simulate(&p.with_tension(TensionForm::Paper), &law8(), &init, &set).unwrap();
     let c = times(&r, EventKind::Collision);
     assert!(c.len() >= 2, "{c:?}");
     // Located on the interpolant to better than 1e-6 s.
@@ -400,8 +399,7 @@ fn a_run_that_cannot_dock_ends_at_the_length_floor_without_nan() {
     };
     for integrator in [Integrator::Rk4, Integrator::Dopri5] {
         let r = simulate(
-            &p,
-            TensionForm::Paper,
+            &p.with_tension(TensionForm::Paper),
             &law8(),
             &InitialState::at_rest(20.0),
             &continue_through(integrator),
@@ -422,8 +420,7 @@ fn case_a_docks_softly_under_both_forms() {
     let p = SystemParams::table1();
     for form in [TensionForm::Paper, TensionForm::NoCompression] {
         let r = simulate(
-            &p,
-            form,
+            &p.with_tension(form),
             &law8(),
             &InitialState::at_rest(20.0),
             &SimSettings::default(),
@@ -451,8 +448,7 @@ fn invalid_inputs_name_the_field() {
         ..SimSettings::default()
     };
     let e = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law8(),
         &InitialState::at_rest(20.0),
         &bad,
@@ -468,7 +464,7 @@ fn invalid_inputs_name_the_field() {
         model: Model::Rigid,
         ..SimSettings::default()
     };
-    let e = simulate(&p, TensionForm::Paper, &law8(), &init, &rigid).unwrap_err();
+    let e = simulate(&p.with_tension(TensionForm::Paper), &law8(), &init, &rigid).unwrap_err();
     assert!(
         e.to_string().starts_with("initial_state.tug_position_m"),
         "{e}"
@@ -478,8 +474,7 @@ fn invalid_inputs_name_the_field() {
         ..InitialState::at_rest(20.0)
     };
     let e = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law8(),
         &behind,
         &SimSettings::default(),

@@ -36,7 +36,7 @@ proptest! {
                 atol: 1e-12,
                 ..SimSettings::default()
             };
-            simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap()
+            simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set).unwrap()
         };
         let a = run(Integrator::Rk4, 1e-9);
         let b = run(Integrator::Dopri5, 1e-10);
@@ -64,18 +64,16 @@ proptest! {
         let law = law8(&base);
         let init = InitialState::at_rest(base.initial_length_m);
         let rigid = simulate(
-            &base,
-            TensionForm::Paper,
+            &base.with_tension(TensionForm::Paper),
             &law,
             &init,
-            &SimSettings { model: Model::Rigid, ..SimSettings::default() },
-        )
+            &SimSettings { model: Model::Rigid, ..SimSettings::default() },)
         .unwrap();
         let gap = |ea: f64| {
             let mut p = base;
             p.tether.stiffness_n = ea;
             let set = SimSettings { output_step_s: 0.5, ..SimSettings::default() };
-            let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+            let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set).unwrap();
             r.trajectory
                 .iter()
                 .filter(|s| s.time_s <= 40.0)
@@ -90,7 +88,7 @@ proptest! {
         let t_rigid = rigid.summary.docking.unwrap().time_s;
         let mut p = base;
         p.tether.stiffness_n = 10.0 * stiffness;
-        let stiff = simulate(&p, TensionForm::Paper, &law, &init, &SimSettings::default()).unwrap();
+        let stiff = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &SimSettings::default()).unwrap();
         assert_relative_eq!(stiff.summary.docking.unwrap().time_s, t_rigid, max_relative = 1e-2);
     }
 }

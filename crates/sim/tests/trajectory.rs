@@ -46,7 +46,7 @@ fn min_tension(r: &SimResult) -> f64 {
 #[test]
 fn fig4d_no_compression_trajectory_reaches_the_summary_peak() {
     let (p, law, init, set) = fig4d_no_compression();
-    let r = simulate(&p, p.tether.tension, &law, &init, &set).unwrap();
+    let r = simulate(&p, &law, &init, &set).unwrap();
     let s = &r.summary;
     // The peak the output samples alone miss (about 3150 N of about 7000 N).
     let regular = r
@@ -75,7 +75,7 @@ fn trajectory_is_in_time_order_and_holds_every_event() {
     let (p, law, init, set) = fig4d_no_compression();
     for integrator in [Integrator::Rk4, Integrator::Dopri5] {
         let set = SimSettings { integrator, ..set };
-        let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+        let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &set).unwrap();
         assert!(r.trajectory.windows(2).all(|w| w[0].time_s <= w[1].time_s));
         assert!(r.events.len() >= 3, "{:?}", r.events);
         for e in &r.events {
@@ -116,8 +116,7 @@ fn rigid_trajectory_holds_the_exact_extrema() {
         ..SimSettings::default()
     };
     let r = simulate(
-        &p,
-        TensionForm::Paper,
+        &p.with_tension(TensionForm::Paper),
         &law,
         &InitialState::at_rest(20.0),
         &set,
@@ -146,7 +145,7 @@ fn rigid_trajectory_holds_the_exact_extrema() {
 #[test]
 fn sample_kind_is_left_out_of_regular_samples_json() {
     let (p, law, init, set) = fig4d_no_compression();
-    let r = simulate(&p, p.tether.tension, &law, &init, &set).unwrap();
+    let r = simulate(&p, &law, &init, &set).unwrap();
     let json = serde_json::to_value(&r.trajectory).unwrap();
     let arr = json.as_array().unwrap();
     assert!(arr[0].get("kind").is_none());

@@ -308,7 +308,7 @@ fn paper_cases_dock_with_reel_speed_limits() {
                 w.max_payout_mps <= v * (1.0 + 1e-12) && w.max_reel_in_mps <= v * (1.0 + 1e-12)
             );
             for form in [TensionForm::Paper, TensionForm::NoCompression] {
-                let r = simulate(&p, form, &law, &init, &tight()).unwrap();
+                let r = simulate(&p.with_tension(form), &law, &init, &tight()).unwrap();
                 let s = &r.summary;
                 assert!(
                     !s.collided,
@@ -339,7 +339,7 @@ fn inactive_limiter_tracks_the_reference_tension() {
     let w = f.winch_report().unwrap();
     assert!(!w.limiter_active && w.active_time_s == 0.0 && w.active_intervals.is_empty());
     assert!(w.max_deviation_m < 1e-7, "{}", w.max_deviation_m);
-    let r = simulate(&p, TensionForm::Paper, &law, &init, &tight()).unwrap();
+    let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &tight()).unwrap();
     let td = r.summary.docking.unwrap().time_s;
     let tmax = (0..=1000)
         .map(|i| f.reference_tension(50.0 * i as f64 / 1000.0))
@@ -450,7 +450,7 @@ fn lagging_law_lands_past_tk() {
             assert!(-e.ldot <= curve + 2.0 * w.landing_decel_mps2 * h + 1e-12);
         }
         assert_abs_diff_eq!(f.eval(w.end_time_s).l, 0.0);
-        let r = simulate(&p, TensionForm::Paper, &law, &init, &tight()).unwrap();
+        let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &tight()).unwrap();
         let dock = r.summary.docking.unwrap();
         assert!(dock.time_s > 50.0 && dock.time_s < w.end_time_s);
         assert!(dock.relative_speed_mps < 0.1, "{}", dock.relative_speed_mps);
@@ -467,7 +467,13 @@ fn slow_winch_on_a_stretched_start_lets_the_tether_fling_the_bodies_together() {
     let p = SystemParams::table1();
     for v in [1.0, 0.5] {
         let (law, init) = build(opts(None, Some(v), None), 1.3);
-        let r = simulate(&p, TensionForm::NoCompression, &law, &init, &tight()).unwrap();
+        let r = simulate(
+            &p.with_tension(TensionForm::NoCompression),
+            &law,
+            &init,
+            &tight(),
+        )
+        .unwrap();
         let t0 = r.trajectory[0].tension_n;
         let closed = p.tether.stiffness_n * 0.3 - p.tether.damping_ns * v * 1.3 / 20.0;
         assert_relative_eq!(t0, closed, max_relative = 1e-12);
@@ -536,7 +542,7 @@ fn zero_damping_limited_law_starts_at_l0_without_a_jump() {
             w.max_payout_mps <= 2.0 * (1.0 + 1e-12) && w.max_reel_in_mps <= 2.0 * (1.0 + 1e-12)
         );
         assert!(w.max_accel_mps2 <= 2.0 * (1.0 + 1e-12));
-        let r = simulate(&p, TensionForm::Paper, &law, &init, &tight()).unwrap();
+        let r = simulate(&p.with_tension(TensionForm::Paper), &law, &init, &tight()).unwrap();
         assert_eq!(r.summary.end_reason, EndReason::Docking, "factor {factor}");
     }
 }

@@ -133,13 +133,7 @@ pub fn run_dispersion(
         // The rigid model takes only some laws and capture states (a series law, x1 − x2 = L0,
         // equal velocities), and none of those is drawn (settings validation): the nominal
         // sample, a closed form, says whether every sample can run.
-        let nominal = simulate(
-            &sys0,
-            s.tension,
-            &law0,
-            &init0,
-            &s.sample_settings(sys0.duration_s),
-        );
+        let nominal = simulate(&sys0, &law0, &init0, &s.sample_settings(sys0.duration_s));
         if let Err(e @ (SimError::InvalidParameter { .. } | SimError::UnsupportedLaw { .. })) =
             nominal
         {

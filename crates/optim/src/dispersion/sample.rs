@@ -158,7 +158,7 @@ impl Context<'_> {
         };
         let run = LengthLaw::build(self.law, &sys, &init).and_then(|law| {
             let set = self.s.sample_settings(sys.duration_s);
-            simulate(&sys, self.s.tension, &law, &init, &set)
+            simulate(&sys, &law, &init, &set)
         });
         match run {
             Err(e) => rec.error = Some(e.to_string()),

@@ -33,7 +33,7 @@ pub(crate) fn run_job(
     forms
         .iter()
         .map(|&form| {
-            let run = simulate(&sys, form, &law, &init, &set)
+            let run = simulate(&sys.with_tension(form), &law, &init, &set)
                 .map_err(|e| job.scenario.sim_error(job.index, e))?;
             Ok(outcome(job.scenario, sys.thrust_n, form, &law, &run, s))
         })
