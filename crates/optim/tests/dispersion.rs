@@ -764,3 +764,41 @@ fn a_rigid_dispersion_of_a_state_the_rigid_model_cannot_take_is_refused() {
     .unwrap();
     assert!(run.samples.iter().all(|r| r.outcome != Outcome::Error));
 }
+
+#[test]
+fn merge_refuses_shards_whose_settings_a_run_would_refuse() {
+    // The draws are recomputed from the shards' settings, so an edited distribution (here a
+    // uniform range upside down) must be an error naming it, not a draw from it.
+    let (p, init) = nominal();
+    let mut s = settings(EXAMPLE);
+    s.samples = 4;
+    let law = LawSpec::paper_law8();
+    let mut shards: Vec<_> = (0..2)
+        .map(|k| {
+            run_dispersion(&p, &law, &init, &s, Shard { index: k, count: 2 }, &Silent).unwrap()
+        })
+        .collect();
+    let mut edited = settings(&EXAMPLE.replace("[1500, 2000]", "[1500, -0.0]"));
+    edited.samples = 4;
+    assert!(edited.validate(&p, &init).is_err(), "a run refuses it");
+    for sh in &mut shards {
+        sh.settings = edited.clone();
+    }
+    let e = merge_shards(&shards).unwrap_err();
+    let field = e.field().unwrap().to_string();
+    assert!(
+        field.starts_with("shards[0].settings.parameters.debris_mass_kg"),
+        "{field}: {e}"
+    );
+    let mut bad_state = shards.clone();
+    for sh in &mut bad_state {
+        sh.settings = s.clone();
+        sh.initial.tug_velocity_mps = f64::NAN;
+    }
+    let e = merge_shards(&bad_state).unwrap_err();
+    assert_eq!(
+        e.field().unwrap().to_string(),
+        "shards[0].initial.tug_velocity_mps",
+        "{e}"
+    );
+}

@@ -6,9 +6,28 @@ use super::engine::{Shard, ShardResult};
 use super::sample::{draw, Outcome, SampleRecord};
 use super::settings::DispersionSettings;
 use super::summary::{summarize, DispersionSummary};
-use crate::error::{OptimError, Result};
+use crate::error::{Input, OptimError, Result};
 use crate::validate::num;
 use tether_sim::FieldPath;
+
+/// The inputs of `shards[0]` (which every shard must equal) are what a run accepts: the
+/// draws are recomputed from its settings, so a shard file's edited distribution (a uniform
+/// range upside down, a mean outside its bounds) is an error naming it, never a draw from it.
+/// Errors name `shards[0].system.…`, `shards[0].initial.…` or `shards[0].settings.…`.
+fn check_inputs(first: &ShardResult) -> Result<()> {
+    let at = FieldPath::from("shards").index(0);
+    first
+        .initial
+        .validate()
+        .map_err(|e| e.within(at.clone().key("initial")))?;
+    first
+        .settings
+        .validate(&first.system, &first.initial)
+        .map_err(|e| match e.split() {
+            Some((Input::System, _)) => e.within(at),
+            _ => e.within(at.key("settings")),
+        })
+}
 
 /// Joins shard results into the complete result (shard `0/1`, records sorted by index).
 /// Errors name the shard (`shards[2].settings`, …) when the shards come from different inputs or
@@ -28,6 +47,7 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             format!("must be all {count} shards of shards[0] ({})", first.shard),
         ));
     }
+    check_inputs(first)?;
     let mut seen = vec![false; shards.len()];
     let width = first.settings.parameters.len();
     for (k, sh) in shards.iter().enumerate() {
