@@ -235,8 +235,7 @@ fn failure_probability_of_a_bisected_threshold() {
     };
     let collides = |x: f64| {
         simulate(
-            &p,
-            TensionForm::Paper,
+            &p.with_tension(TensionForm::Paper),
             &law,
             &InitialState::at_rest(x),
             &set,
@@ -394,7 +393,13 @@ fn replay_reproduces_a_sample_of_the_full_run() {
         assert_eq!(sys.tug_mass_kg, p.tug_mass_kg);
         // Simulating it alone gives the same scalars.
         let l = LengthLaw::build(&law, &sys, &x0).unwrap();
-        let r = simulate(&sys, TensionForm::Paper, &l, &x0, &SimSettings::default()).unwrap();
+        let r = simulate(
+            &sys.with_tension(TensionForm::Paper),
+            &l,
+            &x0,
+            &SimSettings::default(),
+        )
+        .unwrap();
         assert_relative_eq!(
             r.summary.peak_tension_n,
             rec.peak_tension_n.unwrap(),
@@ -760,27 +765,40 @@ fn a_rigid_dispersion_of_a_state_the_rigid_model_cannot_take_is_refused() {
     assert!(run.samples.iter().all(|r| r.outcome != Outcome::Error));
 }
 
-/// A shard file whose settings were edited into ones no config may have (a uniform whose
-/// bounds are swapped) is refused naming them, before any draw is recomputed from them.
 #[test]
-fn merge_refuses_edited_settings_before_drawing_from_them() {
+fn merge_refuses_shards_whose_settings_a_run_would_refuse() {
+    // The draws are recomputed from the shards' settings, so an edited distribution (here a
+    // uniform range upside down) must be an error naming it, not a draw from it.
     let (p, init) = nominal();
     let mut s = settings(EXAMPLE);
     s.samples = 4;
     let law = LawSpec::paper_law8();
-    let mut shard = run_dispersion(&p, &law, &init, &s, Shard::WHOLE, &Silent).unwrap();
-    let at = shard
-        .settings
-        .parameters
-        .0
-        .iter()
-        .position(|(q, _)| *q == Param::TugPosition)
-        .expect("the example disperses x1(0)");
-    shard.settings.parameters.0[at].1 = Distribution::Uniform([1e15, 26.0]);
-    let e = merge_shards(&[shard]).unwrap_err();
-    let path = e.field().map(ToString::to_string).unwrap_or_default();
+    let mut shards: Vec<_> = (0..2)
+        .map(|k| {
+            run_dispersion(&p, &law, &init, &s, Shard { index: k, count: 2 }, &Silent).unwrap()
+        })
+        .collect();
+    let mut edited = settings(&EXAMPLE.replace("[1500, 2000]", "[1500, -0.0]"));
+    edited.samples = 4;
+    assert!(edited.validate(&p, &init).is_err(), "a run refuses it");
+    for sh in &mut shards {
+        sh.settings = edited.clone();
+    }
+    let e = merge_shards(&shards).unwrap_err();
+    let field = e.field().unwrap().to_string();
     assert!(
-        path.starts_with("shards[0].settings.parameters"),
-        "{path}: {e}"
+        field.starts_with("shards[0].settings.parameters.debris_mass_kg"),
+        "{field}: {e}"
+    );
+    let mut bad_state = shards.clone();
+    for sh in &mut bad_state {
+        sh.settings = s.clone();
+        sh.initial.tug_velocity_mps = f64::NAN;
+    }
+    let e = merge_shards(&bad_state).unwrap_err();
+    assert_eq!(
+        e.field().unwrap().to_string(),
+        "shards[0].initial.tug_velocity_mps",
+        "{e}"
     );
 }

@@ -7,7 +7,7 @@
 //! use tether_sim::*;
 //! let p = SystemParams::table1();
 //! let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s)?;
-//! let run = simulate(&p, TensionForm::Paper, &law, &InitialState::at_rest(20.0), &SimSettings::default())?;
+//! let run = simulate(&p, &law, &InitialState::at_rest(20.0), &SimSettings::default())?;
 //! assert!(!run.summary.collided);
 //! assert!(run.summary.docking.is_some());
 //! # Ok::<(), SimError>(())
@@ -19,6 +19,7 @@ pub mod error;
 pub mod events;
 pub mod feedforward;
 pub mod initial;
+mod input;
 pub mod integrate;
 pub mod law;
 mod number;
@@ -37,6 +38,8 @@ pub mod winch;
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
+/// Which input of a call (system, law, capture state, settings) an error's field belongs to.
+pub use input::Input;
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 /// The number formatter of every message (errors, reasons, reports) in the workspace.
 pub use number::number;

@@ -5,6 +5,7 @@
 use crate::driver::run_viscoelastic;
 use crate::error::{Result, SimError};
 pub use crate::initial::InitialState;
+use crate::input::Input;
 use crate::law::LengthLaw;
 use crate::params::SystemParams;
 pub use crate::params::TensionForm;
@@ -23,22 +24,23 @@ use crate::viscoelastic::Viscoelastic;
 /// let law = LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
 /// let init = InitialState::stretched(p.initial_length_m, 1.3); // Fig. 4d
 /// let set = SimSettings { stop_at: StopAt::Docking, ..SimSettings::default() };
-/// let r = simulate(&p, TensionForm::Paper, &law, &init, &set).unwrap();
+/// let r = simulate(&p, &law, &init, &set).unwrap();
 /// assert!(r.summary.collided);
 /// assert!((r.summary.first_collision_s.unwrap() - 13.0).abs() < 1.5);
 /// ```
 pub fn simulate(
     params: &SystemParams,
-    form: TensionForm,
     law: &LengthLaw,
     initial: &InitialState,
     settings: &SimSettings,
 ) -> Result<SimResult> {
     params.validate()?;
-    initial.validate().map_err(|e| e.within("initial_state"))?;
+    initial
+        .validate()
+        .map_err(|e| e.within(Input::InitialState))?;
     settings
         .validate_for(params, law.duration())
-        .map_err(|e| e.within("simulation"))?;
+        .map_err(|e| e.within(Input::Simulation))?;
     if settings.model == Model::Viscoelastic && settings.integrator == Integrator::Rk4 {
         // Classic RK4 is stable for |h·λ| up to about 2.8 on the real and imaginary axes. At the
         // start the tether's fastest rates are its natural frequency √(EA/(L M)) and its
@@ -50,7 +52,7 @@ pub fn simulate(
             .max(params.tether.damping_ns / (l * m));
         if settings.step_s * rate > 2.5 {
             return Err(SimError::invalid(
-                "simulation.step_s",
+                Input::Simulation.field("step_s"),
                 settings.step_s,
                 "must be small enough for RK4 on this tether: step_s·max(√(EA/(L0·M)), C/(L0·M)) <= 2.5",
             ));
@@ -62,7 +64,6 @@ pub fn simulate(
             &Viscoelastic {
                 params: *params,
                 law: law.clone(),
-                form,
             },
             initial,
             settings,
