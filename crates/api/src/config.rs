@@ -6,7 +6,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 use serde_json::Value;
 use tether_optim::{ElasticSettings, OptimiseSettings, Requirements, Status};
-use tether_sim::{FieldPath, InitialState, LawSpec, Segment, SimSettings, SystemParams};
+use tether_sim::{InitialState, LawSpec, SimSettings, SystemParams};
 
 use crate::error::{ApiError, Result};
 use crate::parse;
@@ -157,39 +157,9 @@ impl Optimise {
 }
 
 impl Config {
-    /// Reads a config from a parsed document, naming the path of a bad key or value.
-    pub fn from_value(v: Value) -> Result<Self> {
-        // The typed reading names the first fault in its own words; the schema then lists
-        // every other one, so that a document with several bad fields reports them all. A
-        // typed error at a place the schema does not have, other than an unknown key of a
-        // known object (a section written as a list, read by position: `system[5]`), gives
-        // way to the schema's own account.
-        let whole = v.clone();
-        Self::read(v).map_err(|e| {
-            let issues = crate::schema::issues(&whole);
-            let elsewhere = e.path().is_some_and(|p| {
-                let segs = p.segments();
-                let parent_known = segs.len() < 2 || {
-                    let mut parent = FieldPath::root();
-                    for s in &segs[..segs.len() - 1] {
-                        parent = match s {
-                            Segment::Key(k) => parent.key(k),
-                            Segment::Index(i) => parent.index(*i),
-                        };
-                    }
-                    crate::schema::has(&parent)
-                };
-                let by_position = matches!(segs.last(), Some(Segment::Index(_)));
-                !crate::schema::has(p) && (by_position || !parent_known)
-            });
-            match ApiError::invalid_all(issues.clone()) {
-                Some(schema_account) if elsewhere => schema_account,
-                _ => e.with_issues(issues),
-            }
-        })
-    }
-
-    fn read(v: Value) -> Result<Self> {
+    /// The typed reading alone: the first fault, in its own words (`crate::reading` adds the
+    /// schema's account of every other one).
+    pub(crate) fn read(v: Value) -> Result<Self> {
         let Value::Object(mut map) = v else {
             return Err(ApiError::invalid("", "expected a JSON object"));
         };
@@ -205,11 +175,6 @@ impl Config {
         cfg.optimise = optimise;
         cfg.uncertainty = uncertainty;
         Ok(cfg)
-    }
-
-    /// Parses and reads a config from its bytes (strictly: see [`parse::document`]).
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        Self::from_value(parse::document(bytes)?)
     }
 
     /// The law, defaulting to the paper's law (8).
@@ -323,20 +288,4 @@ pub enum Document {
     Config(Box<Config>),
     /// A `solve` result.
     Result(Box<SolveResult>),
-}
-
-impl Document {
-    /// Reads a document from its parsed JSON: a result when it has a top-level `status`.
-    pub fn from_value(v: Value) -> Result<Self> {
-        if v.get("status").is_some() {
-            Ok(Self::Result(Box::new(SolveResult::from_value(v)?)))
-        } else {
-            Ok(Self::Config(Box::new(Config::from_value(v)?)))
-        }
-    }
-
-    /// Parses and reads a document from its bytes.
-    pub fn from_bytes(bytes: &[u8]) -> Result<Self> {
-        Self::from_value(parse::document(bytes)?)
-    }
 }

@@ -43,6 +43,7 @@ mod input;
 pub mod limits;
 mod pareto;
 pub mod parse;
+mod reading;
 mod schema;
 mod simulate;
 mod solve;
