@@ -30,8 +30,9 @@ const COMMANDS: [&[&str]; 4] = [
     &["pareto", "--points", "3", "-", "--out", "r.json"],
 ];
 
-/// The seed documents: every config of the repository except the feedforward designs, whose
-/// `solve` alone takes longer than a case may.
+/// The seed documents: every config of the repository except the feedforward designs and the
+/// robust feedforward design (1,375 drawn scenarios an iteration), whose `solve` alone takes
+/// longer than a case may in a debug build; crates/optim/tests/robust.rs tests that design.
 fn seeds() -> Vec<(String, Value)> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("configs");
     let mut v: Vec<(String, Value)> = std::fs::read_dir(dir)
@@ -39,10 +40,8 @@ fn seeds() -> Vec<(String, Value)> {
         .map(|e| e.unwrap().path())
         .filter(|p| p.extension().is_some_and(|x| x == "json"))
         .filter(|p| {
-            !p.file_name()
-                .unwrap()
-                .to_string_lossy()
-                .starts_with("design-")
+            let name = p.file_name().unwrap().to_string_lossy().into_owned();
+            !name.starts_with("design-") && !name.starts_with("robust-feedforward")
         })
         .map(|p| {
             let text = std::fs::read_to_string(&p).unwrap();
