@@ -41,28 +41,15 @@ pub fn run(
         contents: json,
     }];
     if let Some(path) = csv {
-        let header = [
-            "run",
-            "time_s",
-            "tug_position_m",
-            "debris_position_m",
-            "tug_velocity_mps",
-            "debris_velocity_mps",
-            "length_m",
-            "tension_n",
-        ];
+        // The columns of a sample are declared once, in tether-sim (Sample::COLUMNS).
+        let header: Vec<&str> = std::iter::once("run")
+            .chain(tether_api::Sample::COLUMNS)
+            .collect();
         let rows = runs.iter().enumerate().flat_map(|(k, r)| {
             r.trajectory.iter().map(move |s| {
-                vec![
-                    k as f64,
-                    s.time_s,
-                    s.tug_position_m,
-                    s.debris_position_m,
-                    s.tug_velocity_mps,
-                    s.debris_velocity_mps,
-                    s.length_m,
-                    s.tension_n,
-                ]
+                std::iter::once(k as f64)
+                    .chain(s.values())
+                    .collect::<Vec<f64>>()
             })
         });
         outputs.push(Output {

@@ -2,7 +2,7 @@
 //! point in parallel.
 
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tether_optim::{Observer, OptimiseSettings, Solution, Status};
 use tether_sim::SystemParams;
 
@@ -12,7 +12,7 @@ use crate::limits::MAX_PARETO_POINTS;
 use crate::solve::rigid_problem;
 
 /// The response of `pareto`.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ParetoResponse {
     /// The config's name.
     pub config: String,

@@ -2,7 +2,7 @@
 //! trajectory out.
 
 use schemars::JsonSchema;
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 use tether_sim::{
     InitialState, LawSpec, Model, SimError, SimResult, SimSettings, SystemParams, TensionForm,
 };
@@ -12,7 +12,7 @@ use crate::error::{ApiError, Result};
 use crate::input::SimInput;
 
 /// What a simulation ran: the validated inputs, echoed.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SimulateInput {
     /// The system.
     pub system: SystemParams,
@@ -28,7 +28,7 @@ pub struct SimulateInput {
 
 /// How a viscoelastic run of a rigid `solve` result compares with the rigid certificate: the
 /// certificate proves the rigid tether's extrema, not the elastic one's.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RigidComparison {
     /// The certified peak of the rigid tether (N).
     pub certified_peak_tension_n: f64,
@@ -47,7 +47,7 @@ pub struct RigidComparison {
 }
 
 /// The response of `simulate`.
-#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct SimulateResponse {
     /// The config's name.
     pub config: String,

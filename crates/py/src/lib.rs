@@ -7,8 +7,8 @@
 //! and `schema` return the CLI's document as a dict, `simulate` the document without its
 //! trajectory plus the trajectory as numpy columns. The GIL is released while Rust computes;
 //! long calls report progress to an optional callable and stop on Ctrl-C, a `cancel` handle
-//! set from any thread or a `timeout` ([`watch`](crate::watch)). A `solve` result dict is
-//! drawn as the CLI's `--plot` draws it ([`figures`](crate::figures)). Errors become
+//! set from any thread or a `timeout` ([`watch`](crate::watch)). A result dict (simulate,
+//! solve, pareto) is drawn as the CLI's `--plot` draws it, and a dispersion with its figure ([`figures`](crate::figures)). Errors become
 //! `tether_opt.InvalidInput` (every offending field), `tether_opt.RunFailed` and
 //! `tether_opt.Cancelled` ([`error`](crate::error)).
 
@@ -35,6 +35,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     // reader takes.
     m.add("MAX_DOCUMENT_BYTES", tether_api::limits::MAX_DOCUMENT_BYTES)?;
     m.add("MAX_DEPTH", MAX_DEPTH)?;
+    // The trajectory's columns, declared once (tether-sim's Sample::COLUMNS): the JSON keys,
+    // the CSV header and the Python arrays.
+    m.add("SAMPLE_COLUMNS", tether_api::Sample::COLUMNS.to_vec())?;
     m.add_function(wrap_pyfunction!(ops::simulate, m)?)?;
     m.add_function(wrap_pyfunction!(ops::solve, m)?)?;
     m.add_function(wrap_pyfunction!(ops::verify, m)?)?;
@@ -42,7 +45,10 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(ops::schema, m)?)?;
     m.add_function(wrap_pyfunction!(ops::dispersion, m)?)?;
     m.add_function(wrap_pyfunction!(ops::dispersion_merge, m)?)?;
+    m.add_function(wrap_pyfunction!(ops::dispersion_figure, m)?)?;
     m.add_function(wrap_pyfunction!(figures::plot_solve, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::plot_simulate, m)?)?;
+    m.add_function(wrap_pyfunction!(figures::plot_pareto, m)?)?;
     m.add_function(wrap_pyfunction!(timing::time_rust, m)?)?;
     Ok(())
 }

@@ -160,6 +160,36 @@ pub fn dispersion<'py>(
     to_python(py, &doc)
 }
 
+/// Runs the config's whole dispersion (as [`dispersion`] without a shard) and draws its
+/// figure: the summary document and the SVG text `tether-opt dispersion --plot` writes.
+#[pyfunction]
+#[pyo3(signature = (config, samples=None, seed=None, progress=None, cancel=None, timeout=None))]
+pub fn dispersion_figure<'py>(
+    py: Python<'py>,
+    config: &[u8],
+    samples: Option<u64>,
+    seed: Option<u64>,
+    progress: Option<Bound<'py, PyAny>>,
+    cancel: Option<Bound<'py, PyAny>>,
+    timeout: Option<f64>,
+) -> PyResult<(Bound<'py, PyAny>, String)> {
+    let stop = Stop::new(cancel.as_ref(), timeout);
+    let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
+    let opts = tether_api::DispersionOptions {
+        samples,
+        seed,
+        shard: None,
+    };
+    let (doc, svg) = watched(py, progress.as_ref(), &stop, |obs| {
+        let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
+        let summary = tether_api::dispersion_summary(&run);
+        let svg =
+            tether_plot::dispersion_svg(&run, &summary).map_err(crate::figures::plot_error)?;
+        Ok((document(&summary)?, svg))
+    })?;
+    Ok((to_python(py, &doc)?, svg))
+}
+
 /// Merges shard documents (JSON bytes each) into the summary of a single run.
 #[pyfunction]
 #[pyo3(signature = (shards))]

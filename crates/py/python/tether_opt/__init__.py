@@ -28,7 +28,7 @@ from ._errors import (
     TimedOut,
 )
 from ._input import Source, document, encode, plain
-from ._results import Report, SimResult, Trajectory
+from ._results import Report, SimResult, Trajectory, _write
 
 __version__: str = _core.__version__
 
@@ -160,6 +160,7 @@ def dispersion(
     shard: Optional[Tuple[int, int]] = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
+    plot: Union[str, "os.PathLike[str]", None] = None,
     progress: Optional[Progress] = None,
     cancel: Optional[CancelHandle] = None,
     timeout: Optional[float] = None,
@@ -169,9 +170,26 @@ def dispersion(
     intervals, quantiles, worst samples, sensitivities). With ``shard=(k, n)`` only shard k's
     samples run and their records are returned; ``dispersion_merge`` of all n shards equals
     the whole run's summary exactly. Sample i depends only on (seed, i). ``samples`` and
-    ``seed`` (whole numbers) override the section's. Stops on Ctrl-C, ``cancel`` and
-    ``timeout`` as :func:`solve` does."""
+    ``seed`` (whole numbers) override the section's. ``plot`` (a path) also writes the
+    figure ``tether-opt dispersion --plot`` draws (a whole run only: the summary does not
+    hold the samples a figure draws). Stops on Ctrl-C, ``cancel`` and ``timeout`` as
+    :func:`solve` does."""
     _, doc = document(config, None)
+    if plot is not None:
+        if shard is not None:
+            raise InvalidInput(
+                "plot", "goes with a whole run, not with shard (merge the shards first)"
+            )
+        summary, svg = _core.dispersion_figure(
+            doc,
+            _args.optional_whole(samples, "samples"),
+            _args.optional_whole(seed, "seed"),
+            _args.progress(progress),
+            _args.cancel(cancel),
+            _args.timeout(timeout),
+        )
+        _write(svg, plot)
+        return summary
     return _core.dispersion(
         doc,
         _args.shard(shard),
@@ -207,25 +225,44 @@ def schema() -> Dict[str, Any]:
 
 
 def plot(
-    result: Mapping[str, Any],
+    result: Union[Mapping[str, Any], SimResult, Sequence[SimResult]],
     path: Union[str, "os.PathLike[str]", None] = None,
     *,
     config: Source | None = None,
 ) -> str:
-    """The figure of a :func:`solve` result, as ``tether-opt solve --plot`` draws it: the
-    same SVG, byte for byte, for the same config. ``config`` is what was solved (``None``:
-    the built-in default, as for :func:`solve`). Returns the SVG text and, given ``path``,
-    writes it there.
+    """The figure of a result, as the CLI's ``--plot`` draws it (the same SVG, byte for
+    byte): a :func:`simulate` result (or a list of them, overlaid as ``tether-opt simulate A
+    B --plot`` overlays them), a :func:`pareto` front or a :func:`solve` result. Returns the
+    SVG text and, given ``path``, writes it there. (A dispersion's figure needs its samples:
+    pass ``plot=`` to :func:`dispersion`.)
 
-    A rigid result is drawn from its law (closed form); a viscoelastic result dict does not
-    hold its scenario runs, so drawing it simulates them again."""
+    ``config`` goes with a solve result: what was solved (``None``: the built-in default, as
+    for :func:`solve`). A rigid solve result is drawn from its law (closed form); a
+    viscoelastic result dict does not hold its scenario runs, so drawing it simulates them
+    again."""
+    if isinstance(result, SimResult):
+        return result.plot(path)
+    if isinstance(result, (list, tuple)):
+        for k, r in enumerate(result):
+            if not isinstance(r, SimResult):
+                raise InvalidInput(
+                    "result",
+                    f"expected a list of simulate results (SimResult); item {k} is "
+                    + type(r).__name__,
+                )
+        return _write(_core.plot_simulate([r.to_dict() for r in result]), path)
     if not isinstance(result, Mapping):
         raise InvalidInput(
-            "result", f"expected a solve result (a dict), got {type(result).__name__}"
+            "result",
+            "expected a simulate, pareto or solve result, got " + type(result).__name__,
+        )
+    if "points" in result and "work_per_newton_j" in result:
+        return _write(_core.plot_pareto(plain(result, "result")), path)
+    if "modes" in result and "worst" in result:
+        raise InvalidInput(
+            "result",
+            "a dispersion summary does not hold the samples its figure draws: "
+            "pass plot= to tether_opt.dispersion",
         )
     _, doc = document(_DEFAULT if config is None else config, None)
-    svg = _core.plot_solve(doc, plain(result, "result"))
-    if path is not None:
-        with open(path, "wb") as f:
-            f.write(svg.encode("utf-8"))
-    return svg
+    return _write(_core.plot_solve(doc, plain(result, "result")), path)

@@ -6,6 +6,7 @@ __all__ = [
     "__version__",
     "MAX_DOCUMENT_BYTES",
     "MAX_DEPTH",
+    "SAMPLE_COLUMNS",
     "simulate",
     "solve",
     "verify",
@@ -13,13 +14,17 @@ __all__ = [
     "schema",
     "dispersion",
     "dispersion_merge",
+    "dispersion_figure",
     "plot_solve",
+    "plot_simulate",
+    "plot_pareto",
     "_time_rust",
 ]
 
 __version__: str
 MAX_DOCUMENT_BYTES: int
 MAX_DEPTH: int
+SAMPLE_COLUMNS: List[str]
 
 def simulate(name: str, document: bytes) -> Dict[str, Any]: ...
 def solve(
@@ -55,5 +60,15 @@ def dispersion(
     timeout: Optional[float] = None,
 ) -> Dict[str, Any]: ...
 def dispersion_merge(shards: List[bytes]) -> Dict[str, Any]: ...
+def dispersion_figure(
+    config: bytes,
+    samples: Optional[int] = None,
+    seed: Optional[int] = None,
+    progress: Optional[Callable[[int, int], Any]] = None,
+    cancel: Optional[Any] = None,
+    timeout: Optional[float] = None,
+) -> Tuple[Dict[str, Any], str]: ...
 def plot_solve(config: bytes, result: Dict[str, Any]) -> str: ...
+def plot_simulate(results: List[Dict[str, Any]]) -> str: ...
+def plot_pareto(result: Dict[str, Any]) -> str: ...
 def _time_rust(op: str, document: bytes, repeat: int) -> List[float]: ...

@@ -5,21 +5,31 @@ can ship them between processes)."""
 
 from __future__ import annotations
 
-from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple
+import os
+from typing import Any, Dict, Iterator, List, Mapping, Optional, Tuple, Union
 
 import numpy as np
 
+from . import _core
+
 __all__ = ["Trajectory", "SimResult", "Report"]
 
-#: The trajectory's columns: (attribute, key in the CLI's JSON).
-COLUMNS: Tuple[Tuple[str, str], ...] = (
-    ("t", "time_s"),
-    ("x1", "tug_position_m"),
-    ("x2", "debris_position_m"),
-    ("v1", "tug_velocity_mps"),
-    ("v2", "debris_velocity_mps"),
-    ("length", "length_m"),
-    ("tension", "tension_n"),
+#: Short attribute names of the trajectory's columns (a column without one is reached by its
+#: JSON key).
+_ALIASES: Dict[str, str] = {
+    "time_s": "t",
+    "tug_position_m": "x1",
+    "debris_position_m": "x2",
+    "tug_velocity_mps": "v1",
+    "debris_velocity_mps": "v2",
+    "length_m": "length",
+    "tension_n": "tension",
+}
+
+#: The trajectory's columns: (attribute, key in the CLI's JSON), in the order the extension
+#: declares them (``_core.SAMPLE_COLUMNS``, the CLI's CSV header).
+COLUMNS: Tuple[Tuple[str, str], ...] = tuple(
+    (_ALIASES.get(key, key), key) for key in _core.SAMPLE_COLUMNS
 )
 
 
@@ -151,6 +161,12 @@ class SimResult:
         out["trajectory"] = self.trajectory.samples()
         return out
 
+    def plot(self, path: Union[str, "os.PathLike[str]", None] = None) -> str:
+        """The figure of this run, as ``tether-opt simulate --plot`` draws it (the same SVG,
+        byte for byte): returns the SVG text and, given ``path``, writes it there. To overlay
+        several runs, pass them together to :func:`tether_opt.plot`."""
+        return _write(_core.plot_simulate([self.to_dict()]), path)
+
     def __eq__(self, other: object) -> bool:
         if not isinstance(other, SimResult):
             return NotImplemented
@@ -221,3 +237,11 @@ class Report:
 
     def __repr__(self) -> str:
         return f"Report(config={self.config!r}, ok={self.ok}, first_violation={self.first_violation!r})"
+
+
+def _write(svg: str, path: Union[str, "os.PathLike[str]", None]) -> str:
+    """``svg``, written to ``path`` when one is given (UTF-8)."""
+    if path is not None:
+        with open(path, "wb") as f:
+            f.write(svg.encode("utf-8"))
+    return svg
