@@ -77,20 +77,13 @@ pub fn simulate(
 /// overflow (masses near `f64::MAX` give an infinite reduced mass, a huge thrust an infinite
 /// position), and such a run is a failure, not a result. The error's time is the first
 /// non-finite point's, or the end of the run for a non-finite summary value.
+///
+/// This is the simulator's own contract (a [`SimResult`] holds finite numbers or is an error),
+/// which the optimisers rely on when they compare runs; the request layer's check of a whole
+/// response (`tether_api::finite`) covers what the optimisers derive from runs, and names the
+/// JSON path.
 fn check_finite(r: &SimResult) -> Result<()> {
-    let point = |s: &Sample| {
-        [
-            s.time_s,
-            s.tug_position_m,
-            s.debris_position_m,
-            s.tug_velocity_mps,
-            s.debris_velocity_mps,
-            s.length_m,
-            s.tension_n,
-        ]
-        .iter()
-        .all(|v| v.is_finite())
-    };
+    let point = |s: &Sample| s.values().iter().all(|v| v.is_finite());
     let fail = |time_s: f64, what: &str| {
         Err(SimError::IntegrationFailed {
             time_s,
