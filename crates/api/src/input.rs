@@ -43,6 +43,9 @@ pub fn law_size(law: &LawSpec) -> Result<()> {
         LawSpec::ElasticFeedforward { reference, .. } => {
             law_size(reference).map_err(|e| e.within("reference"))
         }
+        LawSpec::TensionFeedback { reference, .. } => {
+            law_size(reference).map_err(|e| e.within("reference"))
+        }
     }
 }
 

@@ -107,6 +107,23 @@ impl SimError {
         Input::split(self.field()?)
     }
 
+    /// The same error with a field inside input `input` moved under `prefix` within it
+    /// (`law.coefficients` → `law.reference.coefficients` for a law nested as a reference);
+    /// any other error is returned as it is.
+    #[must_use]
+    pub fn nested_in(mut self, input: Input, prefix: &str) -> Self {
+        if let Some((i, relative)) = self.split().filter(|(i, _)| *i == input) {
+            if let Self::InvalidParameter { field, .. }
+            | Self::BoundaryCondition { field, .. }
+            | Self::InvalidLength { field, .. }
+            | Self::UnsupportedLaw { field, .. } = &mut self
+            {
+                *field = relative.within(prefix).within(i);
+            }
+        }
+        self
+    }
+
     /// The same error seen from a document that holds this input at `prefix`
     /// (`tug_mass_kg` within `system` → `system.tug_mass_kg`).
     #[must_use]

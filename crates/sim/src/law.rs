@@ -3,6 +3,7 @@
 //! and the series law are re-exported here under their historical paths.
 
 use crate::error::Result;
+use crate::feedback::FeedbackLaw;
 use crate::feedforward::FeedforwardLaw;
 use crate::initial::InitialState;
 use crate::input::Input;
@@ -21,6 +22,9 @@ pub enum LengthLaw {
     Series(SeriesLaw),
     /// The elastic feedforward law ([`FeedforwardLaw`]).
     Feedforward(Box<FeedforwardLaw>),
+    /// A closed loop on measured tension ([`FeedbackLaw`]): run by its own driver, its
+    /// [`eval`](Self::eval) is the reference's.
+    Feedback(Box<FeedbackLaw>),
 }
 
 impl LengthLaw {
@@ -51,6 +55,9 @@ impl LengthLaw {
     /// ```
     pub fn build(spec: &LawSpec, params: &SystemParams, initial: &InitialState) -> Result<Self> {
         match spec {
+            LawSpec::TensionFeedback { reference, options } => Ok(Self::Feedback(Box::new(
+                FeedbackLaw::build(reference, options, params, initial)?,
+            ))),
             LawSpec::ElasticFeedforward { reference, .. } => {
                 let options = spec.feedforward_options().unwrap_or_default();
                 Ok(Self::Feedforward(Box::new(FeedforwardLaw::with_options(
@@ -74,15 +81,18 @@ impl LengthLaw {
         match self {
             Self::Series(s) => s.eval(t),
             Self::Feedforward(f) => f.eval(t),
+            Self::Feedback(f) => f.reference_eval(t),
         }
     }
 
     /// Duration (s) at which the law reaches zero length: t_k, or for a winch-limited
-    /// feedforward law the time its lagging length reaches 0 (possibly after t_k).
+    /// feedforward law the time its lagging length reaches 0 (possibly after t_k); for a
+    /// feedback law the longest its run may last ([`FeedbackLaw::horizon`]).
     pub fn duration(&self) -> f64 {
         match self {
             Self::Series(s) => s.duration(),
             Self::Feedforward(f) => f.duration(),
+            Self::Feedback(f) => f.horizon(),
         }
     }
 
@@ -91,7 +101,7 @@ impl LengthLaw {
     pub fn as_series(&self) -> Option<&SeriesLaw> {
         match self {
             Self::Series(s) => Some(s),
-            Self::Feedforward(_) => None,
+            Self::Feedforward(_) | Self::Feedback(_) => None,
         }
     }
 
@@ -99,7 +109,15 @@ impl LengthLaw {
     pub fn as_feedforward(&self) -> Option<&FeedforwardLaw> {
         match self {
             Self::Feedforward(f) => Some(f),
-            Self::Series(_) => None,
+            Self::Series(_) | Self::Feedback(_) => None,
+        }
+    }
+
+    /// The feedback law, if this is one.
+    pub fn as_feedback(&self) -> Option<&FeedbackLaw> {
+        match self {
+            Self::Feedback(f) => Some(f),
+            Self::Series(_) | Self::Feedforward(_) => None,
         }
     }
 }

@@ -14,20 +14,25 @@
 //! ```
 
 pub mod chebyshev;
+pub mod closed_loop;
 mod driver;
 pub mod error;
 pub mod events;
+pub mod feedback;
+pub mod feedback_spec;
 pub mod feedforward;
 pub mod initial;
 mod input;
 pub mod integrate;
 pub mod law;
+pub mod noise;
 mod number;
 pub mod params;
 pub mod path;
 pub mod registry;
 pub mod result;
 pub mod rigid;
+pub mod sensor;
 pub mod series;
 pub mod settings;
 pub mod simulate;
@@ -37,15 +42,21 @@ pub mod winch;
 
 pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
+/// The `tension_feedback` law (docs/feedback.md): its spec parts and the built law.
+pub use feedback::{FeedbackLaw, Reference, HORIZON_FACTOR};
+pub use feedback_spec::{FeedbackGains, FeedbackOptions, GainKnot, Sensors, WinchDrive};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
 /// Which input of a call (system, law, capture state, settings) an error's field belongs to.
 pub use input::Input;
 pub use law::{LawEval, LawSpec, LengthLaw, SeriesLaw, SeriesSpec};
 /// The number formatter of every message (errors, reasons, reports) in the workspace.
+pub use noise::NoiseStream;
 pub use number::number;
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
 pub use registry::{Param, Range, Section};
+/// A feedback run's controller record and energy balance.
+pub use result::{ControlRecord, ControlSample, EnergyBalance};
 pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
     simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SampleKind, SimResult,

@@ -131,6 +131,9 @@ pub enum EndReason {
     Collision,
     /// The commanded length reached the floor before docking.
     LengthFloor,
+    /// A closed-loop run reached its horizon (twice the reference's duration) without docking
+    /// or reaching the floor.
+    TimeLimit,
 }
 
 /// The run's headline numbers.
@@ -191,6 +194,68 @@ pub struct SimResult {
     /// tension (the [`Summary`] values, so plots and CSV show them however coarse the output
     /// interval), and the final state. Each point's [`Sample::kind`] says which it is.
     pub trajectory: Vec<Sample>,
+    /// For a feedback law: the controller's record at each sample instant and the energy
+    /// balance; absent (and left out of the JSON) for an open-loop law. In a feedback run the
+    /// trajectory's `length_m` is the winch's actual free length.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub control: Option<ControlRecord>,
+}
+
+/// What the controller of a feedback law saw and did, and where the energy went.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct ControlRecord {
+    /// One entry per controller sample instant, in time order.
+    pub samples: Vec<ControlSample>,
+    /// Largest |w| over the run (m/s), at step ends.
+    pub max_payout_rate_mps: f64,
+    /// Largest |ẇ| over the run (m/s²), at step ends.
+    pub max_winch_accel_mps2: f64,
+    /// The energy balance of the run.
+    pub energy: EnergyBalance,
+}
+
+/// The controller at one sample instant t_k.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct ControlSample {
+    /// t_k (s).
+    pub time_s: f64,
+    /// The rate command u at t_k, before the winch's speed limit (m/s).
+    pub command_mps: f64,
+    /// The payout rate w = L̇ (m/s).
+    pub payout_rate_mps: f64,
+    /// The free length L (m).
+    pub length_m: f64,
+    /// The reference length L_ref (m).
+    pub reference_length_m: f64,
+    /// The true tension T (N).
+    pub tension_n: f64,
+    /// The measured tension T_m of this sample (N), before any delay.
+    pub measured_tension_n: f64,
+    /// The reference tension T_ref (N).
+    pub reference_tension_n: f64,
+    /// The measured range (m), when a range sensor is fitted.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured_range_m: Option<f64>,
+}
+
+/// Where the thrust's work went over a run (J): thrust work = ΔKE + ΔU + damping + winch +
+/// clamp, up to the integrator's error (the residual). U = ½ (EA/L)(r − L)² while taut.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct EnergyBalance {
+    /// ∫ F ẋ1 dt.
+    pub thrust_work_j: f64,
+    /// Change of kinetic energy.
+    pub kinetic_change_j: f64,
+    /// Change of elastic energy U.
+    pub elastic_change_j: f64,
+    /// Energy dissipated by the tether's damping, ∫ C ε̇ ṙ dt while taut.
+    pub damping_j: f64,
+    /// Energy the winch took out, ∫ EA (ε + ε²/2) w dt while taut (−∫ ∂U/∂L · w dt).
+    pub winch_absorbed_j: f64,
+    /// Where `no_compression` clamps a pushing tension to zero: ∫ (T − EA ε − C ε̇) ṙ dt.
+    pub clamp_j: f64,
+    /// Thrust work minus the sum of the others.
+    pub residual_j: f64,
 }
 
 /// Running extremes of the tension, with the state at each.
@@ -316,6 +381,7 @@ impl Record {
             },
             events,
             trajectory: samples,
+            control: None,
         }
     }
 }

@@ -2,6 +2,7 @@
 //! viscoelastic driver. The input and result types are re-exported here under their
 //! historical paths.
 
+use crate::closed_loop::run_closed_loop;
 use crate::driver::run_viscoelastic;
 use crate::error::{Result, SimError};
 pub use crate::initial::InitialState;
@@ -57,6 +58,28 @@ pub fn simulate(
                 "must be small enough for RK4 on this tether: step_s·max(√(EA/(L0·M)), C/(L0·M)) <= 2.5",
             ));
         }
+    }
+    if let Some(feedback) = law.as_feedback() {
+        let tau = feedback.options().winch.time_constant_s;
+        if settings.model == Model::Rigid {
+            return Err(SimError::unsupported_law(
+                Input::Law.field("family"),
+                "tension_feedback",
+                "a feedback law needs the viscoelastic model (the rigid tether has no tension \
+                 to feed back)",
+            ));
+        }
+        if settings.integrator == Integrator::Rk4 && settings.step_s > 2.5 * tau {
+            // RK4's real-axis stability limit for the winch's lag rate 1/τ.
+            return Err(SimError::invalid(
+                Input::Simulation.field("step_s"),
+                settings.step_s,
+                "must be small enough for RK4 on the winch's lag: step_s <= 2.5·law.winch.time_constant_s",
+            ));
+        }
+        let result = run_closed_loop(feedback, params, initial, settings)?;
+        check_finite(&result)?;
+        return Ok(result);
     }
     let result = match settings.model {
         Model::Rigid => simulate_rigid(params, law, initial, settings),
@@ -123,6 +146,41 @@ fn check_finite(r: &SimResult) -> Result<()> {
     }
     if !point(&s.final_state) {
         return fail(t_end, "final state");
+    }
+    if let Some(c) = &r.control {
+        let e = &c.energy;
+        let numbers = [
+            c.max_payout_rate_mps,
+            c.max_winch_accel_mps2,
+            e.thrust_work_j,
+            e.kinetic_change_j,
+            e.elastic_change_j,
+            e.damping_j,
+            e.winch_absorbed_j,
+            e.clamp_j,
+            e.residual_j,
+        ];
+        let sample_ok = |k: &crate::result::ControlSample| {
+            [
+                k.time_s,
+                k.command_mps,
+                k.payout_rate_mps,
+                k.length_m,
+                k.reference_length_m,
+                k.tension_n,
+                k.measured_tension_n,
+                k.reference_tension_n,
+                k.measured_range_m.unwrap_or(0.0),
+            ]
+            .iter()
+            .all(|v| v.is_finite())
+        };
+        if let Some(k) = c.samples.iter().find(|k| !sample_ok(k)) {
+            return fail(k.time_s, "controller sample");
+        }
+        if !numbers.iter().all(|v| v.is_finite()) {
+            return fail(t_end, "control record");
+        }
     }
     if let Some(d) = &s.docking {
         if !(d.time_s.is_finite() && d.relative_speed_mps.is_finite() && d.separation_m.is_finite())

@@ -5,6 +5,7 @@
 //! [`crate::feedforward`] and [`crate::law`].
 
 use crate::error::{optional_positive, Result, SimError};
+use crate::feedback_spec::{FeedbackGains, FeedbackOptions, Sensors, WinchDrive};
 use serde::{Deserialize, Serialize};
 use std::ops::Deref;
 
@@ -52,6 +53,18 @@ pub enum LawSpec {
         #[serde(default, skip_serializing_if = "Option::is_none")]
         max_reel_accel_mps2: Option<f64>,
     },
+    /// A closed loop on measured tension (docs/feedback.md): the winch's rate command
+    /// u = L̇_ref + τ L̈_ref + k_T (T_m − T_ref) + k_L (L_ref − L_m), the feedback part sampled
+    /// and held, with the rigid tension T_ref of `reference` at the system's masses. Built with
+    /// [`LengthLaw::build`](crate::law::LengthLaw::build); runs on the viscoelastic model only.
+    /// Construct it in code with [`LawSpec::tension_feedback`].
+    TensionFeedback {
+        /// The reference law: any family but `tension_feedback`.
+        reference: Box<LawSpec>,
+        /// Gains, winch, sensors and the noise seed.
+        #[serde(flatten)]
+        options: FeedbackOptions,
+    },
 }
 
 impl<'de> Deserialize<'de> for LawSpec {
@@ -69,6 +82,7 @@ enum FamilyName {
     OddCosine,
     Cosine,
     ElasticFeedforward,
+    TensionFeedback,
 }
 
 /// A law as read: one flat object whose `family` says which keys it may have. Read through
@@ -81,27 +95,52 @@ struct RawLaw {
     #[serde(default)]
     coefficients: Option<Vec<f64>>,
     #[serde(default)]
-    reference: Option<SeriesSpec>,
+    reference: Option<Box<LawSpec>>,
     #[serde(default)]
     shaping_time_s: Option<f64>,
     #[serde(default)]
     max_reel_speed_mps: Option<f64>,
     #[serde(default)]
     max_reel_accel_mps2: Option<f64>,
+    #[serde(default)]
+    gains: Option<FeedbackGains>,
+    #[serde(default)]
+    winch: Option<WinchDrive>,
+    #[serde(default)]
+    sensors: Option<Sensors>,
+    #[serde(default)]
+    seed: Option<u64>,
+}
+
+impl RawLaw {
+    /// The keys given that only a `tension_feedback` law has.
+    fn feedback_keys(&self) -> [(&'static str, bool); 4] {
+        [
+            ("gains", self.gains.is_some()),
+            ("winch", self.winch.is_some()),
+            ("sensors", self.sensors.is_some()),
+            ("seed", self.seed.is_some()),
+        ]
+    }
 }
 
 impl TryFrom<RawLaw> for LawSpec {
     type Error = String;
 
     fn try_from(r: RawLaw) -> std::result::Result<Self, String> {
+        let feedforward_keys = [
+            ("shaping_time_s", r.shaping_time_s.is_some()),
+            ("max_reel_speed_mps", r.max_reel_speed_mps.is_some()),
+            ("max_reel_accel_mps2", r.max_reel_accel_mps2.is_some()),
+        ];
+        let feedback_keys = r.feedback_keys();
         let series = |coefficients: Option<Vec<f64>>, name: &str| {
-            let extra = [
-                ("reference", r.reference.is_some()),
-                ("shaping_time_s", r.shaping_time_s.is_some()),
-                ("max_reel_speed_mps", r.max_reel_speed_mps.is_some()),
-                ("max_reel_accel_mps2", r.max_reel_accel_mps2.is_some()),
-            ];
-            if let Some((key, _)) = extra.iter().find(|(_, given)| *given) {
+            let reference = [("reference", r.reference.is_some())];
+            let mut extra = reference
+                .iter()
+                .chain(&feedforward_keys)
+                .chain(&feedback_keys);
+            if let Some((key, _)) = extra.find(|(_, given)| *given) {
                 return Err(format!(
                     "unknown field `{key}`: a {name} law has only `coefficients`"
                 ));
@@ -123,18 +162,55 @@ impl TryFrom<RawLaw> for LawSpec {
                             .into(),
                     );
                 }
+                if let Some((key, _)) = feedback_keys.iter().find(|(_, given)| *given) {
+                    return Err(format!(
+                        "unknown field `{key}`: only a tension_feedback law has it"
+                    ));
+                }
+                let reference = r
+                    .reference
+                    .ok_or_else(|| "missing field `reference`".to_string())?;
                 Ok(Self::ElasticFeedforward {
-                    reference: r
-                        .reference
-                        .ok_or_else(|| "missing field `reference`".to_string())?,
+                    reference: SeriesSpec::new(*reference)
+                        .map_err(|e| e.within("reference").to_string())?,
                     shaping_time_s: r.shaping_time_s,
                     max_reel_speed_mps: r.max_reel_speed_mps,
                     max_reel_accel_mps2: r.max_reel_accel_mps2,
                 })
             }
+            FamilyName::TensionFeedback => {
+                let own = [("coefficients", r.coefficients.is_some())];
+                if let Some((key, _)) = own.iter().chain(&feedforward_keys).find(|(_, g)| *g) {
+                    return Err(format!(
+                        "unknown field `{key}`: a tension_feedback law has `reference`, \
+                         `gains`, `winch`, `sensors` and `seed`"
+                    ));
+                }
+                let missing = |key: &str| format!("missing field `{key}`");
+                let reference = r.reference.ok_or_else(|| missing("reference"))?;
+                if matches!(*reference, Self::TensionFeedback { .. }) {
+                    return Err(format!(
+                        "reference.family: {NESTED_FEEDBACK}, got tension_feedback"
+                    ));
+                }
+                Ok(Self::TensionFeedback {
+                    reference,
+                    options: FeedbackOptions {
+                        gains: r.gains.ok_or_else(|| missing("gains"))?,
+                        winch: r.winch.ok_or_else(|| missing("winch"))?,
+                        sensors: r.sensors.ok_or_else(|| missing("sensors"))?,
+                        seed: r.seed.unwrap_or_default(),
+                    },
+                })
+            }
         }
     }
 }
+
+/// The requirement on a feedback law's reference.
+pub(crate) const NESTED_FEEDBACK: &str =
+    "a tension_feedback law's reference must be an open-loop law (odd_cosine, cosine or \
+     elastic_feedforward)";
 
 impl LawSpec {
     /// The paper's law (8), L = L0/2 (1 + cos ωt).
@@ -157,6 +233,22 @@ impl LawSpec {
             shaping_time_s: options.shaping_time_s,
             max_reel_speed_mps: options.max_reel_speed_mps,
             max_reel_accel_mps2: options.max_reel_accel_mps2,
+        }
+    }
+
+    /// The `tension_feedback` law on `reference` (an open-loop law) with `options`.
+    pub fn tension_feedback(reference: LawSpec, options: FeedbackOptions) -> Self {
+        Self::TensionFeedback {
+            reference: Box::new(reference),
+            options,
+        }
+    }
+
+    /// The gains, winch, sensors and seed of a `tension_feedback` spec (`None` otherwise).
+    pub fn feedback_options(&self) -> Option<&FeedbackOptions> {
+        match self {
+            Self::TensionFeedback { options, .. } => Some(options),
+            _ => None,
         }
     }
 
@@ -184,6 +276,7 @@ impl LawSpec {
         match self {
             Self::OddCosine { coefficients } | Self::Cosine { coefficients } => coefficients,
             Self::ElasticFeedforward { reference, .. } => reference.coefficients(),
+            Self::TensionFeedback { reference, .. } => reference.coefficients(),
         }
     }
 
@@ -193,13 +286,14 @@ impl LawSpec {
             Self::OddCosine { .. } => "odd_cosine",
             Self::Cosine { .. } => "cosine",
             Self::ElasticFeedforward { .. } => "elastic_feedforward",
+            Self::TensionFeedback { .. } => "tension_feedback",
         }
     }
 
     /// Whether this is a cosine-series family (`odd_cosine` or `cosine`), which
     /// [`SeriesLaw::new`](crate::series::SeriesLaw::new) and [`LengthLaw::from_spec`](crate::law::LengthLaw::from_spec) accept.
     pub fn is_series(&self) -> bool {
-        !matches!(self, Self::ElasticFeedforward { .. })
+        matches!(self, Self::OddCosine { .. } | Self::Cosine { .. })
     }
 
     /// Full cosine coefficients c_k (k = 0..K) with L = L0/2 Σ c_k cos kωt, before validation.
@@ -207,6 +301,7 @@ impl LawSpec {
     pub fn full_cosine_coefficients(&self) -> Vec<f64> {
         match self {
             Self::ElasticFeedforward { reference, .. } => reference.full_cosine_coefficients(),
+            Self::TensionFeedback { reference, .. } => reference.full_cosine_coefficients(),
             Self::OddCosine { coefficients } => {
                 let n = coefficients.len();
                 let mut c = vec![0.0; 2 * n.max(1)];
@@ -271,6 +366,7 @@ impl SeriesSpec {
     pub fn series_of(spec: LawSpec) -> Self {
         match spec {
             LawSpec::ElasticFeedforward { reference, .. } => reference,
+            LawSpec::TensionFeedback { reference, .. } => Self::series_of(*reference),
             other => Self(Box::new(other)),
         }
     }
@@ -331,9 +427,10 @@ impl schemars::JsonSchema for SeriesSpec {
         let mut schema = LawSpec::json_schema(generator);
         if let Some(families) = schema.get_mut("oneOf").and_then(|v| v.as_array_mut()) {
             families.retain(|f| {
-                f.pointer("/properties/family/const")
-                    .and_then(|v| v.as_str())
-                    != Some("elastic_feedforward")
+                let family = f
+                    .pointer("/properties/family/const")
+                    .and_then(|v| v.as_str());
+                !matches!(family, Some("elastic_feedforward" | "tension_feedback"))
             });
         }
         if let Some(m) = schema.as_object_mut() {

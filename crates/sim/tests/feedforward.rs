@@ -35,7 +35,7 @@ fn build(reference: LawSpec, p: &SystemParams, factor: f64) -> FeedforwardLaw {
     let init = InitialState::stretched(p.initial_length_m, factor);
     match LengthLaw::build(&ff_spec(reference), p, &init).unwrap() {
         LengthLaw::Feedforward(f) => *f,
-        LengthLaw::Series(_) => panic!("expected a feedforward law"),
+        LengthLaw::Series(_) | LengthLaw::Feedback(_) => panic!("expected a feedforward law"),
     }
 }
 

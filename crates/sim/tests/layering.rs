@@ -17,15 +17,42 @@ const LAYERS: &[(&str, &[&str])] = &[
             "chebyshev",
             "integrate",
             "events",
+            "noise",
         ],
     ),
     (
         "inputs",
-        &["params", "initial", "registry", "settings", "spec"],
+        &[
+            "params",
+            "initial",
+            "registry",
+            "settings",
+            "feedback_spec",
+            "spec",
+        ],
     ),
-    ("laws", &["series", "winch", "feedforward", "law"]),
+    (
+        "laws",
+        &[
+            "series",
+            "winch",
+            "feedforward",
+            "sensor",
+            "feedback",
+            "law",
+        ],
+    ),
     ("run results", &["result"]),
-    ("models", &["viscoelastic", "rigid", "driver"]),
+    (
+        "models",
+        &[
+            "viscoelastic",
+            "rigid",
+            "driver",
+            "closed_loop",
+            "stability",
+        ],
+    ),
     ("simulate", &["simulate"]),
 ];
 

@@ -171,7 +171,7 @@ impl Context<'_> {
                 rec.outcome = match m.end_reason {
                     EndReason::Docking => Outcome::Docked,
                     EndReason::Collision => Outcome::Collision,
-                    EndReason::LengthFloor => Outcome::NoDocking,
+                    EndReason::LengthFloor | EndReason::TimeLimit => Outcome::NoDocking,
                 };
             }
         }
