@@ -37,6 +37,7 @@ pub mod series;
 pub mod settings;
 pub mod simulate;
 pub mod spec;
+pub mod stability;
 pub mod viscoelastic;
 pub mod winch;
 
@@ -61,6 +62,11 @@ pub use rigid::{Rigid, TensionExtrema};
 pub use simulate::{
     simulate, Docking, EndReason, InitialState, Integrator, Model, Sample, SampleKind, SimResult,
     SimSettings, StopAt, Summary,
+};
+/// The feedback law's frozen-time stability report.
+pub use stability::{
+    linearise, linearise_at, sampled_eigenvalues, stability_report, FrozenPoint, Linearisation,
+    LoopGains, StabilityOptions, StabilityReport,
 };
 pub use viscoelastic::{TensionForm, TetherForce, Viscoelastic};
 pub use winch::{WinchLimits, WinchProfile, WinchReport};
