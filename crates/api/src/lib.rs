@@ -80,6 +80,8 @@ pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 /// Progress, messages and cancellation for long operations ([`Silent`]: none; [`Tracker`]:
 /// counters a front end can poll from another thread).
 pub use tether_optim::{Observer, Silent, Tracker};
+/// A feedback run's controller record (commands, payout, measured tension) and energy balance.
+pub use tether_sim::{ControlRecord, ControlSample, EnergyBalance};
 pub use tether_sim::{Event, EventKind, Model, SimResult, TensionForm};
 /// The JSON path an error names, and its segments (a key or an index).
 pub use tether_sim::{FieldPath, Segment};

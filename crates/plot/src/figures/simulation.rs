@@ -221,6 +221,8 @@ pub fn simulation(runs: &[&SimulateResponse]) -> Figure {
     let (title, notes) = title_and_notes(runs, &o);
     let t_style = |i: usize| STYLES[i % STYLES.len()];
     let run_color = |i: usize| o.run_color(i);
+    let mut tension_series = per_run(runs, &o, "T", &|s| s.tension_n, &t_style, &run_color);
+    tension_series.extend(measured_tension(runs, &o));
     let tension = Panel {
         title: if o.rigid {
             "Tension force T(t), rigid tether (eq. 10)".into()
@@ -229,7 +231,7 @@ pub fn simulation(runs: &[&SimulateResponse]) -> Figure {
         },
         x_label: "t, s".into(),
         y_label: "tension T, N".into(),
-        series: per_run(runs, &o, "T", &|s| s.tension_n, &t_style, &run_color),
+        series: tension_series,
         hlines: vec![HLine {
             label: "T = 0".into(),
             y: 0.0,
@@ -280,7 +282,67 @@ pub fn simulation(runs: &[&SimulateResponse]) -> Figure {
         notes,
         ..Panel::default()
     };
-    Figure::new(title).panel(top).panel(tension)
+    let figure = Figure::new(title).panel(top).panel(tension);
+    match payout_panel(runs, &o) {
+        Some(p) => figure.panel(p),
+        None => figure,
+    }
+}
+
+/// The measured tension of each feedback run, at its controller's samples.
+fn measured_tension(runs: &[&SimulateResponse], o: &Overlay) -> Vec<Series> {
+    runs.iter()
+        .enumerate()
+        .filter_map(|(i, r)| {
+            let c = r.control.as_ref()?;
+            let points = c.samples.iter().map(|k| (k.time_s, k.measured_tension_n));
+            Some(
+                Series::new(o.tag(i, "T measured"), points.collect(), LineStyle::Dotted)
+                    .with_color(o.other_color(i) + 1),
+            )
+        })
+        .collect()
+}
+
+/// For feedback runs: the winch's rate command against its actual payout rate.
+fn payout_panel(runs: &[&SimulateResponse], o: &Overlay) -> Option<Panel> {
+    let mut series = Vec::new();
+    for (i, r) in runs.iter().enumerate() {
+        let Some(c) = &r.control else { continue };
+        let at = |f: fn(&tether_api::ControlSample) -> f64| -> Vec<(f64, f64)> {
+            c.samples.iter().map(|k| (k.time_s, f(k))).collect()
+        };
+        series.push(
+            Series::new(
+                o.tag(i, "commanded u"),
+                at(|k| k.command_mps),
+                LineStyle::Dashed,
+            )
+            .with_color(o.other_color(i) + 1),
+        );
+        series.push(
+            Series::new(
+                o.tag(i, "payout w"),
+                at(|k| k.payout_rate_mps),
+                LineStyle::Solid,
+            )
+            .with_color(o.run_color(i)),
+        );
+    }
+    if series.is_empty() {
+        return None;
+    }
+    Some(Panel {
+        title: "Winch: commanded rate u and payout rate w = dL/dt".into(),
+        x_label: "t, s".into(),
+        y_label: "rate, m/s".into(),
+        series,
+        hlines: vec![HLine {
+            label: "w = 0".into(),
+            y: 0.0,
+        }],
+        ..Panel::default()
+    })
 }
 
 /// [`simulation`] as SVG text.
