@@ -16,8 +16,10 @@
 //! assert!(!Param::DebrisMass.range().contains(1e-9));
 //! ```
 
+use crate::feedback_spec::{FeedbackOptions, MIN_WINCH_TIME_CONSTANT_S};
 use crate::initial::InitialState;
 use crate::params::SystemParams;
+use crate::spec::LawSpec;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -230,5 +232,162 @@ impl schemars::JsonSchema for Param {
     fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
         let names: Vec<&str> = Param::ALL.iter().map(|p| p.name()).collect();
         schemars::json_schema!({ "type": "string", "enum": names })
+    }
+}
+
+/// Declares the registry of a feedback law's dispersible fields ([`LawParam`]): one row per
+/// field, as [`Param`]'s table, with its path inside the law's [`FeedbackOptions`].
+macro_rules! law_registry {
+    ($(
+        $(#[$doc:meta])*
+        $var:ident: $name:literal, $($field:ident).+, $unit:literal, [$lo:expr, $hi:expr], $why:literal;
+    )*) => {
+        /// A dispersible field of a `tension_feedback` law (its winch, sensors and gains).
+        /// JSON: its config name (`"winch_max_speed_mps"`, `"tension_noise_n"`, …).
+        #[non_exhaustive]
+        #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+        pub enum LawParam {
+            $( $(#[$doc])* $var, )*
+        }
+
+        impl LawParam {
+            /// Every law parameter.
+            pub const ALL: &'static [LawParam] = &[$(LawParam::$var),*];
+
+            /// The config name.
+            pub fn name(self) -> &'static str {
+                match self { $(Self::$var => $name,)* }
+            }
+
+            /// The path inside the law (`winch.max_speed_mps`).
+            pub fn path(self) -> &'static str {
+                match self { $(Self::$var => law_registry!(@path $($field).+),)* }
+            }
+
+            /// Its unit.
+            pub fn unit(self) -> &'static str {
+                match self { $(Self::$var => $unit,)* }
+            }
+
+            /// Its physical range.
+            pub fn range(self) -> Range {
+                match self {
+                    $(Self::$var => Range { least: $lo, largest: $hi, why: $why },)*
+                }
+            }
+
+            /// Its value in a feedback law's options.
+            pub fn get(self, law: &FeedbackOptions) -> f64 {
+                match self { $(Self::$var => law.$($field).+,)* }
+            }
+
+            /// Sets it in a feedback law's options.
+            pub fn set(self, law: &mut FeedbackOptions, v: f64) {
+                match self { $(Self::$var => law.$($field).+ = v,)* }
+            }
+        }
+    };
+    (@path $first:ident . $second:ident) => { concat!(stringify!($first), ".", stringify!($second)) };
+}
+
+law_registry! {
+    /// v_max of the winch (m/s).
+    WinchMaxSpeed: "winch_max_speed_mps", winch.max_speed_mps, "m/s",
+        [1e-6, 1e3], "up to a kilometre a second";
+    /// a_max of the winch (m/s²).
+    WinchMaxAccel: "winch_max_accel_mps2", winch.max_accel_mps2, "m/s²",
+        [1e-6, 1e4], "up to a thousand g";
+    /// τ of the winch's lag (s).
+    WinchTimeConstant: "winch_time_constant_s", winch.time_constant_s, "s",
+        [MIN_WINCH_TIME_CONSTANT_S, 1e3], "from MIN_WINCH_TIME_CONSTANT_S to a thousand seconds";
+    /// The tension sensor's relative bias.
+    TensionBias: "tension_bias", sensors.tension_bias, "",
+        [-0.99, 0.99], "the measured tension keeps its sign";
+    /// σ_T of the tension sensor (N).
+    TensionNoise: "tension_noise_n", sensors.tension_noise_n, "N",
+        [0.0, 1e6], "up to a meganewton";
+    /// k_T (m/s per N).
+    TensionGain: "k_t", gains.k_t, "m/s per N",
+        [0.0, 1e3], "k_T >= 0";
+    /// k_L (1/s).
+    LengthGain: "k_l", gains.k_l, "1/s",
+        [0.0, 1e3], "k_L >= 0";
+}
+
+impl LawParam {
+    /// The law parameter of a config name, if it is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::ALL.iter().copied().find(|p| p.name() == name)
+    }
+
+    /// Its value in `spec`, if `spec` is a `tension_feedback` law.
+    pub fn get_in(self, spec: &LawSpec) -> Option<f64> {
+        spec.feedback_options().map(|o| self.get(o))
+    }
+
+    /// Sets it in `spec`; false (and `spec` unchanged) if `spec` is not a feedback law.
+    pub fn set_in(self, spec: &mut LawSpec, v: f64) -> bool {
+        match spec {
+            LawSpec::TensionFeedback { options, .. } => {
+                self.set(options, v);
+                true
+            }
+            _ => false,
+        }
+    }
+}
+
+impl fmt::Display for LawParam {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod law_tests {
+    use super::*;
+    use crate::feedback_spec::{FeedbackGains, Sensors, WinchDrive};
+
+    /// Each row's path is where serde writes the field: a value set through the registry is
+    /// read back at that path of the law's JSON, and through `get`.
+    #[test]
+    fn law_param_paths_are_the_json_paths() {
+        let mut o = FeedbackOptions {
+            gains: FeedbackGains {
+                k_t: 0.0,
+                k_l: 0.0,
+                schedule: Vec::new(),
+            },
+            winch: WinchDrive {
+                max_speed_mps: 1.0,
+                max_accel_mps2: 1.0,
+                time_constant_s: 1.0,
+            },
+            sensors: Sensors {
+                sample_rate_hz: 10.0,
+                delay_samples: 0,
+                tension_bias: 0.0,
+                tension_noise_n: 0.0,
+                range_noise_m: None,
+            },
+            seed: 0,
+        };
+        for (i, p) in LawParam::ALL.iter().enumerate() {
+            let v = 0.125 * (i + 1) as f64;
+            p.set(&mut o, v);
+            let json = serde_json::to_value(&o).unwrap();
+            let at = p.path().split('.').fold(&json, |j, k| &j[k]);
+            assert_eq!(at.as_f64(), Some(v), "{p}");
+            assert_eq!(p.get(&o), v);
+            assert!(p.range().contains(v) || p.range().largest < v, "{p}");
+            assert_eq!(LawParam::from_name(p.name()), Some(*p));
+        }
+        let mut spec = LawSpec::tension_feedback(LawSpec::paper_law8(), o);
+        assert!(LawParam::TensionNoise.set_in(&mut spec, 3.0));
+        assert_eq!(LawParam::TensionNoise.get_in(&spec), Some(3.0));
+        let mut open = LawSpec::paper_law8();
+        assert!(!LawParam::TensionNoise.set_in(&mut open, 3.0));
+        assert_eq!(LawParam::TensionNoise.get_in(&open), None);
     }
 }

@@ -424,7 +424,23 @@ impl schemars::JsonSchema for SeriesSpec {
         "SeriesSpec".into()
     }
     fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        let mut schema = LawSpec::json_schema(generator);
+        // The law's schema is made in a generator of its own, so that the definitions its other
+        // families need (a feedback law's reference is any law) stay out of this one: the
+        // series families hold no references. Inside that generator (the feedforward family's
+        // reference is this type) the law's schema is made in place, and its own guard against
+        // recursion ends the chain.
+        thread_local! {
+            static NESTED: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+        }
+        let mut schema = if NESTED.with(|n| n.get()) {
+            LawSpec::json_schema(generator)
+        } else {
+            NESTED.with(|n| n.set(true));
+            let mut own = schemars::SchemaGenerator::new(generator.settings().clone());
+            let schema = LawSpec::json_schema(&mut own);
+            NESTED.with(|n| n.set(false));
+            schema
+        };
         if let Some(families) = schema.get_mut("oneOf").and_then(|v| v.as_array_mut()) {
             families.retain(|f| {
                 let family = f
