@@ -384,9 +384,8 @@ impl<'a> Run<'a> {
         match self.set.integrator {
             // Equal RK4 steps of at most step_s over the sample interval.
             Integrator::Rk4 => {
-                let whole = self.next_sample - (self.k - 1) as f64 * self.period;
-                let n = (whole / self.set.step_s - 1e-9).ceil().max(1.0);
-                (whole / n).min(left)
+                let n = (self.period / self.set.step_s - 1e-9).ceil().max(1.0);
+                (self.period / n).min(left)
             }
             Integrator::Dopri5 => {
                 let h = self.h.min(self.dopri.max_step);

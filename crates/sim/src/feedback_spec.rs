@@ -11,6 +11,8 @@ use serde::{Deserialize, Serialize};
 /// Smallest winch time constant τ (s) accepted: the lag's rate 1/τ sets the integrator's step,
 /// and below 0.1 ms a manoeuvre of a minute takes millions of steps (docs/limits.md).
 pub const MIN_WINCH_TIME_CONSTANT_S: f64 = 1e-4;
+/// Least sensor sample rate (Hz): one sample in a thousand seconds.
+pub const MIN_SAMPLE_RATE_HZ: f64 = 1e-3;
 /// Largest sensor sample rate (Hz): each sample instant is a step boundary.
 pub const MAX_SAMPLE_RATE_HZ: f64 = 1e4;
 /// Most samples of sensor delay.
@@ -82,7 +84,7 @@ pub struct WinchDrive {
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Sensors {
-    /// Sample rate f_s (Hz), in (0, 1e4]; the controller runs at the same instants.
+    /// Sample rate f_s (Hz), in [1e-3, 1e4]; the controller runs at the same instants.
     pub sample_rate_hz: f64,
     /// Delay d in whole samples (default 0, at most 10,000): the command at sample k uses the
     /// measurements of sample k − d.
@@ -169,11 +171,11 @@ impl WinchDrive {
 impl Sensors {
     fn validate(&self) -> Result<()> {
         positive("sample_rate_hz", self.sample_rate_hz)?;
-        if self.sample_rate_hz > MAX_SAMPLE_RATE_HZ {
+        if !(MIN_SAMPLE_RATE_HZ..=MAX_SAMPLE_RATE_HZ).contains(&self.sample_rate_hz) {
             return Err(SimError::invalid(
                 "sample_rate_hz",
                 self.sample_rate_hz,
-                "must be <= 1e4 Hz (MAX_SAMPLE_RATE_HZ)",
+                "must be in [1e-3, 1e4] Hz (MIN_SAMPLE_RATE_HZ, MAX_SAMPLE_RATE_HZ)",
             ));
         }
         if self.delay_samples > MAX_DELAY_SAMPLES {
