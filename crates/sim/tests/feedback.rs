@@ -357,3 +357,31 @@ fn the_spec_reads_and_writes_as_documented() {
     let unknown = text.replace("\"k_l\":0.2", "\"k_l\":0.2,\"k_d\":1.0");
     assert!(serde_json::from_str::<LawSpec>(&unknown).is_err());
 }
+
+/// The two integrators agree on a feedback run with noise, delay and saturation: the same
+/// events (kinds, times within 1e-4 s), the same docking, the same controller record within
+/// 1e-5 (the measurements, hence the commands, are drawn from the same stream).
+#[test]
+fn rk4_and_dormand_prince_agree_on_a_feedback_run() {
+    let p = SystemParams::table1();
+    let init = InitialState::stretched(p.initial_length_m, 1.3);
+    let spec = LawSpec::tension_feedback(LawSpec::paper_law8(), untuned());
+    let a = run(&spec, &p, &init, &settings(Integrator::Rk4));
+    let b = run(&spec, &p, &init, &settings(Integrator::Dopri5));
+    let kinds = |r: &SimResult| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
+    assert_eq!(kinds(&a), kinds(&b));
+    for (x, y) in a.events.iter().zip(&b.events) {
+        assert!((x.time_s - y.time_s).abs() < 1e-4, "{x:?} vs {y:?}");
+    }
+    let (ca, cb) = (a.control.unwrap(), b.control.unwrap());
+    assert_eq!(ca.samples.len(), cb.samples.len());
+    for (x, y) in ca.samples.iter().zip(&cb.samples) {
+        assert!((x.time_s - y.time_s).abs() < 1e-9);
+        assert!((x.length_m - y.length_m).abs() < 1e-5, "{x:?} vs {y:?}");
+        assert!(
+            (x.payout_rate_mps - y.payout_rate_mps).abs() < 1e-5,
+            "{x:?} vs {y:?}"
+        );
+        assert!((x.tension_n - y.tension_n).abs() < 1e-5 * x.tension_n.abs().max(100.0));
+    }
+}
