@@ -29,6 +29,7 @@ fn main() -> Result<(), SimError> {
             range_noise_m: None,
         },
         seed: 1,
+        command: CommandForm::Plain,
     };
     let spec = LawSpec::tension_feedback(LawSpec::paper_law8(), options);
     let set = SimSettings::default();

@@ -4,7 +4,7 @@
 //! [`crate::closed_loop`]; the sensors are [`crate::sensor`].
 
 use crate::error::{Result, SimError};
-use crate::feedback_spec::FeedbackOptions;
+use crate::feedback_spec::{CommandForm, FeedbackOptions};
 use crate::feedforward::FeedforwardLaw;
 use crate::initial::InitialState;
 use crate::input::Input;
@@ -29,10 +29,11 @@ pub enum Reference {
 }
 
 /// The `tension_feedback` law: the winch's rate command
-/// u(t) = L̇_ref(t) + τ L̈_ref(t) + c_k on [t_k, t_{k+1}), with the feedback part
-/// c_k = k_T (T_m − T_ref) + k_L (L_ref − L_m) computed from the measurement of sample k − d
-/// (references at the measurement's time, gains at t_k) and held. The feedforward part makes
-/// the lagged winch follow L_ref exactly while it is not saturated.
+/// u(t) = L̇_ref(t) + c_k on [t_k, t_{k+1}), with the feedback part
+/// c_k = k_T (T_m,k − T_ref(t_k)) + k_L (L_ref(t_k) − L_k) computed from the measurement of
+/// sample k − d and held; lag compensated ([`CommandForm::LagCompensated`]) the command adds
+/// τ L̈_ref(t) and takes the references at the measurement's time, so that the lagged winch
+/// follows L_ref exactly while it is not saturated.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FeedbackLaw {
     reference: Reference,
@@ -155,18 +156,28 @@ impl FeedbackLaw {
         }
     }
 
-    /// The feedforward part of the command at `t` with the reference evaluated there:
-    /// L̇_ref + τ L̈_ref.
+    /// The feedforward part of the command at `t` with the reference evaluated there: L̇_ref,
+    /// plus τ L̈_ref when the lag is compensated ([`CommandForm`]).
     #[inline]
     pub fn feedforward(&self, reference: &LawEval) -> f64 {
-        reference.ldot + self.options.winch.time_constant_s * reference.lddot
+        match self.options.command {
+            CommandForm::Plain => reference.ldot,
+            CommandForm::LagCompensated => {
+                reference.ldot + self.options.winch.time_constant_s * reference.lddot
+            }
+        }
     }
 
     /// The feedback part c_k applied from `t_k`, from a measurement taken at `measured_at`
-    /// of tension `tension_n` and length `length_m`.
+    /// of tension `tension_n` and length `length_m`: against the references at t_k (the
+    /// family's formula) or, lag compensated, at the measurement's own instant.
     pub fn correction(&self, t_k: f64, measured_at: f64, tension_n: f64, length_m: f64) -> f64 {
         let (k_t, k_l) = self.options.gains.at(t_k);
-        k_t * (tension_n - self.reference_tension(measured_at))
-            + k_l * (self.reference_eval(measured_at).l - length_m)
+        let at = match self.options.command {
+            CommandForm::Plain => t_k,
+            CommandForm::LagCompensated => measured_at,
+        };
+        k_t * (tension_n - self.reference_tension(at))
+            + k_l * (self.reference_eval(at).l - length_m)
     }
 }

@@ -34,9 +34,39 @@ pub struct FeedbackOptions {
     /// Seed of the tension noise stream (default 0): draw k is a function of (seed, k) alone.
     #[serde(default)]
     pub seed: u64,
+    /// How the command is formed from the reference (default `plain`, the family's formula;
+    /// left out of the JSON when it is the default).
+    #[serde(default, skip_serializing_if = "CommandForm::is_plain")]
+    pub command: CommandForm,
 }
 
-/// The gains of u_k = L̇_ref + τ L̈_ref + k_T (T_m − T_ref) + k_L (L_ref − L_m) (docs/feedback.md).
+/// How a `tension_feedback` law forms its rate command u from the reference (docs/feedback.md,
+/// "The command"). The feedback part is sampled and held in both; the reference's rate is
+/// known in advance and evaluated continuously.
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum CommandForm {
+    /// The family's formula: u = L̇_ref(t) + k_T (T_m,k − T_ref(t_k)) + k_L (L_ref(t_k) − L_k),
+    /// the references taken at the command's sample instant t_k. A lagged winch then trails
+    /// L_ref by about τ·L̇_ref.
+    #[default]
+    Plain,
+    /// The winch's lag compensated: u = L̇_ref(t) + τ L̈_ref(t) + k_T (T_m − T_ref) + k_L
+    /// (L_ref − L_m), the references taken at the instant the delayed measurement was made, so
+    /// that with no feedback an unsaturated winch follows L_ref exactly for any τ.
+    LagCompensated,
+}
+
+impl CommandForm {
+    /// Whether this is the default form (serde's `skip_serializing_if`).
+    pub fn is_plain(&self) -> bool {
+        *self == Self::Plain
+    }
+}
+
+/// The gains of u = L̇_ref + k_T (T_m − T_ref) + k_L (L_ref − L_m) (docs/feedback.md).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct FeedbackGains {

@@ -45,7 +45,9 @@ pub use error::{Result, SimError};
 pub use events::{Event, EventKind};
 /// The `tension_feedback` law (docs/feedback.md): its spec parts and the built law.
 pub use feedback::{FeedbackLaw, Reference, HORIZON_FACTOR};
-pub use feedback_spec::{FeedbackGains, FeedbackOptions, GainKnot, Sensors, WinchDrive};
+pub use feedback_spec::{
+    CommandForm, FeedbackGains, FeedbackOptions, GainKnot, Sensors, WinchDrive,
+};
 pub use feedforward::{FeedforwardLaw, FeedforwardOptions, RateExtrema, StrainEval};
 /// Which input of a call (system, law, capture state, settings) an error's field belongs to.
 pub use input::Input;

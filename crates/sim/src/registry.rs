@@ -347,7 +347,7 @@ impl fmt::Display for LawParam {
 #[allow(clippy::unwrap_used)]
 mod law_tests {
     use super::*;
-    use crate::feedback_spec::{FeedbackGains, Sensors, WinchDrive};
+    use crate::feedback_spec::{CommandForm, FeedbackGains, Sensors, WinchDrive};
 
     /// Each row's path is where serde writes the field: a value set through the registry is
     /// read back at that path of the law's JSON, and through `get`.
@@ -372,6 +372,7 @@ mod law_tests {
                 range_noise_m: None,
             },
             seed: 0,
+            command: CommandForm::Plain,
         };
         for (i, p) in LawParam::ALL.iter().enumerate() {
             let v = 0.125 * (i + 1) as f64;

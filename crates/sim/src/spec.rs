@@ -5,7 +5,7 @@
 //! [`crate::feedforward`] and [`crate::law`].
 
 use crate::error::{optional_positive, Result, SimError};
-use crate::feedback_spec::{FeedbackGains, FeedbackOptions, Sensors, WinchDrive};
+use crate::feedback_spec::{CommandForm, FeedbackGains, FeedbackOptions, Sensors, WinchDrive};
 use serde::{Deserialize, Serialize};
 use std::ops::Deref;
 
@@ -54,8 +54,8 @@ pub enum LawSpec {
         max_reel_accel_mps2: Option<f64>,
     },
     /// A closed loop on measured tension (docs/feedback.md): the winch's rate command
-    /// u = L̇_ref + τ L̈_ref + k_T (T_m − T_ref) + k_L (L_ref − L_m), the feedback part sampled
-    /// and held, with the rigid tension T_ref of `reference` at the system's masses. Built with
+    /// u = L̇_ref + k_T (T_m − T_ref) + k_L (L_ref − L_m) (optionally lag compensated), the
+    /// feedback part sampled and held, with the rigid tension T_ref of `reference` at the system's masses. Built with
     /// [`LengthLaw::build`](crate::law::LengthLaw::build); runs on the viscoelastic model only.
     /// Construct it in code with [`LawSpec::tension_feedback`].
     TensionFeedback {
@@ -110,16 +110,19 @@ struct RawLaw {
     sensors: Option<Sensors>,
     #[serde(default)]
     seed: Option<u64>,
+    #[serde(default)]
+    command: Option<CommandForm>,
 }
 
 impl RawLaw {
     /// The keys given that only a `tension_feedback` law has.
-    fn feedback_keys(&self) -> [(&'static str, bool); 4] {
+    fn feedback_keys(&self) -> [(&'static str, bool); 5] {
         [
             ("gains", self.gains.is_some()),
             ("winch", self.winch.is_some()),
             ("sensors", self.sensors.is_some()),
             ("seed", self.seed.is_some()),
+            ("command", self.command.is_some()),
         ]
     }
 }
@@ -183,7 +186,7 @@ impl TryFrom<RawLaw> for LawSpec {
                 if let Some((key, _)) = own.iter().chain(&feedforward_keys).find(|(_, g)| *g) {
                     return Err(format!(
                         "unknown field `{key}`: a tension_feedback law has `reference`, \
-                         `gains`, `winch`, `sensors` and `seed`"
+                         `gains`, `winch`, `sensors`, `seed` and `command`"
                     ));
                 }
                 let missing = |key: &str| format!("missing field `{key}`");
@@ -200,6 +203,7 @@ impl TryFrom<RawLaw> for LawSpec {
                         winch: r.winch.ok_or_else(|| missing("winch"))?,
                         sensors: r.sensors.ok_or_else(|| missing("sensors"))?,
                         seed: r.seed.unwrap_or_default(),
+                        command: r.command.unwrap_or_default(),
                     },
                 })
             }

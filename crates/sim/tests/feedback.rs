@@ -26,6 +26,7 @@ fn options(k_t: f64, k_l: f64, winch: (f64, f64, f64), noise: f64, delay: u32) -
             range_noise_m: None,
         },
         seed: 1,
+        command: CommandForm::Plain,
     }
 }
 
@@ -50,9 +51,10 @@ fn run(spec: &LawSpec, p: &SystemParams, init: &InitialState, set: &SimSettings)
     simulate(p, &law, init, set).unwrap()
 }
 
-/// k_T = k_L = 0 and a winch far from its limits: the loop reproduces the reference's
-/// open-loop run, event for event within 1e-6 s, on both integrators, for a tiny and for the
-/// nominal time constant (the command's τ L̈_ref term makes the lagged winch follow L_ref).
+/// k_T = k_L = 0 and a winch far from its limits: the lag-compensated loop reproduces the
+/// reference's open-loop run, event for event within 1e-6 s, on both integrators, for a tiny
+/// and for the nominal time constant (the command's τ L̈_ref term makes the lagged winch
+/// follow L_ref).
 #[test]
 fn no_feedback_reproduces_the_open_loop_run() {
     let p = SystemParams::table1();
@@ -63,10 +65,9 @@ fn no_feedback_reproduces_the_open_loop_run() {
             let open = run(&LawSpec::paper_law8(), &p, &init, &set);
             assert!(!open.events.is_empty());
             for tau in [1e-3, 0.2] {
-                let spec = LawSpec::tension_feedback(
-                    LawSpec::paper_law8(),
-                    options(0.0, 0.0, (100.0, 100.0, tau), 0.0, 0),
-                );
+                let mut o = options(0.0, 0.0, (100.0, 100.0, tau), 0.0, 0);
+                o.command = CommandForm::LagCompensated;
+                let spec = LawSpec::tension_feedback(LawSpec::paper_law8(), o);
                 let closed = run(&spec, &p, &init, &set);
                 let kinds = |r: &SimResult| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
                 assert_eq!(
@@ -94,6 +95,42 @@ fn no_feedback_reproduces_the_open_loop_run() {
             }
         }
     }
+}
+
+/// The family's plain command (no lag compensation) with k_T = k_L = 0 and an unsaturated
+/// winch: the winch trails L_ref by about τ·L̇_ref, so the run approaches the open-loop one
+/// as τ → 0 at first order — the events' error shrinks about tenfold with τ.
+#[test]
+fn plain_command_converges_to_the_open_loop_run_as_the_lag_vanishes() {
+    let p = SystemParams::table1();
+    let init = InitialState::stretched(p.initial_length_m, 1.15);
+    let set = settings(Integrator::Dopri5);
+    let open = run(&LawSpec::paper_law8(), &p, &init, &set);
+    let error = |tau: f64| {
+        let spec = LawSpec::tension_feedback(
+            LawSpec::paper_law8(),
+            options(0.0, 0.0, (100.0, 100.0, tau), 0.0, 0),
+        );
+        let closed = run(&spec, &p, &init, &set);
+        let kinds = |r: &SimResult| r.events.iter().map(|e| e.kind).collect::<Vec<_>>();
+        assert_eq!(kinds(&closed), kinds(&open), "τ {tau}");
+        closed
+            .events
+            .iter()
+            .zip(&open.events)
+            .map(|(a, b)| (a.time_s - b.time_s).abs())
+            .fold(0.0, f64::max)
+    };
+    let (coarse, fine) = (error(1e-2), error(1e-3));
+    assert!(
+        coarse > 0.0,
+        "a lagged plain command must differ from the open loop"
+    );
+    let ratio = coarse / fine;
+    assert!(
+        (5.0..20.0).contains(&ratio),
+        "first order in τ: {coarse} / {fine} = {ratio}"
+    );
 }
 
 /// The energy balance: thrust work = ΔKE + ΔU + damping + winch + clamp, closed to the

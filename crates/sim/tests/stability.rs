@@ -28,6 +28,7 @@ fn law(k_t: f64, k_l: f64, delay: u32) -> FeedbackLaw {
             range_noise_m: None,
         },
         seed: 0,
+        command: CommandForm::Plain,
     };
     let p = SystemParams::table1();
     let spec = LawSpec::tension_feedback(LawSpec::paper_law8(), o);
