@@ -70,6 +70,9 @@ pub use dispersion::{
     DispersionSettings, DispersionSummary, Shard, ShardResult,
 };
 
+// Derivative-free minimisation over a box (CMA-ES), for the feedback designs.
+pub mod dfo;
+
 // Robust designs: a mass box (rigid, certified) and the scenario approach (viscoelastic).
 pub mod robust;
 pub use robust::{
