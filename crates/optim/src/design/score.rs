@@ -23,7 +23,7 @@ pub(super) struct Metrics {
     pub(super) stretch: f64,
     /// Docking speed, NaN when not docked.
     pub(super) speed: f64,
-    /// Slack time after the settling time (0 without one).
+    /// Slack time after the settling time beyond its allowance (0 without one).
     pub(super) slack: f64,
 }
 
@@ -32,13 +32,17 @@ pub(super) fn metrics(o: &ScenarioOutcome, s: &ElasticSettings) -> Metrics {
         peak: o.peak_tension_n,
         stretch: o.min_stretch,
         speed: o.docking_speed_mps.unwrap_or(f64::NAN),
-        slack: s.settle_time_s.map_or(0.0, |t0| {
-            let end = o.docking_time_s.unwrap_or(o.end_time_s);
-            o.slack_intervals
-                .iter()
-                .map(|[a, b]| (b.min(end) - a.max(t0)).max(0.0))
-                .sum()
-        }),
+        slack: s
+            .settle_time_s
+            .map_or(0.0, |t0| {
+                let end = o.docking_time_s.unwrap_or(o.end_time_s);
+                o.slack_intervals
+                    .iter()
+                    .map(|[a, b]| (b.min(end) - a.max(t0)).max(0.0))
+                    .sum::<f64>()
+                    - s.max_slack_time_s.unwrap_or(0.0)
+            })
+            .max(0.0),
     }
 }
 
@@ -63,6 +67,9 @@ pub(super) fn score(outs: Vec<ScenarioOutcome>, s: &ElasticSettings, tk: f64) ->
             viol += ((m.peak - p) / p).max(0.0);
         }
         viol += m.slack / tk;
+        if let (Some(w), Some(t)) = (s.docking_window_s, o.docking_time_s) {
+            viol += (((t - tk).abs() - w) / tk).max(0.0);
+        }
         // Any other broken requirement (the reel limits are built into the law, so this is
         // not expected) counts fully.
         viol += o

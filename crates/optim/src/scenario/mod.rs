@@ -82,6 +82,64 @@ mod tests {
         assert!(r.max_speed_time_s <= t_end && r.max_accel_time_s <= t_end);
     }
 
+    /// The docking window and the slack allowance: the violation's value is the run's own
+    /// |t_dock − t_k| and slack time after the settling time, and the limit decides.
+    #[test]
+    fn docking_window_and_slack_allowance() {
+        let run = |f: &dyn Fn(&mut ElasticSettings)| {
+            let mut s = ElasticSettings::default();
+            f(&mut s);
+            let p = ElasticProblem {
+                system: SystemParams::table1(),
+                settings: s,
+            };
+            evaluate(&p, &LawSpec::paper_law8(), &crate::Silent).unwrap()
+        };
+        let tk = SystemParams::table1().duration_s;
+        let base = run(&|_| {});
+        // Case b (x1(0) = 17 m) starts slack: its slack after t = 0 is the whole first interval.
+        let b = base.iter().find(|o| o.scenario == "b").unwrap();
+        let slack: f64 = b
+            .slack_intervals
+            .iter()
+            .map(|[a, e]| e.min(b.docking_time_s.unwrap_or(b.end_time_s)) - a)
+            .sum();
+        assert!(slack > 0.0, "{b:?}");
+        let find = |outs: &[ScenarioOutcome], name: &str, r: Requirement| {
+            outs.iter()
+                .find(|o| o.scenario == name)
+                .unwrap()
+                .violations
+                .iter()
+                .find(|v| v.requirement == r)
+                .cloned()
+        };
+        let taut = run(&|s| s.settle_time_s = Some(0.0));
+        let v = find(&taut, "b", Requirement::Taut).unwrap();
+        approx::assert_relative_eq!(v.value, slack, max_relative = 1e-12);
+        let allowed = run(&|s| {
+            s.settle_time_s = Some(0.0);
+            s.max_slack_time_s = Some(slack * 1.01);
+        });
+        assert!(find(&allowed, "b", Requirement::Taut).is_none());
+        let short = run(&|s| {
+            s.settle_time_s = Some(0.0);
+            s.max_slack_time_s = Some(slack * 0.99);
+        });
+        assert_eq!(
+            find(&short, "b", Requirement::Taut).unwrap().limit,
+            slack * 0.99
+        );
+        // Case a docks; a window tighter than its offset from t_k breaks, a wider one holds.
+        let a = base.iter().find(|o| o.scenario == "a").unwrap();
+        let off = (a.docking_time_s.unwrap() - tk).abs();
+        let tight = run(&|s| s.docking_window_s = Some(off * 0.5 + 1e-12));
+        let v = find(&tight, "a", Requirement::DockingWindow).unwrap();
+        approx::assert_relative_eq!(v.value, off, max_relative = 1e-12);
+        let wide = run(&|s| s.docking_window_s = Some(off + 1.0));
+        assert!(find(&wide, "a", Requirement::DockingWindow).is_none());
+    }
+
     #[test]
     fn json_forms_and_defaults() {
         let s: ElasticSettings = serde_json::from_str(
@@ -137,6 +195,11 @@ mod tests {
         check(&|s| s.docking_radius_m = 0.0, "docking_radius_m");
         check(&|s| s.rtol = -1.0, "rtol");
         check(&|s| s.settle_time_s = Some(-1.0), "settle_time_s");
+        check(
+            &|s| s.max_slack_time_s = Some(1.0),
+            "max_slack_time_s: needs settle_time_s",
+        );
+        check(&|s| s.docking_window_s = Some(0.0), "docking_window_s");
         check(
             &|s| {
                 let mut v = Scenario::paper_cases(20.0);

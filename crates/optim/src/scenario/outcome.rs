@@ -27,9 +27,13 @@ pub enum Requirement {
     DockingSpeed,
     /// The tension exceeded `max_peak_tension_n`. `value`: the peak (N).
     PeakTension,
-    /// The tether was slack after `settle_time_s`. `value`: slack time after it (s); `limit`:
-    /// 0; `time_s`: when it first went slack after the settling time.
+    /// The tether was slack after `settle_time_s` for longer than `max_slack_time_s`. `value`:
+    /// slack time after it (s); `limit`: `max_slack_time_s` (0 without one); `time_s`: when it
+    /// first went slack after the settling time.
     Taut,
+    /// Docked outside `docking_window_s` of t_k. `value`: |docking time − t_k| (s); `limit`:
+    /// the window.
+    DockingWindow,
     /// The commanded length reels faster than `max_reel_speed_mps`. `value`: max |L̇| (m/s).
     ReelSpeed,
     /// The commanded length accelerates faster than `max_reel_accel_mps2`. `value`: max |L̈|.
@@ -45,6 +49,7 @@ impl Requirement {
             Self::DockingSpeed => "docking_speed",
             Self::PeakTension => "peak_tension",
             Self::Taut => "taut",
+            Self::DockingWindow => "docking_window",
             Self::ReelSpeed => "reel_speed",
             Self::ReelAccel => "reel_accel",
         }
@@ -217,9 +222,12 @@ pub fn first_violation(outcomes: &[ScenarioOutcome]) -> Option<(&ScenarioOutcome
     best
 }
 
-/// Checks one run against the requirements.
+/// Checks one run against the requirements (`tk`: the manoeuvre's duration t_k, the centre of
+/// the docking window).
+#[allow(clippy::too_many_arguments)]
 pub(super) fn outcome(
     sc: &Scenario,
+    tk: f64,
     thrust: f64,
     form: TensionForm,
     law: &LengthLaw,
@@ -280,6 +288,23 @@ pub(super) fn outcome(
             ),
         }),
         Some(d) => {
+            if let Some(w) = s.docking_window_s {
+                let off = (d.time_s - tk).abs();
+                if off > w {
+                    v.push(Violation {
+                        requirement: Requirement::DockingWindow,
+                        time_s: d.time_s,
+                        value: off,
+                        limit: w,
+                        message: format!(
+                            "docks at {:.3} s, {off:.3} s from t_k = {} s (window ± {} s)",
+                            d.time_s,
+                            tether_sim::number(tk),
+                            tether_sim::number(w)
+                        ),
+                    });
+                }
+            }
             if let Some(lim) = s.max_docking_speed_mps {
                 if d.relative_speed_mps > lim {
                     v.push(Violation {
@@ -321,19 +346,30 @@ pub(super) fn outcome(
             .filter(|[a, b]| *b > t0 && *a < horizon)
             .copied()
             .collect();
-        if let Some(first) = after.first() {
-            let total: f64 = after
-                .iter()
-                .map(|[a, b]| (b.min(horizon) - a.max(t0)).max(0.0))
-                .sum();
+        let total: f64 = after
+            .iter()
+            .map(|[a, b]| (b.min(horizon) - a.max(t0)).max(0.0))
+            .sum();
+        // Without a slack allowance any slack interval after t0 breaks it; with one, only a
+        // total above it.
+        let broken = match s.max_slack_time_s {
+            None => !after.is_empty(),
+            Some(lim) => total > lim,
+        };
+        if let (true, Some(first)) = (broken, after.first()) {
             let start = first[0].max(t0);
+            let allowance = match s.max_slack_time_s {
+                Some(lim) => format!(", more than the {} s allowed", tether_sim::number(lim)),
+                None => String::new(),
+            };
             v.push(Violation {
                 requirement: Requirement::Taut,
                 time_s: start,
                 value: total,
-                limit: 0.0,
+                limit: s.max_slack_time_s.unwrap_or(0.0),
                 message: format!(
-                    "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in all)",
+                    "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in \
+                     all{allowance})",
                     tether_sim::number(t0)
                 ),
             });

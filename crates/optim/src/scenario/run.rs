@@ -35,7 +35,15 @@ pub(crate) fn run_job(
         .map(|&form| {
             let run = simulate(&sys.with_tension(form), &law, &init, &set)
                 .map_err(|e| job.scenario.sim_error(job.index, e))?;
-            Ok(outcome(job.scenario, sys.thrust_n, form, &law, &run, s))
+            Ok(outcome(
+                job.scenario,
+                sys.duration_s,
+                sys.thrust_n,
+                form,
+                &law,
+                &run,
+                s,
+            ))
         })
         .collect()
 }

@@ -122,6 +122,11 @@ pub struct ElasticSettings {
     /// After this time (s) the tether must stay taut until docking; default `null`: slack
     /// allowed.
     pub settle_time_s: Option<f64>,
+    /// With `settle_time_s`, the total slack time (s) allowed after it before docking;
+    /// default `null`: none (the tether stays taut).
+    pub max_slack_time_s: Option<f64>,
+    /// Docking must happen within this many seconds of t_k (s); default `null`: at any time.
+    pub docking_window_s: Option<f64>,
     /// Largest |L̇| of the commanded length (m/s); default `null`: no limit.
     pub max_reel_speed_mps: Option<f64>,
     /// Largest |L̈| of the commanded length (m/s²); default `null`: no limit.
@@ -162,6 +167,8 @@ impl Default for ElasticSettings {
             max_docking_speed_mps: None,
             max_peak_tension_n: None,
             settle_time_s: None,
+            max_slack_time_s: None,
+            docking_window_s: None,
             max_reel_speed_mps: None,
             max_reel_accel_mps2: None,
             scenarios: None,
@@ -262,6 +269,19 @@ impl ElasticSettings {
         }
         if let Some(t) = self.settle_time_s {
             non_negative("settle_time_s", t, "s")?;
+        }
+        if let Some(t) = self.max_slack_time_s {
+            non_negative("max_slack_time_s", t, "s")?;
+            if self.settle_time_s.is_none() {
+                return Err(OptimError::invalid(
+                    "max_slack_time_s",
+                    tether_sim::number(t),
+                    "needs settle_time_s (the slack it bounds is counted after it)",
+                ));
+            }
+        }
+        if let Some(t) = self.docking_window_s {
+            positive("docking_window_s", t, "s")?;
         }
         at_least(
             "thrust_tolerance_n",
