@@ -357,10 +357,30 @@ impl SampleStream {
         Self(rng)
     }
 
+    /// The next 64 random bits.
+    pub fn bits(&mut self) -> u64 {
+        self.0.next_u64()
+    }
+
     /// The next uniform number in the open interval (0, 1): (k + ½)·2⁻⁵³ for the top 53 bits k
     /// of the next 64-bit output, at most [`U_MAX`] (k + ½ rounds to 2⁵³ for the top k): never
     /// 0 or 1, so every inverse CDF is finite.
     pub fn uniform(&mut self) -> f64 {
         (((self.0.next_u64() >> 11) as f64 + 0.5) * (1.0 / (1u64 << 53) as f64)).min(U_MAX)
     }
+}
+
+/// The sensor-noise seed of sample (or scenario) `index` under `seed`: the first 64 bits of
+/// ChaCha8 stream 2⁶³ + `index` of that seed — a stream no parameter draw uses (those are
+/// streams 0..2⁶³), so the noise is independent of the drawn parameters, and a function of
+/// (seed, index) alone.
+///
+/// ```
+/// use tether_optim::distribution::noise_seed;
+/// assert_eq!(noise_seed(1, 5), noise_seed(1, 5));
+/// assert_ne!(noise_seed(1, 5), noise_seed(1, 6));
+/// assert_ne!(noise_seed(1, 5), noise_seed(2, 5));
+/// ```
+pub fn noise_seed(seed: u64, index: u64) -> u64 {
+    SampleStream::new(seed, (1u64 << 63) | index).bits()
 }

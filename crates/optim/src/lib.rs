@@ -52,9 +52,10 @@ pub use problem::{
 pub use progress::{Observer, Silent, Tracker};
 pub use scenario::{
     evaluate, first_violation, reel_extrema, DesignSettings, ElasticObjective, ElasticProblem,
-    ElasticSettings, Forms, ReelExtrema, Requirement, Scenario, ScenarioOutcome, Violation,
-    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES,
-    MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S, REEL_LIMIT_REL_TOL,
+    ElasticSettings, FeedbackDesignSettings, FeedbackObjective, Forms, ReelExtrema, Requirement,
+    Scenario, ScenarioOutcome, Violation, MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS,
+    MAX_EXTRA_HARMONICS, MAX_FEEDBACK_SCENARIOS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N,
+    OUTPUT_STEP_S, REEL_LIMIT_REL_TOL,
 };
 pub use solution::{Optimal, Solution, Status};
 pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};

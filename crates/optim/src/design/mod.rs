@@ -87,6 +87,8 @@ mod step;
 mod tuning;
 
 pub use report::{Design, DesignIteration};
+// The scoring of simulated candidates, shared with the feedback design.
+pub(crate) use score::{score as score_outcomes, Scored};
 
 use crate::error::{OptimError, Result};
 use crate::progress::Observer;

@@ -7,13 +7,13 @@ use super::tuning::*;
 
 /// A simulated candidate and its scores.
 #[derive(Debug, Clone)]
-pub(super) struct Scored {
-    pub(super) outs: Vec<ScenarioOutcome>,
-    pub(super) pass: bool,
-    pub(super) max_peak: f64,
-    pub(super) mean_peak: f64,
-    pub(super) j: f64,
-    pub(super) viol: f64,
+pub(crate) struct Scored {
+    pub(crate) outs: Vec<ScenarioOutcome>,
+    pub(crate) pass: bool,
+    pub(crate) max_peak: f64,
+    pub(crate) mean_peak: f64,
+    pub(crate) j: f64,
+    pub(crate) viol: f64,
 }
 
 /// Per scenario × form metrics the LP linearises.
@@ -46,7 +46,7 @@ pub(super) fn metrics(o: &ScenarioOutcome, s: &ElasticSettings) -> Metrics {
     }
 }
 
-pub(super) fn score(outs: Vec<ScenarioOutcome>, s: &ElasticSettings, tk: f64) -> Scored {
+pub(crate) fn score(outs: Vec<ScenarioOutcome>, s: &ElasticSettings, tk: f64) -> Scored {
     let n = outs.len().max(1) as f64;
     let max_peak = outs
         .iter()

@@ -39,6 +39,11 @@ pub struct Scenario {
     /// m2 (kg) in this scenario; default `null`: the system's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub debris_mass_kg: Option<f64>,
+    /// Seed of a feedback law's sensor noise in this scenario (replacing the law's `seed`);
+    /// default `null`: the law's. Drawn scenarios carry one of their own, a function of the
+    /// uncertainty's seed and the scenario's index alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 impl Scenario {
@@ -65,6 +70,7 @@ impl Scenario {
             damping_ns: None,
             tug_mass_kg: None,
             debris_mass_kg: None,
+            noise_seed: None,
         }
     }
 

@@ -41,8 +41,9 @@ pub use problem::ElasticProblem;
 pub use run::evaluate;
 pub(crate) use run::{evaluate_at, evaluate_candidates};
 pub use settings::{
-    DesignSettings, ElasticObjective, ElasticSettings, MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS,
-    MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
+    DesignSettings, ElasticObjective, ElasticSettings, FeedbackDesignSettings, FeedbackObjective,
+    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_FEEDBACK_SCENARIOS,
+    MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S,
 };
 
 #[cfg(test)]

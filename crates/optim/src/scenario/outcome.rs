@@ -174,6 +174,10 @@ pub struct ScenarioOutcome {
     pub min_tension_time_s: f64,
     /// Slack intervals [start, end] (s).
     pub slack_intervals: Vec<[f64; 2]>,
+    /// Work of the tension on the bodies, −∫ T ḋ dt, up to the end of the run (J); 0 in a
+    /// result written before it was recorded.
+    #[serde(default)]
+    pub tether_work_j: f64,
     /// Number of collisions (the run continues through them to docking).
     pub collisions: usize,
     /// First collision (s).
@@ -421,6 +425,7 @@ pub(super) fn outcome(
         min_tension_n: sm.min_tension_n,
         min_tension_time_s: sm.min_tension_time_s,
         slack_intervals: sm.slack_intervals.clone(),
+        tether_work_j: sm.tether_work_j,
         collisions: sm.collisions,
         first_collision_s: sm.first_collision_s,
         min_stretch: if min_stretch.is_finite() {

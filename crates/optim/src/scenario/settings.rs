@@ -3,6 +3,7 @@
 
 use super::capture::Scenario;
 use super::forms::Forms;
+use crate::dfo::DfoSettings;
 use crate::error::{OptimError, Result};
 use crate::problem::ThrustSpec;
 use crate::validate::{at_least, count_in, non_negative, positive};
@@ -67,6 +68,72 @@ impl Default for DesignSettings {
         }
     }
 }
+
+/// What a feedback design minimises over its scenarios.
+#[non_exhaustive]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum FeedbackObjective {
+    /// The largest peak tension over scenarios × forms, plus 0.1 × their mean (the mean breaks
+    /// the ties of captures whose peak is their initial tension, which no gain changes).
+    #[default]
+    PeakTension,
+    /// The largest work of the tension on the bodies, −∫ T ḋ dt, over scenarios × forms.
+    Work,
+}
+
+impl FeedbackObjective {
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::PeakTension => "peak_tension",
+            Self::Work => "work",
+        }
+    }
+}
+
+/// Settings of a feedback design (the settings' `feedback`, used when `law` is a
+/// `tension_feedback` law and the objective is `peak_tension`): the gain box the search
+/// covers, what it minimises, how many scenarios it draws from an `uncertainty`, and the
+/// derivative-free search. Every field has a default.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields, default)]
+pub struct FeedbackDesignSettings {
+    /// [min, max] of the tension gain k_T searched (m/s per N); default [0, 0.01].
+    pub k_t: [f64; 2],
+    /// [min, max] of the length gain k_L searched (1/s); default [0, 1].
+    pub k_l: [f64; 2],
+    /// `peak_tension` (default) or `work`.
+    pub objective: FeedbackObjective,
+    /// With an `uncertainty`: the scenarios drawn for the design (N, default 200). No
+    /// a-priori scenario bound applies to this non-convex design, so N is not derived from ε
+    /// and β; the a-posteriori check is the guarantee.
+    pub scenarios: u64,
+    /// The CMA-ES search over (k_T, k_L) and, when `thrust_n` is a range, the thrust
+    /// (default: seed 1, 60 generations, 1 restart, feasibility-first ranking).
+    pub search: DfoSettings,
+}
+
+impl Default for FeedbackDesignSettings {
+    fn default() -> Self {
+        Self {
+            k_t: [0.0, 0.01],
+            k_l: [0.0, 1.0],
+            objective: FeedbackObjective::default(),
+            scenarios: 200,
+            search: DfoSettings {
+                max_generations: 60,
+                tolerance: 1e-4,
+                ..DfoSettings::default()
+            },
+        }
+    }
+}
+
+/// Most scenarios a feedback design may draw.
+pub const MAX_FEEDBACK_SCENARIOS: u64 = 10_000;
 
 /// Finest thrust resolution a threshold may ask for (N): far below any thruster's resolution,
 /// and well above the floating-point spacing of thrusts of up to ~1e8 N, so the bisection
@@ -152,6 +219,8 @@ pub struct ElasticSettings {
     pub max_step_s: Option<f64>,
     /// Design search settings (objective `peak_tension`).
     pub design: DesignSettings,
+    /// Feedback design settings (objective `peak_tension` with a `tension_feedback` law).
+    pub feedback: FeedbackDesignSettings,
 }
 
 impl Default for ElasticSettings {
@@ -180,6 +249,7 @@ impl Default for ElasticSettings {
             step_s: sim.step_s,
             max_step_s: sim.max_step_s,
             design: DesignSettings::default(),
+            feedback: FeedbackDesignSettings::default(),
         }
     }
 }
@@ -325,6 +395,7 @@ impl ElasticSettings {
             MAX_EXTRA_HARMONICS,
         )?;
         positive("design.tolerance_n", d.tolerance_n, "N")?;
+        self.feedback.validate()?;
         let list = self.scenario_list(system);
         if list.is_empty() {
             return Err(OptimError::invalid(
@@ -345,6 +416,49 @@ impl ElasticSettings {
             }
         }
         Ok(())
+    }
+}
+
+impl FeedbackDesignSettings {
+    /// The search box of (k_T, k_L), checked (errors name `feedback.k_t[1]`, …).
+    pub fn gain_bounds(&self) -> Result<crate::dfo::Bounds> {
+        for (key, [lo, hi]) in [("k_t", self.k_t), ("k_l", self.k_l)] {
+            let at = |i: usize| FieldPath::root().key("feedback").key(key).index(i);
+            if !(lo.is_finite() && lo >= 0.0) {
+                return Err(OptimError::invalid(at(0), lo, "must be finite and >= 0"));
+            }
+            if !(hi.is_finite() && hi > lo) {
+                return Err(OptimError::invalid(
+                    at(1),
+                    hi,
+                    format!("must be finite and > {key}[0] ({lo})"),
+                ));
+            }
+        }
+        crate::dfo::Bounds::new(
+            vec![self.k_t[0], self.k_l[0]],
+            vec![self.k_t[1], self.k_l[1]],
+        )
+    }
+
+    fn validate(&self) -> Result<()> {
+        let b = self.gain_bounds()?;
+        if !(1..=MAX_FEEDBACK_SCENARIOS).contains(&self.scenarios) {
+            return Err(OptimError::invalid(
+                "feedback.scenarios",
+                self.scenarios,
+                format!("must be in 1..={MAX_FEEDBACK_SCENARIOS}"),
+            ));
+        }
+        // The start, when given, is checked against the search's own box by the design (it
+        // may hold a thrust); the other search fields against the gain box.
+        let search = DfoSettings {
+            start: None,
+            ..self.search.clone()
+        };
+        search
+            .validate(&b)
+            .map_err(|e| e.within(FieldPath::root().key("feedback").key("search")))
     }
 }
 

@@ -2,6 +2,7 @@
 //! and the check's size; the scenarios they draw; the problem's validation with them.
 
 use crate::dispersion::{draw, DispersionSettings, Parameters};
+use crate::distribution::noise_seed;
 use crate::stats::scenario_min_samples;
 use crate::{ElasticProblem, ElasticSettings, OptimError, Result, Scenario};
 use serde::{Deserialize, Serialize};
@@ -183,6 +184,7 @@ impl Uncertainty {
                     damping_ns: None,
                     tug_mass_kg: None,
                     debris_mass_kg: None,
+                    noise_seed: Some(noise_seed(self.seed, i)),
                 };
                 for ((param, _), v) in self.parameters.0.iter().zip(draw(&ds, i)) {
                     sc.set(*param, v);
