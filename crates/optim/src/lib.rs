@@ -22,6 +22,7 @@ mod certificate;
 mod design;
 mod error;
 mod exact;
+mod feedback;
 mod lp;
 mod pareto;
 mod polish;
@@ -44,6 +45,7 @@ pub use certificate::{BoundCheck, Certificate, Side, MAX_CERT_INTERVALS};
 pub use design::{design, Design, DesignIteration};
 pub use error::{Input, OptimError, Result};
 pub use exact::TIGHTENING_REL;
+pub use feedback::{feedback_decision_variables, feedback_design, FeedbackDesign, FeedbackSearch};
 pub use pareto::{pareto, START_FRACTION};
 pub use problem::{
     Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec, MAX_FORCE_N,

@@ -5,7 +5,7 @@ use crate::error::{OptimError, Result};
 use crate::validate::{finite, non_negative, num, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::FieldPath;
-use tether_sim::{InitialState, Param, Section, SimError, SystemParams};
+use tether_sim::{InitialState, LawSpec, Param, Section, SimError, SystemParams};
 
 /// One capture state: where the bodies are and how they move when the tether is attached, and
 /// optionally a variation of the tether and the masses. JSON:
@@ -81,6 +81,22 @@ impl Scenario {
             debris_position_m: self.debris_position_m,
             tug_velocity_mps: self.tug_velocity_mps,
             debris_velocity_mps: self.debris_velocity_mps,
+        }
+    }
+
+    /// The law this scenario runs: `law` itself, or a feedback law with this scenario's
+    /// `noise_seed` as its seed.
+    pub fn law_spec<'a>(&self, law: &'a LawSpec) -> std::borrow::Cow<'a, LawSpec> {
+        match (law, self.noise_seed) {
+            (LawSpec::TensionFeedback { reference, options }, Some(seed)) => {
+                let mut options = options.clone();
+                options.seed = seed;
+                std::borrow::Cow::Owned(LawSpec::TensionFeedback {
+                    reference: reference.clone(),
+                    options,
+                })
+            }
+            _ => std::borrow::Cow::Borrowed(law),
         }
     }
 

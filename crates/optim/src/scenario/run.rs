@@ -27,8 +27,9 @@ pub(crate) fn run_job(
 ) -> Result<Vec<ScenarioOutcome>> {
     let sys = job.scenario.system(&job.system);
     let init = job.scenario.initial_state();
+    let spec = job.scenario.law_spec(job.law);
     let law =
-        LengthLaw::build(job.law, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
+        LengthLaw::build(&spec, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
     let set = s.sim_settings();
     forms
         .iter()

@@ -1,0 +1,75 @@
+//! The robust feedback design over drawn scenarios: the gains designed over N drawn
+//! captures (each with its own sensor-noise stream), then the a-posteriori check on M fresh
+//! ones.
+
+use super::check::{check, PosterioriCheck};
+use super::guarantee::Guarantee;
+use super::settings::{prepare, with_scenarios, Uncertainty};
+use crate::feedback::design_over;
+use crate::{
+    feedback_decision_variables, ElasticProblem, FeedbackDesign, FeedbackObjective, Observer,
+    Result,
+};
+use serde::{Deserialize, Serialize};
+use tether_sim::InitialState;
+
+/// The answer of [`robust_feedback_design`].
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+pub struct RobustFeedbackDesign {
+    /// The design over the drawn scenarios.
+    #[serde(flatten)]
+    pub design: FeedbackDesign,
+    /// The dispersed parameters.
+    pub parameters: Vec<String>,
+    /// The a-priori guarantee: not established (the design is non-convex).
+    pub guarantee: Guarantee,
+    /// The a-posteriori check on fresh samples (`null` when infeasible).
+    pub check: Option<PosterioriCheck>,
+}
+
+/// A feedback design ([`crate::feedback_design`]) over the settings' `feedback.scenarios`
+/// captures drawn from `u` (stream indices 0..N, each with the sensor-noise seed of its
+/// index), then the a-posteriori check on `u.check_samples` fresh ones (indices N..N+M): a
+/// fresh sample violates if it fails a requirement or, for the `peak_tension` objective, if
+/// its peak exceeds the design's largest drawn peak.
+///
+/// **Guarantee.** The search is non-convex and its answer local; the convex Campi–Garatti
+/// bound does not apply and no support set is computed, so [`Guarantee::applies`] is false.
+/// The Clopper–Pearson bound of the check is valid (its samples are independent of the
+/// design) and is the statement to use.
+pub fn robust_feedback_design(
+    problem: &ElasticProblem,
+    initial: &InitialState,
+    u: &Uncertainty,
+    observer: &dyn Observer,
+) -> Result<RobustFeedbackDesign> {
+    let (system, s) = prepare(problem, initial, u)?;
+    let d = feedback_decision_variables(s);
+    let n = s.feedback.scenarios;
+    let drawn = u.scenarios(initial, 0..n);
+    let st = with_scenarios(s, drawn.clone())?;
+    observer.message(&format!(
+        "robust: feedback design over {n} drawn scenarios (d = {d}); no a-priori bound applies"
+    ));
+    let design = design_over(system, &st, &drawn, observer)?;
+    let basis = format!(
+        "the feedback design is a non-convex derivative-free search (a local optimum over \
+         {n} drawn scenarios, d = {d}): the convex scenario bound does not apply and no \
+         support set was computed, so no a-priori guarantee is established; the a-posteriori \
+         check on fresh samples is valid"
+    );
+    let cap = match s.feedback.objective {
+        FeedbackObjective::PeakTension => Some(design.peak_tension_n),
+        FeedbackObjective::Work => None,
+    };
+    let check = match (&design.law, design.thrust_n) {
+        (Some(law), Some(f)) => Some(check(system, initial, law, f, &st, u, n, cap, observer)?),
+        _ => None,
+    };
+    Ok(RobustFeedbackDesign {
+        design,
+        parameters: u.parameters.names(),
+        guarantee: Guarantee::new(u, n, d, false, basis)?,
+        check,
+    })
+}
