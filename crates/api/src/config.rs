@@ -226,6 +226,8 @@ fn result_keys() -> Vec<String> {
         schemars::schema_for!(tether_optim::RobustSolution),
         schemars::schema_for!(tether_optim::robust::RobustThreshold),
         schemars::schema_for!(tether_optim::RobustDesign),
+        schemars::schema_for!(tether_optim::FeedbackDesign),
+        schemars::schema_for!(tether_optim::robust::RobustFeedbackDesign),
     ] {
         if let Some(props) = schema.get("properties").and_then(Value::as_object) {
             keys.extend(props.keys().cloned());

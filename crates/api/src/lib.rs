@@ -60,7 +60,10 @@ pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
 pub use schema::schema;
 pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
-pub use solve::{solve, solve_response_of, DesignSolve, RigidSolve, SolveResponse, ThresholdSolve};
+pub use solve::{
+    is_feedback_design, solve, solve_response_of, DesignSolve, FeedbackDesignSolve, RigidSolve,
+    RobustFeedbackDesignSolve, SolveResponse, ThresholdSolve,
+};
 /// The number formatter of every message (shortest round-trip, exponent form for large and
 /// small magnitudes), shared with the libraries.
 pub use tether_sim::number;

@@ -123,6 +123,49 @@ pub struct RobustDesignSolve {
     pub runs: Option<Vec<ScenarioRuns>>,
 }
 
+/// A feedback design over capture scenarios (the gains of a `tension_feedback` law).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FeedbackDesignSolve {
+    /// The design.
+    #[serde(flatten)]
+    pub design: tether_optim::FeedbackDesign,
+    /// The config's name.
+    pub config: String,
+    /// The system, its `thrust_n` the design's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
+}
+
+/// A robust feedback design (drawn scenarios, the a-posteriori check).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct RobustFeedbackDesignSolve {
+    /// The robust design.
+    #[serde(flatten)]
+    pub design: tether_optim::robust::RobustFeedbackDesign,
+    /// The config's name.
+    pub config: String,
+    /// The nominal system, its `thrust_n` the design's thrust.
+    pub system: SystemParams,
+    /// The settings used.
+    pub optimise: ElasticSettings,
+    /// Every scenario × tension form of the settings simulated at the result's law and thrust
+    /// (for the figure; not part of the JSON, and absent without a law or when read back).
+    #[serde(skip)]
+    pub runs: Option<Vec<ScenarioRuns>>,
+}
+
+/// Whether the viscoelastic settings ask for a feedback design: objective `peak_tension` with
+/// a `tension_feedback` law.
+pub fn is_feedback_design(s: &ElasticSettings) -> bool {
+    s.objective == ElasticObjective::PeakTension
+        && matches!(s.law, Some(LawSpec::TensionFeedback { .. }))
+}
+
 /// The response of `solve`, by what was solved.
 #[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
 #[serde(untagged)]
@@ -139,6 +182,10 @@ pub enum SolveResponse {
     RobustThreshold(Box<RobustThresholdSolve>),
     /// `peak_tension` design over drawn scenarios.
     RobustDesign(Box<RobustDesignSolve>),
+    /// The gains of a `tension_feedback` law over scenarios.
+    FeedbackDesign(Box<FeedbackDesignSolve>),
+    /// The gains of a `tension_feedback` law over drawn scenarios.
+    RobustFeedbackDesign(Box<RobustFeedbackDesignSolve>),
 }
 
 impl SolveResponse {
@@ -151,6 +198,8 @@ impl SolveResponse {
             Self::RobustRigid(r) => r.solution.status,
             Self::RobustThreshold(t) => t.threshold.status,
             Self::RobustDesign(d) => d.design.status,
+            Self::FeedbackDesign(d) => d.design.status,
+            Self::RobustFeedbackDesign(d) => d.design.design.status,
         }
     }
 
@@ -163,6 +212,8 @@ impl SolveResponse {
             Self::RobustRigid(r) => r.solution.message.as_deref(),
             Self::RobustThreshold(t) => t.threshold.message.as_deref(),
             Self::RobustDesign(d) => d.design.message.as_deref(),
+            Self::FeedbackDesign(d) => d.design.message.as_deref(),
+            Self::RobustFeedbackDesign(d) => d.design.design.message.as_deref(),
         }
     }
 
@@ -183,6 +234,10 @@ impl SolveResponse {
             Self::RobustRigid(r) => r.solution.law.as_ref().zip(r.solution.thrust_n),
             Self::RobustThreshold(t) => Some(&t.threshold.law).zip(t.threshold.thrust_n),
             Self::RobustDesign(d) => d.design.law.as_ref().zip(d.design.thrust_n),
+            Self::FeedbackDesign(d) => d.design.law.as_ref().zip(d.design.thrust_n),
+            Self::RobustFeedbackDesign(d) => {
+                d.design.design.law.as_ref().zip(d.design.design.thrust_n)
+            }
         }
     }
 }
@@ -300,6 +355,26 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                         },
                     )))
                 }
+                _ if is_feedback_design(&s) => {
+                    let d = tether_optim::robust::robust_feedback_design(
+                        &problem, &initial, u, observer,
+                    )
+                    .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = d.design.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    let runs =
+                        scenario_runs_of(d.design.law.as_ref().zip(d.design.thrust_n), cfg, &s)?;
+                    crate::finite::checked(SolveResponse::RobustFeedbackDesign(Box::new(
+                        RobustFeedbackDesignSolve {
+                            design: d,
+                            config: name.to_string(),
+                            system: out_system,
+                            optimise: s,
+                            runs,
+                        },
+                    )))
+                }
                 _ => {
                     let d = tether_optim::robust_design(&problem, &initial, u, observer)
                         .map_err(|e| optimise_error(e, true))?;
@@ -365,6 +440,23 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                         runs,
                     })))
                 }
+                _ if is_feedback_design(&s) => {
+                    let d = tether_optim::feedback_design(&problem, observer)
+                        .map_err(|e| optimise_error(e, true))?;
+                    if let Some(f) = d.thrust_n {
+                        out_system.thrust_n = f;
+                    }
+                    let runs = scenario_runs_of(d.law.as_ref().zip(d.thrust_n), cfg, &s)?;
+                    crate::finite::checked(SolveResponse::FeedbackDesign(Box::new(
+                        FeedbackDesignSolve {
+                            design: d,
+                            config: name.to_string(),
+                            system: out_system,
+                            optimise: s,
+                            runs,
+                        },
+                    )))
+                }
                 _ => {
                     let d = tether_optim::design(&problem, observer)
                         .map_err(|e| optimise_error(e, true))?;
@@ -424,6 +516,12 @@ pub fn solve_response_of(cfg: &Config, result: serde_json::Value) -> Result<Solv
                 r.curve = Some(rigid_curve(&input::system(&cfg.system)?, law, f)?);
             }
             SolveResponse::Rigid(r)
+        }
+        (Some(Optimise::Viscoelastic(s)), true) if is_feedback_design(s) => {
+            SolveResponse::RobustFeedbackDesign(read(result)?)
+        }
+        (Some(Optimise::Viscoelastic(s)), false) if is_feedback_design(s) => {
+            SolveResponse::FeedbackDesign(read(result)?)
         }
         (Some(Optimise::Viscoelastic(s)), true) if elastic(s) => {
             SolveResponse::RobustThreshold(read(result)?)

@@ -153,3 +153,34 @@ fn robust_scenario_results_read_back() {
     assert_eq!(serde_json::to_value(&v.law).unwrap(), r["law"]);
     assert!(!v.scenarios.is_empty());
 }
+
+/// A feedback design's result (the gains of a `tension_feedback` law) reads back: `simulate`
+/// runs its law at its thrust and `verify` passes it over its scenarios.
+#[test]
+fn a_feedback_design_result_reads_back() {
+    let mut d = viscoelastic_light();
+    d["scenarios"] = json!([{"name": "rest", "tug_position_m": 20},
+                            {"name": "stretched", "tug_position_m": 26}]);
+    d["thrust_n"] = json!(100);
+    d["law"] = json!({
+        "family": "tension_feedback",
+        "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+        "gains": {"k_t": 0.0, "k_l": 0.0},
+        "winch": {"max_speed_mps": 1.0, "max_accel_mps2": 0.5, "time_constant_s": 0.2},
+        "sensors": {"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2.0},
+        "seed": 4
+    });
+    d["feedback"] = json!({"search": {"max_generations": 60, "restarts": 0, "tolerance": 0.05}});
+    let c = Config::from_value(json!({"optimise": d})).unwrap();
+    let r = solve("t", &c, &Silent).unwrap();
+    assert!(
+        matches!(r, tether_api::SolveResponse::FeedbackDesign(_)),
+        "{r:?}"
+    );
+    assert_eq!(r.status(), Status::Optimal, "{:?}", r.message());
+    let result = serde_json::to_value(&r).unwrap();
+    assert_eq!(result["law"]["family"], "tension_feedback");
+    assert_eq!(result["law"]["gains"]["k_t"], result["k_t"]);
+    let report = reads_back(&result);
+    assert!(report.ok(), "{report:?}");
+}

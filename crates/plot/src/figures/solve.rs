@@ -111,6 +111,8 @@ fn carried_runs(r: &SolveResponse) -> Option<&[ScenarioRuns]> {
         SolveResponse::Design(d) => d.runs.as_deref(),
         SolveResponse::RobustThreshold(t) => t.runs.as_deref(),
         SolveResponse::RobustDesign(d) => d.runs.as_deref(),
+        SolveResponse::FeedbackDesign(d) => d.runs.as_deref(),
+        SolveResponse::RobustFeedbackDesign(d) => d.runs.as_deref(),
         _ => None,
     }
 }
