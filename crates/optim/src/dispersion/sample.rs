@@ -4,7 +4,9 @@
 use super::settings::{DispersionRequirements, DispersionSettings};
 use crate::distribution::SampleStream;
 use serde::{Deserialize, Serialize};
-use tether_sim::{simulate, EndReason, InitialState, LawSpec, LengthLaw, SystemParams};
+use tether_sim::{
+    simulate, EndReason, InitialState, LawSpec, LengthLaw, NoiseStream, SystemParams,
+};
 
 /// The values drawn for sample `index` (one per parameter, in order): each is its
 /// distribution's inverse CDF at the next uniform number of the sample's stream
@@ -143,6 +145,18 @@ pub(super) struct Context<'a> {
 }
 
 impl Context<'_> {
+    /// A feedback law's sensor noise in sample `index`: the stream keyed by (the dispersion's
+    /// seed, `index`), whose draw k is the sensor sample k's — so a sample's noise depends on
+    /// neither threads nor shards. Other laws are unchanged.
+    fn with_sample_noise(&self, law: LengthLaw, index: u64) -> LengthLaw {
+        match law {
+            LengthLaw::Feedback(f) => LengthLaw::Feedback(Box::new(
+                f.with_noise(NoiseStream::for_sample(self.s.seed, index)),
+            )),
+            other => other,
+        }
+    }
+
     pub(super) fn run(&self, index: u64) -> SampleRecord {
         let values = draw(self.s, index);
         let (sys, init) = apply(self.s, self.system, self.initial, &values);
@@ -158,7 +172,7 @@ impl Context<'_> {
         };
         let run = LengthLaw::build(self.law, &sys, &init).and_then(|law| {
             let set = self.s.sample_settings(sys.duration_s);
-            simulate(&sys, &law, &init, &set)
+            simulate(&sys, &self.with_sample_noise(law, index), &init, &set)
         });
         match run {
             Err(e) => rec.error = Some(e.to_string()),
