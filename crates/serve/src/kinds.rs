@@ -143,7 +143,7 @@ pub const KINDS: &[Kind] = &[
         name: "solve",
         summary: "tether-opt solve: the rigid optimiser, or with optimise.model = \
                   \"viscoelastic\" the capture-scenario threshold (min_thrust) or design \
-                  (peak_tension)",
+                  (peak_tension: a feedforward law, or the gains of a tension_feedback law)",
         points: None,
         check: |i| no_points(i).and_then(|()| check_config(i)),
         least_bytes: unknown,
