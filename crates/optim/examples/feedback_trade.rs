@@ -36,6 +36,8 @@ struct Args {
     speeds: Vec<f64>,
     generations: usize,
     robust_eps: f64,
+    open_loop: bool,
+    untuned: bool,
     svg: Option<String>,
 }
 
@@ -46,6 +48,8 @@ fn args() -> Result<Args, String> {
         speeds: vec![0.5, 1.0, 2.0, 4.0],
         generations: 25,
         robust_eps: 0.1,
+        open_loop: true,
+        untuned: true,
         svg: None,
     };
     let mut it = std::env::args().skip(1);
@@ -64,6 +68,8 @@ fn args() -> Result<Args, String> {
                     .collect::<Result<_, _>>()?
             }
             "--svg" => a.svg = Some(v),
+            "--open-loop" => a.open_loop = v == "yes",
+            "--untuned" => a.untuned = v == "yes",
             _ => return Err(format!("unknown option {k}")),
         }
     }
@@ -139,8 +145,6 @@ fn p_collision(
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a = args()?;
-    let sys = SystemParams::table1().with_thrust(100.0);
-    let init = InitialState::at_rest(sys.initial_length_m);
     let d = DispersionSettings {
         samples: a.samples,
         seed: 7,
@@ -157,7 +161,30 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..Uncertainty::default()
     };
     let mut rows = Vec::new();
-    rows.push(p_collision("law (8)", None, &LawSpec::paper_law8(), &d, String::new())?);
+    if a.open_loop {
+        open_loop_rows(&mut rows, &a, &d, &u)?;
+    }
+    for &v in &a.speeds {
+        feedback_rows(&mut rows, &a, &d, &u, v)?;
+    }
+    print_table(&rows, a.samples);
+    if let Some(path) = &a.svg {
+        std::fs::write(path, svg(&rows, &a.speeds))?;
+        eprintln!("wrote {path}");
+    }
+    Ok(())
+}
+
+/// Law (8), the certified rigid optimum at F = 100 N and the robust feedforward design.
+fn open_loop_rows(
+    rows: &mut Vec<Row>,
+    a: &Args,
+    d: &DispersionSettings,
+    u: &Uncertainty,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let sys = SystemParams::table1().with_thrust(100.0);
+    let init = InitialState::at_rest(sys.initial_length_m);
+    rows.push(p_collision("law (8)", None, &LawSpec::paper_law8(), d, String::new())?);
 
     let rigid = solve(&Problem {
         system: sys,
@@ -168,7 +195,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     })?;
     if let Some(law) = &rigid.law {
         let note = format!("peak {:.1} N (rigid)", rigid.peak_tension_n.unwrap_or(f64::NAN));
-        rows.push(p_collision("rigid optimum", None, law, &d, note)?);
+        rows.push(p_collision("rigid optimum", None, law, d, note)?);
     }
 
     let t = Instant::now();
@@ -181,7 +208,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             },
         },
         &init,
-        &u,
+        u,
         &Log,
     )?;
     if let Some(law) = &ff.law {
@@ -191,10 +218,22 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             a.robust_eps,
             t.elapsed().as_secs_f64()
         );
-        rows.push(p_collision("robust feedforward", None, law, &d, note)?);
+        rows.push(p_collision("robust feedforward", None, law, d, note)?);
     }
+    Ok(())
+}
 
-    for &v in &a.speeds {
+/// The designed (and, with `--untuned yes`, the untuned) feedback law at winch speed `v`.
+fn feedback_rows(
+    rows: &mut Vec<Row>,
+    a: &Args,
+    d: &DispersionSettings,
+    u: &Uncertainty,
+    v: f64,
+) -> Result<(), Box<dyn std::error::Error>> {
+    let sys = SystemParams::table1().with_thrust(100.0);
+    let init = InitialState::at_rest(sys.initial_length_m);
+    {
         let mut s = ElasticSettings {
             law: Some(feedback_law(v, 0.002, 0.2)?),
             thrust_n: ThrustSpec::Fixed(100.0),
@@ -215,33 +254,33 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
             t.elapsed().as_secs_f64()
         );
         let law = feedback_law(v, fd.k_t, fd.k_l)?;
-        rows.push(p_collision("feedback, designed", Some(v), &law, &d, note)?);
-        let untuned = feedback_law(v, 0.002, 0.2)?;
-        rows.push(p_collision(
-            "feedback, untuned",
-            Some(v),
-            &untuned,
-            &d,
-            "k_T = 0.002, k_L = 0.2".into(),
-        )?);
+        rows.push(p_collision("feedback, designed", Some(v), &law, d, note)?);
+        if a.untuned {
+            let untuned = feedback_law(v, 0.002, 0.2)?;
+            rows.push(p_collision(
+                "feedback, untuned",
+                Some(v),
+                &untuned,
+                d,
+                "k_T = 0.002, k_L = 0.2".into(),
+            )?);
+        }
     }
+    Ok(())
+}
 
+fn print_table(rows: &[Row], samples: u64) {
     println!("| law | winch v (m/s), a (m/s²) | collisions | P(collision) | 95 % CI | note |");
     println!("|---|---|---|---|---|---|");
-    for r in &rows {
+    for r in rows {
         let w = r
             .speed
             .map_or("—".to_string(), |v| format!("{v}, {}", v / 2.0));
         println!(
             "| {} | {w} | {} / {} | {:.4} | [{:.4}, {:.4}] | {} |",
-            r.what, r.collisions, a.samples, r.p, r.ci.lower, r.ci.upper, r.note
+            r.what, r.collisions, samples, r.p, r.ci.lower, r.ci.upper, r.note
         );
     }
-    if let Some(path) = &a.svg {
-        std::fs::write(path, svg(&rows, &a.speeds))?;
-        eprintln!("wrote {path}");
-    }
-    Ok(())
 }
 
 /// The figure: P(collision) and its interval against the winch speed for the two feedback
