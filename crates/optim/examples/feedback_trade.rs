@@ -184,7 +184,13 @@ fn open_loop_rows(
 ) -> Result<(), Box<dyn std::error::Error>> {
     let sys = SystemParams::table1().with_thrust(100.0);
     let init = InitialState::at_rest(sys.initial_length_m);
-    rows.push(p_collision("law (8)", None, &LawSpec::paper_law8(), d, String::new())?);
+    rows.push(p_collision(
+        "law (8)",
+        None,
+        &LawSpec::paper_law8(),
+        d,
+        String::new(),
+    )?);
 
     let rigid = solve(&Problem {
         system: sys,
@@ -194,7 +200,10 @@ fn open_loop_rows(
         },
     })?;
     if let Some(law) = &rigid.law {
-        let note = format!("peak {:.1} N (rigid)", rigid.peak_tension_n.unwrap_or(f64::NAN));
+        let note = format!(
+            "peak {:.1} N (rigid)",
+            rigid.peak_tension_n.unwrap_or(f64::NAN)
+        );
         rows.push(p_collision("rigid optimum", None, law, d, note)?);
     }
 
@@ -243,7 +252,13 @@ fn feedback_rows(
         s.feedback.search.max_generations = a.generations;
         s.feedback.search.restarts = 0;
         let t = Instant::now();
-        let fd = feedback_design(&ElasticProblem { system: sys, settings: s }, &Log)?;
+        let fd = feedback_design(
+            &ElasticProblem {
+                system: sys,
+                settings: s,
+            },
+            &Log,
+        )?;
         let note = format!(
             "k_T = {:.5}, k_L = {:.3}, {:?}, {} of {} design runs fail, {:.0} s",
             fd.k_t,
@@ -327,7 +342,9 @@ fn svg(rows: &[Row], speeds: &[f64]) -> String {
             h - b + 15.0
         );
     }
-    let colours = ["#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b"];
+    let colours = [
+        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
+    ];
     let mut legend = 0;
     let mut key = |out: &mut String, name: &str, c: &str| {
         let ly = t + 15.0 + 18.0 * legend as f64;

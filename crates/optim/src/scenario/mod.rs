@@ -205,8 +205,14 @@ mod tests {
             &|s| s.feedback.k_t = [0.01, 0.01],
             "feedback.k_t[1]: must be finite and > k_t[0] (0.01), got 0.01",
         );
-        check(&|s| s.feedback.k_l = [-1.0, 1.0], "feedback.k_l[0]: must be finite and >= 0");
-        check(&|s| s.feedback.scenarios = 0, "feedback.scenarios: must be in 1..=10000");
+        check(
+            &|s| s.feedback.k_l = [-1.0, 1.0],
+            "feedback.k_l[0]: must be finite and >= 0",
+        );
+        check(
+            &|s| s.feedback.scenarios = 0,
+            "feedback.scenarios: must be in 1..=10000",
+        );
         check(
             &|s| s.feedback.search.initial_step = 0.0,
             "feedback.search.initial_step: must be in (0, 1]",
