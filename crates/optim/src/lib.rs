@@ -22,6 +22,7 @@ mod certificate;
 mod design;
 mod error;
 mod exact;
+mod feedback;
 mod lp;
 mod pareto;
 mod polish;
@@ -44,6 +45,7 @@ pub use certificate::{BoundCheck, Certificate, Side, MAX_CERT_INTERVALS};
 pub use design::{design, Design, DesignIteration};
 pub use error::{Input, OptimError, Result};
 pub use exact::TIGHTENING_REL;
+pub use feedback::{feedback_decision_variables, feedback_design, FeedbackDesign, FeedbackSearch};
 pub use pareto::{pareto, START_FRACTION};
 pub use problem::{
     Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec, MAX_FORCE_N,
@@ -52,9 +54,10 @@ pub use problem::{
 pub use progress::{Observer, Silent, Tracker};
 pub use scenario::{
     evaluate, first_violation, reel_extrema, DesignSettings, ElasticObjective, ElasticProblem,
-    ElasticSettings, Forms, ReelExtrema, Requirement, Scenario, ScenarioOutcome, Violation,
-    MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS, MAX_EXTRA_HARMONICS, MAX_THRESHOLD_CANDIDATES,
-    MIN_THRUST_TOLERANCE_N, OUTPUT_STEP_S, REEL_LIMIT_REL_TOL,
+    ElasticSettings, FeedbackDesignSettings, FeedbackObjective, Forms, ReelExtrema, Requirement,
+    Scenario, ScenarioOutcome, Violation, MAX_DESIGN_ITERATIONS, MAX_DESIGN_STARTS,
+    MAX_EXTRA_HARMONICS, MAX_FEEDBACK_SCENARIOS, MAX_THRESHOLD_CANDIDATES, MIN_THRUST_TOLERANCE_N,
+    OUTPUT_STEP_S, REEL_LIMIT_REL_TOL,
 };
 pub use solution::{Optimal, Solution, Status};
 pub use solve::{solve, solve_on_grid, MAX_EXCHANGE_ROUNDS, MAX_TIGHTENING_ROUNDS};
@@ -69,6 +72,9 @@ pub use dispersion::{
     check_record, merge, merge_shards, replay, run_dispersion, scatter, summarize,
     DispersionSettings, DispersionSummary, Shard, ShardResult,
 };
+
+// Derivative-free minimisation over a box (CMA-ES), for the feedback designs.
+pub mod dfo;
 
 // Robust designs: a mass box (rigid, certified) and the scenario approach (viscoelastic).
 pub mod robust;

@@ -5,7 +5,7 @@ use crate::error::{OptimError, Result};
 use crate::validate::{finite, non_negative, num, positive};
 use serde::{Deserialize, Serialize};
 use tether_sim::FieldPath;
-use tether_sim::{InitialState, Param, Section, SimError, SystemParams};
+use tether_sim::{InitialState, LawSpec, Param, Section, SimError, SystemParams};
 
 /// One capture state: where the bodies are and how they move when the tether is attached, and
 /// optionally a variation of the tether and the masses. JSON:
@@ -39,6 +39,11 @@ pub struct Scenario {
     /// m2 (kg) in this scenario; default `null`: the system's.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub debris_mass_kg: Option<f64>,
+    /// Seed of a feedback law's sensor noise in this scenario (replacing the law's `seed`);
+    /// default `null`: the law's. Drawn scenarios carry one of their own, a function of the
+    /// uncertainty's seed and the scenario's index alone.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<u64>,
 }
 
 impl Scenario {
@@ -65,6 +70,7 @@ impl Scenario {
             damping_ns: None,
             tug_mass_kg: None,
             debris_mass_kg: None,
+            noise_seed: None,
         }
     }
 
@@ -75,6 +81,22 @@ impl Scenario {
             debris_position_m: self.debris_position_m,
             tug_velocity_mps: self.tug_velocity_mps,
             debris_velocity_mps: self.debris_velocity_mps,
+        }
+    }
+
+    /// The law this scenario runs: `law` itself, or a feedback law with this scenario's
+    /// `noise_seed` as its seed.
+    pub fn law_spec<'a>(&self, law: &'a LawSpec) -> std::borrow::Cow<'a, LawSpec> {
+        match (law, self.noise_seed) {
+            (LawSpec::TensionFeedback { reference, options }, Some(seed)) => {
+                let mut options = options.clone();
+                options.seed = seed;
+                std::borrow::Cow::Owned(LawSpec::TensionFeedback {
+                    reference: reference.clone(),
+                    options,
+                })
+            }
+            _ => std::borrow::Cow::Borrowed(law),
         }
     }
 

@@ -27,15 +27,24 @@ pub(crate) fn run_job(
 ) -> Result<Vec<ScenarioOutcome>> {
     let sys = job.scenario.system(&job.system);
     let init = job.scenario.initial_state();
+    let spec = job.scenario.law_spec(job.law);
     let law =
-        LengthLaw::build(job.law, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
+        LengthLaw::build(&spec, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
     let set = s.sim_settings();
     forms
         .iter()
         .map(|&form| {
             let run = simulate(&sys.with_tension(form), &law, &init, &set)
                 .map_err(|e| job.scenario.sim_error(job.index, e))?;
-            Ok(outcome(job.scenario, sys.thrust_n, form, &law, &run, s))
+            Ok(outcome(
+                job.scenario,
+                sys.duration_s,
+                sys.thrust_n,
+                form,
+                &law,
+                &run,
+                s,
+            ))
         })
         .collect()
 }
