@@ -92,6 +92,8 @@ fn parameters() -> tether_optim::dispersion::Parameters {
     p
 }
 
+/// The study's feedback law at winch speed `v` (acceleration v/2): the lag-compensated command
+/// (docs/feedback.md, "The model"), with which the table in docs/feedback.md was measured.
 fn feedback_law(v: f64, k_t: f64, k_l: f64) -> Result<LawSpec, serde_json::Error> {
     let doc = format!(
         r#"{{"family": "tension_feedback",
@@ -99,7 +101,7 @@ fn feedback_law(v: f64, k_t: f64, k_l: f64) -> Result<LawSpec, serde_json::Error
             "gains": {{"k_t": {k_t}, "k_l": {k_l}}},
             "winch": {{"max_speed_mps": {v}, "max_accel_mps2": {a}, "time_constant_s": 0.2}},
             "sensors": {{"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2.0}},
-            "seed": 1}}"#,
+            "seed": 1, "command": "lag_compensated"}}"#,
         a = v / 2.0
     );
     serde_json::from_str(&doc)
