@@ -6,7 +6,7 @@ use std::num::NonZeroUsize;
 use std::path::PathBuf;
 use std::time::Duration;
 
-use tether_serve::{Limits, Options, Retention, ServeError};
+use tether_serve::{Limits, Options, Retention, ServeError, StoreAt};
 
 use crate::exit::{say, Exit};
 
@@ -24,9 +24,11 @@ pub struct Args {
     /// Tasks that may wait for a worker; past it requests get 503 with `Retry-After`.
     #[arg(long, default_value_t = 64)]
     pub queue: usize,
-    /// The SQLite file that keeps jobs and their results.
-    #[arg(long, default_value = "jobs.sqlite")]
-    pub store: PathBuf,
+    /// Where jobs and their results are kept: a SQLite file (one process), or a PostgreSQL
+    /// database `postgres://user:password@host:port/db` shared by replicas (alternative: the
+    /// `TETHER_OPT_STORE` environment variable; default `jobs.sqlite`).
+    #[arg(long)]
+    pub store: Option<String>,
     /// A file holding the bearer token every `/v1` route then requires (alternative: the
     /// `TETHER_OPT_TOKEN` environment variable).
     #[arg(long)]
@@ -89,6 +91,21 @@ fn token(args: &Args) -> Result<Option<Vec<u8>>, Exit> {
     }
 }
 
+/// The store from `--store`, else `TETHER_OPT_STORE`, else `jobs.sqlite`.
+fn store(args: &Args) -> Result<StoreAt, Exit> {
+    let given = match &args.store {
+        Some(s) => Some(("--store", s.clone())),
+        None => std::env::var("TETHER_OPT_STORE")
+            .ok()
+            .map(|s| ("TETHER_OPT_STORE", s)),
+    };
+    match given {
+        Some((from, s)) if s.trim().is_empty() => Err(Exit::input(format!("{from} is empty"))),
+        Some((_, s)) => Ok(StoreAt::parse(s.trim())),
+        None => Ok(StoreAt::Sqlite(PathBuf::from("jobs.sqlite"))),
+    }
+}
+
 /// The figure `tether-opt solve --plot` draws, as SVG.
 fn solve_figure(cfg: &tether_api::Config, r: &tether_api::SolveResponse) -> Result<String, String> {
     tether_plot::solve_svg(cfg, r).map_err(|e| format!("plot: {e}"))
@@ -119,7 +136,7 @@ fn options(args: &Args) -> Result<Options, Exit> {
         addr: args.addr,
         workers,
         queue,
-        store: args.store.clone(),
+        store: store(args)?,
         token: token(args)?,
         limits,
         solve_figure,
@@ -132,7 +149,7 @@ pub fn run(args: &Args) -> anyhow::Result<u8> {
     let o = options(args)?;
     tether_serve::serve(o).map_err(|e| {
         let message = match &e {
-            ServeError::Store { path, source } => format!("--store {}: {source}", path.display()),
+            ServeError::Store { store, source } => format!("--store {store}: {source}"),
             ServeError::Bind { addr, source } => format!("--addr {addr}: {source}"),
             other => other.to_string(),
         };

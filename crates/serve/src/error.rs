@@ -2,7 +2,6 @@
 //! does not open, an address it cannot bind) and what a job store call can fail with.
 
 use std::net::SocketAddr;
-use std::path::PathBuf;
 
 use thiserror::Error;
 
@@ -19,10 +18,10 @@ pub enum ServeError {
         message: String,
     },
     /// The job store did not open.
-    #[error("store {}: {source}", path.display())]
+    #[error("store {store}: {source}")]
     Store {
-        /// The file.
-        path: PathBuf,
+        /// The store as given: a file, or a database's URL without its password.
+        store: String,
         /// Why.
         source: StoreError,
     },
@@ -61,6 +60,13 @@ pub enum StoreError {
     /// The SQLite store.
     #[error(transparent)]
     Sqlite(#[from] rusqlite::Error),
+    /// The PostgreSQL store: a statement failed or the connection broke.
+    #[error("PostgreSQL: {0}")]
+    Postgres(#[from] postgres::Error),
+    /// The PostgreSQL store: no connection within the pool's time limit (the database is
+    /// unreachable or every connection is busy).
+    #[error("PostgreSQL: no connection: {0}")]
+    Pool(#[from] r2d2::Error),
     /// A row the store holds does not read back (a state name it does not know).
     #[error("corrupt row: {0}")]
     Corrupt(String),

@@ -403,6 +403,7 @@ pub async fn metrics(State(app): State<Arc<App>>) -> Response {
             workers: a.pool.workers(),
             connections: a.metrics.connections(),
             jobs: a.jobs.counts().ok(),
+            replica: a.jobs.replica(),
         })
     })
     .await

@@ -1,8 +1,12 @@
-//! Long work as jobs: submitted to the store as `queued`, run on the worker pool with a
-//! [`Tracker`] for progress and cancellation, finished as `succeeded`, `failed` or
-//! `cancelled`. At start the jobs a dead process left queued or running are run again; on
-//! shutdown running jobs get a grace period, then are cancelled and queued again. What one job
-//! keeps is bounded ([`JobLimits`]) and finished jobs are removed by the retention.
+//! Long work as jobs: submitted to the store as `queued`, claimed (with a lease) and run on the
+//! worker pool with a [`Tracker`] for progress and cancellation, finished as `succeeded`,
+//! `failed` or `cancelled`. A job is queued on the pool of the replica that took it, and a
+//! keeper thread claims queued work for idle workers (a store shared by replicas: any replica
+//! runs any job), renews the leases of running jobs with their progress, and queues again the
+//! jobs whose lease expired (their replica died). At start the jobs a dead process left are
+//! run again; on shutdown running jobs get a grace period, then are cancelled and queued
+//! again. What one job keeps is bounded ([`JobLimits`]) and finished jobs are removed by the
+//! retention.
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -17,6 +21,7 @@ use tether_api::{ApiError, Observer as _, Tracker};
 
 use crate::error::StoreError;
 use crate::kinds::{self, Input, Kind, RunError};
+use crate::metrics::Replica;
 use crate::options::{JobLimits, Log};
 use crate::pool::{Pool, Refused};
 use crate::problem::Problem;
@@ -56,14 +61,37 @@ pub struct JobView {
     pub error: Option<Problem>,
 }
 
+/// How long a claim holds a job without a heartbeat: a replica that dies loses its jobs to
+/// the others this long after its last heartbeat (docs/service.md, "Deployment").
+pub const LEASE: Duration = Duration::from_secs(5);
+
+/// How often the keeper renews leases (with progress) and looks for expired ones.
+const HEARTBEAT: Duration = Duration::from_secs(1);
+
+/// How often the keeper looks for queued work when a worker is idle.
+const POLL: Duration = Duration::from_millis(200);
+
+/// How long a runner keeps trying to record its job's end while the store fails (its lease
+/// is renewed meanwhile; past it the job runs again elsewhere once its lease expires).
+const END_RETRY: Duration = Duration::from_secs(60);
+
+/// A job this replica has queued or runs: its tracker and, once claimed, its attempt.
+struct Live {
+    tracker: Arc<Tracker>,
+    attempt: Option<u32>,
+}
+
 /// The jobs: store, pool and the trackers of unfinished jobs.
 pub struct Jobs {
     store: Arc<dyn JobStore>,
     pool: Pool,
-    live: Mutex<HashMap<i64, Arc<Tracker>>>,
+    live: Mutex<HashMap<i64, Live>>,
     stopping: AtomicBool,
     limits: JobLimits,
     log: Log,
+    /// This replica's name in the store's claims.
+    owner: String,
+    replica: Arc<Replica>,
 }
 
 /// 503 for a store that failed.
@@ -92,19 +120,36 @@ fn too_large(limit: usize) -> Problem {
 
 impl Jobs {
     /// Jobs on `store`, run on `pool`, kept within `limits`; lines for the operator to `log`.
+    /// The keeper thread runs until the jobs are dropped or shut down.
     pub fn new(store: Arc<dyn JobStore>, pool: Pool, limits: JobLimits, log: Log) -> Arc<Self> {
-        Arc::new(Self {
+        let owner = format!("pid {} at {:.6}", std::process::id(), now_s());
+        let jobs = Arc::new(Self {
             store,
             pool,
             live: Mutex::new(HashMap::new()),
             stopping: AtomicBool::new(false),
             limits,
             log,
-        })
+            owner,
+            replica: Arc::new(Replica::default()),
+        });
+        let weak = Arc::downgrade(&jobs);
+        let spawned = std::thread::Builder::new()
+            .name("tether-keeper".into())
+            .spawn(move || keep(&weak));
+        if let Err(e) = spawned {
+            (jobs.log)(format_args!("could not start the job keeper: {e}"));
+        }
+        jobs
     }
 
-    fn live(&self) -> std::sync::MutexGuard<'_, HashMap<i64, Arc<Tracker>>> {
+    fn live(&self) -> std::sync::MutexGuard<'_, HashMap<i64, Live>> {
         self.live.lock().unwrap_or_else(PoisonError::into_inner)
+    }
+
+    /// This replica's counters of its work on the store (for `/metrics`).
+    pub fn replica(&self) -> Arc<Replica> {
+        Arc::clone(&self.replica)
     }
 
     /// Queues again what a dead process left queued or running; how many.
@@ -126,7 +171,14 @@ impl Jobs {
     }
 
     fn enqueue(self: &Arc<Self>, id: i64, force: bool) -> Result<(), Refused> {
-        self.live().insert(id, Arc::new(Tracker::new()));
+        let tracker = Arc::new(Tracker::new());
+        self.live().insert(
+            id,
+            Live {
+                tracker,
+                attempt: None,
+            },
+        );
         let this = Arc::clone(self);
         let task = Box::new(move || this.run(id));
         let r = if force {
@@ -190,23 +242,33 @@ impl Jobs {
         }
     }
 
-    fn finish(
-        &self,
-        id: i64,
-        to: State,
-        progress: (u64, u64),
-        result: Option<&str>,
-        error: Option<&str>,
-    ) {
+    /// Records the end of attempt `attempt` of job `id`, trying again while the store fails
+    /// (for [`END_RETRY`]); nothing when the attempt no longer holds the job.
+    fn finish(&self, id: i64, attempt: u32, to: State, ended: Ended<'_>) {
         let t = Transition {
             from: State::Running,
             to,
-            progress,
-            result,
-            error,
+            progress: ended.progress,
+            result: ended.result,
+            error: ended.error,
+            attempt: Some(attempt),
         };
-        if let Err(e) = self.store.transition(id, t) {
-            (self.log)(format_args!("job {id}: could not record its end: {e}"));
+        let give_up = Instant::now() + END_RETRY;
+        loop {
+            match self.replica.time(|| self.store.transition(id, t)) {
+                Ok(true) => break,
+                Ok(false) => {
+                    (self.log)(format_args!(
+                        "job {id}: attempt {attempt} no longer holds it; its end is not recorded"
+                    ));
+                    break;
+                }
+                Err(e) if Instant::now() >= give_up => {
+                    (self.log)(format_args!("job {id}: could not record its end: {e}"));
+                    break;
+                }
+                Err(_) => std::thread::sleep(Duration::from_millis(500)),
+            }
         }
         if to.is_final() {
             self.prune();
@@ -231,57 +293,178 @@ impl Jobs {
         .unwrap_or_else(|_| Err(ApiError::failed("the run panicked (a bug)").into()))
     }
 
-    /// Runs job `id` on this (worker) thread.
+    /// Claims job `id`, queued on this replica's pool, and runs it on this (worker) thread;
+    /// nothing when it is no longer queued (cancelled, or claimed by another worker first).
     fn run(&self, id: i64) {
-        let tracker = self.live().get(&id).cloned().unwrap_or_default();
-        let row = match self.store.get(id) {
-            Ok(Some(r)) if r.state == State::Queued && !tracker.cancelled() => r,
-            Ok(_) => {
-                self.live().remove(&id);
-                return;
-            }
-            Err(e) => {
-                (self.log)(format_args!("job {id}: could not read it: {e}"));
-                self.live().remove(&id);
-                return;
-            }
+        let tracker = match self.live().get(&id) {
+            Some(l) => Arc::clone(&l.tracker),
+            None => return,
         };
-        let start = Transition {
-            from: State::Queued,
-            to: State::Running,
-            progress: (0, 0),
-            result: None,
-            error: None,
-        };
-        if !matches!(self.store.transition(id, start), Ok(true)) {
+        if tracker.cancelled() {
             self.live().remove(&id);
             return;
         }
-        let outcome = self.outcome(&row, &tracker);
+        match self.claim(Some(id)) {
+            Ok(Some(row)) => {
+                self.execute(&row, &tracker);
+                self.live().remove(&id);
+            }
+            Ok(None) => self.forget_unclaimed(id),
+            Err(e) => {
+                (self.log)(format_args!("job {id}: could not claim it: {e}"));
+                self.forget_unclaimed(id);
+            }
+        }
+    }
+
+    /// Drops job `id` from `live` unless this replica claimed it (the keeper may have, while
+    /// its queued task waited).
+    fn forget_unclaimed(&self, id: i64) {
+        let mut live = self.live();
+        if live.get(&id).is_some_and(|l| l.attempt.is_none()) {
+            live.remove(&id);
+        }
+    }
+
+    /// Claims job `id` (or the oldest queued one) for this replica, counting the claim and
+    /// recording its attempt in `live` (with a new tracker when it was not queued here).
+    fn claim(&self, id: Option<i64>) -> Result<Option<Row>, StoreError> {
+        let Some(row) = self
+            .replica
+            .time(|| self.store.claim(id, &self.owner, LEASE))?
+        else {
+            return Ok(None);
+        };
+        Replica::add(&self.replica.claims, 1);
+        if row.attempt > 1 {
+            Replica::add(&self.replica.reruns, 1);
+        }
+        self.live()
+            .entry(row.id)
+            .or_insert_with(|| Live {
+                tracker: Arc::new(Tracker::new()),
+                attempt: None,
+            })
+            .attempt = Some(row.attempt);
+        Ok(Some(row))
+    }
+
+    /// Runs claimed job `row` with `tracker` and records its end.
+    fn execute(&self, row: &Row, tracker: &Tracker) {
+        let (id, attempt) = (row.id, row.attempt);
+        let outcome = self.outcome(row, tracker);
         let progress = tracker.get();
+        let ended = |result, error| Ended {
+            progress,
+            result,
+            error,
+        };
         let failed = |p: Problem| {
             let text = serde_json::to_string(&p).unwrap_or_default();
-            self.finish(id, State::Failed, progress, None, Some(&text));
+            let e = Ended {
+                progress,
+                result: None,
+                error: Some(&text),
+            };
+            self.finish(id, attempt, State::Failed, e);
         };
         match outcome {
-            Ok(json) => self.finish(id, State::Succeeded, progress, Some(&json), None),
+            Ok(json) => self.finish(id, attempt, State::Succeeded, ended(Some(&json), None)),
             Err(RunError::Api(ApiError::Cancelled)) if self.stopping.load(Ordering::SeqCst) => {
                 // Interrupted by shutdown, not by a user: the next start runs it again.
-                self.finish(id, State::Queued, (0, 0), None, None);
+                let requeued = Ended {
+                    progress: (0, 0),
+                    result: None,
+                    error: None,
+                };
+                self.finish(id, attempt, State::Queued, requeued);
             }
             Err(RunError::Api(ApiError::Cancelled)) => {
-                self.finish(id, State::Cancelled, progress, None, None);
+                self.finish(id, attempt, State::Cancelled, ended(None, None));
             }
             Err(RunError::Api(e)) => failed(Problem::from_api(&e)),
             Err(RunError::TooLarge(limit)) => failed(too_large(limit)),
         }
-        self.live().remove(&id);
+    }
+
+    /// Claims queued work while a worker is idle, and runs it there.
+    fn fill_idle_workers(self: &Arc<Self>) {
+        while !self.stopping.load(Ordering::SeqCst)
+            && self.pool.busy() + self.pool.depth() < self.pool.workers()
+        {
+            let row = match self.claim(None) {
+                Ok(Some(row)) => row,
+                Ok(None) => return,
+                Err(e) => {
+                    (self.log)(format_args!("claiming queued work: {e}"));
+                    return;
+                }
+            };
+            let Some(tracker) = self.live().get(&row.id).map(|l| Arc::clone(&l.tracker)) else {
+                return;
+            };
+            let this = Arc::clone(self);
+            let id = row.id;
+            let attempt = row.attempt;
+            let task = Box::new(move || {
+                this.execute(&row, &tracker);
+                this.live().remove(&row.id);
+            });
+            if self.pool.try_submit(task).is_err() {
+                // Back to the queue for whoever has room.
+                let back = Transition {
+                    from: State::Running,
+                    to: State::Queued,
+                    progress: (0, 0),
+                    result: None,
+                    error: None,
+                    attempt: Some(attempt),
+                };
+                let _ = self.replica.time(|| self.store.transition(id, back));
+                self.live().remove(&id);
+                return;
+            }
+        }
+    }
+
+    /// Renews the leases of the jobs this replica runs, with their progress; a job whose
+    /// attempt no longer holds it (cancelled on another replica, or its lease expired) is
+    /// cancelled here. Then queues again the jobs whose lease expired.
+    fn beat(&self) {
+        let running: Vec<(i64, u32, Arc<Tracker>)> = self
+            .live()
+            .iter()
+            .filter_map(|(id, l)| l.attempt.map(|a| (*id, a, Arc::clone(&l.tracker))))
+            .collect();
+        for (id, attempt, tracker) in running {
+            match self
+                .replica
+                .time(|| self.store.heartbeat(id, attempt, tracker.get(), LEASE))
+            {
+                Ok(true) => {}
+                Ok(false) => {
+                    if !tracker.cancelled() {
+                        Replica::add(&self.replica.leases_lost, 1);
+                        tracker.cancel();
+                    }
+                }
+                Err(e) => (self.log)(format_args!("job {id}: could not renew its lease: {e}")),
+            }
+        }
+        match self.replica.time(|| self.store.expire_leases(now_s())) {
+            Ok(n) => Replica::add(&self.replica.lease_expiries, n as u64),
+            Err(e) => (self.log)(format_args!("looking for expired leases: {e}")),
+        }
     }
 
     /// A job as the API shows it, with live progress while it runs.
     pub fn view(&self, row: Row) -> JobView {
+        // Live progress for a job running here; the last heartbeat's for one running on
+        // another replica.
         let (done, total) = match self.live().get(&row.id) {
-            Some(t) if !row.state.is_final() => t.get(),
+            Some(l) if row.state == State::Running && l.attempt == Some(row.attempt) => {
+                l.tracker.get()
+            }
             _ => row.progress,
         };
         JobView {
@@ -319,8 +502,9 @@ impl Jobs {
         self.store.result_chunk(id, index)
     }
 
-    /// Cancels job `id`: a queued job at once, a running one at its next check of the
-    /// tracker (within a second). A finished job is left as it is.
+    /// Cancels job `id`: a queued job at once, a running one here at its next check of the
+    /// tracker (within a second), one running on another replica at once in the store (its
+    /// runner stops at its next heartbeat). A finished job is left as it is.
     pub fn cancel(&self, id: i64) -> Result<JobView, Problem> {
         let row = match self.store.get(id) {
             Ok(Some(r)) => r,
@@ -328,16 +512,21 @@ impl Jobs {
             Err(e) => return Err(store_problem(&e)),
         };
         if !row.state.is_final() {
-            if let Some(t) = self.live().get(&id) {
-                t.cancel();
-            }
-            if row.state == State::Queued {
+            let here = match self.live().get(&id) {
+                Some(l) => {
+                    l.tracker.cancel();
+                    l.attempt == Some(row.attempt)
+                }
+                None => false,
+            };
+            if row.state == State::Queued || !here {
                 let t = Transition {
-                    from: State::Queued,
+                    from: row.state,
                     to: State::Cancelled,
                     progress: row.progress,
                     result: None,
                     error: None,
+                    attempt: None,
                 };
                 self.store
                     .transition(id, t)
@@ -389,7 +578,11 @@ impl Jobs {
         if self.pool.join_until(deadline) {
             return;
         }
-        let live: Vec<Arc<Tracker>> = self.live().values().cloned().collect();
+        let live: Vec<Arc<Tracker>> = self
+            .live()
+            .values()
+            .map(|l| Arc::clone(&l.tracker))
+            .collect();
         (self.log)(format_args!(
             "grace period over: cancelling {} unfinished job(s); they run again on the next start",
             live.len()
@@ -399,5 +592,30 @@ impl Jobs {
         }
         self.pool
             .join_until(Instant::now() + Duration::from_secs(2));
+    }
+}
+
+/// How a run ended: its progress, and its result or its problem.
+struct Ended<'a> {
+    progress: (u64, u64),
+    result: Option<&'a str>,
+    error: Option<&'a str>,
+}
+
+/// The keeper: claims queued work for idle workers every [`POLL`] (until shutdown), renews
+/// leases and expires the dead every [`HEARTBEAT`] (through the grace period too); ends when
+/// the jobs are dropped.
+fn keep(jobs: &std::sync::Weak<Jobs>) {
+    let mut last_beat = Instant::now();
+    loop {
+        std::thread::sleep(POLL);
+        let Some(jobs) = jobs.upgrade() else {
+            return;
+        };
+        if last_beat.elapsed() >= HEARTBEAT {
+            last_beat = Instant::now();
+            jobs.beat();
+        }
+        jobs.fill_idle_workers();
     }
 }

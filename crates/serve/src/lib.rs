@@ -1,5 +1,6 @@
 //! `tether-serve`: the tether-opt operations as an HTTP service (see docs/service.md) —
-//! synchronous `simulate`/`solve`/`verify`, long jobs kept in a [`JobStore`] (SQLite today),
+//! synchronous `simulate`/`solve`/`verify`, long jobs kept in a [`JobStore`] (a SQLite file for one process, or
+//! PostgreSQL shared by replicas),
 //! health, metrics, an OpenAPI document and a page for the browser.
 //!
 //! CPU work runs on a fixed pool of worker threads fed by a bounded queue, never on the async
@@ -8,7 +9,7 @@
 //! drawn by a function the front end passes ([`SolveFigure`]).
 //!
 //! Module layers (lowest first; a module uses only its own layer or lower ones):
-//! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `options`, `kinds`, `metrics` →
+//! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `pg`, `options`, `kinds`, `metrics` →
 //! `jobs` → `state` → `body`, `auth`, `stream`, `page`, `route` → `handlers`, `openapi` →
 //! `routes` → `conn` → this root (`tests/layering.rs` checks it).
 
@@ -24,6 +25,7 @@ mod metrics;
 mod openapi;
 mod options;
 mod page;
+mod pg;
 mod pool;
 mod problem;
 mod route;
@@ -42,8 +44,10 @@ use std::sync::Arc;
 pub use error::{ServeError, StoreError, StoreResult};
 /// What a front end passes: address, workers, store, token, limits (with what the store keeps
 /// of jobs), figure, log.
-pub use options::{JobLimits, Limits, Log, Options, SolveFigure};
-/// The SQLite job store.
+pub use options::{JobLimits, Limits, Log, Options, SolveFigure, StoreAt};
+/// The PostgreSQL job store (shared by replicas).
+pub use pg::PgStore;
+/// The SQLite job store (one process).
 pub use sqlite::SqliteStore;
 /// The job store's interface, and what it stores.
 pub use store::{JobStore, Retention, Row, State, Transition, CHUNK_BYTES};
@@ -52,8 +56,16 @@ pub use store::{JobStore, Retention, Row, State, Transition, CHUNK_BYTES};
 /// in-flight requests and running jobs get the grace period, then running jobs are cancelled
 /// and queued again for the next start.
 pub fn serve(o: Options) -> Result<(), ServeError> {
-    let store = SqliteStore::open(&o.store).map_err(|source| ServeError::Store {
-        path: o.store.clone(),
+    let store: Arc<dyn JobStore> = match &o.store {
+        StoreAt::Sqlite(path) => SqliteStore::open(path).map(|s| Arc::new(s) as _),
+        // A connection for each worker, and some for the requests that read jobs.
+        StoreAt::Postgres(url) => {
+            let n = u32::try_from(o.workers.get() + 4).unwrap_or(u32::MAX);
+            PgStore::connect(url, n).map(|s| Arc::new(s) as _)
+        }
+    }
+    .map_err(|source| ServeError::Store {
+        store: o.store.display(),
         source,
     })?;
     let runtime = tokio::runtime::Builder::new_multi_thread()
@@ -64,7 +76,7 @@ pub fn serve(o: Options) -> Result<(), ServeError> {
             what: "starting the async runtime",
             source,
         })?;
-    runtime.block_on(run(Arc::new(store), o))
+    runtime.block_on(run(store, o))
 }
 
 async fn run(store: Arc<dyn JobStore>, o: Options) -> Result<(), ServeError> {
@@ -75,7 +87,8 @@ async fn run(store: Arc<dyn JobStore>, o: Options) -> Result<(), ServeError> {
             addr: o.addr,
             source,
         })?;
-    let app = state::App::start(store, &o)?;
+    // Recovery calls the store, whose PostgreSQL client blocks: off the async threads.
+    let app = tokio::task::block_in_place(|| state::App::start(store, &o))?;
     let bound = listener.local_addr().map_err(|source| ServeError::Io {
         what: "reading the bound address",
         source,

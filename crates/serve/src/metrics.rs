@@ -1,9 +1,10 @@
 //! Prometheus metrics in the text exposition format: requests by route and status, a latency
-//! histogram by route, the queue's depth and capacity, busy workers and jobs by state.
+//! histogram by route, the queue's depth and capacity, busy workers, jobs by state, and this
+//! replica's work on the store (claims, reruns, lease expiries, store latency).
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 use std::sync::{Arc, Mutex, PoisonError};
 use std::time::Instant;
 
@@ -53,6 +54,84 @@ pub struct Gauges {
     pub connections: usize,
     /// Jobs by state (absent when the store does not answer).
     pub jobs: Option<Vec<(State, u64)>>,
+    /// This replica's counters of its work on the store.
+    pub replica: Arc<Replica>,
+}
+
+/// What one replica did with the store since it started (counters only grow).
+#[derive(Debug, Default)]
+pub struct Replica {
+    /// Jobs it claimed.
+    pub claims: AtomicU64,
+    /// Of those, claims of a job that had run before (its earlier lease expired).
+    pub reruns: AtomicU64,
+    /// Leases (of any replica) it found expired and queued again.
+    pub lease_expiries: AtomicU64,
+    /// Jobs it was running when it found it no longer held them (cancelled elsewhere, or
+    /// its lease had expired).
+    pub leases_lost: AtomicU64,
+    /// Store calls made by its job runner (claims, heartbeats, ends, expiries).
+    pub store_calls: AtomicU64,
+    /// Their total duration, nanoseconds.
+    pub store_nanos: AtomicU64,
+}
+
+impl Replica {
+    /// Adds `n` to `counter`.
+    pub fn add(counter: &AtomicU64, n: u64) {
+        counter.fetch_add(n, Ordering::Relaxed);
+    }
+
+    /// Runs the store call `f`, counting it and its duration.
+    pub fn time<T>(&self, f: impl FnOnce() -> T) -> T {
+        let start = Instant::now();
+        let r = f();
+        let nanos = u64::try_from(start.elapsed().as_nanos()).unwrap_or(u64::MAX);
+        Self::add(&self.store_calls, 1);
+        Self::add(&self.store_nanos, nanos);
+        r
+    }
+
+    fn render(&self, s: &mut String) {
+        let get = |c: &AtomicU64| c.load(Ordering::Relaxed);
+        let counters = [
+            (
+                "tether_claims_total",
+                "Jobs this replica claimed.",
+                &self.claims,
+            ),
+            (
+                "tether_reruns_total",
+                "Claims of a job that had run before (its lease expired).",
+                &self.reruns,
+            ),
+            (
+                "tether_lease_expiries_total",
+                "Expired leases this replica queued again.",
+                &self.lease_expiries,
+            ),
+            (
+                "tether_leases_lost_total",
+                "Running jobs this replica found it no longer held.",
+                &self.leases_lost,
+            ),
+        ];
+        for (name, help, c) in counters {
+            let _ = writeln!(
+                s,
+                "# HELP {name} {help}\n# TYPE {name} counter\n{name} {}",
+                get(c)
+            );
+        }
+        let _ = writeln!(
+            s,
+            "# HELP tether_store_seconds Store calls of the job runner.\n\
+             # TYPE tether_store_seconds summary\n\
+             tether_store_seconds_sum {}\ntether_store_seconds_count {}",
+            get(&self.store_nanos) as f64 * 1e-9,
+            get(&self.store_calls)
+        );
+    }
 }
 
 fn escape(s: &str) -> String {
@@ -162,6 +241,7 @@ impl Metrics {
                 let _ = writeln!(s, "tether_jobs{{state=\"{}\"}} {n}", state.as_str());
             }
         }
+        g.replica.render(&mut s);
         s
     }
 }

@@ -74,6 +74,36 @@ pub struct JobLimits {
     pub keep: Retention,
 }
 
+/// Where the service keeps its jobs (`--store`, `TETHER_OPT_STORE`).
+#[derive(Debug, Clone, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum StoreAt {
+    /// A SQLite file, for one process.
+    Sqlite(PathBuf),
+    /// A PostgreSQL database (`postgres://…` or `postgresql://…`), shared by replicas.
+    Postgres(String),
+}
+
+impl StoreAt {
+    /// Reads `--store`: a `postgres://` or `postgresql://` URL names a database, anything
+    /// else a SQLite file.
+    pub fn parse(s: &str) -> Self {
+        if s.starts_with("postgres://") || s.starts_with("postgresql://") {
+            StoreAt::Postgres(s.to_string())
+        } else {
+            StoreAt::Sqlite(PathBuf::from(s))
+        }
+    }
+
+    /// How messages name it: the file, or the URL without its password.
+    pub fn display(&self) -> String {
+        match self {
+            StoreAt::Sqlite(p) => p.display().to_string(),
+            StoreAt::Postgres(url) => crate::pg::redact(url),
+        }
+    }
+}
+
 /// Everything [`crate::serve`] needs.
 #[derive(Debug, Clone)]
 pub struct Options {
@@ -83,8 +113,8 @@ pub struct Options {
     pub workers: NonZeroUsize,
     /// Tasks that may wait for a worker (past it: 503).
     pub queue: NonZeroUsize,
-    /// The SQLite file of jobs.
-    pub store: PathBuf,
+    /// Where jobs are kept.
+    pub store: StoreAt,
     /// The bearer token every `/v1` route requires, if any.
     pub token: Option<Vec<u8>>,
     /// The bounds.

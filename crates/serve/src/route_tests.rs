@@ -39,7 +39,7 @@ fn options(workers: usize, queue: usize, token: Option<&str>, s: Limits) -> Opti
         addr: "127.0.0.1:0".parse().unwrap(),
         workers: workers.try_into().unwrap(),
         queue: queue.try_into().unwrap(),
-        store: "unused".into(),
+        store: crate::options::StoreAt::Sqlite("unused".into()),
         token: token.map(|t| t.as_bytes().to_vec()),
         limits: s,
         solve_figure: test_figure,

@@ -4,6 +4,7 @@
 
 use std::path::Path;
 use std::sync::{Mutex, PoisonError};
+use std::time::Duration;
 
 use rusqlite::{params, Connection, OptionalExtension};
 
@@ -22,8 +23,8 @@ pub struct SqliteStore {
     conn: Mutex<Connection>,
 }
 
-const COLUMNS: &str =
-    "id, kind, config, points, state, done, total, result_bytes, error, created_s, updated_s";
+const COLUMNS: &str = "id, kind, config, points, state, done, total, result_bytes, error, \
+     created_s, updated_s, attempt";
 
 fn row(r: &rusqlite::Row<'_>) -> rusqlite::Result<(Row, String)> {
     let points: Option<i64> = r.get(3)?;
@@ -46,6 +47,7 @@ fn row(r: &rusqlite::Row<'_>) -> rusqlite::Result<(Row, String)> {
             error: r.get(8)?,
             created_s: r.get(9)?,
             updated_s: r.get(10)?,
+            attempt: u32::try_from(r.get::<_, i64>(11)?).unwrap_or(u32::MAX),
         },
         state,
     ))
@@ -72,7 +74,10 @@ const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS jobs (
         result_bytes INTEGER,
         error TEXT,
         created_s REAL NOT NULL,
-        updated_s REAL NOT NULL
+        updated_s REAL NOT NULL,
+        attempt INTEGER NOT NULL DEFAULT 0,
+        owner TEXT,
+        lease_until REAL
     );
     CREATE INDEX IF NOT EXISTS jobs_state ON jobs (state);
     CREATE TABLE IF NOT EXISTS results (
@@ -124,8 +129,16 @@ impl SqliteStore {
             .query_map([], |r| r.get(0))?
             .collect::<rusqlite::Result<_>>()?;
         drop(st);
-        if !cols.iter().any(|c| c == "result_bytes") {
-            conn.execute_batch("ALTER TABLE jobs ADD COLUMN result_bytes INTEGER")?;
+        // Columns added since the first stores, each with the definition it has in SCHEMA.
+        for (col, def) in [
+            ("result_bytes", "result_bytes INTEGER"),
+            ("attempt", "attempt INTEGER NOT NULL DEFAULT 0"),
+            ("owner", "owner TEXT"),
+            ("lease_until", "lease_until REAL"),
+        ] {
+            if !cols.iter().any(|c| c == col) {
+                conn.execute_batch(&format!("ALTER TABLE jobs ADD COLUMN {def}"))?;
+            }
         }
         if cols.iter().any(|c| c == "result") {
             let ids: Vec<i64> = {
@@ -266,8 +279,10 @@ impl JobStore for SqliteStore {
         let tx = c.unchecked_transaction()?;
         let n = tx.execute(
             "UPDATE jobs SET state = ?3, done = ?4, total = ?5, error = ?6, result_bytes = NULL,
-                 updated_s = ?7
-             WHERE id = ?1 AND state = ?2",
+                 updated_s = ?7,
+                 owner = CASE WHEN ?3 = 'running' THEN owner END,
+                 lease_until = CASE WHEN ?3 = 'running' THEN lease_until END
+             WHERE id = ?1 AND state = ?2 AND (?8 IS NULL OR attempt = ?8)",
             params![
                 id,
                 t.from.as_str(),
@@ -275,7 +290,8 @@ impl JobStore for SqliteStore {
                 to_i64(t.progress.0),
                 to_i64(t.progress.1),
                 t.error,
-                now_s()
+                now_s(),
+                t.attempt
             ],
         )?;
         if n == 1 {
@@ -301,9 +317,58 @@ impl JobStore for SqliteStore {
             .optional()?)
     }
 
+    fn claim(&self, id: Option<i64>, owner: &str, lease: Duration) -> StoreResult<Option<Row>> {
+        let t = now_s();
+        self.conn()
+            .query_row(
+                &format!(
+                    "UPDATE jobs SET state = 'running', attempt = attempt + 1, owner = ?1,
+                         lease_until = ?2, done = 0, total = 0, updated_s = ?3
+                     WHERE id = (SELECT id FROM jobs WHERE state = 'queued'
+                                 AND (?4 IS NULL OR id = ?4) ORDER BY id LIMIT 1)
+                     RETURNING {COLUMNS}"
+                ),
+                params![owner, t + lease.as_secs_f64(), t, id],
+                row,
+            )
+            .optional()?
+            .map(with_state)
+            .transpose()
+    }
+
+    fn heartbeat(
+        &self,
+        id: i64,
+        attempt: u32,
+        progress: (u64, u64),
+        lease: Duration,
+    ) -> StoreResult<bool> {
+        let n = self.conn().execute(
+            "UPDATE jobs SET lease_until = ?3, done = ?4, total = ?5
+             WHERE id = ?1 AND attempt = ?2 AND state = 'running'",
+            params![
+                id,
+                attempt,
+                now_s() + lease.as_secs_f64(),
+                to_i64(progress.0),
+                to_i64(progress.1)
+            ],
+        )?;
+        Ok(n == 1)
+    }
+
+    fn expire_leases(&self, now: f64) -> StoreResult<usize> {
+        Ok(self.conn().execute(
+            "UPDATE jobs SET state = 'queued', owner = NULL, lease_until = NULL, updated_s = ?1
+             WHERE state = 'running' AND lease_until < ?1",
+            params![now],
+        )?)
+    }
+
     fn requeue_running(&self) -> StoreResult<usize> {
         Ok(self.conn().execute(
-            "UPDATE jobs SET state = 'queued', updated_s = ?1 WHERE state = 'running'",
+            "UPDATE jobs SET state = 'queued', owner = NULL, lease_until = NULL, updated_s = ?1
+             WHERE state = 'running'",
             params![now_s()],
         )?)
     }

@@ -1,6 +1,13 @@
 //! The job store as an interface: what the service keeps of a job (its request, state,
-//! progress, error and result) and the calls it makes on it. [`crate::SqliteStore`] is the
-//! implementation today; another database goes behind the same trait.
+//! progress, error and result) and the calls it makes on it. Two implementations:
+//! [`crate::SqliteStore`] (one process, one file) and [`crate::PgStore`] (PostgreSQL, shared
+//! by any number of replicas).
+//!
+//! A job is run under a claim: [`JobStore::claim`] moves it from `queued` to `running` with a
+//! new attempt number and a lease that its runner renews ([`JobStore::heartbeat`]); a lease
+//! not renewed in time expires ([`JobStore::expire_leases`]) and the job is queued again for
+//! any replica. Its end is recorded only by the attempt that holds it ([`Transition::attempt`]),
+//! so a result is committed once however often the job ran.
 //!
 //! A result is kept as a sequence of chunks of at most [`CHUNK_BYTES`] and read back one
 //! chunk at a time, so answering `GET /v1/jobs/{id}/result` never holds a whole result in
@@ -83,6 +90,8 @@ pub struct Row {
     pub created_s: f64,
     /// When it last changed state (seconds since 1970).
     pub updated_s: f64,
+    /// How many times it was claimed (1 on its first run; more after a lease expired).
+    pub attempt: u32,
 }
 
 /// How one job ends: its state, progress, and its result or its error.
@@ -98,6 +107,9 @@ pub struct Transition<'a> {
     pub result: Option<&'a str>,
     /// Its problem (JSON text), when it failed.
     pub error: Option<&'a str>,
+    /// The attempt that must hold it (`None`: any): a runner whose lease expired and whose
+    /// job was claimed again records nothing.
+    pub attempt: Option<u32>,
 }
 
 /// The most bytes of a result one chunk holds.
@@ -192,9 +204,27 @@ pub trait JobStore: Send + Sync {
     fn counts(&self) -> StoreResult<Vec<(State, u64)>>;
     /// Moves a job as `t` says; whether it was in `t.from`.
     fn transition(&self, id: i64, t: Transition<'_>) -> StoreResult<bool>;
+    /// Claims a queued job for `owner` (job `id`, or the oldest queued one when `None`):
+    /// moves it to `running` with the next attempt number and a lease of `lease`; the job as
+    /// claimed, `None` when there is none to claim (another runner took it first).
+    fn claim(&self, id: Option<i64>, owner: &str, lease: Duration) -> StoreResult<Option<Row>>;
+    /// Renews the lease of attempt `attempt` on running job `id` for `lease` and records its
+    /// progress; `false` when the attempt no longer holds it (it was cancelled, or its lease
+    /// expired and it was queued again).
+    fn heartbeat(
+        &self,
+        id: i64,
+        attempt: u32,
+        progress: (u64, u64),
+        lease: Duration,
+    ) -> StoreResult<bool>;
+    /// Queues again the running jobs whose lease ended before `now_s`; how many.
+    fn expire_leases(&self, now_s: f64) -> StoreResult<usize>;
     /// Chunk `index` of job `id`'s result (`None` past its end or when it has none).
     fn result_chunk(&self, id: i64, index: u64) -> StoreResult<Option<Vec<u8>>>;
-    /// Puts every running job back in the queue (at start: the previous process died).
+    /// At start, puts back in the queue the running jobs no live process holds: every running
+    /// job in a store only this process uses (SQLite: the previous process died), those whose
+    /// lease expired in a shared one (PostgreSQL: other replicas hold theirs).
     fn requeue_running(&self) -> StoreResult<usize>;
     /// Removes the finished jobs `keep` does not keep, as of `now_s` (seconds since 1970);
     /// how many.

@@ -9,7 +9,7 @@ use std::path::Path;
 /// The layers, lowest first. A module may use modules of its own layer or below.
 const LAYERS: &[(&str, &[&str])] = &[
     ("base", &["error", "json", "problem", "store", "pool"]),
-    ("parts", &["sqlite", "options", "kinds", "metrics"]),
+    ("parts", &["sqlite", "pg", "options", "kinds", "metrics"]),
     ("jobs", &["jobs"]),
     ("state", &["state"]),
     (
