@@ -1,0 +1,117 @@
+#!/usr/bin/env bash
+# Replicas of `tether-opt serve` sharing one PostgreSQL store (docs/service.md, "Deployment"):
+# a throwaway database (scripts/pg-throwaway.sh: initdb into a temporary directory, pg_ctl on
+# a loopback port, removed at the end), then
+#   1. the store suite on PostgreSQL (crates/serve/tests/store_pg.rs);
+#   2. three replicas, 300 mixed jobs posted round-robin: all succeed, each claimed once, every
+#      GET the same on every replica;
+#   3. a dispersion job whose replica is killed with kill -9 mid-run: its lease expires, another
+#      replica runs it again, and its result equals the CLI's single-process run byte for byte;
+#   4. PostgreSQL stopped during a run: 503 with Retry-After and readyz 503 meanwhile; started
+#      again: every accepted job succeeds.
+# Prints "test-cluster: N passed, N failed"; exits non-zero when anything failed.
+set -uo pipefail
+
+root="$(cd "$(dirname "$0")/.." && pwd)"
+cd "$root"
+work="$root/target/cluster-test"
+rm -rf "$work"
+mkdir -p "$work"
+# shellcheck source=scripts/pg-throwaway.sh
+source scripts/pg-throwaway.sh
+passed=0
+failed=0
+pass() { passed=$((passed + 1)); echo "PASS: $1"; }
+fail() { failed=$((failed + 1)); echo "FAIL: $1"; }
+summary() { echo "test-cluster: $passed passed, $failed failed"; }
+check() { python3 scripts/cluster_check.py "$@"; }
+
+pids=()
+cleanup() {
+    for p in "${pids[@]}"; do kill "$p" 2>/dev/null; done
+    for p in "${pids[@]}"; do wait "$p" 2>/dev/null; done
+    pg_throwaway_remove
+}
+trap cleanup EXIT
+
+pg_throwaway_start || { fail "start PostgreSQL"; summary; exit 1; }
+echo "PostgreSQL at $PG_URL ($PG_DIR)"
+
+# --- 1. the store suite ---
+if TETHER_OPT_TEST_PG="$PG_URL" cargo test -q -p tether-serve --features postgres-tests \
+    --test store_pg >"$work/store_pg.log" 2>&1; then
+    pass "store suite on PostgreSQL"
+else
+    tail -30 "$work/store_pg.log"; fail "store suite on PostgreSQL"
+fi
+psql -q "$PG_URL" -c "TRUNCATE jobs, results RESTART IDENTITY CASCADE" >/dev/null
+
+cargo build -q --bin tether-opt || { fail "cargo build"; summary; exit 1; }
+bin="$root/target/debug/tether-opt"
+
+# Starts replica $1 on a free loopback port; sets url[$1] and pid[$1].
+declare -A url pid
+start_replica() {
+    local n="$1"
+    "$bin" serve --addr 127.0.0.1:0 --store "$PG_URL" --workers 1 --keep-jobs all \
+        2>>"$work/replica-$n.log" &
+    pid[$n]=$!
+    pids+=("$!")
+    for _ in $(seq 1 100); do
+        url[$n]="$(grep -o 'listening on http://[0-9.:]*' "$work/replica-$n.log" | tail -1 | cut -d' ' -f3)"
+        [ -n "${url[$n]}" ] && return 0
+        sleep 0.1
+    done
+    echo "replica $n did not start:"; cat "$work/replica-$n.log"
+    return 1
+}
+for n in 1 2 3; do start_replica "$n" || { fail "start replica $n"; summary; exit 1; }; done
+
+# --- 2. round-robin ---
+if check round-robin "${url[1]}" "${url[2]}" "${url[3]}"; then
+    pass "300 jobs round-robin over 3 replicas"
+else
+    fail "300 jobs round-robin over 3 replicas"
+fi
+
+# --- 3. kill -9 mid-job ---
+samples="${TETHER_CLUSTER_SAMPLES:-2000}"
+python3 - "$samples" >"$work/dispersion.json" <<'PY'
+import json, sys
+cfg = json.load(open("configs/dispersion-demo.json"))
+cfg["dispersion"]["samples"] = int(sys.argv[1])
+print(json.dumps(cfg))
+PY
+"$bin" dispersion "$work/dispersion.json" -o "$work/single.json" 2>"$work/single.log" &
+single=$!
+# The replica that runs it (one worker each, the others idle) is killed; a survivor answers.
+id=$(check submit "${url[1]}" "$work/dispersion.json") \
+    && check wait-running "${url[1]}" "$id" \
+    && victim=$(check busy-replica "${url[1]}" "${url[2]}" "${url[3]}") \
+    && kill -9 "${pid[$victim]}" \
+    && echo "replica $victim killed with kill -9 while running job $id" \
+    && survivors=() && for n in 1 2 3; do [ "$n" != "$victim" ] && survivors+=("${url[$n]}"); done \
+    && check wait-result "${survivors[0]}" "$id" "$work/rerun.json"
+ran=$?
+wait "$single"
+if [ "$ran" = 0 ] && cmp -s "$work/single.json" "$work/rerun.json" \
+    && [ "$(check metric "${survivors[@]}" tether_reruns_total)" != "0.0" ]; then
+    pass "kill -9 mid-job: rerun elsewhere, result equal to the single process ($samples samples)"
+else
+    fail "kill -9 mid-job (see $work)"
+fi
+
+# --- 4. PostgreSQL stopped and started mid-run ---
+if check outage-submit "${survivors[0]}" 20 "$work/outage-ids.json" \
+    && pg_throwaway_stop \
+    && check expect-503 "${survivors[1]}" \
+    && sleep 2 \
+    && pg_throwaway_begin \
+    && check wait-all "${survivors[0]}" "$work/outage-ids.json"; then
+    pass "PostgreSQL stopped and started during a run"
+else
+    fail "PostgreSQL stopped and started during a run (see $work)"
+fi
+
+summary
+[ "$failed" = 0 ]
