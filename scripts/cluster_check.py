@@ -102,7 +102,7 @@ def round_robin(bases):
     kinds = [
         ("solve", lambda i: {"optimise": {"terms": 4 + i % 3}}),
         ("simulate", lambda i: {"system": {"duration_s": 20.0 + i % 2}}),
-        ("verify", lambda i: {}),
+        ("verify", lambda i: {"law": {"family": "odd_cosine", "coefficients": [1.0]}}),
         ("dispersion", lambda i: {"dispersion": {"samples": 8, "seed": 1 + i % 5}}),
     ]
     claims_before = metric(bases, "tether_claims_total")

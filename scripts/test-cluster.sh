@@ -82,7 +82,7 @@ cfg = json.load(open("configs/dispersion-demo.json"))
 cfg["dispersion"]["samples"] = int(sys.argv[1])
 print(json.dumps(cfg))
 PY
-"$bin" dispersion "$work/dispersion.json" -o "$work/single.json" 2>"$work/single.log" &
+"$bin" dispersion "$work/dispersion.json" >"$work/single.json" 2>"$work/single.log" &
 single=$!
 # The replica that runs it (one worker each, the others idle) is killed; a survivor answers.
 id=$(check submit "${url[1]}" "$work/dispersion.json") \
