@@ -101,7 +101,7 @@ def round_robin(bases):
     of one config have one result."""
     kinds = [
         ("solve", lambda i: {"optimise": {"terms": 4 + i % 3}}),
-        ("simulate", lambda i: {"system": {"duration_s": 20.0 + i % 2}}),
+        ("simulate", lambda i: {"system": {"duration_s": 20.0 + (i // 4) % 2}}),
         ("verify", lambda i: {"law": {"family": "odd_cosine", "coefficients": [1.0]}}),
         ("dispersion", lambda i: {"dispersion": {"samples": 8, "seed": 1 + i % 5}}),
     ]
@@ -124,8 +124,13 @@ def round_robin(bases):
             }:
                 raise SystemExit(f"job {id_}: replicas disagree: {seen}")
         text = result(bases[id_ % len(bases)], id_)
+        if text != result(bases[(id_ + 1) % len(bases)], id_):
+            raise SystemExit(f"job {id_}: replicas serve different results")
         if len(text) != seen[0]["result_bytes"]:
             raise SystemExit(f"job {id_}: {len(text)} bytes, view says {seen[0]['result_bytes']}")
+        # A result names its job (`job-ID`, as the CLI names its file): the rest is the same
+        # for every job of one config.
+        text = text.replace(f'"job-{id_}"'.encode(), b'"job"')
         first = by_config.setdefault((kind, config), text)
         if first != text:
             raise SystemExit(f"job {id_}: another result than an earlier job of the same config")
