@@ -13,7 +13,7 @@
 use std::str::FromStr;
 use std::time::Duration;
 
-use postgres::types::ToSql;
+use postgres::types::{ToSql, Type};
 use postgres::{Client, NoTls};
 use r2d2_postgres::PostgresConnectionManager;
 
@@ -119,6 +119,9 @@ impl PgStore {
         let pool = r2d2::Pool::builder()
             .max_size(connections.max(1))
             .min_idle(Some(1))
+            // A broken connection is found by the failed call (and then dropped): no test
+            // query before every call.
+            .test_on_check_out(false)
             .connection_timeout(CONNECT_TIMEOUT)
             .build(manager)?;
         let store = Self { pool };
@@ -160,20 +163,6 @@ impl PgStore {
     pub fn execute(&self, sql: &str) -> StoreResult<()> {
         Ok(self.client()?.batch_execute(sql)?)
     }
-}
-
-/// Replaces job `id`'s result by `text` in chunks, and records its size.
-fn write_chunks(tx: &mut postgres::Transaction<'_>, id: i64, text: &str) -> StoreResult<()> {
-    tx.execute("DELETE FROM results WHERE job = $1", &[&id])?;
-    let st = tx.prepare("INSERT INTO results (job, seq, data) VALUES ($1, $2, $3)")?;
-    for (seq, chunk) in text.as_bytes().chunks(CHUNK_BYTES).enumerate() {
-        tx.execute(&st, &[&id, &to_i64(seq as u64), &chunk])?;
-    }
-    tx.execute(
-        "UPDATE jobs SET result_bytes = $2 WHERE id = $1",
-        &[&id, &to_i64(text.len() as u64)],
-    )?;
-    Ok(())
 }
 
 fn ids(c: &mut Client, sql: &str, params: &[&(dyn ToSql + Sync)]) -> StoreResult<Vec<i64>> {
@@ -274,35 +263,41 @@ impl JobStore for PgStore {
     }
 
     fn transition(&self, id: i64, t: Transition<'_>) -> StoreResult<bool> {
-        let mut c = self.client()?;
-        let mut tx = c.transaction()?;
+        // One statement (atomic by itself), sent with its types in one round trip: the move,
+        // the old result's removal and the new result's chunks.
         let attempt = t.attempt.map(|a| i32::try_from(a).unwrap_or(i32::MAX));
-        let n = tx.execute(
-            "UPDATE jobs SET state = $3, done = $4, total = $5, error = $6, result_bytes = NULL,
-                 updated_s = $7,
-                 owner = CASE WHEN $3 = 'running' THEN owner END,
-                 lease_until = CASE WHEN $3 = 'running' THEN lease_until END
-             WHERE id = $1 AND state = $2 AND ($8::INTEGER IS NULL OR attempt = $8)",
+        let chunks: Vec<&[u8]> = t
+            .result
+            .map(|r| r.as_bytes().chunks(CHUNK_BYTES).collect())
+            .unwrap_or_default();
+        let bytes = t.result.map(|r| to_i64(r.len() as u64));
+        let row = self.client()?.query_typed_one(
+            "WITH moved AS (
+                 UPDATE jobs SET state = $3, done = $4, total = $5, error = $6,
+                     result_bytes = $9, updated_s = $7,
+                     owner = CASE WHEN $3 = 'running' THEN owner END,
+                     lease_until = CASE WHEN $3 = 'running' THEN lease_until END
+                 WHERE id = $1 AND state = $2 AND ($8::INTEGER IS NULL OR attempt = $8)
+                 RETURNING id),
+             gone AS (DELETE FROM results WHERE job IN (SELECT id FROM moved)),
+             put AS (INSERT INTO results (job, seq, data)
+                 SELECT m.id, c.seq - 1, c.data FROM moved m,
+                     unnest($10::BYTEA[]) WITH ORDINALITY AS c(data, seq))
+             SELECT count(*) FROM moved",
             &[
-                &id,
-                &t.from.as_str(),
-                &t.to.as_str(),
-                &to_i64(t.progress.0),
-                &to_i64(t.progress.1),
-                &t.error,
-                &now_s(),
-                &attempt,
+                (&id, Type::INT8),
+                (&t.from.as_str(), Type::TEXT),
+                (&t.to.as_str(), Type::TEXT),
+                (&to_i64(t.progress.0), Type::INT8),
+                (&to_i64(t.progress.1), Type::INT8),
+                (&t.error, Type::TEXT),
+                (&now_s(), Type::FLOAT8),
+                (&attempt, Type::INT4),
+                (&bytes, Type::INT8),
+                (&chunks, Type::BYTEA_ARRAY),
             ],
         )?;
-        if n == 1 {
-            match t.result {
-                Some(text) => write_chunks(&mut tx, id, text)?,
-                None => {
-                    tx.execute("DELETE FROM results WHERE job = $1", &[&id])?;
-                }
-            }
-        }
-        tx.commit()?;
+        let n: i64 = row.try_get(0)?;
         Ok(n == 1)
     }
 
@@ -310,7 +305,7 @@ impl JobStore for PgStore {
         let t = now_s();
         let until = t + lease.as_secs_f64();
         self.client()?
-            .query_opt(
+            .query_typed_opt(
                 &format!(
                     "UPDATE jobs SET state = 'running', attempt = attempt + 1, owner = $1,
                          lease_until = $2, done = 0, total = 0, updated_s = $3
@@ -319,7 +314,12 @@ impl JobStore for PgStore {
                                  ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED)
                      RETURNING {COLUMNS}"
                 ),
-                &[&owner, &until, &t, &id],
+                &[
+                    (&owner, Type::TEXT),
+                    (&until, Type::FLOAT8),
+                    (&t, Type::FLOAT8),
+                    (&id, Type::INT8),
+                ],
             )?
             .as_ref()
             .map(row)
@@ -334,18 +334,18 @@ impl JobStore for PgStore {
         lease: Duration,
     ) -> StoreResult<bool> {
         let attempt = i32::try_from(attempt).unwrap_or(i32::MAX);
-        let n = self.client()?.execute(
+        let rows = self.client()?.query_typed(
             "UPDATE jobs SET lease_until = $3, done = $4, total = $5
-             WHERE id = $1 AND attempt = $2 AND state = 'running'",
+             WHERE id = $1 AND attempt = $2 AND state = 'running' RETURNING id",
             &[
-                &id,
-                &attempt,
-                &(now_s() + lease.as_secs_f64()),
-                &to_i64(progress.0),
-                &to_i64(progress.1),
+                (&id, Type::INT8),
+                (&attempt, Type::INT4),
+                (&(now_s() + lease.as_secs_f64()), Type::FLOAT8),
+                (&to_i64(progress.0), Type::INT8),
+                (&to_i64(progress.1), Type::INT8),
             ],
         )?;
-        Ok(n == 1)
+        Ok(rows.len() == 1)
     }
 
     fn expire_leases(&self, now: f64) -> StoreResult<usize> {
