@@ -378,14 +378,14 @@ impl JobStore for PgStore {
         if let Some(age) = keep.age {
             let before = now - age.as_secs_f64();
             doomed.extend(ids(
-                &mut *c,
+                &mut c,
                 &format!("SELECT id FROM jobs WHERE {FINAL} AND updated_s < $1"),
                 &[&before],
             )?);
         }
         if let Some(count) = keep.count {
             doomed.extend(ids(
-                &mut *c,
+                &mut c,
                 &format!("SELECT id FROM jobs WHERE {FINAL} ORDER BY id DESC OFFSET $1"),
                 &[&to_i64(count)],
             )?);

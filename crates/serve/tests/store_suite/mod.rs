@@ -30,8 +30,11 @@ fn end(to: State, attempt: Option<u32>, result: Option<&str>) -> Transition<'_> 
     }
 }
 
-/// Every check: its name and itself, given an empty store.
-pub const CHECKS: &[(&str, fn(&dyn JobStore))] = &[
+/// One check, given an empty store.
+pub type Check = fn(&dyn JobStore);
+
+/// Every check: its name and itself.
+pub const CHECKS: &[(&str, Check)] = &[
     ("insert_and_get", insert_and_get),
     ("claims_oldest_once", claims_oldest_once),
     ("heartbeat_holds_and_records_progress", heartbeat),
