@@ -49,7 +49,14 @@ pub enum ServeError {
 impl ServeError {
     /// Whether the error is invalid input (an option) rather than a failure to run.
     pub fn is_invalid_input(&self) -> bool {
-        matches!(self, Self::Option { .. })
+        matches!(
+            self,
+            Self::Option { .. }
+                | Self::Store {
+                    source: StoreError::Url(_),
+                    ..
+                }
+        )
     }
 }
 
@@ -60,6 +67,9 @@ pub enum StoreError {
     /// The SQLite store.
     #[error(transparent)]
     Sqlite(#[from] rusqlite::Error),
+    /// The PostgreSQL store's URL does not read (invalid input, not a failure to connect).
+    #[error("PostgreSQL: {0}")]
+    Url(#[source] postgres::Error),
     /// The PostgreSQL store: a statement failed or the connection broke.
     #[error("PostgreSQL: {0}")]
     Postgres(#[from] postgres::Error),

@@ -114,7 +114,7 @@ impl PgStore {
     /// `?host=/run/postgresql` for a Unix socket) with at most `connections` connections, and
     /// brings its schema up to date.
     pub fn connect(url: &str, connections: u32) -> StoreResult<Self> {
-        let config = postgres::Config::from_str(url)?;
+        let config = postgres::Config::from_str(url).map_err(StoreError::Url)?;
         let manager = PostgresConnectionManager::new(config, NoTls);
         let pool = r2d2::Pool::builder()
             .max_size(connections.max(1))

@@ -53,3 +53,16 @@ fn unreachable_postgres_fails_fast() {
         start.elapsed()
     );
 }
+
+/// A URL that does not read is invalid input (the CLI's exit 2), told apart from a database
+/// that does not answer.
+#[test]
+fn a_malformed_postgres_url_is_invalid_input() {
+    let e = PgStore::connect("postgres://u@127.0.0.1:1/db?sslmode=bogus", 1).err();
+    assert!(matches!(e, Some(tether_serve::StoreError::Url(_))), "{e:?}");
+    let e = PgStore::connect("postgres://u@127.0.0.1:1/db", 1).err();
+    assert!(
+        matches!(e, Some(tether_serve::StoreError::Pool(_))),
+        "{e:?}"
+    );
+}
