@@ -690,3 +690,42 @@ fn a_keep_alive_connection_is_closed_when_its_next_head_stalls() {
     let second = &a[a.rfind("HTTP/1.1 ").unwrap()..];
     assert_eq!(problem_of(second).0, 414, "{a}");
 }
+
+/// `--store` takes a PostgreSQL URL too, else `TETHER_OPT_STORE`: a URL that does not read is
+/// invalid input (exit 2) named without its password, an unreachable database a failed start
+/// (exit 1), an empty variable exit 2; the flag wins over the variable.
+#[test]
+fn the_store_from_the_flag_or_the_environment() {
+    let run = |args: &[&str], store_env: Option<&str>| {
+        let mut cmd = Command::new(env!("CARGO_BIN_EXE_tether-opt"));
+        cmd.args(["serve", "--addr", "127.0.0.1:0"]).args(args);
+        match store_env {
+            Some(v) => cmd.env("TETHER_OPT_STORE", v),
+            None => cmd.env_remove("TETHER_OPT_STORE"),
+        };
+        let out = cmd.stdin(Stdio::null()).output().unwrap();
+        (
+            out.status.code(),
+            String::from_utf8_lossy(&out.stderr).to_string(),
+        )
+    };
+    let bad = "postgres://u:secret@127.0.0.1:1/db?sslmode=bogus";
+    let (code, err) = run(&[], Some(bad));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("postgres://u:***@127.0.0.1:1/db") && !err.contains("secret"),
+        "{err}"
+    );
+    let (code, err) = run(
+        &["--store", "postgres://u:secret@127.0.0.1:1/db"],
+        Some(bad),
+    );
+    assert_eq!(code, Some(1), "{err}");
+    assert!(
+        err.contains("no connection") && !err.contains("secret"),
+        "{err}"
+    );
+    let (code, err) = run(&[], Some(" "));
+    assert_eq!(code, Some(2), "{err}");
+    assert!(err.contains("TETHER_OPT_STORE is empty"), "{err}");
+}
