@@ -64,6 +64,8 @@ pub use verify::{verify, Check, CheckKind, Requirements, Verification};
 // Monte Carlo dispersion: distributions and random streams, statistics, the engine.
 pub mod dispersion;
 pub mod distribution;
+// Rare failures: sampling plans, subset simulation, importance sampling, FORM, Sobol indices.
+pub mod rare;
 pub mod stats;
 pub use dispersion::{
     check_record, merge, merge_shards, replay, run_dispersion, scatter, summarize,
