@@ -31,11 +31,12 @@ mod summary;
 
 pub use engine::{replay, run_dispersion, Shard, ShardResult};
 pub use merge::{check_record, merge, merge_shards};
-pub use sample::{draw, Mode, Outcome, SampleRecord};
+pub use sample::{draw, uniforms, Mode, Outcome, SampleRecord};
 pub use settings::{
-    DispersionIntegrator, DispersionRequirements, DispersionSettings, Parameters, MAX_SAMPLES,
+    DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
+    DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
 };
 pub use summary::{
-    scatter, summarize, DispersionSummary, ModeStats, Quantiles, ScatterPoint, Sensitivity,
-    WorstSample,
+    scatter, summarize, DispersionSummary, IntervalKind, ModeStats, Quantiles, ScatterPoint,
+    Sensitivity, WorstSample,
 };

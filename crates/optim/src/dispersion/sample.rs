@@ -1,21 +1,39 @@
 //! One sample: the values it draws, its system and initial state, its run, and its record
 //! with the failure modes it shows.
 
-use super::settings::{DispersionRequirements, DispersionSettings};
+use super::settings::{DispersionRequirements, DispersionSettings, Method};
 use crate::distribution::SampleStream;
+use crate::rare::{LatinPlan, SobolPlan};
 use serde::{Deserialize, Serialize};
 use tether_sim::{simulate, EndReason, InitialState, LawSpec, LengthLaw, SystemParams};
 
 /// The values drawn for sample `index` (one per parameter, in order): each is its
-/// distribution's inverse CDF at the next uniform number of the sample's stream
-/// ([`SampleStream::new`]`(seed, index)`), so they depend on (seed, index) alone.
+/// distribution's inverse CDF at the sample's uniform number for it ([`uniforms`]), so they
+/// depend on (seed, method, samples, index) alone.
 pub fn draw(s: &DispersionSettings, index: u64) -> Vec<f64> {
-    let mut stream = SampleStream::new(s.seed, index);
     s.parameters
         .0
         .iter()
-        .map(|(_, d)| d.quantile(stream.uniform()))
+        .zip(uniforms(s, index))
+        .map(|((_, d), u)| d.quantile(u))
         .collect()
+}
+
+/// The uniform numbers of sample `index`, one per parameter: for `monte_carlo` the next
+/// numbers of its stream ([`SampleStream::new`]`(seed, index)`); for `sobol` and `lhs`,
+/// point ⌊index/R⌋ of randomisation index mod R of the plan (R = `replicates`).
+pub fn uniforms(s: &DispersionSettings, index: u64) -> Vec<f64> {
+    let dims = s.parameters.len();
+    let r = s.replicate_count();
+    match s.method {
+        Method::MonteCarlo => {
+            let mut stream = SampleStream::new(s.seed, index);
+            (0..dims).map(|_| stream.uniform()).collect()
+        }
+        Method::Sobol if dims > 0 => SobolPlan::scrambled(dims, s.seed, index % r).point(index / r),
+        Method::Lhs => LatinPlan::new(s.samples / r, dims, s.seed, index % r).point(index / r),
+        Method::Sobol => Vec::new(),
+    }
 }
 
 /// The system and initial state of a sample with drawn `values` (unvaried fields nominal).

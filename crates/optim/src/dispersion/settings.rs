@@ -2,6 +2,7 @@
 
 use crate::distribution::Distribution;
 use crate::error::{OptimError, Result};
+use crate::rare::MAX_SOBOL_DIMS;
 use crate::validate::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -23,6 +24,9 @@ pub const MAX_SAMPLES: u64 = 10_000_000;
 /// scalars, but the simulator records its trajectory): about 1 MB a sample in flight. Up to
 /// t_k = 1000 s the output interval stays the default 0.1 s.
 pub const MAX_SAMPLE_OUTPUTS: f64 = 1e4;
+
+/// The randomisations of a `sobol` or `lhs` plan when `replicates` is not given.
+pub const DEFAULT_REPLICATES: u64 = 10;
 
 /// The uncertain parameters: registry parameter → distribution, in the order written. The
 /// order is kept (not a sorted map) because it is the order in which each sample draws its
@@ -131,6 +135,28 @@ impl schemars::JsonSchema for Parameters {
     }
 }
 
+/// Most independent randomisations of a `sobol` or `lhs` plan.
+pub const MAX_REPLICATES: u64 = 1000;
+
+/// How the samples' uniform numbers are placed (see `docs/dispersion.md`, "Sampling plans").
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Independent draws: sample i takes the uniforms of its stream (seed, i); exact
+    /// Clopper–Pearson intervals.
+    #[default]
+    MonteCarlo,
+    /// Scrambled Sobol points (Joe–Kuo directions, Matoušek's linear scrambling and a digital
+    /// shift): sample i is point ⌊i/R⌋ of scramble i mod R; the interval is Student's t over
+    /// the R scrambles' estimates.
+    Sobol,
+    /// Latin hypercubes: sample i is point ⌊i/R⌋ of design i mod R, each design of
+    /// samples/R points; the interval is Student's t over the R designs' estimates.
+    Lhs,
+}
+
 /// The integrator of every sample (defaults as [`SimSettings`]').
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -206,6 +232,12 @@ pub struct DispersionSettings {
     pub requirements: DispersionRequirements,
     /// How many worst samples the summary lists, default 10.
     pub worst: usize,
+    /// How the samples are placed: `monte_carlo` (default), `sobol` or `lhs`.
+    pub method: Method,
+    /// Independent randomisations R of a `sobol` or `lhs` plan, default 10 (2 to
+    /// [`MAX_REPLICATES`], dividing `samples`); `null` for `monte_carlo`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replicates: Option<u64>,
 }
 
 impl Default for DispersionSettings {
@@ -219,6 +251,8 @@ impl Default for DispersionSettings {
             parameters: Parameters::default(),
             requirements: DispersionRequirements::default(),
             worst: 10,
+            method: Method::MonteCarlo,
+            replicates: None,
         }
     }
 }
@@ -256,6 +290,7 @@ impl DispersionSettings {
         }
         self.check_integrator()?;
         self.check_requirements()?;
+        self.check_method()?;
         system.validate().map_err(|e| e.within("system"))?;
         initial.validate().map_err(|e| e.within("initial_state"))?;
         for (param, dist) in &self.parameters.0 {
@@ -264,6 +299,55 @@ impl DispersionSettings {
         self.check_order(system, initial)?;
         self.check_docking(system, initial)?;
         self.check_model()
+    }
+
+    /// R, the randomisations of the plan (1 for `monte_carlo`, whose samples are all
+    /// independent).
+    pub fn replicate_count(&self) -> u64 {
+        match self.method {
+            Method::MonteCarlo => 1,
+            Method::Sobol | Method::Lhs => self.replicates.unwrap_or(DEFAULT_REPLICATES),
+        }
+    }
+
+    fn check_method(&self) -> Result<()> {
+        if self.method == Method::MonteCarlo {
+            if let Some(r) = self.replicates {
+                return Err(OptimError::invalid(
+                    "replicates",
+                    r,
+                    "applies to method sobol or lhs only (monte_carlo samples are all \
+                     independent); remove it",
+                ));
+            }
+            return Ok(());
+        }
+        let r = self.replicate_count();
+        if !(2..=MAX_REPLICATES).contains(&r) {
+            return Err(OptimError::invalid(
+                "replicates",
+                r,
+                format!("must be in [2, {MAX_REPLICATES}]"),
+            ));
+        }
+        if self.samples % r != 0 || self.samples / r < 2 {
+            return Err(OptimError::invalid(
+                "samples",
+                self.samples,
+                format!(
+                    "must be a multiple of replicates ({r}) with at least 2 samples per \
+                     replicate"
+                ),
+            ));
+        }
+        if self.parameters.len() > MAX_SOBOL_DIMS {
+            return Err(OptimError::invalid(
+                "parameters",
+                self.parameters.len(),
+                format!("method sobol takes at most {MAX_SOBOL_DIMS} parameters"),
+            ));
+        }
+        Ok(())
     }
 
     fn check_integrator(&self) -> Result<()> {

@@ -4,21 +4,45 @@
 
 use super::engine::ShardResult;
 use super::sample::{Mode, Outcome, SampleRecord};
+use super::settings::Method;
 use crate::error::{OptimError, Result};
+use crate::rare::replicate_estimate;
 use crate::stats::{clopper_pearson, nearest_rank, Interval};
 use serde::{Deserialize, Serialize};
 
-/// Count, probability and exact 95 % interval of one failure mode.
+/// What a failure mode's interval is.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum IntervalKind {
+    /// Exact binomial (Clopper–Pearson) interval of independent samples.
+    ClopperPearson,
+    /// Student's t over the independent randomisations of a Sobol or Latin-hypercube plan:
+    /// how far the estimate would move under fresh scrambles.
+    Replicates,
+}
+
+/// Count, probability, 95 % interval, coefficient of variation and runs of one failure mode:
+/// the same record whatever the method, so scripts and CI gates read every method alike.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 pub struct ModeStats {
     /// The mode.
     pub mode: Mode,
     /// Samples failing in it.
     pub count: u64,
-    /// count / samples.
+    /// The estimate: count / samples (for a plan, the mean of its randomisations' rates,
+    /// the same number when every randomisation is complete).
     pub probability: f64,
-    /// Two-sided 95 % Clopper–Pearson interval of the probability.
+    /// Two-sided 95 % interval of the probability (see `interval`).
     pub ci95: Interval,
+    /// How `ci95` was found.
+    pub interval: IntervalKind,
+    /// The estimate's coefficient of variation: √((1 − p)/(p n)) for independent samples,
+    /// the replicates' standard error over the mean for a plan; absent when p = 0.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub cov: Option<f64>,
+    /// Model runs behind the estimate (the samples summarised).
+    pub runs: u64,
 }
 
 /// Nearest-rank quantiles of a quantity over the samples that have it (each absent when no
@@ -100,6 +124,11 @@ pub struct DispersionSummary {
     pub samples: u64,
     /// The seed.
     pub seed: u64,
+    /// How the samples were placed.
+    pub method: Method,
+    /// The randomisations of a `sobol` or `lhs` plan (absent for `monte_carlo`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub replicates: Option<u64>,
     /// The parameters, in order (the order of every `values` list).
     pub parameters: Vec<String>,
     /// Each failure mode, then `any`.
@@ -135,7 +164,68 @@ impl DispersionSummary {
                     lower: 0.0,
                     upper: 1.0,
                 },
+                interval: IntervalKind::ClopperPearson,
+                cov: None,
+                runs: 0,
             })
+    }
+}
+
+/// The statistics of `mode` over `recs`: Clopper–Pearson for independent samples; for a plan
+/// of R randomisations, Student's t over their rates, unless fewer than two randomisations
+/// have samples or their rates are all equal (no spread to go by, for example no failure at
+/// all) — then the Clopper–Pearson interval of the pooled count, said so in `interval`.
+fn mode_stats(
+    mode: Mode,
+    recs: &[SampleRecord],
+    req: &super::settings::DispersionRequirements,
+    replicates: u64,
+) -> ModeStats {
+    let n = recs.len() as u64;
+    let count = recs.iter().filter(|r| r.fails(mode, req)).count() as u64;
+    let pooled = if n > 0 { count as f64 / n as f64 } else { 0.0 };
+    // No samples (an empty shard): nothing is known, [0, 1].
+    let exact = clopper_pearson(count, n, 0.95).unwrap_or(Interval {
+        lower: 0.0,
+        upper: 1.0,
+    });
+    let binomial = ModeStats {
+        mode,
+        count,
+        probability: pooled,
+        ci95: exact,
+        interval: IntervalKind::ClopperPearson,
+        cov: (count > 0).then(|| ((1.0 - pooled) / (pooled * n as f64)).sqrt()),
+        runs: n,
+    };
+    if replicates < 2 {
+        return binomial;
+    }
+    let r = usize::try_from(replicates).unwrap_or(usize::MAX);
+    let (mut fails, mut sizes) = (vec![0u64; r], vec![0u64; r]);
+    for rec in recs {
+        let k = usize::try_from(rec.index % replicates).unwrap_or(0);
+        sizes[k] += 1;
+        fails[k] += u64::from(rec.fails(mode, req));
+    }
+    let rates: Vec<f64> = sizes
+        .iter()
+        .zip(&fails)
+        .filter(|(n, _)| **n > 0)
+        .map(|(n, f)| *f as f64 / *n as f64)
+        .collect();
+    match replicate_estimate(&rates, 0.95) {
+        Some(e) if e.std_error > 0.0 => ModeStats {
+            probability: e.mean,
+            ci95: Interval {
+                lower: e.interval.lower.max(0.0),
+                upper: e.interval.upper.min(1.0),
+            },
+            interval: IntervalKind::Replicates,
+            cov: (e.mean > 0.0).then(|| e.std_error / e.mean),
+            ..binomial
+        },
+        _ => binomial,
     }
 }
 
@@ -178,8 +268,9 @@ fn sensitivity(name: &str, j: usize, records: &[SampleRecord], failed: &[bool]) 
     }
 }
 
-/// Summarises a result: per failure mode and `any` the count, probability and exact 95 %
-/// Clopper–Pearson interval; nearest-rank p50/p90/p99/max of peak tension, docking speed and
+/// Summarises a result: per failure mode and `any` the count, probability, 95 % interval
+/// (Clopper–Pearson, or Student's t over a plan's randomisations: [`IntervalKind`]),
+/// coefficient of variation and runs; nearest-rank p50/p90/p99/max of peak tension, docking speed and
 /// docking time; the worst samples; per-parameter quintile failure rates; the two driving
 /// parameters. A deterministic function of the records alone (sorted by index), so a merged
 /// result and a single run summarise identically. For a shard it summarises that shard's
@@ -191,19 +282,7 @@ pub fn summarize(result: &ShardResult) -> DispersionSummary {
     let n = recs.len() as u64;
     let modes = Mode::ALL
         .iter()
-        .map(|&mode| {
-            let count = recs.iter().filter(|r| r.fails(mode, req)).count() as u64;
-            ModeStats {
-                mode,
-                count,
-                probability: if n > 0 { count as f64 / n as f64 } else { 0.0 },
-                // No samples (an empty shard): nothing is known, [0, 1].
-                ci95: clopper_pearson(count, n, 0.95).unwrap_or(Interval {
-                    lower: 0.0,
-                    upper: 1.0,
-                }),
-            }
-        })
+        .map(|&mode| mode_stats(mode, recs, req, s.replicate_count()))
         .collect();
     let failed: Vec<bool> = recs.iter().map(|r| r.fails(Mode::Any, req)).collect();
     let mut order: Vec<usize> = (0..recs.len()).collect();
@@ -246,6 +325,8 @@ pub fn summarize(result: &ShardResult) -> DispersionSummary {
     DispersionSummary {
         samples: n,
         seed: s.seed,
+        method: s.method,
+        replicates: (s.method != Method::MonteCarlo).then(|| s.replicate_count()),
         parameters: names,
         modes,
         peak_tension_n: Quantiles::of(recs.iter().filter_map(|r| r.peak_tension_n).collect()),
