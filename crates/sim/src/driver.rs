@@ -5,7 +5,7 @@
 //! the result. Tension extremes are updated in one place, [`Driver::note_tension`].
 
 use crate::error::{Result, SimError};
-use crate::events::{crossings, may_cross, Event, EventKind};
+use crate::events::{crossings, illinois, may_cross, Event, EventKind};
 use crate::initial::InitialState;
 use crate::integrate::{
     dopri_factor, dopri_step, initial_step, rk4_step_with, Dense, DopriSettings, System,
@@ -112,6 +112,22 @@ struct End {
     t: f64,
     y: [f64; STATE_LEN],
     u: LawEval,
+}
+
+/// What the run had recorded at a collision that ends it, kept while the trajectory is followed
+/// past contact to the separation's next minimum (see [`Driver::follow_past_contact`]); the
+/// result is the record at contact, with only the least separation taken from beyond it.
+#[derive(Debug, Clone, Copy)]
+struct Contact {
+    end: End,
+    events: usize,
+    event_points: usize,
+    samples: usize,
+    slack_intervals: usize,
+    slack_start: Option<f64>,
+    ext: Extremes,
+    steps: u64,
+    rejected: u64,
 }
 
 /// Relative slack (of t_k) with which an output time counts as inside a step.
@@ -243,6 +259,10 @@ struct Driver<'a> {
     slack_start: Option<f64>,
     slack_intervals: Vec<[f64; 2]>,
     ext: Extremes,
+    /// The least separation x1 − x2 so far and its time.
+    least: (f64, f64),
+    /// Set once a collision has ended the run while the trajectory is followed past contact.
+    contact: Option<Contact>,
     /// Events found in the current step (reused).
     found: Vec<(f64, EventKind)>,
 }
@@ -255,8 +275,20 @@ pub(crate) fn run_viscoelastic(
 ) -> Result<SimResult> {
     let mut driver = Driver::start(model, init, set);
     loop {
-        if let Some(end) = driver.advance()? {
-            return Ok(driver.finish(end));
+        match driver.advance() {
+            Ok(Some(end)) => return Ok(driver.finish(end)),
+            Ok(None) if driver.past_least_separation() => {
+                let end = driver.contact_end();
+                return Ok(driver.finish(end));
+            }
+            Ok(None) => {}
+            // Past contact the run has already ended: a failure there only stops the search
+            // for the least separation.
+            Err(_) if driver.contact.is_some() => {
+                let end = driver.contact_end();
+                return Ok(driver.finish(end));
+            }
+            Err(e) => return Err(e),
         }
     }
 }
@@ -325,6 +357,8 @@ impl<'a> Driver<'a> {
             slack_start: if taut { None } else { Some(0.0) },
             slack_intervals: Vec::new(),
             ext: Extremes::new(first),
+            least: (y[idx::X1] - y[idx::X2], 0.0),
+            contact: None,
             found: Vec::new(),
         }
     }
@@ -333,6 +367,68 @@ impl<'a> Driver<'a> {
     #[inline]
     fn note_tension(&mut self, t: f64, y: &[f64; STATE_LEN], u: &LawEval, v: f64) {
         self.ext.add(v, || sample(t, y, u, v));
+    }
+
+    /// Takes the separation over the current step, from its start to `tc` (state `yc`), into
+    /// the least separation: `tc` itself and, where ẋ1 − ẋ2 rises through zero inside, the
+    /// minimum located there on the interpolant `dense` (to [`crate::events::TIME_TOLERANCE`]).
+    #[inline]
+    fn note_separation(
+        &mut self,
+        dense: impl Fn(f64) -> [f64; STATE_LEN],
+        tc: f64,
+        yc: &[f64; STATE_LEN],
+    ) {
+        let dc = yc[idx::X1] - yc[idx::X2];
+        if dc < self.least.0 {
+            self.least = (dc, tc);
+        }
+        let dv0 = self.y[idx::V1] - self.y[idx::V2];
+        let dvc = yc[idx::V1] - yc[idx::V2];
+        if !(dv0 < 0.0 && dvc >= 0.0) {
+            return;
+        }
+        let rel = |y: [f64; STATE_LEN]| y[idx::V1] - y[idx::V2];
+        let tm = illinois(|t| rel(dense(t)), self.t, tc, dv0, dvc);
+        let ym = dense(tm);
+        let dm = ym[idx::X1] - ym[idx::X2];
+        if dm < self.least.0 {
+            self.least = (dm, tm);
+        }
+    }
+
+    /// Past contact, whether the separation has passed its minimum (it rises at the step end).
+    fn past_least_separation(&self) -> bool {
+        self.contact.is_some() && self.y[idx::V1] - self.y[idx::V2] >= 0.0
+    }
+
+    /// The end of a run followed past contact (the collision's); any end otherwise.
+    fn contact_end(&self) -> End {
+        self.contact.map_or(
+            End {
+                reason: EndReason::LengthFloor,
+                t: self.t,
+                y: self.y,
+                u: self.u,
+            },
+            |c| c.end,
+        )
+    }
+
+    /// A collision has ended the run at `end`: keep what was recorded up to it and follow the
+    /// trajectory on (recording nothing that counts) to the separation's next minimum.
+    fn follow_past_contact(&mut self, end: End) {
+        self.contact = Some(Contact {
+            end,
+            events: self.events.len(),
+            event_points: self.event_points.len(),
+            samples: self.samples.len(),
+            slack_intervals: self.slack_intervals.len(),
+            slack_start: self.slack_start,
+            ext: self.ext,
+            steps: self.steps,
+            rejected: self.rejected,
+        });
     }
 
     /// The tension in the current mode at (y, u).
@@ -375,6 +471,8 @@ impl<'a> Driver<'a> {
     /// slope and event values, and the tension (from the slope) into the extremes.
     #[inline]
     fn commit_plain(&mut self, t1: f64, step: &Step, g1: EventValues) {
+        let (t0, y0, f0) = (self.t, self.y, self.f);
+        self.note_separation(|t| step.eval(t0, &y0, &f0, t), t1, &step.y1);
         self.steps += 1;
         self.t = t1;
         self.y = step.y1;
@@ -420,6 +518,7 @@ impl<'a> Driver<'a> {
             let near_end = u1.l <= self.near_end_l || self.u.l <= self.near_end_l;
             let g0 = &self.g;
             let plain = self.steps < set.max_steps
+                && self.contact.is_none()
                 && y1.iter().all(|v| v.is_finite())
                 && self.next_out > t1 + OUTPUT_SLACK * self.tk
                 && t1 <= self.tk
@@ -533,9 +632,17 @@ impl<'a> Driver<'a> {
         let end = self.locate_events(&step, &dense, &g1, switched);
         self.write_outputs(&dense, end.map_or(t1, |e| e.t));
         self.steps += 1;
-        if end.is_some() {
-            return Ok(end);
+        if let Some(e) = end {
+            if e.reason == EndReason::Collision && self.contact.is_none() {
+                // Ended at contact; the step runs on to its end for the least separation.
+                self.follow_past_contact(e);
+                self.write_outputs(&dense, t1);
+            } else {
+                self.note_separation(|t| dense.eval(t), e.t, &e.y);
+                return Ok(end);
+            }
         }
+        self.note_separation(|t| dense.eval(t), t1, &step.y1);
         self.commit(t1, &step, g1, switched);
         if self.t > self.tk {
             // Unreachable when the floor event works (L(t_k) = 0 < floor); kept so a run can
@@ -627,7 +734,9 @@ impl<'a> Driver<'a> {
             let v = self.tension(&ue, &ye);
             self.record_event(kind, te, &ye, &ue, v);
             let reason = match kind {
-                EventKind::Collision if self.set.stop_at == StopAt::Collision => {
+                EventKind::Collision
+                    if self.set.stop_at == StopAt::Collision && self.contact.is_none() =>
+                {
                     Some(EndReason::Collision)
                 }
                 EventKind::Docking => Some(EndReason::Docking),
@@ -751,6 +860,17 @@ impl<'a> Driver<'a> {
 
     /// The result of the run that ended at `end`.
     fn finish(mut self, end: End) -> SimResult {
+        if let Some(c) = self.contact.take() {
+            // Followed past contact: the record is the one at contact.
+            self.events.truncate(c.events);
+            self.event_points.truncate(c.event_points);
+            self.samples.truncate(c.samples);
+            self.slack_intervals.truncate(c.slack_intervals);
+            self.slack_start = c.slack_start;
+            self.ext = c.ext;
+            self.steps = c.steps;
+            self.rejected = c.rejected;
+        }
         if let Some(s) = self.slack_start.take() {
             self.slack_intervals.push([s, end.t]);
         }
@@ -765,6 +885,7 @@ impl<'a> Driver<'a> {
             samples: self.samples,
             slack_intervals: self.slack_intervals,
             steps: (self.steps, self.rejected),
+            least_separation: self.least,
         };
         record.finish(
             end.reason,
@@ -795,6 +916,21 @@ struct Step {
 }
 
 impl Step {
+    /// The state at `tt` on the step's interpolant from (t, y, f), without building it.
+    #[inline]
+    fn eval(
+        &self,
+        t: f64,
+        y: &[f64; STATE_LEN],
+        f: &[f64; STATE_LEN],
+        tt: f64,
+    ) -> [f64; STATE_LEN] {
+        match &self.dense {
+            Some(d) => d.eval(tt),
+            None => self.interp(t, y, f).eval(tt),
+        }
+    }
+
     /// The interpolant over the step from (t, y, f).
     fn interp(&self, t: f64, y: &[f64; STATE_LEN], f: &[f64; STATE_LEN]) -> Dense<STATE_LEN> {
         self.dense.unwrap_or(Dense::Hermite {

@@ -151,6 +151,14 @@ pub struct Summary {
     pub min_tension_n: f64,
     /// When it occurred (s).
     pub min_tension_time_s: f64,
+    /// Least separation x1 − x2 over the run (m): the least of the step ends, events and each
+    /// minimum inside a step, located on the step's interpolant where ẋ1 − ẋ2 rises through
+    /// zero (exact for the rigid model). For a run stopped at a collision it is how far past
+    /// contact the separation goes (≤ 0): the bodies' trajectory is followed past contact to
+    /// the separation's next minimum, so the margin to a collision is continuous across it.
+    pub least_separation_m: f64,
+    /// When it occurred (s).
+    pub least_separation_time_s: f64,
     /// Work done by the tether on the bodies, −∫ T ḋ dt (J), up to the end of the run.
     pub tether_work_j: f64,
     /// Work of the winch on the bodies and the tether's elastic energy, ∫ −EA L̇ (ε + ε²/2) dt
@@ -246,6 +254,8 @@ pub(crate) struct Record {
     pub slack_intervals: Vec<[f64; 2]>,
     /// Accepted and rejected steps.
     pub steps: (u64, u64),
+    /// The least separation x1 − x2 and its time ([`Summary::least_separation_m`]).
+    pub least_separation: (f64, f64),
 }
 
 impl Record {
@@ -268,6 +278,7 @@ impl Record {
             mut samples,
             slack_intervals,
             steps: (steps, rejected_steps),
+            least_separation,
         } = self;
         let collisions: Vec<&Event> = events
             .iter()
@@ -301,6 +312,8 @@ impl Record {
                 peak_tension_time_s: extremes.peak.time_s,
                 min_tension_n: extremes.min.tension_n,
                 min_tension_time_s: extremes.min.time_s,
+                least_separation_m: least_separation.0,
+                least_separation_time_s: least_separation.1,
                 tether_work_j,
                 winch_work_j,
                 collided: n_collisions > 0,

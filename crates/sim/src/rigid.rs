@@ -139,6 +139,36 @@ impl Rigid {
         best
     }
 
+    /// The least separation L(t) of the rigid tether over [0, t_end] and its time: candidates
+    /// are both ends and the roots of dL/dx inside. With `past_contact` (a run stopped at a
+    /// collision) the interval runs on to the next stationary point of L after t_end (or t_k),
+    /// so the value is how far below zero the length goes past contact.
+    pub fn least_separation_until(&self, t_end: f64, past_contact: bool) -> (f64, f64) {
+        let w = self.law.omega();
+        let c = self.law.length_series();
+        let roots = chebyshev::roots_in_unit_interval(&chebyshev::derivative(c));
+        let mut x_end = (w * t_end.clamp(0.0, self.params.duration_s)).cos();
+        if past_contact {
+            // x = cos ωt falls as t rises: the next stationary point is the largest root below.
+            x_end = roots
+                .iter()
+                .copied()
+                .filter(|x| *x < x_end)
+                .fold(-1.0, f64::max);
+        }
+        let mut best = (f64::INFINITY, 0.0);
+        for x in [1.0, x_end]
+            .into_iter()
+            .chain(roots.into_iter().filter(|x| *x >= x_end))
+        {
+            let v = chebyshev::eval_t(c, x);
+            if v < best.0 {
+                best = (v, time_of(x, w));
+            }
+        }
+        best
+    }
+
     /// The least thrust F for which min_t T(t) >= `min_tension_n` with this law — eq. (20)
     /// generalised to any coefficients, from the exact maximum of L̈ over [0, t_k]:
     /// F = m1 (T_min/M + max L̈).
@@ -371,6 +401,7 @@ pub(crate) fn simulate_rigid(
         samples,
         slack_intervals,
         steps: (0, 0),
+        least_separation: rigid.least_separation_until(t_end, reason == EndReason::Collision),
     };
     Ok(record.finish(reason, mk(t_end), rigid.work_quadrature(t_end, 400), None))
 }

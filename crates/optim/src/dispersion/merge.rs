@@ -3,7 +3,7 @@
 //! consistent in itself.
 
 use super::engine::{Shard, ShardResult};
-use super::sample::{draw, Outcome, SampleRecord};
+use super::sample::{draw, Mode, Outcome, SampleRecord};
 use super::settings::DispersionSettings;
 use super::summary::{summarize, DispersionSummary};
 use crate::error::{Input, OptimError, Result};
@@ -175,7 +175,20 @@ pub fn check_record(settings: &DispersionSettings, shard: Shard, r: &SampleRecor
             ));
         }
     }
-    check_outcome(r)
+    check_outcome(r)?;
+    match r.margin_disagreement(&settings.requirements) {
+        None => Ok(()),
+        Some(Mode::Error) => Err(OptimError::invalid(
+            "margins",
+            "absent",
+            "are required for a sample that ran",
+        )),
+        Some(mode) => Err(OptimError::invalid(
+            FieldPath::from("margins").key(mode.margin_key()),
+            "a margin",
+            "must be <= 0 exactly when the sample fails in that mode",
+        )),
+    }
 }
 
 /// What a record's outcome requires of its numbers.

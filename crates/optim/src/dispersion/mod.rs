@@ -31,7 +31,7 @@ mod summary;
 
 pub use engine::{replay, run_dispersion, Shard, ShardResult};
 pub use merge::{check_record, merge, merge_shards};
-pub use sample::{draw, Mode, Outcome, SampleRecord};
+pub use sample::{draw, Margins, Mode, Outcome, SampleRecord};
 pub use settings::{
     DispersionIntegrator, DispersionRequirements, DispersionSettings, Parameters, MAX_SAMPLES,
 };

@@ -4,7 +4,9 @@
 use super::settings::{DispersionRequirements, DispersionSettings};
 use crate::distribution::SampleStream;
 use serde::{Deserialize, Serialize};
-use tether_sim::{simulate, EndReason, InitialState, LawSpec, LengthLaw, SystemParams};
+use tether_sim::{
+    simulate, EndReason, InitialState, LawSpec, LengthLaw, SimSettings, Summary, SystemParams,
+};
 
 /// The values drawn for sample `index` (one per parameter, in order): each is its
 /// distribution's inverse CDF at the next uniform number of the sample's stream
@@ -76,6 +78,80 @@ impl Mode {
         Mode::Error,
         Mode::Any,
     ];
+
+    /// The key of this mode's margin in [`Margins`] (`error` and `any` have none; their own
+    /// names are returned).
+    pub fn margin_key(self) -> &'static str {
+        match self {
+            Mode::Collision => "collision_m",
+            Mode::NoDocking => "no_docking_m",
+            Mode::DockingSpeed => "docking_speed_mps",
+            Mode::PeakTension => "peak_tension_n",
+            Mode::Error => "error",
+            Mode::Any => "any",
+        }
+    }
+}
+
+/// A sample's continuous margin to each failure mode, g ≤ 0 exactly when it fails in that mode
+/// (docs/dispersion.md, "Margins"). A mode a run cannot decide has none: no docking for a
+/// collision (the run stopped before), docking speed without docking, a limit not set.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Margins {
+    /// Collision (m): the least separation x1 − x2 before docking; for a collision, how far
+    /// past contact the separation goes (≤ 0).
+    pub collision_m: f64,
+    /// No docking (m): docked, the length L left above the length floor at docking (> 0);
+    /// ended at the floor, r − |x1 − x2| there (< 0: how far outside the docking radius r).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub no_docking_m: Option<f64>,
+    /// Docking speed (m/s): the limit minus the docking speed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub docking_speed_mps: Option<f64>,
+    /// Peak tension (N): the limit minus the peak tension.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub peak_tension_n: Option<f64>,
+}
+
+impl Margins {
+    /// The margins of a run with summary `m`, made with `set`, under `req`.
+    fn of_run(m: &Summary, set: &SimSettings, req: &DispersionRequirements) -> Self {
+        let fin = &m.final_state;
+        let (collision_m, no_docking_m) = match m.end_reason {
+            // A grazing contact whose located dip stays a rounding error above zero counts
+            // as zero: the run did collide.
+            EndReason::Collision => (m.least_separation_m.min(0.0), None),
+            EndReason::Docking => (
+                m.least_separation_m,
+                Some(fin.length_m - set.length_floor_m),
+            ),
+            EndReason::LengthFloor => (
+                m.least_separation_m,
+                Some(set.docking_radius_m - (fin.tug_position_m - fin.debris_position_m).abs()),
+            ),
+        };
+        Self {
+            collision_m,
+            no_docking_m,
+            docking_speed_mps: m
+                .docking
+                .zip(req.max_docking_speed_mps)
+                .map(|(d, lim)| lim - d.relative_speed_mps),
+            peak_tension_n: req.max_peak_tension_n.map(|lim| lim - m.peak_tension_n),
+        }
+    }
+
+    /// The margin to `mode`, if this sample has one (none for `error` and `any`).
+    pub fn of(&self, mode: Mode) -> Option<f64> {
+        match mode {
+            Mode::Collision => Some(self.collision_m),
+            Mode::NoDocking => self.no_docking_m,
+            Mode::DockingSpeed => self.docking_speed_mps,
+            Mode::PeakTension => self.peak_tension_n,
+            Mode::Error | Mode::Any => None,
+        }
+    }
 }
 
 /// One sample's scalars: what was drawn and how its run went (no trajectory).
@@ -103,6 +179,9 @@ pub struct SampleRecord {
     /// The error message, for an error.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub error: Option<String>,
+    /// The margin to each failure mode; `null` for an error.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub margins: Option<Margins>,
 }
 
 impl SampleRecord {
@@ -122,6 +201,23 @@ impl SampleRecord {
             Mode::Error => self.outcome == Outcome::Error,
             Mode::Any => Mode::ALL[..5].iter().any(|m| self.fails(*m, req)),
         }
+    }
+
+    /// The first failure mode whose margin disagrees with the record's failure in it (a margin
+    /// ≤ 0 for a mode it passes, > 0 for one it fails, or one missing where the run decides the
+    /// mode); `None` when they all agree. At a limit exactly (a margin of 0) the sample passes,
+    /// as [`Self::fails`] says, so 0 agrees either way.
+    pub fn margin_disagreement(&self, req: &DispersionRequirements) -> Option<Mode> {
+        let Some(g) = self.margins else {
+            return (self.outcome != Outcome::Error).then_some(Mode::Error);
+        };
+        Mode::ALL[..4].iter().copied().find(|&mode| {
+            let fails = self.fails(mode, req);
+            match g.of(mode) {
+                Some(v) => !v.is_finite() || (fails && v > 0.0) || (!fails && v < 0.0),
+                None => fails,
+            }
+        })
     }
 
     /// The failure modes of this sample (without `any`).
@@ -155,11 +251,11 @@ impl Context<'_> {
             docking_speed_mps: None,
             collision_time_s: None,
             error: None,
+            margins: None,
         };
-        let run = LengthLaw::build(self.law, &sys, &init).and_then(|law| {
-            let set = self.s.sample_settings(sys.duration_s);
-            simulate(&sys, &law, &init, &set)
-        });
+        let set = self.s.sample_settings(sys.duration_s);
+        let run = LengthLaw::build(self.law, &sys, &init)
+            .and_then(|law| simulate(&sys, &law, &init, &set));
         match run {
             Err(e) => rec.error = Some(e.to_string()),
             Ok(r) => {
@@ -168,6 +264,7 @@ impl Context<'_> {
                 rec.collision_time_s = m.first_collision_s;
                 rec.docking_time_s = m.docking.map(|d| d.time_s);
                 rec.docking_speed_mps = m.docking.map(|d| d.relative_speed_mps);
+                rec.margins = Some(Margins::of_run(m, &set, &self.s.requirements));
                 rec.outcome = match m.end_reason {
                     EndReason::Docking => Outcome::Docked,
                     EndReason::Collision => Outcome::Collision,
