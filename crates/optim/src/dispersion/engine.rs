@@ -127,6 +127,14 @@ pub fn run_dispersion(
 ) -> Result<ShardResult> {
     s.validate(system, initial)?;
     shard.validate()?;
+    if s.method.is_rare_event() {
+        return Err(OptimError::invalid(
+            "method",
+            format!("{:?}", s.method).to_lowercase(),
+            "chooses its own samples (run it with run_rare_event); subset simulation runs \
+             level by level and does not shard",
+        ));
+    }
     let (sys0, init0) = apply(s, system, initial, &[]);
     let law0 = LengthLaw::build(law, &sys0, &init0)?;
     if s.model == Model::Rigid {

@@ -3,7 +3,8 @@
 //! consistent in itself.
 
 use super::engine::{Shard, ShardResult};
-use super::sample::{draw, Mode, Outcome, SampleRecord};
+use super::mode::Mode;
+use super::sample::{draw, Outcome, SampleRecord};
 use super::settings::DispersionSettings;
 use super::summary::{summarize, DispersionSummary};
 use crate::error::{Input, OptimError, Result};

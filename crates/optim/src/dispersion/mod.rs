@@ -18,6 +18,8 @@
 //! # Ok::<(), tether_optim::OptimError>(())
 //! ```
 
+// The failure modes.
+mod mode;
 // The `dispersion` section: parameters, integrator, requirements and their validation.
 mod settings;
 // One sample: its draws, its system and initial state, its run and its record.
@@ -26,12 +28,15 @@ mod sample;
 mod engine;
 // Joining shard results, checking every record against its recomputed draws.
 mod merge;
+// Rare failures: subset simulation and importance sampling on the margins, the design point.
+mod tail;
 // The summary: failure modes with their intervals, quantiles, worst samples, sensitivities.
 mod summary;
 
 pub use engine::{replay, run_dispersion, Shard, ShardResult};
 pub use merge::{check_record, merge, merge_shards};
-pub use sample::{draw, uniforms, Margins, Mode, Outcome, SampleRecord};
+pub use mode::Mode;
+pub use sample::{draw, uniforms, Margins, Outcome, SampleRecord};
 pub use settings::{
     DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
     DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
@@ -40,3 +45,4 @@ pub use summary::{
     scatter, summarize, DispersionSummary, IntervalKind, ModeStats, Quantiles, ScatterPoint,
     Sensitivity, WorstSample,
 };
+pub use tail::{run_rare_event, values_at, FailurePoint, RareEventResult, RareMode};

@@ -1,6 +1,7 @@
 //! One sample: the values it draws, its system and initial state, its run, and its record
 //! with the failure modes it shows.
 
+use super::mode::Mode;
 use super::settings::{DispersionRequirements, DispersionSettings, Method};
 use crate::distribution::SampleStream;
 use crate::rare::{LatinPlan, SobolPlan};
@@ -28,7 +29,9 @@ pub fn uniforms(s: &DispersionSettings, index: u64) -> Vec<f64> {
     let dims = s.parameters.len();
     let r = s.replicate_count();
     match s.method {
-        Method::MonteCarlo => {
+        // Subset simulation and importance sampling choose their own points; a sample index
+        // of theirs (a replay) is a plain Monte Carlo draw.
+        Method::MonteCarlo | Method::Subset | Method::Importance => {
             let mut stream = SampleStream::new(s.seed, index);
             (0..dims).map(|_| stream.uniform()).collect()
         }
@@ -68,35 +71,7 @@ pub enum Outcome {
     Error,
 }
 
-/// A failure mode of a sample, or `any` (at least one) in a summary.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
-#[serde(rename_all = "snake_case")]
-pub enum Mode {
-    /// A collision before docking.
-    Collision,
-    /// No docking within the manoeuvre.
-    NoDocking,
-    /// Docked faster than `max_docking_speed_mps`.
-    DockingSpeed,
-    /// Peak tension over `max_peak_tension_n`.
-    PeakTension,
-    /// The sample could not be simulated.
-    Error,
-    /// Any of the above.
-    Any,
-}
-
 impl Mode {
-    /// The modes of a summary, in its order (`any` last).
-    pub const ALL: [Mode; 6] = [
-        Mode::Collision,
-        Mode::NoDocking,
-        Mode::DockingSpeed,
-        Mode::PeakTension,
-        Mode::Error,
-        Mode::Any,
-    ];
-
     /// The key of this mode's margin in [`Margins`] (`error` and `any` have none; their own
     /// names are returned).
     pub fn margin_key(self) -> &'static str {
@@ -258,7 +233,12 @@ pub(super) struct Context<'a> {
 
 impl Context<'_> {
     pub(super) fn run(&self, index: u64) -> SampleRecord {
-        let values = draw(self.s, index);
+        self.run_values(index, draw(self.s, index))
+    }
+
+    /// The record of a sample with the given drawn `values` (the rare-event methods choose
+    /// their points themselves).
+    pub(super) fn run_values(&self, index: u64, values: Vec<f64>) -> SampleRecord {
         let (sys, init) = apply(self.s, self.system, self.initial, &values);
         let mut rec = SampleRecord {
             index,

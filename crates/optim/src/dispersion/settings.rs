@@ -1,8 +1,9 @@
 //! The `dispersion` section of a config and its validation against the parameter registry.
 
+use super::mode::Mode;
 use crate::distribution::Distribution;
 use crate::error::{OptimError, Result};
-use crate::rare::MAX_SOBOL_DIMS;
+use crate::rare::{ImportanceSettings, SubsetSettings, MAX_SOBOL_DIMS};
 use crate::validate::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -155,6 +156,20 @@ pub enum Method {
     /// Latin hypercubes: sample i is point ⌊i/R⌋ of design i mod R, each design of
     /// samples/R points; the interval is Student's t over the R designs' estimates.
     Lhs,
+    /// Subset simulation in the standard-normal space of the draws (settings in `subset`);
+    /// `samples` is not used. Runs level by level: it does not shard.
+    Subset,
+    /// Cross-entropy importance sampling in the standard-normal space of the draws (settings
+    /// in `importance`); `samples` is not used.
+    Importance,
+}
+
+impl Method {
+    /// Whether the method estimates in the standard-normal space with the samples' margins
+    /// (subset simulation, importance sampling) rather than placing `samples` points.
+    pub fn is_rare_event(self) -> bool {
+        matches!(self, Method::Subset | Method::Importance)
+    }
 }
 
 /// The integrator of every sample (defaults as [`SimSettings`]').
@@ -238,6 +253,18 @@ pub struct DispersionSettings {
     /// [`MAX_REPLICATES`], dividing `samples`); `null` for `monte_carlo`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replicates: Option<u64>,
+    /// Subset simulation's settings (method `subset` only; defaults as
+    /// [`SubsetSettings::default`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subset: Option<SubsetSettings>,
+    /// Importance sampling's settings (method `importance` only; defaults as
+    /// [`ImportanceSettings::default`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub importance: Option<ImportanceSettings>,
+    /// The failure modes a `subset` or `importance` run estimates, each with its own run;
+    /// default `null`: collision, no docking, the modes whose limits are set, and any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rare_modes: Option<Vec<Mode>>,
 }
 
 impl Default for DispersionSettings {
@@ -253,6 +280,9 @@ impl Default for DispersionSettings {
             worst: 10,
             method: Method::MonteCarlo,
             replicates: None,
+            subset: None,
+            importance: None,
+            rare_modes: None,
         }
     }
 }
@@ -301,16 +331,102 @@ impl DispersionSettings {
         self.check_model()
     }
 
+    /// The modes a `subset` or `importance` run estimates (see `rare_modes`).
+    pub fn rare_event_modes(&self) -> Vec<Mode> {
+        self.rare_modes.clone().unwrap_or_else(|| {
+            let mut m = vec![Mode::Collision, Mode::NoDocking];
+            if self.requirements.max_docking_speed_mps.is_some() {
+                m.push(Mode::DockingSpeed);
+            }
+            if self.requirements.max_peak_tension_n.is_some() {
+                m.push(Mode::PeakTension);
+            }
+            m.push(Mode::Any);
+            m
+        })
+    }
+
     /// R, the randomisations of the plan (1 for `monte_carlo`, whose samples are all
     /// independent).
     pub fn replicate_count(&self) -> u64 {
         match self.method {
-            Method::MonteCarlo => 1,
+            Method::MonteCarlo | Method::Subset | Method::Importance => 1,
             Method::Sobol | Method::Lhs => self.replicates.unwrap_or(DEFAULT_REPLICATES),
         }
     }
 
     fn check_method(&self) -> Result<()> {
+        if self.subset.is_some() && self.method != Method::Subset {
+            return Err(OptimError::invalid(
+                "subset",
+                "{…}",
+                "applies to method subset only; remove it or set method \"subset\"",
+            ));
+        }
+        if self.importance.is_some() && self.method != Method::Importance {
+            return Err(OptimError::invalid(
+                "importance",
+                "{…}",
+                "applies to method importance only; remove it or set method \"importance\"",
+            ));
+        }
+        if self.method.is_rare_event() {
+            if let Some(r) = self.replicates {
+                return Err(OptimError::invalid(
+                    "replicates",
+                    r,
+                    "applies to method sobol or lhs only; remove it",
+                ));
+            }
+            if self.parameters.is_empty() {
+                return Err(OptimError::invalid(
+                    "parameters",
+                    "{}",
+                    "method subset or importance needs at least one uncertain parameter",
+                ));
+            }
+            if let Some(v) = self
+                .parameters
+                .0
+                .iter()
+                .find(|(_, d)| matches!(d, Distribution::Values(_)))
+            {
+                return Err(OptimError::invalid(
+                    FieldPath::from("parameters").key(v.0.name()),
+                    "values",
+                    "method subset or importance needs continuous distributions (a list of \
+                     values has no standard-normal image to move in)",
+                ));
+            }
+            if let Some(modes) = &self.rare_modes {
+                for (k, m) in modes.iter().enumerate() {
+                    let unset = match m {
+                        Mode::Error => true,
+                        Mode::DockingSpeed => self.requirements.max_docking_speed_mps.is_none(),
+                        Mode::PeakTension => self.requirements.max_peak_tension_n.is_none(),
+                        _ => false,
+                    };
+                    if unset {
+                        return Err(OptimError::invalid(
+                            FieldPath::from("rare_modes").index(k),
+                            format!("{m:?}"),
+                            "must be a mode with a margin: collision, no_docking, any, or \
+                             docking_speed / peak_tension with their limit set",
+                        ));
+                    }
+                }
+                if modes.is_empty() {
+                    return Err(OptimError::invalid("rare_modes", "[]", "must not be empty"));
+                }
+            }
+            if let Some(s) = &self.subset {
+                s.validate().map_err(|e| e.within("subset"))?;
+            }
+            if let Some(s) = &self.importance {
+                s.validate().map_err(|e| e.within("importance"))?;
+            }
+            return Ok(());
+        }
         if self.method == Method::MonteCarlo {
             if let Some(r) = self.replicates {
                 return Err(OptimError::invalid(

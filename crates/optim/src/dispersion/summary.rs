@@ -3,7 +3,8 @@
 //! empty statistic is absent from the JSON, never `null`.
 
 use super::engine::ShardResult;
-use super::sample::{Mode, Outcome, SampleRecord};
+use super::mode::Mode;
+use super::sample::{Outcome, SampleRecord};
 use super::settings::Method;
 use crate::error::{OptimError, Result};
 use crate::rare::replicate_estimate;
@@ -20,6 +21,11 @@ pub enum IntervalKind {
     /// Student's t over the independent randomisations of a Sobol or Latin-hypercube plan:
     /// how far the estimate would move under fresh scrambles.
     Replicates,
+    /// Subset simulation's log-normal interval from its coefficient of variation (the levels'
+    /// correlation neglected).
+    Subset,
+    /// Importance sampling's normal interval P̂ ± 1.96 se.
+    Importance,
 }
 
 /// Count, probability, 95 % interval, coefficient of variation and runs of one failure mode:

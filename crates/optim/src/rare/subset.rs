@@ -261,9 +261,11 @@ fn level_chains<G: Fn(&[f64]) -> f64 + Sync>(
 ///
 /// Level 0 draws N independent samples; while the p₀-quantile b of their margins is above 0,
 /// the N p₀ samples with the least margins seed chains of 1/p₀ states in g ≤ b (a level
-/// probability of exactly p₀), and the next level's population is those chains. The last
-/// level counts its samples with g ≤ 0. A level whose threshold does not go down (a margin
-/// that is flat over the failing side) ends the run with `reached_failure` false.
+/// probability of exactly p₀), and the next level's population is those chains. When the
+/// quantile sits on a plateau of g, the threshold goes just below it and the level's
+/// probability is the smaller share under it (with longer chains). The last level counts its
+/// samples with g ≤ 0. A level whose threshold cannot go down (g flat below the quantile)
+/// ends the run with `reached_failure` false.
 ///
 /// Errors: invalid settings (field relative to the settings).
 pub fn subset_simulation<G>(
@@ -296,20 +298,24 @@ where
     let mut reached = false;
     let mut lambda = LAMBDA_START;
     for level in 0..s.max_levels {
-        let mut order: Vec<usize> = (0..n).collect();
+        let n_pop = pop.g.len();
+        let mut order: Vec<usize> = (0..n_pop).collect();
         order.sort_by(|&a, &b| pop.g[a].total_cmp(&pop.g[b]).then(a.cmp(&b)));
-        let b = 0.5 * (pop.g[order[nc - 1]] + pop.g[order[nc]]);
+        let sorted: Vec<f64> = order.iter().map(|&k| pop.g[k]).collect();
+        let split = split(&sorted, nc);
+        let b = split.map_or(f64::INFINITY, |(b, _)| b);
         let last = b <= 0.0 || level + 1 == s.max_levels || b >= prev_b;
         let (threshold, p) = if last {
             let k = pop.g.iter().filter(|x| **x <= 0.0).count();
-            reached = b <= 0.0 || k > 0;
-            (0.0, k as f64 / n as f64)
+            reached = k > 0;
+            (0.0, k as f64 / n_pop as f64)
         } else {
-            (b, nc as f64 / n as f64)
+            let m = split.map_or(0, |(_, m)| m);
+            (b, m as f64 / n_pop as f64)
         };
         let hit: Vec<bool> = pop.g.iter().map(|x| *x <= threshold).collect();
         let gam = gamma(&hit, pop.chain_len);
-        let cov = ((1.0 - p) * (1.0 + gam) / (p * n as f64)).sqrt();
+        let cov = ((1.0 - p) * (1.0 + gam) / (p * n_pop as f64)).sqrt();
         levels.push(SubsetLevel {
             threshold,
             probability: p,
@@ -326,7 +332,11 @@ where
         // adaptations must each be a random share of the seeds, or the deepest seeds would all
         // move with one scaling and the shallowest with another, and the chains together
         // would no longer keep the conditional distribution.
-        let mut picked = order[..nc].to_vec();
+        let m = split.map_or(nc, |(_, m)| m);
+        // Fewer seeds than N p₀ (the quantile sat on a plateau of g): longer chains keep about
+        // N samples in the level.
+        let len = if m == nc { len } else { n.div_ceil(m) };
+        let mut picked = order[..m].to_vec();
         let mut rng = SplitMix::new(mix(&[seed, 0x5eed, u64::from(level)]));
         for i in (1..picked.len()).rev() {
             let j = (rng.next() % (i as u64 + 1)) as usize;
@@ -349,7 +359,7 @@ where
             runs += r;
             moves += m;
         }
-        acceptance = moves as f64 / (nc * (len - 1)).max(1) as f64;
+        acceptance = moves as f64 / (m * (len - 1)).max(1) as f64;
         pop = next;
     }
     let nearest_failure = pop
@@ -372,7 +382,7 @@ where
                 .map(|l| l.probability)
                 .product::<f64>()
                 * 3.0
-                / n as f64,
+                / pop.g.len() as f64,
         },
     };
     Ok(SubsetResult {
@@ -385,6 +395,21 @@ where
         reached_failure: reached,
         nearest_failure,
     })
+}
+
+/// The threshold between the `nc` least margins and the rest of `sorted` (ascending), and
+/// how many lie below it: the midpoint of the nc-th and (nc+1)-th least, or — when those two
+/// are equal up to rounding (a plateau of g, such as a least separation that is the docking
+/// radius for every sample that docks cleanly) — the midpoint below the plateau, with the
+/// fewer samples under it. `None` when nothing lies below the plateau.
+fn split(sorted: &[f64], nc: usize) -> Option<(f64, usize)> {
+    let hi = *sorted.get(nc)?;
+    let tol = 1e-9 * hi.abs() + f64::MIN_POSITIVE;
+    let m = sorted[..nc].iter().filter(|g| **g < hi - tol).count();
+    if m == 0 {
+        return None;
+    }
+    Some((0.5 * (sorted[m - 1] + sorted[m]), m))
 }
 
 /// ‖z‖².
@@ -405,6 +430,15 @@ mod tests {
         let hit: Vec<bool> = (0..40).map(|i| (i / 10) % 2 == 0).collect();
         let want: f64 = (1..10).map(|t| 2.0 * (1.0 - t as f64 / 10.0)).sum();
         assert!((gamma(&hit, 10) - want).abs() < 1e-12);
+    }
+
+    #[test]
+    fn a_plateau_at_the_quantile_moves_the_threshold_below_it() {
+        let g = [-1.0, 0.5, 0.7, 1.0, 1.0 + 1e-15, 1.0, 1.0, 2.0];
+        assert_eq!(split(&g, 2), Some((0.6, 2)));
+        // The 4th and 5th least are 1 up to rounding: three lie below, split at 0.85.
+        assert_eq!(split(&g, 4), Some((0.85, 3)));
+        assert_eq!(split(&[1.0, 1.0, 1.0], 1), None);
     }
 
     #[test]

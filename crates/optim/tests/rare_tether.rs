@@ -1,0 +1,215 @@
+//! Rare-event estimators on the tether: x1(0) normal (truncated far out), the peak-tension
+//! limit at the peak of x1(0) = mean + 3.5 σ, so the exact P(peak tension over the limit) is
+//! the normal's tail beyond it. Subset simulation and importance sampling each hold it
+//! within their reported errors, and the most probable failure point is the edge itself.
+#![allow(clippy::unwrap_used)]
+
+use tether_optim::dispersion::{
+    run_dispersion, run_rare_event, DispersionSettings, IntervalKind, Method, Mode, Shard,
+};
+use tether_optim::distribution::{normal_cdf, Distribution, Normal};
+use tether_optim::rare::{ImportanceSettings, SubsetSettings};
+use tether_optim::Silent;
+use tether_sim::{
+    simulate, InitialState, LawSpec, LengthLaw, Param, SimSettings, StopAt, SystemParams,
+    TensionForm,
+};
+
+const MEAN: f64 = 22.0;
+const STD: f64 = 0.5;
+
+/// The x1(0) beyond which law (8) at Table 1 collides (viscoelastic, paper form), to 1e-9 m.
+fn collision_edge() -> f64 {
+    let p = SystemParams::table1();
+    let law = LengthLaw::build(&LawSpec::paper_law8(), &p, &InitialState::at_rest(20.0)).unwrap();
+    let set = SimSettings {
+        stop_at: StopAt::Collision,
+        ..SimSettings::default()
+    };
+    let collides = |x: f64| {
+        simulate(
+            &p.with_tension(TensionForm::Paper),
+            &law,
+            &InitialState::at_rest(x),
+            &set,
+        )
+        .unwrap()
+        .summary
+        .collided
+    };
+    let (mut lo, mut hi) = (20.0, 27.0);
+    assert!(!collides(lo) && collides(hi));
+    while hi - lo > 1e-9 {
+        let mid = 0.5 * (lo + hi);
+        if collides(mid) {
+            hi = mid;
+        } else {
+            lo = mid;
+        }
+    }
+    0.5 * (lo + hi)
+}
+
+fn settings(method: Method) -> DispersionSettings {
+    let mut s = DispersionSettings {
+        method,
+        seed: 3,
+        rare_modes: Some(vec![Mode::Collision]),
+        ..DispersionSettings::default()
+    };
+    s.requirements.max_docking_speed_mps = None;
+    s.parameters.push(
+        Param::TugPosition,
+        Distribution::Normal(Normal {
+            mean: MEAN,
+            std: STD,
+            min: Some(MEAN - 7.0 * STD),
+            max: Some(MEAN + 8.0 * STD),
+        }),
+    );
+    s
+}
+
+/// The peak tension of law (8) at Table 1 from x1(0) = `x`, run as a dispersion sample runs.
+fn peak_tension(s: &DispersionSettings, x: f64) -> f64 {
+    let p = SystemParams::table1().with_tension(TensionForm::Paper);
+    let law = LengthLaw::build(&LawSpec::paper_law8(), &p, &InitialState::at_rest(20.0)).unwrap();
+    let set = s.sample_settings(p.duration_s);
+    simulate(&p, &law, &InitialState::at_rest(x), &set)
+        .unwrap()
+        .summary
+        .peak_tension_n
+}
+
+#[test]
+fn subset_and_importance_hold_the_tail_beyond_a_located_tension_edge() {
+    // The collision margin is the docking radius for every sample that docks cleanly (its
+    // least separation is at docking), flat up to the collision edge: no level can form on
+    // it. The peak-tension margin varies: with the limit set to the peak at
+    // x* = mean + 3.5 σ, and the peak increasing in x1(0) (checked on a grid), the exact
+    // P(peak > limit) is the normal's tail beyond x*, Φ(−3.5) = 2.3e-4.
+    let beta = 3.5;
+    let edge = MEAN + beta * STD;
+    let mut s = settings(Method::Subset);
+    let limit = peak_tension(&s, edge);
+    let grid: Vec<f64> = (0..=20)
+        .map(|k| peak_tension(&s, MEAN + 0.2 * k as f64))
+        .collect();
+    assert!(grid.windows(2).all(|w| w[1] > w[0]), "{grid:?}");
+    assert!(collision_edge() > edge + 2.0 * STD);
+    let exact = (normal_cdf(-beta) - normal_cdf(-8.0)) / (normal_cdf(8.0) - normal_cdf(-7.0));
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let law = LawSpec::paper_law8();
+    s.requirements.max_peak_tension_n = Some(limit);
+    s.rare_modes = Some(vec![Mode::PeakTension]);
+
+    s.subset = Some(SubsetSettings {
+        samples_per_level: 500,
+        ..SubsetSettings::default()
+    });
+    let r = run_rare_event(&p, &law, &init, &s, &Silent).unwrap();
+    let m = &r.modes[0];
+    assert_eq!(
+        (m.stats.mode, m.stats.interval, m.errors),
+        (Mode::PeakTension, IntervalKind::Subset, 0)
+    );
+    let cov = m.stats.cov.unwrap_or_else(|| panic!("{:?}", m.subset));
+    assert!(
+        (m.stats.probability / exact).ln().abs() < 3.0 * cov,
+        "subset {} (cov {cov}) vs {exact}",
+        m.stats.probability
+    );
+    // The design point is the edge: β and x1(0) there.
+    let mpp = m.most_probable_failure.as_ref().unwrap();
+    assert!((mpp.design.beta - beta).abs() < 1e-3, "{:?}", mpp.design);
+    assert!((mpp.values[0] - edge).abs() < 1e-3 * STD);
+
+    let mut s2 = s.clone();
+    s2.method = Method::Importance;
+    s2.subset = None;
+    s2.importance = Some(ImportanceSettings {
+        stage_samples: 300,
+        samples: 1000,
+        components: 1,
+        ..ImportanceSettings::default()
+    });
+    let r = run_rare_event(&p, &law, &init, &s2, &Silent).unwrap();
+    let m = &r.modes[0];
+    let imp = m.importance.as_ref().unwrap();
+    assert!(imp.warnings.is_empty(), "{:?}", imp.warnings);
+    assert!(
+        (m.stats.probability - exact).abs() < 3.0 * imp.std_error,
+        "importance {} ± {} vs {exact}",
+        m.stats.probability,
+        imp.std_error
+    );
+    // FORM on a one-parameter limit state is exact: Φ(−β) is the tail itself.
+    let mpp = m.most_probable_failure.as_ref().unwrap();
+    assert!((mpp.design.probability / exact - 1.0).abs() < 1e-2);
+}
+
+#[test]
+fn on_the_flat_collision_margin_subset_simulation_reports_no_failure_found() {
+    // The limitation above, as the output says it: no level below the plateau, no estimate,
+    // and an upper bound of 3/N in its place.
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let mut s = settings(Method::Subset);
+    s.subset = Some(SubsetSettings {
+        samples_per_level: 200,
+        ..SubsetSettings::default()
+    });
+    let r = run_rare_event(&p, &LawSpec::paper_law8(), &init, &s, &Silent).unwrap();
+    let sub = r.modes[0].subset.as_ref().unwrap();
+    assert!(!sub.reached_failure && r.modes[0].stats.cov.is_none());
+    assert_eq!(sub.ci95.upper, 3.0 / 200.0);
+}
+
+#[test]
+fn rare_event_methods_refuse_shards_and_plans_of_values() {
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let s = settings(Method::Subset);
+    let e = run_dispersion(
+        &p,
+        &LawSpec::paper_law8(),
+        &init,
+        &s,
+        Shard { index: 0, count: 2 },
+        &Silent,
+    )
+    .unwrap_err();
+    assert_eq!(e.field().unwrap().to_string(), "method");
+    assert!(e.to_string().contains("does not shard"), "{e}");
+    let mut s = settings(Method::Importance);
+    s.subset = Some(SubsetSettings::default());
+    assert_eq!(
+        s.validate(&p, &init)
+            .unwrap_err()
+            .field()
+            .unwrap()
+            .to_string(),
+        "subset"
+    );
+    let mut s = settings(Method::Subset);
+    s.subset = Some(SubsetSettings {
+        p0: 0.7,
+        ..SubsetSettings::default()
+    });
+    assert_eq!(
+        s.validate(&p, &init)
+            .unwrap_err()
+            .field()
+            .unwrap()
+            .to_string(),
+        "subset.p0"
+    );
+    let mut s = settings(Method::Subset);
+    s.rare_modes = Some(vec![Mode::DockingSpeed]);
+    assert_eq!(
+        s.validate(&p, &init)
+            .unwrap_err()
+            .field()
+            .unwrap()
+            .to_string(),
+        "rare_modes[0]"
+    );
+}
