@@ -4,8 +4,8 @@
 //! Markov chains seeded by the samples below the threshold: preconditioned Crank–Nicolson
 //! proposals with the adaptive scaling of Papaioannou et al. (Probab. Eng. Mech. 41, 2015).
 //! (Au & Beck's component-wise modified Metropolis with unit proposals moves a coordinate
-//! that g depends on too rarely deep in a tail: on g = 4.75 − z₁ its estimates spread about
-//! three times its reported coefficient of variation, which neglects the levels' correlation.)
+//! that g depends on too rarely deep in a tail: on g = 4.75 − z₁ its estimates spread far
+//! more than its reported coefficient of variation, which neglects the levels' correlation.)
 //!
 //! Levels run one after the other; the chains of a level run in parallel (rayon), each from
 //! its own stream keyed by (seed, level, chain), so the result does not depend on the number
@@ -115,8 +115,8 @@ pub struct SubsetResult {
     /// The estimate of P(g ≤ 0): the product of the level probabilities.
     pub probability: f64,
     /// Its coefficient of variation √(Σ δ_i²) (the levels' correlation neglected, as Au & Beck
-    /// do: on a linear limit state at 10⁻⁶ the estimates spread about 1.3 times this, see
-    /// `docs/dispersion.md`); `None` when no failure was found.
+    /// do: the estimates spread somewhat more, by up to 1.6 times on the limit states of
+    /// `tests/rare.rs`); `None` when no failure was found.
     pub cov: Option<f64>,
     /// The coefficient of variation if the levels were fully correlated, Σ δ_i: an upper
     /// bound; `None` when no failure was found.
