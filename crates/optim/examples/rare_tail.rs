@@ -34,7 +34,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         })
     };
     s.parameters.push(Param::TugPosition, normal(mean, std));
-    s.parameters.push(Param::DebrisMass, normal(mass, 0.02 * mass));
+    s.parameters
+        .push(Param::DebrisMass, normal(mass, 0.02 * mass));
     // The limit: the peak tension at x1(0) = mean + 4.6 σ with the nominal mass.
     let sys = p.with_tension(TensionForm::Paper);
     let x = InitialState::at_rest(mean + 4.6 * std);
@@ -78,7 +79,9 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         m.stats.probability,
         m.stats.cov.unwrap_or(f64::NAN),
         m.stats.runs,
-        m.importance.as_ref().map_or(0.0, |x| x.effective_sample_size),
+        m.importance
+            .as_ref()
+            .map_or(0.0, |x| x.effective_sample_size),
         m.importance.as_ref().map(|x| x.warnings.clone()),
         t.elapsed().as_secs_f64()
     );
