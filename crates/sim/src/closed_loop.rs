@@ -240,6 +240,8 @@ struct Run<'a> {
     slack_start: Option<f64>,
     slack_intervals: Vec<[f64; 2]>,
     ext: Extremes,
+    /// The least separation x1 − x2 so far and its time.
+    least: (f64, f64),
     control: Vec<ControlSample>,
     max_rate: f64,
     max_accel: f64,
@@ -324,6 +326,7 @@ impl<'a> Run<'a> {
             slack_start: if taut { None } else { Some(0.0) },
             slack_intervals: Vec::new(),
             ext: Extremes::new(first),
+            least: (first.tug_position_m - first.debris_position_m, 0.0),
             control: Vec::new(),
             max_rate: r0.ldot.abs(),
             max_accel: 0.0,
@@ -484,6 +487,35 @@ impl<'a> Run<'a> {
 
     fn note(&mut self, t: f64, y: &State, v: f64) {
         self.ext.add(v, || sample(t, y, v));
+    }
+
+    /// The least separation over the step from the current state to `t1`: its end, and a
+    /// minimum inside it (the relative velocity turning from closing to opening) located on the
+    /// step's dense output by golden-section search.
+    fn note_separation(&mut self, t1: f64, step: &Step) {
+        let gap = |y: &State| y[c::X1] - y[c::X2];
+        let closing = |y: &State| y[c::V1] - y[c::V2];
+        let end = gap(&step.y1);
+        if end < self.least.0 {
+            self.least = (end, t1);
+        }
+        if closing(&self.y) < 0.0 && closing(&step.y1) > 0.0 {
+            const GOLDEN: f64 = 0.381_966_011_250_105_1;
+            let (mut a, mut b) = (self.t, t1);
+            for _ in 0..80 {
+                let (m1, m2) = (a + GOLDEN * (b - a), b - GOLDEN * (b - a));
+                if gap(&step.dense.eval(m1)) < gap(&step.dense.eval(m2)) {
+                    b = m2;
+                } else {
+                    a = m1;
+                }
+            }
+            let t = 0.5 * (a + b);
+            let inside = gap(&step.dense.eval(t));
+            if inside < self.least.0 {
+                self.least = (inside, t);
+            }
+        }
     }
 
     fn record_event(&mut self, kind: EventKind, t: f64, y: &State, v: f64) {
@@ -664,6 +696,7 @@ impl<'a> Run<'a> {
     }
 
     fn commit(&mut self, t1: f64, step: &Step, switched: bool) {
+        self.note_separation(t1, step);
         self.t = t1;
         self.y = step.y1;
         self.f = step.f1;
@@ -698,6 +731,7 @@ impl<'a> Run<'a> {
             samples: self.samples,
             slack_intervals: self.slack_intervals,
             steps: (self.steps, self.rejected),
+            least_separation: self.least,
         };
         let mut result = record.finish(
             end.reason,

@@ -1,7 +1,9 @@
 //! The `dispersion` section of a config and its validation against the parameter registry.
 
+use super::mode::Mode;
 use crate::distribution::Distribution;
 use crate::error::{OptimError, Result};
+use crate::rare::{ImportanceSettings, SubsetSettings, MAX_SOBOL_DIMS};
 use crate::validate::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -23,6 +25,9 @@ pub const MAX_SAMPLES: u64 = 10_000_000;
 /// scalars, but the simulator records its trajectory): about 1 MB a sample in flight. Up to
 /// t_k = 1000 s the output interval stays the default 0.1 s.
 pub const MAX_SAMPLE_OUTPUTS: f64 = 1e4;
+
+/// The randomisations of a `sobol` or `lhs` plan when `replicates` is not given.
+pub const DEFAULT_REPLICATES: u64 = 10;
 
 /// The uncertain parameters: registry parameter → distribution, in the order written. The
 /// order is kept (not a sorted map) because it is the order in which each sample draws its
@@ -131,6 +136,42 @@ impl schemars::JsonSchema for Parameters {
     }
 }
 
+/// Most independent randomisations of a `sobol` or `lhs` plan.
+pub const MAX_REPLICATES: u64 = 1000;
+
+/// How the samples' uniform numbers are placed (see `docs/dispersion.md`, "Sampling plans").
+#[derive(
+    Debug, Clone, Copy, Default, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema,
+)]
+#[serde(rename_all = "snake_case")]
+pub enum Method {
+    /// Independent draws: sample i takes the uniforms of its stream (seed, i); exact
+    /// Clopper–Pearson intervals.
+    #[default]
+    MonteCarlo,
+    /// Scrambled Sobol points (Joe–Kuo directions, Matoušek's linear scrambling and a digital
+    /// shift): sample i is point ⌊i/R⌋ of scramble i mod R; the interval is Student's t over
+    /// the R scrambles' estimates.
+    Sobol,
+    /// Latin hypercubes: sample i is point ⌊i/R⌋ of design i mod R, each design of
+    /// samples/R points; the interval is Student's t over the R designs' estimates.
+    Lhs,
+    /// Subset simulation in the standard-normal space of the draws (settings in `subset`);
+    /// `samples` is not used. Runs level by level: it does not shard.
+    Subset,
+    /// Cross-entropy importance sampling in the standard-normal space of the draws (settings
+    /// in `importance`); `samples` is not used.
+    Importance,
+}
+
+impl Method {
+    /// Whether the method estimates in the standard-normal space with the samples' margins
+    /// (subset simulation, importance sampling) rather than placing `samples` points.
+    pub fn is_rare_event(self) -> bool {
+        matches!(self, Method::Subset | Method::Importance)
+    }
+}
+
 /// The integrator of every sample (defaults as [`SimSettings`]').
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
 #[serde(default, deny_unknown_fields)]
@@ -206,6 +247,24 @@ pub struct DispersionSettings {
     pub requirements: DispersionRequirements,
     /// How many worst samples the summary lists, default 10.
     pub worst: usize,
+    /// How the samples are placed: `monte_carlo` (default), `sobol` or `lhs`.
+    pub method: Method,
+    /// Independent randomisations R of a `sobol` or `lhs` plan, default 10 (2 to
+    /// [`MAX_REPLICATES`], dividing `samples`); `null` for `monte_carlo`.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replicates: Option<u64>,
+    /// Subset simulation's settings (method `subset` only; defaults as
+    /// [`SubsetSettings::default`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub subset: Option<SubsetSettings>,
+    /// Importance sampling's settings (method `importance` only; defaults as
+    /// [`ImportanceSettings::default`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub importance: Option<ImportanceSettings>,
+    /// The failure modes a `subset` or `importance` run estimates, each with its own run;
+    /// default `null`: collision, no docking, the modes whose limits are set, and any.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub rare_modes: Option<Vec<Mode>>,
 }
 
 impl Default for DispersionSettings {
@@ -219,6 +278,11 @@ impl Default for DispersionSettings {
             parameters: Parameters::default(),
             requirements: DispersionRequirements::default(),
             worst: 10,
+            method: Method::MonteCarlo,
+            replicates: None,
+            subset: None,
+            importance: None,
+            rare_modes: None,
         }
     }
 }
@@ -256,6 +320,7 @@ impl DispersionSettings {
         }
         self.check_integrator()?;
         self.check_requirements()?;
+        self.check_method()?;
         system.validate().map_err(|e| e.within("system"))?;
         initial.validate().map_err(|e| e.within("initial_state"))?;
         for (param, dist) in &self.parameters.0 {
@@ -264,6 +329,141 @@ impl DispersionSettings {
         self.check_order(system, initial)?;
         self.check_docking(system, initial)?;
         self.check_model()
+    }
+
+    /// The modes a `subset` or `importance` run estimates (see `rare_modes`).
+    pub fn rare_event_modes(&self) -> Vec<Mode> {
+        self.rare_modes.clone().unwrap_or_else(|| {
+            let mut m = vec![Mode::Collision, Mode::NoDocking];
+            if self.requirements.max_docking_speed_mps.is_some() {
+                m.push(Mode::DockingSpeed);
+            }
+            if self.requirements.max_peak_tension_n.is_some() {
+                m.push(Mode::PeakTension);
+            }
+            m.push(Mode::Any);
+            m
+        })
+    }
+
+    /// R, the randomisations of the plan (1 for `monte_carlo`, whose samples are all
+    /// independent).
+    pub fn replicate_count(&self) -> u64 {
+        match self.method {
+            Method::MonteCarlo | Method::Subset | Method::Importance => 1,
+            Method::Sobol | Method::Lhs => self.replicates.unwrap_or(DEFAULT_REPLICATES),
+        }
+    }
+
+    fn check_method(&self) -> Result<()> {
+        if self.subset.is_some() && self.method != Method::Subset {
+            return Err(OptimError::invalid(
+                "subset",
+                "{…}",
+                "applies to method subset only; remove it or set method \"subset\"",
+            ));
+        }
+        if self.importance.is_some() && self.method != Method::Importance {
+            return Err(OptimError::invalid(
+                "importance",
+                "{…}",
+                "applies to method importance only; remove it or set method \"importance\"",
+            ));
+        }
+        if self.method.is_rare_event() {
+            if let Some(r) = self.replicates {
+                return Err(OptimError::invalid(
+                    "replicates",
+                    r,
+                    "applies to method sobol or lhs only; remove it",
+                ));
+            }
+            if self.parameters.is_empty() {
+                return Err(OptimError::invalid(
+                    "parameters",
+                    "{}",
+                    "method subset or importance needs at least one uncertain parameter",
+                ));
+            }
+            if let Some(v) = self
+                .parameters
+                .0
+                .iter()
+                .find(|(_, d)| matches!(d, Distribution::Values(_)))
+            {
+                return Err(OptimError::invalid(
+                    FieldPath::from("parameters").key(v.0.name()),
+                    "values",
+                    "method subset or importance needs continuous distributions (a list of \
+                     values has no standard-normal image to move in)",
+                ));
+            }
+            if let Some(modes) = &self.rare_modes {
+                for (k, m) in modes.iter().enumerate() {
+                    let unset = match m {
+                        Mode::Error => true,
+                        Mode::DockingSpeed => self.requirements.max_docking_speed_mps.is_none(),
+                        Mode::PeakTension => self.requirements.max_peak_tension_n.is_none(),
+                        _ => false,
+                    };
+                    if unset {
+                        return Err(OptimError::invalid(
+                            FieldPath::from("rare_modes").index(k),
+                            format!("{m:?}"),
+                            "must be a mode with a margin: collision, no_docking, any, or \
+                             docking_speed / peak_tension with their limit set",
+                        ));
+                    }
+                }
+                if modes.is_empty() {
+                    return Err(OptimError::invalid("rare_modes", "[]", "must not be empty"));
+                }
+            }
+            if let Some(s) = &self.subset {
+                s.validate().map_err(|e| e.within("subset"))?;
+            }
+            if let Some(s) = &self.importance {
+                s.validate().map_err(|e| e.within("importance"))?;
+            }
+            return Ok(());
+        }
+        if self.method == Method::MonteCarlo {
+            if let Some(r) = self.replicates {
+                return Err(OptimError::invalid(
+                    "replicates",
+                    r,
+                    "applies to method sobol or lhs only (monte_carlo samples are all \
+                     independent); remove it",
+                ));
+            }
+            return Ok(());
+        }
+        let r = self.replicate_count();
+        if !(2..=MAX_REPLICATES).contains(&r) {
+            return Err(OptimError::invalid(
+                "replicates",
+                r,
+                format!("must be in [2, {MAX_REPLICATES}]"),
+            ));
+        }
+        if self.samples % r != 0 || self.samples / r < 2 {
+            return Err(OptimError::invalid(
+                "samples",
+                self.samples,
+                format!(
+                    "must be a multiple of replicates ({r}) with at least 2 samples per \
+                     replicate"
+                ),
+            ));
+        }
+        if self.parameters.len() > MAX_SOBOL_DIMS {
+            return Err(OptimError::invalid(
+                "parameters",
+                self.parameters.len(),
+                format!("method sobol takes at most {MAX_SOBOL_DIMS} parameters"),
+            ));
+        }
+        Ok(())
     }
 
     fn check_integrator(&self) -> Result<()> {
