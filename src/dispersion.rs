@@ -116,6 +116,9 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
         }])?;
         return Ok(0);
     }
+    if tether_api::is_rare_event(&cfg) {
+        return rare(&name, &cfg, &opts, a.out, a.samples_out, a.plot);
+    }
     let observer = Bar(bar(
         "dispersion {bar:40} {pos}/{len} samples {elapsed} {msg}",
     ));
@@ -149,6 +152,45 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
             run.shard,
             run.samples.len()
         ));
+    }
+    Ok(0)
+}
+
+/// A rare-event dispersion (`dispersion.method` `subset` or `importance`): its result JSON,
+/// and one line per failure mode on stderr. It has no samples to write or draw, and does not
+/// shard.
+fn rare(
+    name: &str,
+    cfg: &tether_api::Config,
+    opts: &DispersionOptions,
+    out: Option<String>,
+    samples_out: Option<String>,
+    plot: Option<String>,
+) -> anyhow::Result<u8> {
+    if opts.shard.is_some() {
+        return Err(Exit::input(
+            "--shard: a rare-event dispersion (method subset or importance) runs stage by stage \
+             and does not shard; run it whole",
+        )
+        .into());
+    }
+    if samples_out.is_some() || plot.is_some() {
+        return Err(Exit::input(
+            "--samples-out and --plot go with a run of samples (method monte_carlo, sobol or \
+             lhs), not with a rare-event method",
+        )
+        .into());
+    }
+    let observer = Bar(bar("dispersion {bar:40} {pos}/{len} {elapsed} {msg}"));
+    let result =
+        tether_api::dispersion_rare(cfg, opts, &observer).map_err(|e| api_exit(name, e))?;
+    drop(observer);
+    output::write_all(&[Output {
+        path: out.unwrap_or_else(|| "-".into()),
+        contents: output::json(&result)?,
+    }])?;
+    for line in tether_plot::figures::rare_summary_lines(&result) {
+        say(format_args!("{name}: {line}"));
     }
     Ok(0)
 }

@@ -3,7 +3,9 @@
 //! sample as a `simulate` config. A single run and the merge of its shards summarise to the
 //! same document, bit for bit.
 
-use tether_optim::dispersion::{self, DispersionSettings, DispersionSummary, Shard, ShardResult};
+use tether_optim::dispersion::{
+    self, DispersionSettings, DispersionSummary, RareEventResult, Shard, ShardResult,
+};
 use tether_optim::{Observer, OptimError};
 use tether_sim::{InitialState, Param, SimSettings, SystemParams};
 
@@ -93,6 +95,43 @@ pub fn dispersion_run(
         observer,
     )
     .map_err(relative)
+}
+
+/// Whether a config's dispersion is a rare-event run (`dispersion.method` `subset` or
+/// `importance`: [`dispersion_rare`]) rather than a run of samples ([`dispersion_run`]).
+pub fn is_rare_event(cfg: &Config) -> bool {
+    cfg.dispersion
+        .as_ref()
+        .is_some_and(|s| s.method.is_rare_event())
+}
+
+/// Runs a rare-event dispersion (`dispersion.method` `subset` or `importance`): per failure
+/// mode of `dispersion.rare_modes` the estimate with its coefficient of variation and runs,
+/// and the most probable failure point in physical units. Subset simulation runs level by
+/// level and importance sampling adapts its proposal from stage to stage, so neither takes a
+/// shard here (`opts.shard` must be `None` or 0/1); `samples` is ignored (each method's own
+/// settings say how many runs it makes).
+pub fn dispersion_rare(
+    cfg: &Config,
+    opts: &DispersionOptions,
+    observer: &dyn Observer,
+) -> Result<RareEventResult> {
+    if opts.shard.is_some_and(|s| s.count > 1) {
+        return Err(ApiError::invalid(
+            "shard",
+            "a rare-event dispersion (method subset or importance) runs stage by stage and              does not shard: run it whole",
+        ));
+    }
+    let s = dispersion_settings(cfg, opts)?;
+    dispersion::run_rare_event(
+        &cfg.system,
+        &cfg.law_or_default(),
+        &cfg.initial_or_default(),
+        &s,
+        observer,
+    )
+    .map_err(relative)
+    .and_then(crate::finite::checked)
 }
 
 /// The summary of a whole run or of merged shards (failure probabilities with their

@@ -52,9 +52,11 @@ mod verify;
 pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
 pub use curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns, RIGID_CURVE_POINTS};
 pub use dispersion::{
-    dispersion_merge, dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary,
-    DispersionOptions,
+    dispersion_merge, dispersion_rare, dispersion_replay, dispersion_run, dispersion_settings,
+    dispersion_summary, is_rare_event, DispersionOptions,
 };
+/// A rare-event dispersion's answer (subset simulation or importance sampling).
+pub use tether_optim::dispersion::{FailurePoint, RareEventResult, RareMode};
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};

@@ -150,6 +150,9 @@ pub fn dispersion<'py>(
     };
     let whole = shard.is_none_or(|s| s.count == 1);
     let doc = watched(py, progress.as_ref(), &stop, |obs| {
+        if tether_api::is_rare_event(&cfg) {
+            return document(&tether_api::dispersion_rare(&cfg, &opts, obs)?);
+        }
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
         if whole {
             document(&tether_api::dispersion_summary(&run))
@@ -180,6 +183,14 @@ pub fn dispersion_figure<'py>(
         seed,
         shard: None,
     };
+    if tether_api::is_rare_event(&cfg) {
+        return Err(invalid(
+            py,
+            "plot",
+            "goes with a run of samples (method monte_carlo, sobol or lhs), not with a \
+             rare-event method",
+        ));
+    }
     let (doc, svg) = watched(py, progress.as_ref(), &stop, |obs| {
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
         let summary = tether_api::dispersion_summary(&run);

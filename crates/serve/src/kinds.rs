@@ -192,7 +192,8 @@ pub const KINDS: &[Kind] = &[
         name: "dispersion",
         summary: "tether-opt dispersion: the Monte Carlo summary of the config's `dispersion` \
                   section (failure probabilities with Clopper-Pearson intervals, quantiles, \
-                  worst samples, sensitivities)",
+                  worst samples, sensitivities), or with `method` subset or importance the \
+                  rare-event estimate per failure mode and its most probable failure point",
         points: None,
         check: |i| {
             no_points(i)?;
@@ -202,11 +203,12 @@ pub const KINDS: &[Kind] = &[
         },
         least_bytes: unknown,
         run: |_, i, obs, limit| {
-            let run = tether_api::dispersion_run(
-                &config(i)?,
-                &tether_api::DispersionOptions::default(),
-                obs,
-            )?;
+            let cfg = config(i)?;
+            let opts = tether_api::DispersionOptions::default();
+            if tether_api::is_rare_event(&cfg) {
+                return result_json(&tether_api::dispersion_rare(&cfg, &opts, obs)?, limit);
+            }
+            let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
             result_json(&tether_api::dispersion_summary(&run), limit)
         },
     },

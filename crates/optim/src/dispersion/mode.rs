@@ -31,4 +31,31 @@ impl Mode {
         Mode::Error,
         Mode::Any,
     ];
+
+    /// The mode's key, as the JSON writes it (`collision`, `no_docking`, …).
+    pub fn key(self) -> &'static str {
+        match self {
+            Mode::Collision => "collision",
+            Mode::NoDocking => "no_docking",
+            Mode::DockingSpeed => "docking_speed",
+            Mode::PeakTension => "peak_tension",
+            Mode::Error => "error",
+            Mode::Any => "any",
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn keys_are_the_json_names() {
+        for m in Mode::ALL {
+            assert_eq!(
+                serde_json::to_value(m).ok().and_then(|v| v.as_str().map(String::from)),
+                Some(m.key().to_string())
+            );
+        }
+    }
 }

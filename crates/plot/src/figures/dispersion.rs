@@ -2,7 +2,7 @@
 //! scatter of the two parameters that drive failures most) and the one-line summary the CLI
 //! prints after a run.
 
-use tether_api::{DispersionSummary, Mode, Param, ShardResult};
+use tether_api::{DispersionSummary, Mode, Param, RareEventResult, ShardResult};
 
 use crate::engine::{render_svg, Figure, LineStyle, Marker, Panel, Series, VLine};
 use crate::error::PlotError;
@@ -40,6 +40,51 @@ pub fn summary_line(summary: &DispersionSummary) -> String {
         summary.samples,
         failure_probability(summary)
     )
+}
+
+/// One line per failure mode of a rare-event dispersion: the estimate with its coefficient of
+/// variation and runs, and the most probable failure point in physical units when one was
+/// found (`peak_tension: P ≈ 2.120e-6 (CoV 0.25, 11000 runs); most likely failure (β = 4.60):
+/// tug_position_m = 25.2`).
+pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
+    result
+        .modes
+        .iter()
+        .map(|m| {
+            let s = &m.stats;
+            let mode = s.mode.key();
+            let cov = s
+                .cov
+                .map_or(String::new(), |c| format!("CoV {c:.2}, "));
+            let head = if s.count == 0 {
+                format!(
+                    "{mode}: no failure found in {} runs (P < {:.2e} at 95 %)",
+                    s.runs, s.ci95.upper
+                )
+            } else {
+                format!(
+                    "{mode}: P ≈ {:.3e} ({cov}{} runs)",
+                    s.probability, s.runs
+                )
+            };
+            match &m.most_probable_failure {
+                Some(f) => {
+                    let at: Vec<String> = result
+                        .parameters
+                        .iter()
+                        .zip(&f.values)
+                        .map(|(k, v)| format!("{k} = {}", tether_api::number(*v)))
+                        .collect();
+                    format!(
+                        "{head}; most likely failure (β = {:.2}): {}",
+                        f.design.beta,
+                        at.join(", ")
+                    )
+                }
+                None => head,
+            }
+        })
+        .collect()
 }
 
 /// A parameter key as an axis label: its words, then its unit from the parameter registry

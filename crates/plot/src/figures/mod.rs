@@ -13,8 +13,8 @@ mod tests;
 
 // The figures, as [`crate::Figure`]s to adjust or as SVG text.
 pub use dispersion::{
-    dispersion, dispersion_svg, failure_probability, parameter_label, summary_line,
-    MAX_SCATTER_POINTS,
+    dispersion, dispersion_svg, failure_probability, parameter_label, rare_summary_lines,
+    summary_line, MAX_SCATTER_POINTS,
 };
 pub use pareto::{pareto, pareto_svg};
 pub use simulation::{scenarios, simulation, simulation_svg};
