@@ -283,126 +283,210 @@ pub(crate) fn polish(
     start: &LpPoint,
     k: &mut Counters,
 ) -> Polish {
-    use std::f64::consts::PI;
-    let p = ctx.basis.len();
-    let with_tau = objective == LpObjective::MinPeak;
-    let nz = p + 1 + usize::from(with_tau);
-    let st = ctx.sc.tension;
-    let phi_per_n = ctx.sc.m / (ctx.sc.m1 * st);
-    let lev = Levels {
-        floor: lv.tension_floor / st,
-        speed_cap: lv.speed_cap.map_or(f64::INFINITY, |v| v / ctx.sc.rate),
-        accel_cap: lv.accel_cap.map_or(f64::INFINITY, |a| a / ctx.sc.accel),
+    // The active set from the LP's duals, and the layout of the unknowns.
+    let Some(kkt) = Kkt::from_start(ctx, grid, objective, lv, start) else {
+        return Polish::Failed;
     };
-    let max_dual = start
-        .duals
-        .iter()
-        .filter(|(t, _)| *t != RowTag::ThrustFixed)
-        .fold(0.0_f64, |m, (_, y)| m.max(*y));
-    if max_dual.is_nan() || max_dual <= 0.0 {
+    // Newton from the LP solution to a KKT point.
+    let mut u = kkt.initial_unknowns(start);
+    if !kkt.newton(ctx, &mut u, k) {
         return Polish::Failed;
     }
-    let thr = ACTIVE_DUAL_REL * max_dual;
-    // Critical points of S (tension, acceleration rows) and P (speed rows) of the LP solution.
-    let c = ctx.basis.full(&start.v);
-    let s_series: Vec<f64> = c
-        .iter()
-        .enumerate()
-        .map(|(k, ck)| (k * k) as f64 * ck)
-        .collect();
-    let crit_s = classified_extrema(&s_series);
-    let crit_p = if lv.speed_cap.is_some() {
-        classified_extrema_p(&s_series)
+    // The law at that point, if its multipliers and thrust are admissible.
+    let Some((v, thrust, tau)) = kkt.law(lv, &u) else {
+        return Polish::Failed;
+    };
+    // Accepted only if its exact extrema meet every constraint.
+    let c = ctx.basis.full(&v);
+    let viol = violators(ctx, lv, &c, thrust, tau, d);
+    if viol.is_empty() {
+        Polish::Done(Iterate {
+            v,
+            thrust,
+            reduced: false,
+        })
     } else {
-        Vec::new()
-    };
-    let mut active: Vec<Active> = Vec::new();
-    let mut thrust_rows: Vec<(RowTag, f64)> = Vec::new();
-    for &(tag, y) in &start.duals {
-        if let Some((j, con)) = Con::from_tag(tag) {
-            if y <= thr {
-                continue;
+        Polish::Violators(viol)
+    }
+}
+
+/// The KKT system of one polish: the active rows and thrust bounds, and where each unknown
+/// sits in u = [z | λ | μ | θ_interior] (z = [v, φ, τ']).
+struct Kkt {
+    /// Free coefficients (the length of v).
+    p: usize,
+    /// Length of z: v, φ and, for the peak objective, τ'.
+    nz: usize,
+    /// Whether z carries τ' (the peak objective).
+    with_tau: bool,
+    /// The tension scale s_T (N).
+    st: f64,
+    /// φ per newton of thrust.
+    phi_per_n: f64,
+    /// Thrust bounds as the LP has them.
+    thrust_min: f64,
+    thrust_max: Option<f64>,
+    /// The rows' constant levels, scaled.
+    lev: Levels,
+    /// The active rows, sorted by θ.
+    active: Vec<Active>,
+    /// The active thrust rows with their LP duals.
+    thrust_rows: Vec<(RowTag, f64)>,
+    /// Indices into `active` of the interior rows (whose θ is an unknown).
+    interior: Vec<usize>,
+}
+
+impl Kkt {
+    /// The active set the LP's duals show, each row moved to the nearest critical point of
+    /// its kind; `None` when there is no positive dual, a row has no fitting critical point,
+    /// or an active row is one the polish does not model.
+    fn from_start(
+        ctx: &Ctx,
+        grid: &[GridPoint],
+        objective: LpObjective,
+        lv: &LpLevels,
+        start: &LpPoint,
+    ) -> Option<Self> {
+        let p = ctx.basis.len();
+        let with_tau = objective == LpObjective::MinPeak;
+        let nz = p + 1 + usize::from(with_tau);
+        let st = ctx.sc.tension;
+        let phi_per_n = ctx.sc.m / (ctx.sc.m1 * st);
+        let lev = Levels {
+            floor: lv.tension_floor / st,
+            speed_cap: lv.speed_cap.map_or(f64::INFINITY, |v| v / ctx.sc.rate),
+            accel_cap: lv.accel_cap.map_or(f64::INFINITY, |a| a / ctx.sc.accel),
+        };
+        let max_dual = start
+            .duals
+            .iter()
+            .filter(|(t, _)| *t != RowTag::ThrustFixed)
+            .fold(0.0_f64, |m, (_, y)| m.max(*y));
+        if max_dual.is_nan() || max_dual <= 0.0 {
+            return None;
+        }
+        let (active, thrust_rows) = active_rows(ctx, grid, lv, start, ACTIVE_DUAL_REL * max_dual)?;
+        let interior: Vec<usize> = (0..active.len()).filter(|&a| active[a].interior).collect();
+        Some(Self {
+            p,
+            nz,
+            with_tau,
+            st,
+            phi_per_n,
+            thrust_min: lv.thrust_min,
+            thrust_max: lv.thrust_max,
+            lev,
+            active,
+            thrust_rows,
+            interior,
+        })
+    }
+
+    /// Number of active rows.
+    fn na(&self) -> usize {
+        self.active.len()
+    }
+
+    /// Index in u of the first interior θ (after z, λ and μ).
+    fn theta_start(&self) -> usize {
+        self.nz + self.na() + self.thrust_rows.len()
+    }
+
+    /// Number of unknowns.
+    fn len(&self) -> usize {
+        self.theta_start() + self.interior.len()
+    }
+
+    /// The unknowns at the LP solution: z, the duals grouped by extremum, the thrust duals and
+    /// the positions of the interior extrema.
+    fn initial_unknowns(&self, start: &LpPoint) -> Vec<f64> {
+        let (p, nz, na, nt) = (self.p, self.nz, self.na(), self.thrust_rows.len());
+        let mut u = vec![0.0; self.len()];
+        u[..p].copy_from_slice(&start.v);
+        u[p] = start.thrust * self.phi_per_n;
+        if self.with_tau {
+            u[p + 1] = start.tau / self.st;
+        }
+        for (a, act) in self.active.iter().enumerate() {
+            u[nz + a] = act.lambda;
+        }
+        for (t, &(_, y)) in self.thrust_rows.iter().enumerate() {
+            u[nz + na + t] = y;
+        }
+        for (i, &a) in self.interior.iter().enumerate() {
+            u[nz + na + nt + i] = self.active[a].theta;
+        }
+        u
+    }
+
+    /// Thrust row h_t = g_t·φ + r_t, as Clarabel has it (b − A z).
+    fn thrust_row(&self, tag: RowTag) -> (f64, f64) {
+        match tag {
+            RowTag::ThrustMin => (1.0, -self.thrust_min * self.phi_per_n),
+            RowTag::ThrustMax => (
+                -1.0,
+                self.thrust_max.unwrap_or(f64::INFINITY) * self.phi_per_n,
+            ),
+            _ => (
+                -1.0,
+                self.thrust_max.unwrap_or(self.thrust_min) * self.phi_per_n,
+            ),
+        }
+    }
+
+    /// Newton's iteration on `u` (at most [`NEWTON_MAX_STEPS`] steps); `true` when it
+    /// converged (or stalled at the rounding level) with every θ inside (0, π).
+    fn newton(&self, ctx: &Ctx, u: &mut [f64], k: &mut Counters) -> bool {
+        use std::f64::consts::PI;
+        let theta_start = self.theta_start();
+        let mut prev = f64::INFINITY;
+        for _ in 0..NEWTON_MAX_STEPS {
+            k.newton_steps += 1;
+            let (jac, res, worst) = self.system(ctx, u);
+            if !worst.is_finite() {
+                return false;
             }
-            let th = grid[j].x.clamp(-1.0, 1.0).acos();
-            let crit = if con.on_p() { &crit_p } else { &crit_s };
-            let Some(&(ct, _)) = crit
-                .iter()
-                .filter(|(_, kind)| con.fits(*kind))
-                .min_by(|a, b| (a.0 - th).abs().total_cmp(&(b.0 - th).abs()))
-            else {
-                return Polish::Failed;
+            // Converged, or stalled at the rounding level of the residuals.
+            if worst < NEWTON_RESIDUAL || (worst < NEWTON_STALL && worst > 0.25 * prev) {
+                return true;
+            }
+            prev = worst;
+            let Some(step) = newton_step(jac, -res, theta_start) else {
+                return false;
             };
-            match active
-                .iter_mut()
-                .find(|a| a.con == con && (a.theta - ct).abs() < 1e-12)
-            {
-                Some(a) => a.lambda += y,
-                None => active.push(Active {
-                    theta: ct,
-                    con,
-                    interior: ct > 0.0 && ct < PI,
-                    lambda: y,
-                }),
+            for (x, s) in u.iter_mut().zip(step.iter()) {
+                *x += s;
             }
-            continue;
+            if u[theta_start..].iter().any(|t| !(*t > 0.0 && *t < PI)) {
+                return false;
+            }
         }
-        match tag {
-            RowTag::ThrustFixed => thrust_rows.push((tag, y)),
-            RowTag::ThrustMin | RowTag::ThrustMax if y > thr => thrust_rows.push((tag, y)),
-            // An active reel-in row (Q = 0 inside the manoeuvre) is not modelled.
-            RowTag::Reel(_, ReelRow::In) if y > thr => return Polish::Failed,
-            _ => {}
-        }
+        false
     }
-    active.sort_by(|a, b| a.theta.total_cmp(&b.theta));
-    let na = active.len();
-    let nt = thrust_rows.len();
-    let interior: Vec<usize> = (0..na).filter(|&a| active[a].interior).collect();
-    let ni = interior.len();
-    let n = nz + na + nt + ni;
-    // Unknowns u = [z | λ | μ | θ_interior], from the LP: z, the duals grouped by extremum,
-    // the extrema of the LP solution.
-    let mut u = vec![0.0; n];
-    u[..p].copy_from_slice(&start.v);
-    u[p] = start.thrust * phi_per_n;
-    if with_tau {
-        u[p + 1] = start.tau / st;
-    }
-    for (a, act) in active.iter().enumerate() {
-        u[nz + a] = act.lambda;
-    }
-    for (t, &(_, y)) in thrust_rows.iter().enumerate() {
-        u[nz + na + t] = y;
-    }
-    for (i, &a) in interior.iter().enumerate() {
-        u[nz + na + nt + i] = active[a].theta;
-    }
-    // Thrust rows h_t = g_t·φ + r_t, as Clarabel has them (b − A z).
-    let thrust_row = |tag: RowTag| -> (f64, f64) {
-        match tag {
-            RowTag::ThrustMin => (1.0, -lv.thrust_min * phi_per_n),
-            RowTag::ThrustMax => (-1.0, lv.thrust_max.unwrap_or(f64::INFINITY) * phi_per_n),
-            _ => (-1.0, lv.thrust_max.unwrap_or(lv.thrust_min) * phi_per_n),
-        }
-    };
-    let i_obj = if with_tau { p + 1 } else { p };
-    let mut converged = false;
-    let mut prev = f64::INFINITY;
-    for _ in 0..NEWTON_MAX_STEPS {
-        k.newton_steps += 1;
+
+    /// The Jacobian and residual of the KKT equations at `u`, and the worst residual
+    /// (stationarity rows relative to the size of their terms).
+    fn system(
+        &self,
+        ctx: &Ctx,
+        u: &[f64],
+    ) -> (nalgebra::DMatrix<f64>, nalgebra::DVector<f64>, f64) {
+        let (p, nz, na, nt) = (self.p, self.nz, self.na(), self.thrust_rows.len());
+        let n = self.len();
+        let i_obj = if self.with_tau { p + 1 } else { p };
         let mut jac = nalgebra::DMatrix::<f64>::zeros(n, n);
         let mut res = nalgebra::DVector::<f64>::zeros(n);
         // Magnitudes of the stationarity sums, to judge their residuals relatively.
         let mut mag = vec![1.0; nz];
         res[i_obj] = -1.0;
         let mut ii = 0;
-        for (a, act) in active.iter().enumerate() {
+        for (a, act) in self.active.iter().enumerate() {
             let th = if act.interior {
                 u[nz + na + nt + ii]
             } else {
                 act.theta
             };
-            let rd = row_derivs(ctx, nz, th, act.con, &lev);
+            let rd = row_derivs(ctx, nz, th, act.con, &self.lev);
             let lam = u[nz + a];
             res[nz + a] = row_value(&rd.g[0], rd.r[0], &u[..nz]);
             for i in 0..nz {
@@ -425,8 +509,8 @@ pub(crate) fn polish(
                 ii += 1;
             }
         }
-        for (t, &(tag, _)) in thrust_rows.iter().enumerate() {
-            let (gp, r) = thrust_row(tag);
+        for (t, &(tag, _)) in self.thrust_rows.iter().enumerate() {
+            let (gp, r) = self.thrust_row(tag);
             let mu = u[nz + na + t];
             res[p] += mu * gp;
             mag[p] += (mu * gp).abs();
@@ -439,60 +523,101 @@ pub(crate) fn polish(
             .enumerate()
             .map(|(i, r)| if i < nz { r.abs() / mag[i] } else { r.abs() })
             .fold(0.0_f64, f64::max);
-        if !worst.is_finite() {
-            return Polish::Failed;
+        (jac, res, worst)
+    }
+
+    /// The law (v, thrust, τ) at a converged `u`; `None` if a multiplier of an inequality is
+    /// not positive (the active set was wrong) or the thrust leaves its bounds.
+    fn law(&self, lv: &LpLevels, u: &[f64]) -> Option<(Vec<f64>, f64, Option<f64>)> {
+        let (p, nz, na) = (self.p, self.nz, self.na());
+        // Multipliers of inequalities must be positive (else the active set was wrong).
+        let positive = (0..na).all(|a| u[nz + a] > 0.0)
+            && self
+                .thrust_rows
+                .iter()
+                .enumerate()
+                .all(|(t, (tag, _))| *tag == RowTag::ThrustFixed || u[nz + na + t] > 0.0);
+        if !positive {
+            return None;
         }
-        // Converged, or stalled at the rounding level of the residuals.
-        if worst < NEWTON_RESIDUAL || (worst < NEWTON_STALL && worst > 0.25 * prev) {
-            converged = true;
-            break;
-        }
-        prev = worst;
-        let Some(step) = newton_step(jac, -res, nz + na + nt) else {
-            return Polish::Failed;
+        let v = u[..p].to_vec();
+        // A thrust on an active bound is that bound, bit-exact (Newton meets it to rounding).
+        let on = |tag: RowTag| self.thrust_rows.iter().any(|(t, _)| *t == tag);
+        let thrust = if on(RowTag::ThrustFixed) || on(RowTag::ThrustMin) {
+            lv.thrust_min
+        } else if let (true, Some(hi)) = (on(RowTag::ThrustMax), lv.thrust_max) {
+            hi
+        } else {
+            u[p] / self.phi_per_n
         };
-        for (x, s) in u.iter_mut().zip(step.iter()) {
-            *x += s;
+        if thrust.is_nan() || thrust < lv.thrust_min || lv.thrust_max.is_some_and(|hi| thrust > hi)
+        {
+            return None;
         }
-        if u[nz + na + nt..].iter().any(|t| !(*t > 0.0 && *t < PI)) {
-            return Polish::Failed;
-        }
+        let tau = self.with_tau.then(|| u[p + 1] * self.st);
+        Some((v, thrust, tau))
     }
-    if !converged {
-        return Polish::Failed;
-    }
-    // Multipliers of inequalities must be positive (else the active set was wrong).
-    let positive = (0..na).all(|a| u[nz + a] > 0.0)
-        && thrust_rows
-            .iter()
-            .enumerate()
-            .all(|(t, (tag, _))| *tag == RowTag::ThrustFixed || u[nz + na + t] > 0.0);
-    if !positive {
-        return Polish::Failed;
-    }
-    let v = u[..p].to_vec();
-    // A thrust on an active bound is that bound, bit-exact (Newton meets it to rounding).
-    let on = |tag: RowTag| thrust_rows.iter().any(|(t, _)| *t == tag);
-    let thrust = if on(RowTag::ThrustFixed) || on(RowTag::ThrustMin) {
-        lv.thrust_min
-    } else if let (true, Some(hi)) = (on(RowTag::ThrustMax), lv.thrust_max) {
-        hi
+}
+
+/// The active rows (duals above `thr`, grouped by the critical point of their kind nearest
+/// their grid point, sorted by θ) and the active thrust rows; `None` when a row has no
+/// fitting critical point or an active reel-in row (not modelled) is among them.
+fn active_rows(
+    ctx: &Ctx,
+    grid: &[GridPoint],
+    lv: &LpLevels,
+    start: &LpPoint,
+    thr: f64,
+) -> Option<(Vec<Active>, Vec<(RowTag, f64)>)> {
+    use std::f64::consts::PI;
+    // Critical points of S (tension, acceleration rows) and P (speed rows) of the LP solution.
+    let c = ctx.basis.full(&start.v);
+    let s_series: Vec<f64> = c
+        .iter()
+        .enumerate()
+        .map(|(k, ck)| (k * k) as f64 * ck)
+        .collect();
+    let crit_s = classified_extrema(&s_series);
+    let crit_p = if lv.speed_cap.is_some() {
+        classified_extrema_p(&s_series)
     } else {
-        u[p] / phi_per_n
+        Vec::new()
     };
-    if thrust.is_nan() || thrust < lv.thrust_min || lv.thrust_max.is_some_and(|hi| thrust > hi) {
-        return Polish::Failed;
+    let mut active: Vec<Active> = Vec::new();
+    let mut thrust_rows: Vec<(RowTag, f64)> = Vec::new();
+    for &(tag, y) in &start.duals {
+        if let Some((j, con)) = Con::from_tag(tag) {
+            if y <= thr {
+                continue;
+            }
+            let th = grid[j].x.clamp(-1.0, 1.0).acos();
+            let crit = if con.on_p() { &crit_p } else { &crit_s };
+            let &(ct, _) = crit
+                .iter()
+                .filter(|(_, kind)| con.fits(*kind))
+                .min_by(|a, b| (a.0 - th).abs().total_cmp(&(b.0 - th).abs()))?;
+            match active
+                .iter_mut()
+                .find(|a| a.con == con && (a.theta - ct).abs() < 1e-12)
+            {
+                Some(a) => a.lambda += y,
+                None => active.push(Active {
+                    theta: ct,
+                    con,
+                    interior: ct > 0.0 && ct < PI,
+                    lambda: y,
+                }),
+            }
+            continue;
+        }
+        match tag {
+            RowTag::ThrustFixed => thrust_rows.push((tag, y)),
+            RowTag::ThrustMin | RowTag::ThrustMax if y > thr => thrust_rows.push((tag, y)),
+            // An active reel-in row (Q = 0 inside the manoeuvre) is not modelled.
+            RowTag::Reel(_, ReelRow::In) if y > thr => return None,
+            _ => {}
+        }
     }
-    let tau = with_tau.then(|| u[p + 1] * st);
-    let c = ctx.basis.full(&v);
-    let viol = violators(ctx, lv, &c, thrust, tau, d);
-    if viol.is_empty() {
-        Polish::Done(Iterate {
-            v,
-            thrust,
-            reduced: false,
-        })
-    } else {
-        Polish::Violators(viol)
-    }
+    active.sort_by(|a, b| a.theta.total_cmp(&b.theta));
+    Some((active, thrust_rows))
 }
