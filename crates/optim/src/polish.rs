@@ -310,6 +310,9 @@ pub(crate) fn polish(
     }
 }
 
+/// The active thrust rows (fixed, min or max) with their LP duals.
+type ThrustRows = Vec<(RowTag, f64)>;
+
 /// The KKT system of one polish: the active rows and thrust bounds, and where each unknown
 /// sits in u = [z | λ | μ | θ_interior] (z = [v, φ, τ']).
 struct Kkt {
@@ -331,7 +334,7 @@ struct Kkt {
     /// The active rows, sorted by θ.
     active: Vec<Active>,
     /// The active thrust rows with their LP duals.
-    thrust_rows: Vec<(RowTag, f64)>,
+    thrust_rows: ThrustRows,
     /// Indices into `active` of the interior rows (whose θ is an unknown).
     interior: Vec<usize>,
 }
@@ -568,7 +571,7 @@ fn active_rows(
     lv: &LpLevels,
     start: &LpPoint,
     thr: f64,
-) -> Option<(Vec<Active>, Vec<(RowTag, f64)>)> {
+) -> Option<(Vec<Active>, ThrustRows)> {
     use std::f64::consts::PI;
     // Critical points of S (tension, acceleration rows) and P (speed rows) of the LP solution.
     let c = ctx.basis.full(&start.v);
@@ -584,7 +587,7 @@ fn active_rows(
         Vec::new()
     };
     let mut active: Vec<Active> = Vec::new();
-    let mut thrust_rows: Vec<(RowTag, f64)> = Vec::new();
+    let mut thrust_rows: ThrustRows = Vec::new();
     for &(tag, y) in &start.duals {
         if let Some((j, con)) = Con::from_tag(tag) {
             if y <= thr {

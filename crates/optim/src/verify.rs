@@ -155,6 +155,27 @@ fn first_time_above(p: &[f64], omega: f64) -> Option<f64> {
 /// # Ok::<(), tether_optim::OptimError>(())
 /// ```
 pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Result<Verification> {
+    check_inputs(system, law, req)?;
+    let v = Verifier::new(system, law);
+    let mut checks = v.boundary_checks();
+    checks.push(v.tension_check(system.thrust_n, req.min_tension_n));
+    checks.push(v.collision_check());
+    let reel = v.reel();
+    if req.reel_in_only {
+        checks.push(v.reel_in_check(&reel));
+    }
+    if let Some(vmax) = req.max_reel_speed_mps {
+        checks.push(v.reel_speed_check(&reel, vmax));
+    }
+    if let Some(amax) = req.max_reel_accel_mps2 {
+        checks.push(v.reel_accel_check(&reel, amax));
+    }
+    Ok(ordered(checks))
+}
+
+/// The input errors (as opposed to failed checks): the system, the requirements' numbers, the
+/// law's coefficient count and finiteness. A boundary-condition miss is a failed check.
+fn check_inputs(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Result<()> {
     system
         .validate()
         .map_err(|e| OptimError::from(e.within("system")))?;
@@ -178,118 +199,203 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
     // Coefficient count and finiteness are input errors; a boundary-condition miss is a
     // failed check.
     match SeriesLaw::new(law, system.initial_length_m, system.duration_s) {
-        Ok(_) | Err(SimError::BoundaryCondition { .. }) => {}
-        Err(e) => return Err(e.within("law").into()),
+        Ok(_) | Err(SimError::BoundaryCondition { .. }) => Ok(()),
+        Err(e) => Err(e.within("law").into()),
     }
-    let c = law.full_cosine_coefficients();
-    let sc = Scales::new(system);
-    let (l0, tk, w) = (system.initial_length_m, system.duration_s, sc.omega);
-    let ls: Vec<f64> = c.iter().map(|v| l0 / 2.0 * v).collect();
-    let mut checks = Vec::new();
-    let tol = BOUNDARY_TOLERANCE * l0;
-    let l_start = eval_t(&ls, 1.0);
-    let l_end = eval_t(&ls, -1.0);
-    checks.push(Check {
-        kind: CheckKind::StartLength,
-        requirement: "L(0) = L0 (eq. 4)".into(),
-        ok: (l_start - l0).abs() <= tol,
-        value: l_start,
-        limit: l0,
-        time_s: 0.0,
-        first_failure_s: ((l_start - l0).abs() > tol).then_some(0.0),
-    });
-    checks.push(Check {
-        kind: CheckKind::EndLength,
-        requirement: "L(t_k) = 0 (eq. 4)".into(),
-        ok: l_end.abs() <= tol,
-        value: l_end,
-        limit: 0.0,
-        time_s: tk,
-        first_failure_s: (l_end.abs() > tol).then_some(tk),
-    });
+}
 
-    // Tension T = M (F/m1 − L̈) > T_min.
-    let ts = sc.tension_series(&c, system.thrust_n);
-    let (lo, _) = chebyshev::extrema(&ts);
-    let tmin_ok = lo.value > req.min_tension_n;
-    let first_t = (!tmin_ok).then(|| {
-        // T ≤ T_min ⇔ T_min − T ≥ 0; a mere touch (no interval) fails at the minimum.
-        let deficit: Vec<f64> = ts
-            .iter()
-            .enumerate()
-            .map(|(k, v)| if k == 0 { req.min_tension_n - v } else { -v })
-            .collect();
-        let at_min = time_of(lo.x, w);
-        first_time_above(&deficit, w).map_or(at_min, |t| t.min(at_min))
+/// Failing checks first, by the time they first fail (stable for the passing ones), and the
+/// verdict.
+fn ordered(mut checks: Vec<Check>) -> Verification {
+    checks.sort_by(|a, b| match (a.first_failure_s, b.first_failure_s) {
+        (Some(x), Some(y)) => x.total_cmp(&y),
+        (Some(_), None) => std::cmp::Ordering::Less,
+        (None, Some(_)) => std::cmp::Ordering::Greater,
+        (None, None) => std::cmp::Ordering::Equal,
     });
-    checks.push(Check {
-        kind: CheckKind::Tension,
-        requirement: format!(
-            "tension T(t) > {} N (eq. 10, 17)",
-            tether_sim::number(req.min_tension_n)
-        ),
-        ok: tmin_ok,
-        value: lo.value,
-        limit: req.min_tension_n,
-        time_s: time_of(lo.x, w),
-        first_failure_s: first_t,
-    });
+    let first_violation = checks.first().filter(|c| !c.ok).cloned();
+    Verification {
+        ok: checks.iter().all(|c| c.ok),
+        checks,
+        first_violation,
+    }
+}
 
-    // Collision: L(t) ≤ 0 at some t < t_k (condition (15)).
-    let x_end = -1.0 + 1e-9;
-    let mut first_hit: Option<f64> = None;
-    let mut note = |x: f64| {
-        if x > x_end {
-            let t = time_of(x, w);
-            first_hit = Some(first_hit.map_or(t, |f: f64| f.min(t)));
+/// One law on one system, as the checks read it: the full cosine coefficients, the length
+/// L = (L0/2)·Σ c_k T_k(x) as a T-series, and the scales.
+struct Verifier {
+    /// The full cosine coefficients c_k.
+    c: Vec<f64>,
+    /// The law's scales (ω, rate and acceleration units, the tension series).
+    sc: Scales,
+    /// L0 (m).
+    l0: f64,
+    /// t_k (s).
+    tk: f64,
+    /// ω (rad/s).
+    w: f64,
+    /// L(x) as a T-series (m).
+    ls: Vec<f64>,
+}
+
+/// The reel-rate series the reel checks share.
+struct Reel {
+    /// Q(x), with L̇ = −(L0ω/2) sin ωt Q(x).
+    q: Vec<f64>,
+    /// L̈(x) as a T-series.
+    acc: Vec<f64>,
+    /// Where L̇ can be extreme: the roots of L̈, and both ends.
+    rate_crit: Vec<f64>,
+}
+
+impl Verifier {
+    /// The law's series on `system`.
+    fn new(system: &SystemParams, law: &LawSpec) -> Self {
+        let c = law.full_cosine_coefficients();
+        let sc = Scales::new(system);
+        let (l0, tk, w) = (system.initial_length_m, system.duration_s, sc.omega);
+        let ls: Vec<f64> = c.iter().map(|v| l0 / 2.0 * v).collect();
+        Self {
+            c,
+            sc,
+            l0,
+            tk,
+            w,
+            ls,
         }
-    };
-    for x in chebyshev::roots_in_unit_interval(&ls) {
-        note(x);
     }
-    for x in chebyshev::roots_in_unit_interval(&chebyshev::derivative(&ls)) {
-        if eval_t(&ls, x) <= 0.0 {
+
+    /// L(0) = L0 and L(t_k) = 0 within the boundary tolerance (eq. 4).
+    fn boundary_checks(&self) -> Vec<Check> {
+        let (l0, tk, ls) = (self.l0, self.tk, &self.ls);
+        let tol = BOUNDARY_TOLERANCE * l0;
+        let l_start = eval_t(ls, 1.0);
+        let l_end = eval_t(ls, -1.0);
+        vec![
+            Check {
+                kind: CheckKind::StartLength,
+                requirement: "L(0) = L0 (eq. 4)".into(),
+                ok: (l_start - l0).abs() <= tol,
+                value: l_start,
+                limit: l0,
+                time_s: 0.0,
+                first_failure_s: ((l_start - l0).abs() > tol).then_some(0.0),
+            },
+            Check {
+                kind: CheckKind::EndLength,
+                requirement: "L(t_k) = 0 (eq. 4)".into(),
+                ok: l_end.abs() <= tol,
+                value: l_end,
+                limit: 0.0,
+                time_s: tk,
+                first_failure_s: (l_end.abs() > tol).then_some(tk),
+            },
+        ]
+    }
+
+    /// Tension T = M (F/m1 − L̈) > T_min (eq. 10, 17).
+    fn tension_check(&self, thrust_n: f64, min_tension_n: f64) -> Check {
+        let w = self.w;
+        let ts = self.sc.tension_series(&self.c, thrust_n);
+        let (lo, _) = chebyshev::extrema(&ts);
+        let tmin_ok = lo.value > min_tension_n;
+        let first_t = (!tmin_ok).then(|| {
+            // T ≤ T_min ⇔ T_min − T ≥ 0; a mere touch (no interval) fails at the minimum.
+            let deficit: Vec<f64> = ts
+                .iter()
+                .enumerate()
+                .map(|(k, v)| if k == 0 { min_tension_n - v } else { -v })
+                .collect();
+            let at_min = time_of(lo.x, w);
+            first_time_above(&deficit, w).map_or(at_min, |t| t.min(at_min))
+        });
+        Check {
+            kind: CheckKind::Tension,
+            requirement: format!(
+                "tension T(t) > {} N (eq. 10, 17)",
+                tether_sim::number(min_tension_n)
+            ),
+            ok: tmin_ok,
+            value: lo.value,
+            limit: min_tension_n,
+            time_s: time_of(lo.x, w),
+            first_failure_s: first_t,
+        }
+    }
+
+    /// Collision: L(t) ≤ 0 at some t < t_k (condition (15)).
+    fn collision_check(&self) -> Check {
+        let (tk, w, ls) = (self.tk, self.w, &self.ls);
+        let x_end = -1.0 + 1e-9;
+        let mut first_hit: Option<f64> = None;
+        let mut note = |x: f64| {
+            if x > x_end {
+                let t = time_of(x, w);
+                first_hit = Some(first_hit.map_or(t, |f: f64| f.min(t)));
+            }
+        };
+        for x in chebyshev::roots_in_unit_interval(ls) {
             note(x);
         }
+        for x in chebyshev::roots_in_unit_interval(&chebyshev::derivative(ls)) {
+            if eval_t(ls, x) <= 0.0 {
+                note(x);
+            }
+        }
+        if eval_t(ls, 1.0) <= 0.0 {
+            note(1.0);
+        }
+        let hit = first_hit.unwrap_or(tk);
+        Check {
+            kind: CheckKind::Collision,
+            requirement: "no collision: L(t) > 0 for t < t_k (eq. 15)".into(),
+            ok: first_hit.is_none(),
+            value: hit,
+            limit: tk,
+            time_s: hit,
+            first_failure_s: first_hit,
+        }
     }
-    if l_start <= 0.0 {
-        note(1.0);
-    }
-    let hit = first_hit.unwrap_or(tk);
-    checks.push(Check {
-        kind: CheckKind::Collision,
-        requirement: "no collision: L(t) > 0 for t < t_k (eq. 15)".into(),
-        ok: first_hit.is_none(),
-        value: hit,
-        limit: tk,
-        time_s: hit,
-        first_failure_s: first_hit,
-    });
 
-    // Reel rate L̇ = −(L0ω/2) sin ωt Q(x); its extrema in t are where L̈ = 0, plus the ends.
-    let q = u_to_t(&Scales::reel_u_series(&c));
-    let acc = sc.accel_series(&c);
-    let mut rate_crit = chebyshev::roots_in_unit_interval(&acc);
-    rate_crit.push(1.0);
-    rate_crit.push(-1.0);
-    let rate = |x: f64| -sc.rate * (1.0 - x * x).max(0.0).sqrt() * eval_t(&q, x);
-    if req.reel_in_only {
-        let (xm, vm) =
-            rate_crit
-                .iter()
-                .map(|&x| (x, rate(x)))
-                .fold(
-                    (1.0, f64::NEG_INFINITY),
-                    |a, b| if b.1 > a.1 { b } else { a },
-                );
-        let ok = vm <= 1e-12 * sc.rate;
+    /// The reel rate L̇ = −(L0ω/2) sin ωt Q(x); its extrema in t are where L̈ = 0, plus the
+    /// ends.
+    fn reel(&self) -> Reel {
+        let q = u_to_t(&Scales::reel_u_series(&self.c));
+        let acc = self.sc.accel_series(&self.c);
+        let mut rate_crit = chebyshev::roots_in_unit_interval(&acc);
+        rate_crit.push(1.0);
+        rate_crit.push(-1.0);
+        Reel { q, acc, rate_crit }
+    }
+
+    /// L̇ at x = cos ωt.
+    fn rate(&self, reel: &Reel, x: f64) -> f64 {
+        -self.sc.rate * (1.0 - x * x).max(0.0).sqrt() * eval_t(&reel.q, x)
+    }
+
+    /// The critical point where `f(L̇)` is largest (the first of ties), and that value.
+    fn worst_rate(&self, reel: &Reel, f: impl Fn(f64) -> f64) -> (f64, f64) {
+        reel.rate_crit
+            .iter()
+            .map(|&x| (x, f(self.rate(reel, x))))
+            .fold(
+                (1.0, f64::NEG_INFINITY),
+                |a, b| if b.1 > a.1 { b } else { a },
+            )
+    }
+
+    /// Reel-in only: L̇(t) ≤ 0.
+    fn reel_in_check(&self, reel: &Reel) -> Check {
+        let w = self.w;
+        let (xm, vm) = self.worst_rate(reel, |v| v);
+        let ok = vm <= 1e-12 * self.sc.rate;
         // L̇ > 0 inside (0, t_k) ⇔ Q < 0 (sin ωt > 0 there).
         let first = (!ok).then(|| {
-            let neg_q: Vec<f64> = q.iter().map(|v| -v).collect();
+            let neg_q: Vec<f64> = reel.q.iter().map(|v| -v).collect();
             let at_worst = time_of(xm, w);
             first_time_above(&neg_q, w).map_or(at_worst, |t| t.min(at_worst))
         });
-        checks.push(Check {
+        Check {
             kind: CheckKind::ReelIn,
             requirement: "reel-in only: L̇(t) ≤ 0".into(),
             ok,
@@ -297,22 +403,18 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             limit: 0.0,
             time_s: time_of(xm, w),
             first_failure_s: first,
-        });
+        }
     }
-    if let Some(vmax) = req.max_reel_speed_mps {
-        let (xm, vm) =
-            rate_crit
-                .iter()
-                .map(|&x| (x, rate(x).abs()))
-                .fold(
-                    (1.0, f64::NEG_INFINITY),
-                    |a, b| if b.1 > a.1 { b } else { a },
-                );
+
+    /// Reel speed |L̇(t)| ≤ v_max.
+    fn reel_speed_check(&self, reel: &Reel, vmax: f64) -> Check {
+        let w = self.w;
+        let (xm, vm) = self.worst_rate(reel, f64::abs);
         // |L̇| > v_max ⇔ L̇² − v_max² = rate²(1 − x²)Q(x)² − v_max² > 0, a polynomial in x.
-        let qs: Vec<f64> = q.iter().map(|v| sc.rate * v).collect();
+        let qs: Vec<f64> = reel.q.iter().map(|v| self.sc.rate * v).collect();
         let mut excess = multiply(&[0.5, 0.0, -0.5], &multiply(&qs, &qs));
         excess[0] -= vmax * vmax;
-        checks.push(Check {
+        Check {
             kind: CheckKind::ReelSpeed,
             requirement: format!("reel speed |L̇(t)| ≤ {} m/s", tether_sim::number(vmax)),
             ok: vm <= vmax,
@@ -321,10 +423,13 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             time_s: time_of(xm, w),
             first_failure_s: (vm > vmax)
                 .then(|| first_time_above(&excess, w).unwrap_or(time_of(xm, w))),
-        });
+        }
     }
-    if let Some(amax) = req.max_reel_accel_mps2 {
-        let (a_lo, a_hi) = chebyshev::extrema(&acc);
+
+    /// Reel acceleration |L̈(t)| ≤ a_max.
+    fn reel_accel_check(&self, reel: &Reel, amax: f64) -> Check {
+        let (w, acc) = (self.w, &reel.acc);
+        let (a_lo, a_hi) = chebyshev::extrema(acc);
         let worst = if a_hi.value.abs() >= a_lo.value.abs() {
             a_hi
         } else {
@@ -342,7 +447,7 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
                 .flatten()
                 .fold(time_of(worst.x, w), f64::min)
         });
-        checks.push(Check {
+        Check {
             kind: CheckKind::ReelAccel,
             requirement: format!(
                 "reel acceleration |L̈(t)| ≤ {} m/s²",
@@ -353,19 +458,6 @@ pub fn verify(system: &SystemParams, law: &LawSpec, req: &Requirements) -> Resul
             limit: amax,
             time_s: time_of(worst.x, w),
             first_failure_s: first,
-        });
+        }
     }
-    // Failing checks first, by the time they first fail (stable for the passing ones).
-    checks.sort_by(|a, b| match (a.first_failure_s, b.first_failure_s) {
-        (Some(x), Some(y)) => x.total_cmp(&y),
-        (Some(_), None) => std::cmp::Ordering::Less,
-        (None, Some(_)) => std::cmp::Ordering::Greater,
-        (None, None) => std::cmp::Ordering::Equal,
-    });
-    let first_violation = checks.first().filter(|c| !c.ok).cloned();
-    Ok(Verification {
-        ok: checks.iter().all(|c| c.ok),
-        checks,
-        first_violation,
-    })
 }
