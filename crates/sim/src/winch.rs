@@ -217,6 +217,33 @@ pub fn track<F: Fn(f64) -> LawEval>(
     landing_decel: f64,
     follow_accel: f64,
 ) -> Result<(WinchProfile, WinchReport)> {
+    check_track_inputs(limits, l0, tk, landing_decel, follow_accel)?;
+    let n = LIMITER_CELLS;
+    let h = tk / n as f64;
+    let inv_h = 1.0 / h;
+    let targets = sampled_targets(target, n, h)?;
+    let mut lim = Limiter::new(&targets, limits, l0, tk, landing_decel, follow_accel);
+    let run = lim.run(l0, limits)?;
+    let end = run.end;
+    let profile = WinchProfile {
+        h,
+        inv_h,
+        end,
+        cells: Arc::new(run.cells),
+    };
+    let rep = report(&profile, &targets, &lim, limits, run.active, tk);
+    Ok((profile, rep))
+}
+
+/// The inputs' errors: the limits, the duration and initial length (> 0), a NaN follow
+/// acceleration, a landing deceleration that is not finite and > 0.
+fn check_track_inputs(
+    limits: &WinchLimits,
+    l0: f64,
+    tk: f64,
+    landing_decel: f64,
+    follow_accel: f64,
+) -> Result<()> {
     limits.validate()?;
     crate::error::positive("duration_s", tk)?;
     crate::error::positive("initial_length_m", l0)?;
@@ -234,9 +261,11 @@ pub fn track<F: Fn(f64) -> LawEval>(
             "must be finite and > 0",
         ));
     }
-    let n = LIMITER_CELLS;
-    let h = tk / n as f64;
-    let inv_h = 1.0 / h;
+    Ok(())
+}
+
+/// The target at the `n + 1` nodes i·h; an error at the first node where it is not finite.
+fn sampled_targets<F: Fn(f64) -> LawEval>(target: F, n: usize, h: f64) -> Result<Vec<LawEval>> {
     let targets: Vec<LawEval> = (0..=n).map(|i| target(i as f64 * h)).collect();
     if let Some((i, _)) = targets
         .iter()
@@ -248,63 +277,176 @@ pub fn track<F: Fn(f64) -> LawEval>(
             reason: "the winch limiter's target is not finite".into(),
         });
     }
-    let vmax = limits.max_reel_speed_mps.unwrap_or(f64::INFINITY);
-    let (amax, derived) = match limits.max_reel_accel_mps2 {
-        Some(a) => (a, false),
-        None => {
-            let peak = targets.iter().map(|e| e.lddot.abs()).fold(0.0, f64::max);
-            // A target with no acceleration at all still needs some authority to recover.
-            let floor = if vmax.is_finite() {
-                vmax / tk
+    Ok(targets)
+}
+
+/// The cells the limiter laid down: (L_i, L̇_i, L̈_i), the intervals where a limit clipped,
+/// and the time L reaches 0.
+struct Run {
+    cells: Vec<[f64; 3]>,
+    active: Vec<[f64; 2]>,
+    end: f64,
+}
+
+/// The limiter's rule and authority over one target (module documentation): the limits in
+/// force, the braking and approach bounds, and the landing deceleration (raised at t_k if the
+/// law arrives too fast).
+struct Limiter<'a> {
+    /// The target at the nodes.
+    targets: &'a [LawEval],
+    /// t_k (s).
+    tk: f64,
+    /// Cells over [0, t_k].
+    n: usize,
+    /// Cell width (s) and its inverse.
+    h: f64,
+    inv_h: f64,
+    /// Time constant T of the braking curve's linear part (s).
+    tau: f64,
+    /// |L̇| limit (m/s; infinite if none).
+    vmax: f64,
+    /// |L̈| limit (m/s²), given or derived.
+    amax: f64,
+    /// Whether `amax` was derived from the target.
+    derived: bool,
+    /// The bodies' follow acceleration, within the limit (m/s²).
+    follow: f64,
+    /// The approach bound b_a (m/s²).
+    approach: f64,
+    /// The landing deceleration past t_k (m/s²).
+    landing: f64,
+}
+
+impl<'a> Limiter<'a> {
+    /// The authority for `targets` under `limits`: the acceleration limit (given, or derived
+    /// from the target's largest |L̈*|), the follow and approach bounds.
+    fn new(
+        targets: &'a [LawEval],
+        limits: &WinchLimits,
+        l0: f64,
+        tk: f64,
+        landing_decel: f64,
+        follow_accel: f64,
+    ) -> Self {
+        let n = targets.len() - 1;
+        let h = tk / n as f64;
+        let vmax = limits.max_reel_speed_mps.unwrap_or(f64::INFINITY);
+        let (amax, derived) = match limits.max_reel_accel_mps2 {
+            Some(a) => (a, false),
+            None => {
+                let peak = targets.iter().map(|e| e.lddot.abs()).fold(0.0, f64::max);
+                // A target with no acceleration at all still needs some authority to recover.
+                let floor = if vmax.is_finite() {
+                    vmax / tk
+                } else {
+                    l0 / (tk * tk)
+                };
+                ((DERIVED_ACCEL_FACTOR * peak).max(floor), true)
+            }
+        };
+        let landing = landing_decel.min(amax);
+        // A non-positive follow acceleration (no thrust) leaves no physical room: the floor
+        // below applies.
+        let follow = if follow_accel > 0.0 {
+            follow_accel.min(amax)
+        } else {
+            0.0
+        };
+        // The approach bound b_a = max(b_l, κ_f·a_f): the target's own landing satisfies
+        // |L̇*| <= √(2 b_l L*) (law (8) does, with equality only at t_k), so it does not bind
+        // there.
+        let approach = landing.max(FOLLOW_FRACTION * follow);
+        Self {
+            targets,
+            tk,
+            n,
+            h,
+            inv_h: 1.0 / h,
+            tau: LINEAR_TIME_CONSTANT_CELLS * h,
+            vmax,
+            amax,
+            derived,
+            follow,
+            approach,
+            landing,
+        }
+    }
+
+    /// Cell by cell from L(0) = `l0` until L reaches 0; an error naming the limit when that
+    /// takes more than [`MAX_OVERRUN_DURATIONS`] durations past t_k.
+    fn run(&mut self, l0: f64, limits: &WinchLimits) -> Result<Run> {
+        let (n, h) = (self.n, self.h);
+        let max_cells = n * (MAX_OVERRUN_DURATIONS + 1);
+        let mut cells: Vec<[f64; 3]> = Vec::with_capacity(n + 16);
+        let mut active: Vec<[f64; 2]> = Vec::new();
+        // With an acceleration limit the winch's speed is continuous and it was idle before
+        // capture: start from rest. With only a speed limit, start at the target's speed
+        // clipped to it (the speed may jump at capture, as the unlimited law's does).
+        let v0 = if self.derived {
+            self.targets[0].ldot.clamp(-self.vmax, self.vmax)
+        } else {
+            0.0
+        };
+        let (mut l, mut v) = (l0, v0);
+        let mut end = None;
+        let mut i = 0usize;
+        while end.is_none() {
+            if i >= max_cells {
+                return Err(self.too_small(limits));
+            }
+            let v_des = self.desired_speed(i, l, v);
+            let (u, v_next, clipped) = self.limited_step(v, v_des);
+            let t0 = i as f64 * h;
+            let l_next = l + h * (v + 0.5 * u * h);
+            cells.push([l, v, u]);
+            let t1 = if l_next <= 0.0 {
+                let s = first_root(l, v, u, h);
+                end = Some(t0 + s);
+                t0 + s
             } else {
-                l0 / (tk * tk)
+                t0 + h
             };
-            ((DERIVED_ACCEL_FACTOR * peak).max(floor), true)
+            if clipped {
+                match active.last_mut() {
+                    Some(last) if last[1] >= t0 - 0.5 * h => last[1] = t1,
+                    _ => active.push([t0, t1]),
+                }
+            }
+            l = l_next;
+            v = v_next;
+            i += 1;
         }
-    };
-    let mut landing = landing_decel.min(amax);
-    // A non-positive follow acceleration (no thrust) leaves no physical room: the floor below
-    // applies.
-    let follow = if follow_accel > 0.0 {
-        follow_accel.min(amax)
-    } else {
-        0.0
-    };
-    // The approach bound b_a = max(b_l, κ_f·a_f): the target's own landing satisfies
-    // |L̇*| <= √(2 b_l L*) (law (8) does, with equality only at t_k), so it does not bind there.
-    let approach = landing.max(FOLLOW_FRACTION * follow);
-    let tau = LINEAR_TIME_CONSTANT_CELLS * h;
-    let max_cells = n * (MAX_OVERRUN_DURATIONS + 1);
-    let mut cells: Vec<[f64; 3]> = Vec::with_capacity(n + 16);
-    let mut active: Vec<[f64; 2]> = Vec::new();
-    // With an acceleration limit the winch's speed is continuous and it was idle before
-    // capture: start from rest. With only a speed limit, start at the target's speed clipped to
-    // it (the speed may jump at capture, as the unlimited law's does).
-    let v0 = if derived {
-        targets[0].ldot.clamp(-vmax, vmax)
-    } else {
-        0.0
-    };
-    let (mut l, mut v) = (l0, v0);
-    let mut end = None;
-    let mut i = 0usize;
-    while end.is_none() {
-        if i >= max_cells {
-            return Err(match limits.max_reel_speed_mps {
-                Some(s) => SimError::invalid(
-                    "max_reel_speed_mps",
-                    s,
-                    "is too small: the limited law does not reel in to L = 0 within 10 durations past t_k",
-                ),
-                None => SimError::invalid(
-                    "max_reel_accel_mps2",
-                    amax,
-                    "is too small: the limited law does not reel in to L = 0 within 10 durations past t_k",
-                ),
-            });
+        Ok(Run {
+            cells,
+            active,
+            end: end.unwrap_or(self.tk),
+        })
+    }
+
+    /// The error when the limits do not let L reach 0 in time: names the speed limit if set,
+    /// else the acceleration limit.
+    fn too_small(&self, limits: &WinchLimits) -> SimError {
+        match limits.max_reel_speed_mps {
+            Some(s) => SimError::invalid(
+                "max_reel_speed_mps",
+                s,
+                "is too small: the limited law does not reel in to L = 0 within 10 durations past t_k",
+            ),
+            None => SimError::invalid(
+                "max_reel_accel_mps2",
+                self.amax,
+                "is too small: the limited law does not reel in to L = 0 within 10 durations past t_k",
+            ),
         }
-        let v_des = if i < n {
-            let (now, next) = (&targets[i], &targets[i + 1]);
+    }
+
+    /// The speed wanted at the end of cell `i` from (L, L̇) = (`l`, `v`): up to t_k the
+    /// target's, corrected along the braking curve of the error; past t_k the landing curve
+    /// (raising the landing deceleration at t_k if the law arrives faster than it allows).
+    fn desired_speed(&mut self, i: usize, l: f64, v: f64) -> f64 {
+        let (amax, follow) = (self.amax, self.follow);
+        if i < self.n {
+            let (now, next) = (&self.targets[i], &self.targets[i + 1]);
             let e = l - now.l;
             // Room for the error's braking inside the limits: above the target (e > 0) the
             // error brakes with L̈ > L̈*, which the bodies follow only up to `follow_accel`;
@@ -323,19 +465,25 @@ pub fn track<F: Fn(f64) -> LawEval>(
             };
             // Never reel in faster than both the target and the speed from which the bodies
             // could still be stopped short of L = 0.
-            let cap = (2.0 * approach * l.max(0.0)).sqrt().max(-next.ldot);
-            (next.ldot - e.signum() * braking_speed(e.abs(), b, tau)).max(-cap)
+            let cap = (2.0 * self.approach * l.max(0.0)).sqrt().max(-next.ldot);
+            (next.ldot - e.signum() * braking_speed(e.abs(), b, self.tau)).max(-cap)
         } else {
-            if i == n {
+            if i == self.n {
                 // Arriving faster than the landing curve allows (a lag caught up from above
                 // brakes with more than b_l): land with the deceleration that stops from here.
                 if v < 0.0 && l > 0.0 {
-                    landing = landing.max(v * v / (2.0 * l)).min(amax);
+                    self.landing = self.landing.max(v * v / (2.0 * l)).min(amax);
                 }
             }
-            -(2.0 * landing * l.max(0.0)).sqrt()
-        };
-        let u_free = (v_des - v) * inv_h;
+            -(2.0 * self.landing * l.max(0.0)).sqrt()
+        }
+    }
+
+    /// The cell's acceleration toward `v_des` from `v` within |L̈| <= a and |L̇| <= v at its
+    /// end: (u, the next speed, whether a limit clipped).
+    fn limited_step(&self, v: f64, v_des: f64) -> (f64, f64, bool) {
+        let (h, amax, vmax) = (self.h, self.amax, self.vmax);
+        let u_free = (v_des - v) * self.inv_h;
         let mut u = u_free.clamp(-amax, amax);
         let mut clipped = u != u_free;
         let mut v_next = v + u * h;
@@ -344,34 +492,21 @@ pub fn track<F: Fn(f64) -> LawEval>(
             u = (v_next - v) / h;
             clipped = true;
         }
-        let t0 = i as f64 * h;
-        let l_next = l + h * (v + 0.5 * u * h);
-        cells.push([l, v, u]);
-        let t1 = if l_next <= 0.0 {
-            let s = first_root(l, v, u, h);
-            end = Some(t0 + s);
-            t0 + s
-        } else {
-            t0 + h
-        };
-        if clipped {
-            match active.last_mut() {
-                Some(last) if last[1] >= t0 - 0.5 * h => last[1] = t1,
-                _ => active.push([t0, t1]),
-            }
-        }
-        l = l_next;
-        v = v_next;
-        i += 1;
+        (u, v_next, clipped)
     }
-    let end = end.unwrap_or(tk);
-    let profile = WinchProfile {
-        h,
-        inv_h,
-        end,
-        cells: Arc::new(cells),
-    };
-    // Exact extrema: L̇ at the nodes (and at the end), L̈ per cell.
+}
+
+/// The report of a profile: the limits in force, exact extrema (L̇ at the nodes and at the
+/// end, L̈ per cell), the largest deviation from the target at the nodes, and the end.
+fn report(
+    profile: &WinchProfile,
+    targets: &[LawEval],
+    lim: &Limiter<'_>,
+    limits: &WinchLimits,
+    active: Vec<[f64; 2]>,
+    tk: f64,
+) -> WinchReport {
+    let (h, end) = (profile.h, profile.end);
     let mut rep = WinchReport {
         max_payout_mps: 0.0,
         max_payout_time_s: 0.0,
@@ -380,8 +515,8 @@ pub fn track<F: Fn(f64) -> LawEval>(
         max_accel_mps2: 0.0,
         max_accel_time_s: 0.0,
         speed_limit_mps: limits.max_reel_speed_mps,
-        accel_limit_mps2: amax,
-        accel_limit_derived: derived,
+        accel_limit_mps2: lim.amax,
+        accel_limit_derived: lim.derived,
         limiter_active: !active.is_empty(),
         active_time_s: active.iter().fold(0.0, |acc, [a, b]| acc + (b - a)),
         active_intervals: active,
@@ -390,7 +525,7 @@ pub fn track<F: Fn(f64) -> LawEval>(
         length_at_target_end_m: if end > tk { profile.eval(tk).l } else { 0.0 },
         end_time_s: end,
         overrun_s: end - tk,
-        landing_decel_mps2: landing,
+        landing_decel_mps2: lim.landing,
         cells: profile.cells.len(),
     };
     let last = profile.cells.len() - 1;
@@ -420,7 +555,7 @@ pub fn track<F: Fn(f64) -> LawEval>(
             rep.max_deviation_time_s = t;
         }
     }
-    Ok((profile, rep))
+    rep
 }
 
 #[cfg(test)]
