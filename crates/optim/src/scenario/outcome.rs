@@ -3,7 +3,7 @@
 
 use serde::{Deserialize, Serialize};
 use tether_sim::chebyshev;
-use tether_sim::{EndReason, EventKind, LengthLaw, TensionForm};
+use tether_sim::{EndReason, EventKind, LengthLaw, Summary, TensionForm};
 
 use super::capture::Scenario;
 use super::settings::ElasticSettings;
@@ -229,148 +229,20 @@ pub(super) fn outcome(
     let sm = &run.summary;
     let dock_t = sm.docking.map(|d| d.time_s);
     let horizon = dock_t.unwrap_or(sm.end_time_s);
-    let mut min_stretch = f64::INFINITY;
-    for p in &run.trajectory {
-        if p.time_s <= horizon && p.length_m > 0.0 {
-            min_stretch = min_stretch.min((p.tug_position_m - p.debris_position_m) / p.length_m);
-        }
-    }
-    for e in &run.events {
-        if e.time_s <= horizon && e.length_m > 0.0 && e.kind != EventKind::Docking {
-            min_stretch = min_stretch.min(e.separation_m / e.length_m);
-        }
-    }
+    let min_stretch = min_stretch(run, horizon);
     let reel = reel_extrema(law, horizon);
-    let mut v = Vec::new();
-    if let Some(e) = run
-        .events
-        .iter()
-        .find(|e| e.kind == EventKind::Collision && e.time_s <= horizon)
-    {
-        v.push(Violation {
-            requirement: Requirement::NoCollision,
-            time_s: e.time_s,
-            value: e.relative_speed_mps,
-            limit: 0.0,
-            message: format!(
-                "collides at {:.3} s at {:.3} m/s ({} collision{} before {})",
-                e.time_s,
-                e.relative_speed_mps,
-                sm.collisions,
-                if sm.collisions == 1 { "" } else { "s" },
-                if sm.docking.is_some() {
-                    "docking"
-                } else {
-                    "the end of the run"
-                }
-            ),
-        });
-    }
-    match sm.docking {
-        None => v.push(Violation {
-            requirement: Requirement::Docking,
-            time_s: sm.end_time_s,
-            value: sm.final_state.tug_position_m - sm.final_state.debris_position_m,
-            limit: s.docking_radius_m,
-            message: format!(
-                "does not dock: the run ends at {:.3} s ({:?}) with separation {:.4} m",
-                sm.end_time_s,
-                sm.end_reason,
-                sm.final_state.tug_position_m - sm.final_state.debris_position_m
-            ),
-        }),
-        Some(d) => {
-            if let Some(lim) = s.max_docking_speed_mps {
-                if d.relative_speed_mps > lim {
-                    v.push(Violation {
-                        requirement: Requirement::DockingSpeed,
-                        time_s: d.time_s,
-                        value: d.relative_speed_mps,
-                        limit: lim,
-                        message: format!(
-                            "docks at {:.3} s at {:.4} m/s, above the limit {} m/s",
-                            d.time_s,
-                            d.relative_speed_mps,
-                            tether_sim::number(lim)
-                        ),
-                    });
-                }
-            }
-        }
-    }
-    if let Some(lim) = s.max_peak_tension_n {
-        if sm.peak_tension_n > lim {
-            v.push(Violation {
-                requirement: Requirement::PeakTension,
-                time_s: sm.peak_tension_time_s,
-                value: sm.peak_tension_n,
-                limit: lim,
-                message: format!(
-                    "tension {:.3} N at {:.3} s exceeds the limit {} N",
-                    sm.peak_tension_n,
-                    sm.peak_tension_time_s,
-                    tether_sim::number(lim)
-                ),
-            });
-        }
-    }
-    if let Some(t0) = s.settle_time_s {
-        let after: Vec<[f64; 2]> = sm
-            .slack_intervals
-            .iter()
-            .filter(|[a, b]| *b > t0 && *a < horizon)
-            .copied()
-            .collect();
-        if let Some(first) = after.first() {
-            let total: f64 = after
-                .iter()
-                .map(|[a, b]| (b.min(horizon) - a.max(t0)).max(0.0))
-                .sum();
-            let start = first[0].max(t0);
-            v.push(Violation {
-                requirement: Requirement::Taut,
-                time_s: start,
-                value: total,
-                limit: 0.0,
-                message: format!(
-                    "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in all)",
-                    tether_sim::number(t0)
-                ),
-            });
-        }
-    }
-    if let Some(lim) = s.max_reel_speed_mps {
-        if reel.max_speed_mps > lim * (1.0 + REEL_LIMIT_REL_TOL) {
-            v.push(Violation {
-                requirement: Requirement::ReelSpeed,
-                time_s: reel.max_speed_time_s,
-                value: reel.max_speed_mps,
-                limit: lim,
-                message: format!(
-                    "commands |dL/dt| = {:.4} m/s at {:.3} s, above the limit {} m/s",
-                    reel.max_speed_mps,
-                    reel.max_speed_time_s,
-                    tether_sim::number(lim)
-                ),
-            });
-        }
-    }
-    if let Some(lim) = s.max_reel_accel_mps2 {
-        if reel.max_accel_mps2 > lim * (1.0 + REEL_LIMIT_REL_TOL) {
-            v.push(Violation {
-                requirement: Requirement::ReelAccel,
-                time_s: reel.max_accel_time_s,
-                value: reel.max_accel_mps2,
-                limit: lim,
-                message: format!(
-                    "commands |d²L/dt²| = {:.4} m/s² at {:.3} s, above the limit {} m/s²",
-                    reel.max_accel_mps2,
-                    reel.max_accel_time_s,
-                    tether_sim::number(lim)
-                ),
-            });
-        }
-    }
+    // Each requirement's violation, in this order (the sort below is stable).
+    let mut v: Vec<Violation> = [
+        collision(run, horizon),
+        docking(sm, s),
+        peak_tension(sm, s),
+        taut(sm, s, horizon),
+        reel_speed(&reel, s),
+        reel_accel(&reel, s),
+    ]
+    .into_iter()
+    .flatten()
+    .collect();
     v.sort_by(|a, b| a.time_s.total_cmp(&b.time_s));
     ScenarioOutcome {
         scenario: sc.name.clone(),
@@ -398,4 +270,159 @@ pub(super) fn outcome(
         steps: sm.steps,
         violations: v,
     }
+}
+
+/// The least stretch (x1 − x2)/L up to `horizon`, over the trajectory and the events before
+/// docking; infinite if there is none with L > 0.
+fn min_stretch(run: &tether_sim::SimResult, horizon: f64) -> f64 {
+    let mut min_stretch = f64::INFINITY;
+    for p in &run.trajectory {
+        if p.time_s <= horizon && p.length_m > 0.0 {
+            min_stretch = min_stretch.min((p.tug_position_m - p.debris_position_m) / p.length_m);
+        }
+    }
+    for e in &run.events {
+        if e.time_s <= horizon && e.length_m > 0.0 && e.kind != EventKind::Docking {
+            min_stretch = min_stretch.min(e.separation_m / e.length_m);
+        }
+    }
+    min_stretch
+}
+
+/// The first collision up to `horizon` (condition (15)).
+fn collision(run: &tether_sim::SimResult, horizon: f64) -> Option<Violation> {
+    let sm = &run.summary;
+    let e = run
+        .events
+        .iter()
+        .find(|e| e.kind == EventKind::Collision && e.time_s <= horizon)?;
+    Some(Violation {
+        requirement: Requirement::NoCollision,
+        time_s: e.time_s,
+        value: e.relative_speed_mps,
+        limit: 0.0,
+        message: format!(
+            "collides at {:.3} s at {:.3} m/s ({} collision{} before {})",
+            e.time_s,
+            e.relative_speed_mps,
+            sm.collisions,
+            if sm.collisions == 1 { "" } else { "s" },
+            if sm.docking.is_some() {
+                "docking"
+            } else {
+                "the end of the run"
+            }
+        ),
+    })
+}
+
+/// No docking at all, or docking faster than `max_docking_speed_mps`.
+fn docking(sm: &Summary, s: &ElasticSettings) -> Option<Violation> {
+    match sm.docking {
+        None => Some(Violation {
+            requirement: Requirement::Docking,
+            time_s: sm.end_time_s,
+            value: sm.final_state.tug_position_m - sm.final_state.debris_position_m,
+            limit: s.docking_radius_m,
+            message: format!(
+                "does not dock: the run ends at {:.3} s ({:?}) with separation {:.4} m",
+                sm.end_time_s,
+                sm.end_reason,
+                sm.final_state.tug_position_m - sm.final_state.debris_position_m
+            ),
+        }),
+        Some(d) => {
+            let lim = s.max_docking_speed_mps?;
+            (d.relative_speed_mps > lim).then(|| Violation {
+                requirement: Requirement::DockingSpeed,
+                time_s: d.time_s,
+                value: d.relative_speed_mps,
+                limit: lim,
+                message: format!(
+                    "docks at {:.3} s at {:.4} m/s, above the limit {} m/s",
+                    d.time_s,
+                    d.relative_speed_mps,
+                    tether_sim::number(lim)
+                ),
+            })
+        }
+    }
+}
+
+/// A peak tension above `max_peak_tension_n`.
+fn peak_tension(sm: &Summary, s: &ElasticSettings) -> Option<Violation> {
+    let lim = s.max_peak_tension_n?;
+    (sm.peak_tension_n > lim).then(|| Violation {
+        requirement: Requirement::PeakTension,
+        time_s: sm.peak_tension_time_s,
+        value: sm.peak_tension_n,
+        limit: lim,
+        message: format!(
+            "tension {:.3} N at {:.3} s exceeds the limit {} N",
+            sm.peak_tension_n,
+            sm.peak_tension_time_s,
+            tether_sim::number(lim)
+        ),
+    })
+}
+
+/// Slack after `settle_time_s` (up to `horizon`), with the total slack time after it.
+fn taut(sm: &Summary, s: &ElasticSettings, horizon: f64) -> Option<Violation> {
+    let t0 = s.settle_time_s?;
+    let after: Vec<[f64; 2]> = sm
+        .slack_intervals
+        .iter()
+        .filter(|[a, b]| *b > t0 && *a < horizon)
+        .copied()
+        .collect();
+    let first = after.first()?;
+    let total: f64 = after
+        .iter()
+        .map(|[a, b]| (b.min(horizon) - a.max(t0)).max(0.0))
+        .sum();
+    let start = first[0].max(t0);
+    Some(Violation {
+        requirement: Requirement::Taut,
+        time_s: start,
+        value: total,
+        limit: 0.0,
+        message: format!(
+            "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in all)",
+            tether_sim::number(t0)
+        ),
+    })
+}
+
+/// A commanded |L̇| above `max_reel_speed_mps` (with [`REEL_LIMIT_REL_TOL`]).
+fn reel_speed(reel: &ReelExtrema, s: &ElasticSettings) -> Option<Violation> {
+    let lim = s.max_reel_speed_mps?;
+    (reel.max_speed_mps > lim * (1.0 + REEL_LIMIT_REL_TOL)).then(|| Violation {
+        requirement: Requirement::ReelSpeed,
+        time_s: reel.max_speed_time_s,
+        value: reel.max_speed_mps,
+        limit: lim,
+        message: format!(
+            "commands |dL/dt| = {:.4} m/s at {:.3} s, above the limit {} m/s",
+            reel.max_speed_mps,
+            reel.max_speed_time_s,
+            tether_sim::number(lim)
+        ),
+    })
+}
+
+/// A commanded |L̈| above `max_reel_accel_mps2` (with [`REEL_LIMIT_REL_TOL`]).
+fn reel_accel(reel: &ReelExtrema, s: &ElasticSettings) -> Option<Violation> {
+    let lim = s.max_reel_accel_mps2?;
+    (reel.max_accel_mps2 > lim * (1.0 + REEL_LIMIT_REL_TOL)).then(|| Violation {
+        requirement: Requirement::ReelAccel,
+        time_s: reel.max_accel_time_s,
+        value: reel.max_accel_mps2,
+        limit: lim,
+        message: format!(
+            "commands |d²L/dt²| = {:.4} m/s² at {:.3} s, above the limit {} m/s²",
+            reel.max_accel_mps2,
+            reel.max_accel_time_s,
+            tether_sim::number(lim)
+        ),
+    })
 }
