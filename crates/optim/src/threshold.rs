@@ -186,42 +186,139 @@ pub(crate) fn threshold_of(
     scenarios: &[Scenario],
     observer: &dyn Observer,
 ) -> Result<Threshold> {
-    let (lo0, hi0) = match s.thrust_n {
-        ThrustSpec::Fixed(f) => (f, f),
-        ThrustSpec::Range(r) => (r.min, r.max),
-    };
-    // Round 0 tests the ends; each later round shrinks the bracket by k + 1.
-    let k1 = (s.threshold_candidates + 1) as f64;
-    let rounds = if hi0 > lo0 && hi0 - lo0 > s.thrust_tolerance_n {
-        ((hi0 - lo0) / s.thrust_tolerance_n).log(k1).ceil().max(0.0) as u64
-    } else {
-        0
-    };
-    let total = 1 + rounds;
-    observer.progress(0, total);
-    let per_thrust = scenarios.len() * s.tension.list().len();
-    let mut th = Threshold {
-        status: Status::Optimal,
-        message: None,
-        thrust_n: None,
-        failing_below_n: None,
-        range_n: [lo0, hi0],
-        scenarios: Vec::new(),
-        scenarios_below: Vec::new(),
-        non_monotone: Vec::new(),
-        tested: Vec::new(),
-        rounds: 1,
-        simulations: 0,
-    };
-    let ends: Vec<f64> = if hi0 > lo0 { vec![hi0, lo0] } else { vec![hi0] };
-    let mut outs = evaluate_at(system, law, s, scenarios, &ends)?;
-    th.simulations += ends.len() * per_thrust;
-    for (f, o) in ends.iter().zip(&outs) {
-        th.tested.push(tested(*f, o, 0));
-    }
-    let at_lo = (ends.len() == 2).then(|| outs.pop().unwrap_or_default());
-    let at_hi = outs.pop().unwrap_or_default();
+    let mut b = Bisection::new(system, law, s, scenarios, observer);
+    observer.progress(0, b.total);
+    // Round 0: both ends of the range.
+    let (at_hi, at_lo) = b.ends()?;
     if !at_hi.iter().all(|o| o.ok) {
+        return Ok(b.infeasible(at_hi, at_lo));
+    }
+    let Some(at_lo) = at_lo.filter(|o| !o.iter().all(|x| x.ok)) else {
+        return b.bottom_passes(at_hi);
+    };
+    let [lo0, hi0] = b.th.range_n;
+    let mut br = Bracket {
+        lo: lo0,
+        hi: hi0,
+        below: at_lo,
+        above: at_hi,
+    };
+    observer.message(&format!(
+        "threshold: round 0: {} N fails, {} N passes, {} simulations",
+        br.lo, br.hi, b.th.simulations
+    ));
+    observer.progress(1, b.total);
+    while br.hi - br.lo > s.thrust_tolerance_n {
+        if observer.cancelled() {
+            return Err(OptimError::Cancelled);
+        }
+        b.round(&mut br)?;
+    }
+    observer.progress(b.total, b.total);
+    Ok(b.found(br))
+}
+
+/// The outcomes at one thrust: one per scenario × form.
+type Outcomes = Vec<ScenarioOutcome>;
+
+/// The bracket of a bisection: `lo` fails (its outcomes `below`), `hi` passes (`above`).
+struct Bracket {
+    lo: f64,
+    hi: f64,
+    below: Vec<ScenarioOutcome>,
+    above: Vec<ScenarioOutcome>,
+}
+
+/// One threshold search: its inputs, the rounds the tolerance needs, and the result it fills
+/// in as it goes.
+struct Bisection<'a> {
+    system: &'a SystemParams,
+    law: &'a LawSpec,
+    s: &'a ElasticSettings,
+    scenarios: &'a [Scenario],
+    observer: &'a dyn Observer,
+    /// Runs per thrust: scenarios × forms.
+    per_thrust: usize,
+    /// Rounds in all (round 0 and the k-sections the tolerance needs), for progress.
+    total: u64,
+    /// The result so far.
+    th: Threshold,
+}
+
+impl<'a> Bisection<'a> {
+    /// The range, the number of rounds it needs (each later round shrinks the bracket by
+    /// k + 1), and an empty optimal result over it.
+    fn new(
+        system: &'a SystemParams,
+        law: &'a LawSpec,
+        s: &'a ElasticSettings,
+        scenarios: &'a [Scenario],
+        observer: &'a dyn Observer,
+    ) -> Self {
+        let (lo0, hi0) = match s.thrust_n {
+            ThrustSpec::Fixed(f) => (f, f),
+            ThrustSpec::Range(r) => (r.min, r.max),
+        };
+        // Round 0 tests the ends; each later round shrinks the bracket by k + 1.
+        let k1 = (s.threshold_candidates + 1) as f64;
+        let rounds = if hi0 > lo0 && hi0 - lo0 > s.thrust_tolerance_n {
+            ((hi0 - lo0) / s.thrust_tolerance_n).log(k1).ceil().max(0.0) as u64
+        } else {
+            0
+        };
+        Self {
+            system,
+            law,
+            s,
+            scenarios,
+            observer,
+            per_thrust: scenarios.len() * s.tension.list().len(),
+            total: 1 + rounds,
+            th: Threshold {
+                status: Status::Optimal,
+                message: None,
+                thrust_n: None,
+                failing_below_n: None,
+                range_n: [lo0, hi0],
+                scenarios: Vec::new(),
+                scenarios_below: Vec::new(),
+                non_monotone: Vec::new(),
+                tested: Vec::new(),
+                rounds: 1,
+                simulations: 0,
+            },
+        }
+    }
+
+    /// The outcomes at each thrust of `thrusts`, counted.
+    fn evaluate(&mut self, thrusts: &[f64]) -> Result<Vec<Vec<ScenarioOutcome>>> {
+        let outs = evaluate_at(self.system, self.law, self.s, self.scenarios, thrusts)?;
+        self.th.simulations += thrusts.len() * self.per_thrust;
+        Ok(outs)
+    }
+
+    /// Round 0: the outcomes at the top of the range and, for a range, at its bottom.
+    fn ends(&mut self) -> Result<(Outcomes, Option<Outcomes>)> {
+        let [lo0, hi0] = self.th.range_n;
+        let ends: Vec<f64> = if hi0 > lo0 { vec![hi0, lo0] } else { vec![hi0] };
+        let mut outs = self.evaluate(&ends)?;
+        for (f, o) in ends.iter().zip(&outs) {
+            self.th.tested.push(tested(*f, o, 0));
+        }
+        let at_lo = (ends.len() == 2).then(|| outs.pop().unwrap_or_default());
+        let at_hi = outs.pop().unwrap_or_default();
+        Ok((at_hi, at_lo))
+    }
+
+    /// The top of the range fails: infeasible, naming what fails there (and noting a passing
+    /// bottom, a non-monotone pair).
+    fn infeasible(
+        mut self,
+        at_hi: Vec<ScenarioOutcome>,
+        at_lo: Option<Vec<ScenarioOutcome>>,
+    ) -> Threshold {
+        let [lo0, hi0] = self.th.range_n;
+        let th = &mut self.th;
         let what = describe_failure(&at_hi);
         th.status = Status::Infeasible;
         th.message = Some(if hi0 > lo0 {
@@ -238,54 +335,53 @@ pub(crate) fn threshold_of(
                     fails_n: hi0,
                     failure: describe_failure(&th.scenarios_below),
                 });
-                th.message = th.message.map(|m| {
+                th.message = th.message.take().map(|m| {
                     format!("{m}; the bottom of the range ({lo0} N) passes: passing is not monotone here")
                 });
             }
         }
-        observer.message(&format!(
+        self.observer.message(&format!(
             "threshold: infeasible, {} simulations",
             th.simulations
         ));
-        observer.progress(total, total);
-        return Ok(th);
+        self.observer.progress(self.total, self.total);
+        self.th
     }
-    let Some(at_lo) = at_lo.filter(|o| !o.iter().all(|x| x.ok)) else {
-        th.thrust_n = Some(lo0);
-        th.scenarios = if hi0 > lo0 {
+
+    /// The bottom of the range passes (or the thrust is fixed and passes): it is the
+    /// threshold, with its outcomes.
+    fn bottom_passes(mut self, at_hi: Vec<ScenarioOutcome>) -> Result<Threshold> {
+        let [lo0, hi0] = self.th.range_n;
+        self.th.thrust_n = Some(lo0);
+        self.th.scenarios = if hi0 > lo0 {
             // The bottom of the range passes: it is the threshold.
-            evaluate_at(system, law, s, scenarios, &[lo0])?
+            evaluate_at(self.system, self.law, self.s, self.scenarios, &[lo0])?
                 .pop()
                 .unwrap_or_default()
         } else {
             at_hi
         };
         if hi0 > lo0 {
-            th.simulations += per_thrust;
-            th.message = Some(format!(
+            self.th.simulations += self.per_thrust;
+            self.th.message = Some(format!(
                 "the least thrust of the range, {lo0} N, already passes every scenario"
             ));
         }
-        observer.progress(total, total);
-        return Ok(th);
-    };
-    let (mut lo, mut hi) = (lo0, hi0);
-    let (mut below, mut above) = (at_lo, at_hi);
-    observer.message(&format!(
-        "threshold: round 0: {lo} N fails, {hi} N passes, {} simulations",
-        th.simulations
-    ));
-    observer.progress(1, total);
-    let k = s.threshold_candidates;
-    while hi - lo > s.thrust_tolerance_n {
-        if observer.cancelled() {
-            return Err(OptimError::Cancelled);
-        }
+        self.observer.progress(self.total, self.total);
+        Ok(self.th)
+    }
+
+    /// One k-section round: k candidates inside the bracket, each tested (a failure above a
+    /// pass recorded as non-monotone); the smallest passing one becomes `hi`, the one below
+    /// it `lo`.
+    fn round(&mut self, br: &mut Bracket) -> Result<()> {
+        let k = self.s.threshold_candidates;
+        let (lo, hi) = (br.lo, br.hi);
         let cands: Vec<f64> = (1..=k)
             .map(|i| lo + (hi - lo) * i as f64 / (k + 1) as f64)
             .collect();
-        let outs = evaluate_at(system, law, s, scenarios, &cands)?;
-        th.simulations += cands.len() * per_thrust;
+        let outs = self.evaluate(&cands)?;
+        let th = &mut self.th;
         let round = th.rounds;
         th.rounds += 1;
         let pass: Vec<bool> = outs.iter().map(|o| o.iter().all(|x| x.ok)).collect();
@@ -305,43 +401,50 @@ pub(crate) fn threshold_of(
         let mut outs: Vec<Option<Vec<ScenarioOutcome>>> = outs.into_iter().map(Some).collect();
         match first_pass {
             Some(j) => {
-                hi = cands[j];
-                above = outs[j].take().unwrap_or_default();
+                br.hi = cands[j];
+                br.above = outs[j].take().unwrap_or_default();
                 if j > 0 {
-                    lo = cands[j - 1];
-                    below = outs[j - 1].take().unwrap_or_default();
+                    br.lo = cands[j - 1];
+                    br.below = outs[j - 1].take().unwrap_or_default();
                 }
             }
             None => {
-                lo = cands[k - 1];
-                below = outs[k - 1].take().unwrap_or_default();
+                br.lo = cands[k - 1];
+                br.below = outs[k - 1].take().unwrap_or_default();
             }
         }
-        observer.message(&format!(
-            "threshold: round {round}: bracket [{lo:.4}, {hi:.4}] N, {} simulations",
-            th.simulations
+        self.observer.message(&format!(
+            "threshold: round {round}: bracket [{:.4}, {:.4}] N, {} simulations",
+            br.lo, br.hi, th.simulations
         ));
-        observer.progress((th.rounds as u64).min(total), total);
+        self.observer
+            .progress((th.rounds as u64).min(self.total), self.total);
+        Ok(())
     }
-    observer.progress(total, total);
-    th.thrust_n = Some(hi);
-    th.failing_below_n = Some(lo);
-    th.scenarios = above;
-    th.scenarios_below = below;
-    let what = describe_failure(&th.scenarios_below);
-    // An optimal threshold is a pass: say so first, then what fails just below it.
-    let found = format!(
-        "every scenario × form passes at {} N, the least thrust found; just below, at {} N, {what}",
-        tether_sim::number(hi),
-        tether_sim::number(lo)
-    );
-    th.message = Some(if th.non_monotone.is_empty() {
-        found
-    } else {
-        format!(
-            "{found}; passing was not monotone on {} tested pair(s): see non_monotone",
-            th.non_monotone.len()
-        )
-    });
-    Ok(th)
+
+    /// The optimal result at the final bracket: what passes at `hi` and what fails just below.
+    fn found(mut self, br: Bracket) -> Threshold {
+        let th = &mut self.th;
+        let (lo, hi) = (br.lo, br.hi);
+        th.thrust_n = Some(hi);
+        th.failing_below_n = Some(lo);
+        th.scenarios = br.above;
+        th.scenarios_below = br.below;
+        let what = describe_failure(&th.scenarios_below);
+        // An optimal threshold is a pass: say so first, then what fails just below it.
+        let found = format!(
+            "every scenario × form passes at {} N, the least thrust found; just below, at {} N, {what}",
+            tether_sim::number(hi),
+            tether_sim::number(lo)
+        );
+        th.message = Some(if th.non_monotone.is_empty() {
+            found
+        } else {
+            format!(
+                "{found}; passing was not monotone on {} tested pair(s): see non_monotone",
+                th.non_monotone.len()
+            )
+        });
+        self.th
+    }
 }
