@@ -8,8 +8,8 @@ use crate::series::{t_values, u_values};
 use crate::sparse::Triplets;
 use clarabel::algebra::CscMatrix;
 use clarabel::solver::{
-    DefaultSettingsBuilder, DefaultSolver, IPSolver, NonnegativeConeT, SolverStatus,
-    SupportedConeT, ZeroConeT,
+    DefaultSettingsBuilder, DefaultSolution, DefaultSolver, IPSolver, NonnegativeConeT,
+    SolverStatus, SupportedConeT, ZeroConeT,
 };
 
 /// What the LP minimises.
@@ -235,44 +235,95 @@ pub(crate) fn solve_lp(
     objective: LpObjective,
     lv: &LpLevels,
 ) -> Result<LpOutcome> {
-    let p = basis.len();
-    let i_phi = p;
-    let with_tau = objective == LpObjective::MinPeak;
-    let n = p + 1 + usize::from(with_tau);
-    let i_tau = p + 1;
-    let st = sc.tension;
-    let phi_per_n = sc.m / (sc.m1 * st);
-
+    let lay = Layout::new(basis, sc, objective);
     // Column scaling: coefficient k enters the tension rows with weight k², so the LP works
     // in w_j = k_j² v_j, which keeps every column O(1) for many terms.
     let col: Vec<f64> = basis.free_k.iter().map(|&k| 1.0 / (k * k) as f64).collect();
-    let mut zero = Rows::new(n, col.clone(), 1);
-    let mut rows = Rows::new(n, col.clone(), 2 * points.len() + 2);
-    match lv.thrust_max {
-        Some(hi) if hi == lv.thrust_min => {
-            zero.push(
-                RowTag::ThrustFixed,
-                &[],
-                0.0,
-                &[(i_phi, 1.0)],
-                hi * phi_per_n,
-            );
+    let mut zero = Rows::new(lay.n, col.clone(), 1);
+    let mut rows = Rows::new(lay.n, col.clone(), 2 * points.len() + 2);
+    lay.thrust_rows(lv, &mut zero, &mut rows);
+    for (j, g) in points.iter().enumerate() {
+        lay.point_rows(j, g, sc, lv, &mut rows);
+    }
+    // The zero-cone rows (a fixed thrust) first, then the inequalities.
+    let m0 = zero.len();
+    let mut all = zero;
+    all.a.extend_from_slice(&rows.a);
+    all.b.extend_from_slice(&rows.b);
+    all.tags.extend_from_slice(&rows.tags);
+    let mut solver = lay.solver(objective, &all, m0)?;
+    solver.solve();
+    Ok(lay.outcome(&solver.solution, &col, &all.tags))
+}
+
+/// Where each LP variable sits, and the scales between them and physical units.
+struct Layout {
+    /// Free coefficients (the length of v).
+    p: usize,
+    /// Index of φ.
+    i_phi: usize,
+    /// Index of τ' (present for the peak objective).
+    i_tau: usize,
+    /// Whether the LP carries τ'.
+    with_tau: bool,
+    /// Number of variables.
+    n: usize,
+    /// The tension scale s_T (N).
+    st: f64,
+    /// φ per newton of thrust.
+    phi_per_n: f64,
+}
+
+impl Layout {
+    /// The variables `[v, φ, τ']` of `basis` for `objective`.
+    fn new(basis: &Basis, sc: &Scales, objective: LpObjective) -> Self {
+        let p = basis.len();
+        let with_tau = objective == LpObjective::MinPeak;
+        let st = sc.tension;
+        Self {
+            p,
+            i_phi: p,
+            i_tau: p + 1,
+            with_tau,
+            n: p + 1 + usize::from(with_tau),
+            st,
+            phi_per_n: sc.m / (sc.m1 * st),
         }
-        hi => {
-            rows.push(
-                RowTag::ThrustMin,
-                &[],
-                0.0,
-                &[(i_phi, -1.0)],
-                -lv.thrust_min * phi_per_n,
-            );
-            if let Some(hi) = hi {
-                rows.push(RowTag::ThrustMax, &[], 0.0, &[(i_phi, 1.0)], hi * phi_per_n);
+    }
+
+    /// The thrust: one zero-cone row when it is fixed, else its bounds as inequalities.
+    fn thrust_rows(&self, lv: &LpLevels, zero: &mut Rows, rows: &mut Rows) {
+        let (i_phi, phi_per_n) = (self.i_phi, self.phi_per_n);
+        match lv.thrust_max {
+            Some(hi) if hi == lv.thrust_min => {
+                zero.push(
+                    RowTag::ThrustFixed,
+                    &[],
+                    0.0,
+                    &[(i_phi, 1.0)],
+                    hi * phi_per_n,
+                );
+            }
+            hi => {
+                rows.push(
+                    RowTag::ThrustMin,
+                    &[],
+                    0.0,
+                    &[(i_phi, -1.0)],
+                    -lv.thrust_min * phi_per_n,
+                );
+                if let Some(hi) = hi {
+                    rows.push(RowTag::ThrustMax, &[], 0.0, &[(i_phi, 1.0)], hi * phi_per_n);
+                }
             }
         }
     }
-    let floor = lv.tension_floor / st;
-    for (j, g) in points.iter().enumerate() {
+
+    /// The rows grid point `j` carries: tension floor and peak, and (where it has reel rows)
+    /// reel-in, speed and acceleration limits.
+    fn point_rows(&self, j: usize, g: &GridPoint, sc: &Scales, lv: &LpLevels, rows: &mut Rows) {
+        let (i_phi, i_tau) = (self.i_phi, self.i_tau);
+        let floor = lv.tension_floor / self.st;
         if g.floor_row {
             // −(φ + b_t + a_t v) ≤ −floor
             rows.push(
@@ -283,7 +334,7 @@ pub(crate) fn solve_lp(
                 g.b_t - floor,
             );
         }
-        if with_tau && g.peak_row {
+        if self.with_tau && g.peak_row {
             // φ + b_t + a_t v − τ' ≤ 0
             rows.push(
                 RowTag::Tension(j, Row::Peak),
@@ -294,7 +345,7 @@ pub(crate) fn solve_lp(
             );
         }
         if !g.reel_rows {
-            continue;
+            return;
         }
         if let Some(qf) = lv.reel_floor {
             rows.push(RowTag::Reel(j, ReelRow::In), &g.a_q, -1.0, &[], g.b_q - qf);
@@ -322,58 +373,60 @@ pub(crate) fn solve_lp(
             rows.push(down, &g.a_t, -1.0, &[], cap + g.b_t);
         }
     }
-    let m0 = zero.len();
-    let mut all = zero;
-    all.a.extend_from_slice(&rows.a);
-    all.b.extend_from_slice(&rows.b);
-    all.tags.extend_from_slice(&rows.tags);
-    let m = all.len();
-    let a = all.csc();
-    let mut q = vec![0.0; n];
-    match objective {
-        LpObjective::MinPeak => q[i_tau] = 1.0,
-        LpObjective::MinThrust => q[i_phi] = 1.0,
-    }
-    let pm = CscMatrix::<f64>::zeros((n, n));
-    let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
-    if m0 > 0 {
-        cones.push(ZeroConeT(m0));
-    }
-    cones.push(NonnegativeConeT(m - m0));
-    let settings = DefaultSettingsBuilder::default()
-        .verbose(false)
-        .build()
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
-    let mut solver = DefaultSolver::new(&pm, &q, &a, &all.b, &cones, settings)
-        .map_err(|e| OptimError::Solver(e.to_string()))?;
-    solver.solve();
-    let sol = &solver.solution;
-    Ok(match sol.status {
-        SolverStatus::Solved | SolverStatus::AlmostSolved => LpOutcome::Solved {
-            v: sol.x[..p].iter().zip(&col).map(|(x, c)| x * c).collect(),
-            thrust: sol.x[i_phi] / phi_per_n,
-            tau: if with_tau {
-                sol.x[i_tau] * st
-            } else {
-                f64::NAN
-            },
-            reduced: sol.status == SolverStatus::AlmostSolved,
-            duals: all
-                .tags
-                .iter()
-                .copied()
-                .zip(sol.z.iter().copied())
-                .collect(),
-        },
-        SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
-            LpOutcome::Infeasible
+
+    /// Clarabel set up on `all` (its first `m0` rows equalities), minimising τ' or φ, silent.
+    fn solver(&self, objective: LpObjective, all: &Rows, m0: usize) -> Result<DefaultSolver<f64>> {
+        let n = self.n;
+        let m = all.len();
+        let a = all.csc();
+        let mut q = vec![0.0; n];
+        match objective {
+            LpObjective::MinPeak => q[self.i_tau] = 1.0,
+            LpObjective::MinThrust => q[self.i_phi] = 1.0,
         }
-        SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => LpOutcome::Failed(
-            "the LP reported an unbounded objective (dual infeasible); this is a bug".into(),
-        ),
-        other => LpOutcome::Failed(format!(
-            "the LP solver stopped with status {other:?} after {} iterations",
-            sol.iterations
-        )),
-    })
+        let pm = CscMatrix::<f64>::zeros((n, n));
+        let mut cones: Vec<SupportedConeT<f64>> = Vec::new();
+        if m0 > 0 {
+            cones.push(ZeroConeT(m0));
+        }
+        cones.push(NonnegativeConeT(m - m0));
+        let settings = DefaultSettingsBuilder::default()
+            .verbose(false)
+            .build()
+            .map_err(|e| OptimError::Solver(e.to_string()))?;
+        DefaultSolver::new(&pm, &q, &a, &all.b, &cones, settings)
+            .map_err(|e| OptimError::Solver(e.to_string()))
+    }
+
+    /// Clarabel's solution in physical units (coefficients unscaled by `col`), with every
+    /// row's dual beside its `tags`; or why there is none.
+    fn outcome(&self, sol: &DefaultSolution<f64>, col: &[f64], tags: &[RowTag]) -> LpOutcome {
+        match sol.status {
+            SolverStatus::Solved | SolverStatus::AlmostSolved => LpOutcome::Solved {
+                v: sol.x[..self.p]
+                    .iter()
+                    .zip(col)
+                    .map(|(x, c)| x * c)
+                    .collect(),
+                thrust: sol.x[self.i_phi] / self.phi_per_n,
+                tau: if self.with_tau {
+                    sol.x[self.i_tau] * self.st
+                } else {
+                    f64::NAN
+                },
+                reduced: sol.status == SolverStatus::AlmostSolved,
+                duals: tags.iter().copied().zip(sol.z.iter().copied()).collect(),
+            },
+            SolverStatus::PrimalInfeasible | SolverStatus::AlmostPrimalInfeasible => {
+                LpOutcome::Infeasible
+            }
+            SolverStatus::DualInfeasible | SolverStatus::AlmostDualInfeasible => LpOutcome::Failed(
+                "the LP reported an unbounded objective (dual infeasible); this is a bug".into(),
+            ),
+            other => LpOutcome::Failed(format!(
+                "the LP solver stopped with status {other:?} after {} iterations",
+                sol.iterations
+            )),
+        }
+    }
 }
