@@ -245,6 +245,39 @@ pub(crate) fn simulate_rigid(
         ));
     };
     let rigid = Rigid::new(params, series)?;
+    check_rigid_start(params, initial)?;
+    let run = RigidRun {
+        rigid: &rigid,
+        series,
+        initial,
+    };
+    let found = rigid_events(&rigid, series, params.duration_s, set.docking_radius_m);
+    let walk = run.walk(found, set.stop_at, params.duration_s);
+    let t_end = walk.t_end;
+    let extremes = run.extremes(t_end);
+    let samples = run.samples(t_end, set.output_step_s);
+    let record = Record {
+        model: Model::Rigid,
+        integrator: None,
+        tension_form: None,
+        extremes,
+        events: walk.events,
+        event_points: walk.event_points,
+        samples,
+        slack_intervals: walk.slack_intervals,
+        steps: (0, 0),
+    };
+    Ok(record.finish(
+        walk.reason,
+        run.sample(t_end),
+        rigid.work_quadrature(t_end, 400),
+        None,
+    ))
+}
+
+/// The rigid model starts with the tether just taut and at rest relative to the bodies:
+/// x1 − x2 = L0 and l̇(0) = 0.
+fn check_rigid_start(params: &SystemParams, initial: &InitialState) -> Result<()> {
     let l0 = params.initial_length_m;
     if (initial.tug_position_m - initial.debris_position_m - l0).abs() > 1e-9 * l0 {
         return Err(SimError::invalid(
@@ -260,7 +293,18 @@ pub(crate) fn simulate_rigid(
             "must equal debris_velocity_mps for the rigid model (l̇(0) = 0)",
         ));
     }
-    let tk = params.duration_s;
+    Ok(())
+}
+
+/// Every event of the law in time order: slack and taut where T crosses 0, collisions where L
+/// reaches 0 strictly before `tk`, and docking at the last downward crossing of the docking
+/// radius.
+fn rigid_events(
+    rigid: &Rigid,
+    series: &SeriesLaw,
+    tk: f64,
+    docking_radius_m: f64,
+) -> Vec<(f64, EventKind)> {
     let mut found: Vec<(f64, EventKind)> = Vec::new();
     for (t, above) in rigid.level_crossings(rigid.tension_series(), 0.0) {
         found.push((
@@ -280,7 +324,7 @@ pub(crate) fn simulate_rigid(
     }
     // Also a law that stays at or below zero from a touching root: covered by sign tests above.
     let dock = rigid
-        .level_crossings(series.length_series(), set.docking_radius_m)
+        .level_crossings(series.length_series(), docking_radius_m)
         .into_iter()
         .filter(|(_, above)| *above)
         .map(|(t, _)| t)
@@ -289,88 +333,119 @@ pub(crate) fn simulate_rigid(
         found.push((t, EventKind::Docking));
     }
     found.sort_by(|a, b| a.0.total_cmp(&b.0));
-    let mk = |t: f64| {
-        let s = rigid.state(t, initial);
+    found
+}
+
+/// The events up to the end of the run, their marked points, the slack intervals, and why and
+/// when the run ends.
+struct Walk {
+    events: Vec<Event>,
+    event_points: Vec<Sample>,
+    slack_intervals: Vec<[f64; 2]>,
+    reason: EndReason,
+    t_end: f64,
+}
+
+/// One rigid run: the model, its law and the initial state the closed form starts from.
+struct RigidRun<'a> {
+    rigid: &'a Rigid,
+    series: &'a SeriesLaw,
+    initial: &'a InitialState,
+}
+
+impl RigidRun<'_> {
+    /// The output sample at `t` from the closed form.
+    fn sample(&self, t: f64) -> Sample {
+        let s = self.rigid.state(t, self.initial);
         Sample {
             time_s: t,
             tug_position_m: s[0],
             debris_position_m: s[1],
             tug_velocity_mps: s[2],
             debris_velocity_mps: s[3],
-            length_m: series.eval(t).l,
-            tension_n: rigid.tension(t),
+            length_m: self.series.eval(t).l,
+            tension_n: self.rigid.tension(t),
             kind: SampleKind::Output,
         }
-    };
-    let mut events = Vec::new();
-    let mut event_points = Vec::new();
-    let mut end: Option<(EndReason, f64)> = None;
-    let mut slack_start = if rigid.tension(0.0) < 0.0 {
-        Some(0.0)
-    } else {
-        None
-    };
-    let mut slack_intervals = Vec::new();
-    for (t, kind) in found {
-        let e = series.eval(t);
-        events.push(Event {
-            kind,
-            time_s: t,
-            separation_m: e.l,
-            relative_speed_mps: e.ldot.abs(),
-            length_m: e.l,
-        });
-        event_points.push(mk(t).marked(kind.into()));
-        match kind {
-            EventKind::Slack => slack_start = Some(t),
-            EventKind::Taut => {
-                if let Some(s) = slack_start.take() {
-                    slack_intervals.push([s, t]);
+    }
+
+    /// Walks the events in time order until the run ends (docking, or a collision when it
+    /// stops at one; else t_k), recording each and the slack intervals.
+    fn walk(&self, found: Vec<(f64, EventKind)>, stop_at: StopAt, tk: f64) -> Walk {
+        let mut events = Vec::new();
+        let mut event_points = Vec::new();
+        let mut end: Option<(EndReason, f64)> = None;
+        let mut slack_start = if self.rigid.tension(0.0) < 0.0 {
+            Some(0.0)
+        } else {
+            None
+        };
+        let mut slack_intervals = Vec::new();
+        for (t, kind) in found {
+            let e = self.series.eval(t);
+            events.push(Event {
+                kind,
+                time_s: t,
+                separation_m: e.l,
+                relative_speed_mps: e.ldot.abs(),
+                length_m: e.l,
+            });
+            event_points.push(self.sample(t).marked(kind.into()));
+            match kind {
+                EventKind::Slack => slack_start = Some(t),
+                EventKind::Taut => {
+                    if let Some(s) = slack_start.take() {
+                        slack_intervals.push([s, t]);
+                    }
                 }
+                EventKind::Collision if stop_at == StopAt::Collision => {
+                    end = Some((EndReason::Collision, t));
+                }
+                EventKind::Docking => end = Some((EndReason::Docking, t)),
+                _ => {}
             }
-            EventKind::Collision if set.stop_at == StopAt::Collision => {
-                end = Some((EndReason::Collision, t));
+            if end.is_some() {
+                break;
             }
-            EventKind::Docking => end = Some((EndReason::Docking, t)),
-            _ => {}
         }
-        if end.is_some() {
-            break;
+        // No docking crossing (cannot happen for a valid law, L(t_k) = 0 < radius): end at t_k.
+        let (reason, t_end) = end.unwrap_or((EndReason::LengthFloor, tk));
+        if let Some(s) = slack_start.take() {
+            slack_intervals.push([s, t_end]);
+        }
+        Walk {
+            events,
+            event_points,
+            slack_intervals,
+            reason,
+            t_end,
         }
     }
-    // No docking crossing (cannot happen for a valid law, L(t_k) = 0 < radius): end at t_k.
-    let (reason, t_end) = end.unwrap_or((EndReason::LengthFloor, tk));
-    if let Some(s) = slack_start.take() {
-        slack_intervals.push([s, t_end]);
+
+    /// The exact tension extrema up to `t_end`, as points whose tension is the exact value.
+    fn extremes(&self, t_end: f64) -> Extremes {
+        let ex = self.rigid.tension_extrema_until(t_end);
+        let mut peak = self.sample(ex.max_time_s);
+        peak.tension_n = ex.max_n;
+        let mut min = self.sample(ex.min_time_s);
+        min.tension_n = ex.min_n;
+        let mut extremes = Extremes::new(peak);
+        extremes.min = min.marked(SampleKind::MinTension);
+        extremes
     }
-    // The exact extrema, as points whose tension is the exact value.
-    let ex = rigid.tension_extrema_until(t_end);
-    let mut peak = mk(ex.max_time_s);
-    peak.tension_n = ex.max_n;
-    let mut min = mk(ex.min_time_s);
-    min.tension_n = ex.min_n;
-    let mut extremes = Extremes::new(peak);
-    extremes.min = min.marked(SampleKind::MinTension);
-    let mut samples = Vec::new();
-    let mut i = 0u64;
-    loop {
-        let t = i as f64 * set.output_step_s;
-        if t >= t_end {
-            break;
+
+    /// Output samples every `step` seconds before `t_end`.
+    fn samples(&self, t_end: f64, step: f64) -> Vec<Sample> {
+        let mut samples = Vec::new();
+        let mut i = 0u64;
+        loop {
+            let t = i as f64 * step;
+            if t >= t_end {
+                break;
+            }
+            samples.push(self.sample(t));
+            i += 1;
         }
-        samples.push(mk(t));
-        i += 1;
+        samples
     }
-    let record = Record {
-        model: Model::Rigid,
-        integrator: None,
-        tension_form: None,
-        extremes,
-        events,
-        event_points,
-        samples,
-        slack_intervals,
-        steps: (0, 0),
-    };
-    Ok(record.finish(reason, mk(t_end), rigid.work_quadrature(t_end, 400), None))
 }
