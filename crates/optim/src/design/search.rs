@@ -44,16 +44,8 @@ pub(super) fn search(
     mut cur: Scored,
     start: usize,
 ) -> Result<Searched> {
-    let (system, s, scenarios, per, tk) = (ctx.system, ctx.s, ctx.scenarios, ctx.per, ctx.tk);
-    let bounds = space.bounds();
-    let (radius0, steps) = space.scales();
+    let slp = Slp::new(ctx, space, start);
     let mut scale = 1.0f64;
-    // Below this every coordinate's radius is under its finite-difference step.
-    let min_scale = steps
-        .iter()
-        .zip(&radius0)
-        .map(|(h, r)| h / r)
-        .fold(f64::INFINITY, f64::min);
     let mut out = Searched {
         x: Vec::new(),
         cur: cur.clone(),
@@ -64,20 +56,79 @@ pub(super) fn search(
         lp_solves: 0,
         history: Vec::new(),
     };
-    let n = x.len();
-    if n == 0 {
+    if x.is_empty() {
         out.x = x;
         out.converged = true;
         out.note = "nothing to search: fixed thrust and no harmonics".into();
         return Ok(out);
     }
-    while out.iterations < s.design.max_iterations {
+    while out.iterations < ctx.s.design.max_iterations {
         out.iterations += 1;
         // Sensitivities: the n perturbed designs, simulated together.
+        let lin = slp.sensitivities(&x, &cur, &mut out);
+        // Steps within the trust region, simulated; the best acceptable one taken.
+        let (accepted, predicted) = slp.step(&lin, &mut x, &mut cur, &mut scale, &mut out)?;
+        slp.record(&x, &cur, &mut out, accepted, scale, predicted)?;
+        if out.converged {
+            break;
+        }
+        if !accepted && scale < slp.min_scale {
+            out.converged = cur.pass;
+            out.note = "the trust region shrank below the finite-difference steps".into();
+            break;
+        }
+    }
+    out.x = x;
+    out.cur = cur;
+    Ok(out)
+}
+
+/// One start's search: its context, the space's bounds and scales, and the smallest trust
+/// radius scale worth trying.
+struct Slp<'a> {
+    ctx: &'a Ctx<'a>,
+    space: &'a Space,
+    start: usize,
+    bounds: Vec<(f64, f64)>,
+    /// Trust radius per coordinate at scale 1.
+    radius0: Vec<f64>,
+    /// Finite-difference step per coordinate.
+    steps: Vec<f64>,
+    /// Below this every coordinate's radius is under its finite-difference step.
+    min_scale: f64,
+}
+
+impl<'a> Slp<'a> {
+    /// The bounds and scales of `space`.
+    fn new(ctx: &'a Ctx<'a>, space: &'a Space, start: usize) -> Self {
+        let bounds = space.bounds();
+        let (radius0, steps) = space.scales();
+        // Below this every coordinate's radius is under its finite-difference step.
+        let min_scale = steps
+            .iter()
+            .zip(&radius0)
+            .map(|(h, r)| h / r)
+            .fold(f64::INFINITY, f64::min);
+        Self {
+            ctx,
+            space,
+            start,
+            bounds,
+            radius0,
+            steps,
+            min_scale,
+        }
+    }
+
+    /// The linear model at `x`: every metric and its one-sided finite difference per
+    /// coordinate (stepping down at an upper bound; a failed run counts as no change).
+    fn sensitivities(&self, x: &[f64], cur: &Scored, out: &mut Searched) -> Linear {
+        let (steps, bounds, s) = (&self.steps, &self.bounds, self.ctx.s);
+        let n = x.len();
         let mut pert = Vec::with_capacity(n);
         let mut signs = Vec::with_capacity(n);
         for i in 0..n {
-            let mut xp = x.clone();
+            let mut xp = x.to_vec();
             let h = if x[i] + steps[i] <= bounds[i].1 {
                 steps[i]
             } else {
@@ -85,10 +136,10 @@ pub(super) fn search(
             };
             xp[i] += h;
             signs.push(h);
-            pert.push(space.decode(&xp));
+            pert.push(self.space.decode(&xp));
         }
-        let fd = evaluate_candidates(system, s, scenarios, &pert);
-        out.sims += n * per;
+        let fd = evaluate_candidates(self.ctx.system, s, self.ctx.scenarios, &pert);
+        out.sims += n * self.ctx.per;
         let m0: Vec<Metrics> = cur.outs.iter().map(|o| metrics(o, s)).collect();
         let zero = Metrics {
             peak: 0.0,
@@ -123,33 +174,38 @@ pub(super) fn search(
                 Err(_) => vec![zero; m0.len()],
             })
             .collect();
-        let lin = Linear {
+        Linear {
             m0,
             grad,
             peak_scale: cur.max_peak.abs().max(1.0),
-        };
+        }
+    }
+
+    /// Up to three trust-region tries: the step LP at the radius and its half and quarter,
+    /// the distinct steps simulated, the best acceptable one taken (the radius then grows or
+    /// shrinks), else the radius quartered. Returns whether a step was accepted and the
+    /// improvement the model predicted; sets `out.converged` when that is below the
+    /// tolerance.
+    fn step(
+        &self,
+        lin: &Linear,
+        x: &mut Vec<f64>,
+        cur: &mut Scored,
+        scale: &mut f64,
+        out: &mut Searched,
+    ) -> Result<(bool, f64)> {
+        let (s, tk) = (self.ctx.s, self.ctx.tk);
         let mut accepted = false;
         let mut predicted = 0.0;
         let mut tries = 0;
-        while !accepted && tries < 3 && scale >= min_scale {
+        while !accepted && tries < 3 && *scale >= self.min_scale {
             tries += 1;
-            let mut steps_tried: Vec<(Vec<f64>, f64)> = Vec::new();
-            for frac in [1.0, 0.5, 0.25] {
-                let r: Vec<f64> = radius0.iter().map(|r| r * scale * frac).collect();
-                out.lp_solves += 1;
-                if let Some(d) = solve_step(&lin, &x, &bounds, &r, s, tk, !cur.pass)? {
-                    if d.iter().zip(&steps).any(|(di, h)| di.abs() >= 0.5 * h)
-                        && !steps_tried.iter().any(|(e, _)| e == &d)
-                    {
-                        steps_tried.push((d, frac));
-                    }
-                }
-            }
+            let steps_tried = self.candidate_steps(lin, x, cur, *scale, out)?;
             if steps_tried.is_empty() {
-                scale /= 4.0;
+                *scale /= 4.0;
                 continue;
             }
-            predicted = cur.j - predicted_j(&lin, &steps_tried[0].0);
+            predicted = cur.j - predicted_j(lin, &steps_tried[0].0);
             if cur.pass && predicted < s.design.tolerance_n {
                 out.converged = true;
                 out.note = format!(
@@ -161,11 +217,11 @@ pub(super) fn search(
                 .iter()
                 .map(|(d, _)| {
                     let xt: Vec<f64> = x.iter().zip(d).map(|(a, b)| a + b).collect();
-                    space.decode(&xt)
+                    self.space.decode(&xt)
                 })
                 .collect();
-            let res = evaluate_candidates(system, s, scenarios, &trial);
-            out.sims += trial.len() * per;
+            let res = evaluate_candidates(self.ctx.system, s, self.ctx.scenarios, &trial);
+            out.sims += trial.len() * self.ctx.per;
             let mut pick: Option<(usize, Scored)> = None;
             for (k, r) in res.into_iter().enumerate() {
                 let Ok(outs) = r else { continue };
@@ -182,19 +238,61 @@ pub(super) fn search(
             match pick {
                 Some((k, sc)) => {
                     let (d, frac) = &steps_tried[k];
-                    x = x.iter().zip(d).map(|(a, b)| a + b).collect();
-                    cur = sc;
+                    *x = x.iter().zip(d).map(|(a, b)| a + b).collect();
+                    *cur = sc;
                     accepted = true;
                     if *frac == 1.0 {
-                        scale = (scale * 2.0).min(4.0);
+                        *scale = (*scale * 2.0).min(4.0);
                     } else {
-                        scale *= frac;
+                        *scale *= frac;
                     }
                 }
-                None => scale /= 4.0,
+                None => *scale /= 4.0,
             }
         }
-        let (_, thrust) = space.decode(&x);
+        Ok((accepted, predicted))
+    }
+
+    /// The step LP's answers at fractions 1, ½ and ¼ of the radius at `scale`: each step
+    /// that moves some coordinate by half its finite-difference step, once, with its fraction.
+    fn candidate_steps(
+        &self,
+        lin: &Linear,
+        x: &[f64],
+        cur: &Scored,
+        scale: f64,
+        out: &mut Searched,
+    ) -> Result<Vec<(Vec<f64>, f64)>> {
+        let mut steps_tried: Vec<(Vec<f64>, f64)> = Vec::new();
+        for frac in [1.0, 0.5, 0.25] {
+            let r: Vec<f64> = self.radius0.iter().map(|r| r * scale * frac).collect();
+            out.lp_solves += 1;
+            if let Some(d) =
+                solve_step(lin, x, &self.bounds, &r, self.ctx.s, self.ctx.tk, !cur.pass)?
+            {
+                if d.iter().zip(&self.steps).any(|(di, h)| di.abs() >= 0.5 * h)
+                    && !steps_tried.iter().any(|(e, _)| e == &d)
+                {
+                    steps_tried.push((d, frac));
+                }
+            }
+        }
+        Ok(steps_tried)
+    }
+
+    /// The iteration into the history, progress and its message; cancelled between
+    /// iterations.
+    fn record(
+        &self,
+        x: &[f64],
+        cur: &Scored,
+        out: &mut Searched,
+        accepted: bool,
+        scale: f64,
+        predicted: f64,
+    ) -> Result<()> {
+        let (ctx, start) = (self.ctx, self.start);
+        let (_, thrust) = self.space.decode(x);
         out.history.push(DesignIteration {
             start,
             iteration: out.iterations,
@@ -220,16 +318,6 @@ pub(super) fn search(
             cur.mean_peak,
             if accepted { "step accepted" } else { "no step accepted" }
         ));
-        if out.converged {
-            break;
-        }
-        if !accepted && scale < min_scale {
-            out.converged = cur.pass;
-            out.note = "the trust region shrank below the finite-difference steps".into();
-            break;
-        }
+        Ok(())
     }
-    out.x = x;
-    out.cur = cur;
-    Ok(out)
 }
