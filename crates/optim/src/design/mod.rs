@@ -137,10 +137,19 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
     };
     observer.progress(0, ctx.budget);
     let seeds = seeds(system, s, &scenarios);
+    // Every seed simulated and scored, best first.
+    let scored = scored_seeds(&ctx, &seeds)?;
+    // The search from each of the best seeds; the best end kept.
+    let starts = run_starts(&ctx, &seeds, scored)?;
+    Ok(report(s, &seeds, starts))
+}
+
+/// The seeds simulated together and scored, best first (a stable sort: ties keep the seed
+/// order), each with its index; the first error if none could be simulated.
+fn scored_seeds(ctx: &Ctx<'_>, seeds: &[Seed]) -> Result<Vec<(usize, Scored)>> {
+    let (system, s, scenarios) = (ctx.system, ctx.s, ctx.scenarios);
     let cands: Vec<(LawSpec, f64)> = seeds.iter().map(|sd| sd.space.decode(&sd.x)).collect();
-    let results = evaluate_candidates(system, s, &scenarios, &cands);
-    let mut sims = cands.len() * ctx.per;
-    let mut lp_solves = 0;
+    let results = evaluate_candidates(system, s, scenarios, &cands);
     let mut first_err: Option<OptimError> = None;
     let mut scored: Vec<(usize, Scored)> = Vec::new();
     for (k, r) in results.into_iter().enumerate() {
@@ -166,12 +175,31 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
             std::cmp::Ordering::Equal
         }
     });
-    observer.message(&format!(
+    ctx.observer.message(&format!(
         "design: {} seeds simulated ({} pass); searching from the best {}",
         seeds.len(),
         scored.iter().filter(|(_, sc)| sc.pass).count(),
         s.design.starts.min(scored.len())
     ));
+    Ok(scored)
+}
+
+/// The searches from the best `design.starts` seeds: the best end (with its seed's index),
+/// every iteration, and the counts over all starts and the seeds' runs.
+struct Starts {
+    best: (usize, Searched),
+    history: Vec<DesignIteration>,
+    iterations: usize,
+    sims: usize,
+    lp_solves: usize,
+}
+
+/// Searches from each of the best seeds in turn (cancelled between starts), keeping the best
+/// end.
+fn run_starts(ctx: &Ctx<'_>, seeds: &[Seed], scored: Vec<(usize, Scored)>) -> Result<Starts> {
+    let (s, observer) = (ctx.s, ctx.observer);
+    let mut sims = seeds.len() * ctx.per;
+    let mut lp_solves = 0;
     let mut best: Option<(usize, Searched)> = None;
     let mut history = Vec::new();
     let mut iterations = 0;
@@ -186,7 +214,7 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
             if sc.pass { "passes" } else { "fails" },
             sc.max_peak
         ));
-        let r = search(&ctx, &seed.space, seed.x.clone(), sc, start)?;
+        let r = search(ctx, &seed.space, seed.x.clone(), sc, start)?;
         sims += r.sims;
         lp_solves += r.lp_solves;
         iterations += r.iterations;
@@ -195,9 +223,23 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
             best = Some((k, r));
         }
     }
-    let Some((k0, r)) = best else {
+    let Some(best) = best else {
         return Err(OptimError::Solver("the design search ran no start".into()));
     };
+    Ok(Starts {
+        best,
+        history,
+        iterations,
+        sims,
+        lp_solves,
+    })
+}
+
+/// The Design of the best end: its law and thrust if it passes (optimal when the search
+/// converged, else not converged), else infeasible with the closest candidate and what it
+/// breaks first.
+fn report(s: &crate::scenario::ElasticSettings, seeds: &[Seed], starts: Starts) -> Design {
+    let (k0, r) = starts.best;
     let space = &seeds[k0].space;
     let (law, thrust) = space.decode(&r.x);
     let cur = r.cur;
@@ -218,10 +260,10 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
         closest_law: None,
         closest_thrust_n: None,
         seed: seeds[k0].label.clone(),
-        iterations,
-        simulations: sims,
-        lp_solves,
-        history,
+        iterations: starts.iterations,
+        simulations: starts.sims,
+        lp_solves: starts.lp_solves,
+        history: starts.history,
     };
     if cur.pass {
         d.law = Some(law);
@@ -260,5 +302,5 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
         d.peak_scenario = None;
     }
     d.scenarios = cur.outs;
-    Ok(d)
+    d
 }
