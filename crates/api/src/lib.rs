@@ -55,8 +55,6 @@ pub use dispersion::{
     dispersion_merge, dispersion_rare, dispersion_replay, dispersion_run, dispersion_settings,
     dispersion_summary, is_rare_event, DispersionOptions,
 };
-/// A rare-event dispersion's answer (subset simulation or importance sampling).
-pub use tether_optim::dispersion::{FailurePoint, RareEventResult, RareMode};
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, ParetoResponse};
@@ -66,6 +64,8 @@ pub use solve::{
     is_feedback_design, solve, solve_response_of, DesignSolve, FeedbackDesignSolve, RigidSolve,
     RobustFeedbackDesignSolve, SolveResponse, ThresholdSolve,
 };
+/// A rare-event dispersion's answer (subset simulation or importance sampling).
+pub use tether_optim::dispersion::{FailurePoint, RareEventResult, RareMode};
 /// The number formatter of every message (shortest round-trip, exponent form for large and
 /// small magnitudes), shared with the libraries.
 pub use tether_sim::number;

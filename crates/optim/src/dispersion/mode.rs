@@ -53,7 +53,9 @@ mod tests {
     fn keys_are_the_json_names() {
         for m in Mode::ALL {
             assert_eq!(
-                serde_json::to_value(m).ok().and_then(|v| v.as_str().map(String::from)),
+                serde_json::to_value(m)
+                    .ok()
+                    .and_then(|v| v.as_str().map(String::from)),
                 Some(m.key().to_string())
             );
         }

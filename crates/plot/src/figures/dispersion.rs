@@ -53,19 +53,14 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
         .map(|m| {
             let s = &m.stats;
             let mode = s.mode.key();
-            let cov = s
-                .cov
-                .map_or(String::new(), |c| format!("CoV {c:.2}, "));
+            let cov = s.cov.map_or(String::new(), |c| format!("CoV {c:.2}, "));
             let head = if s.count == 0 {
                 format!(
                     "{mode}: no failure found in {} runs (P < {:.2e} at 95 %)",
                     s.runs, s.ci95.upper
                 )
             } else {
-                format!(
-                    "{mode}: P ≈ {:.3e} ({cov}{} runs)",
-                    s.probability, s.runs
-                )
+                format!("{mode}: P ≈ {:.3e} ({cov}{} runs)", s.probability, s.runs)
             };
             match &m.most_probable_failure {
                 Some(f) => {
