@@ -8,7 +8,8 @@ use crate::error::{Result, SimError};
 use crate::events::{crossings, illinois, may_cross, Event, EventKind};
 use crate::initial::InitialState;
 use crate::integrate::{
-    dopri_factor, dopri_step, initial_step, rk4_step_with, Dense, DopriSettings, System,
+    dopri_factor, dopri_step_with, initial_step, rk4_step_with, Dense, DopriSettings, System,
+    DOPRI_STAGE_FRACTIONS,
 };
 use crate::law::{LawEval, SeriesLaw};
 use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
@@ -220,6 +221,91 @@ impl<'a> Rotor<'a> {
     }
 }
 
+/// Dormand–Prince's stage inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]). For a cosine series
+/// the phase (cos ωt, sin ωt) at a step's start is the end phase of the step before (kept from
+/// its last attempt, the accepted one), re-synchronised exactly every [`Self::RESYNC`] steps,
+/// and each stage rotates it through ω cᵢ h, whose cos and sin are short Taylor series (the
+/// angle of a step is at most ω·t_k/100 ≈ 0.03 by default; above [`Self::MAX_ANGLE`] they are
+/// computed directly). Only L and L̇ are evaluated, all the right-hand side reads.
+struct DopriPhase<'a> {
+    series: Option<&'a SeriesLaw>,
+    tk: f64,
+    omega: f64,
+    /// The phase at `t`.
+    t: f64,
+    c: f64,
+    s: f64,
+    /// The phase at the end of the last attempt.
+    end: (f64, f64, f64),
+    count: u32,
+}
+
+impl<'a> DopriPhase<'a> {
+    const RESYNC: u32 = 64;
+    /// Largest rotation angle of the Taylor series (error below 1e-18 up to it).
+    const MAX_ANGLE: f64 = 0.1;
+
+    fn new(model: &'a Viscoelastic) -> Self {
+        let series = model.law.as_series();
+        Self {
+            series,
+            tk: model.law.duration(),
+            omega: series.map_or(0.0, |s| s.omega()),
+            t: f64::NAN,
+            c: 1.0,
+            s: 0.0,
+            end: (f64::NAN, 1.0, 0.0),
+            count: 0,
+        }
+    }
+
+    /// cos and sin of a small angle `a` (|a| <= MAX_ANGLE): Taylor to a⁹ and a¹⁰.
+    #[inline(always)]
+    fn small_cos_sin(a: f64) -> (f64, f64) {
+        let a2 = a * a;
+        let s = a
+            * (1.0
+                + a2 * (-1.0 / 6.0
+                    + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
+        let c = 1.0
+            + a2 * (-0.5
+                + a2 * (1.0 / 24.0
+                    + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 - a2 * (1.0 / 3_628_800.0)))));
+        (c, s)
+    }
+
+    /// The inputs at the stage times of a step of size `h` from `t`.
+    #[inline(always)]
+    fn inputs(&mut self, model: &Viscoelastic, t: f64, h: f64) -> [LawEval; 5] {
+        let Some(series) = self
+            .series
+            .filter(|_| t + h <= self.tk && self.omega * h <= Self::MAX_ANGLE)
+        else {
+            return DOPRI_STAGE_FRACTIONS
+                .map(|c| model.inputs(if c == 1.0 { t + h } else { t + c * h }));
+        };
+        if t == self.end.0 && t != self.t {
+            // The step before was accepted: its end phase is this step's start.
+            (self.t, self.c, self.s) = self.end;
+            self.count += 1;
+        }
+        if t != self.t || self.count >= Self::RESYNC {
+            let (s, c) = (self.omega * t).sin_cos();
+            (self.t, self.c, self.s, self.count) = (t, c, s, 0);
+        }
+        let (c0, s0) = (self.c, self.s);
+        let mut end = (c0, s0);
+        let u = DOPRI_STAGE_FRACTIONS.map(|frac| {
+            let (cr, sr) = Self::small_cos_sin(self.omega * frac * h);
+            let (x, s) = (c0 * cr - s0 * sr, s0 * cr + c0 * sr);
+            end = (x, s);
+            series.eval_length_rate_cs(x, s)
+        });
+        self.end = (t + h, end.0, end.1);
+        u
+    }
+}
+
 /// The viscoelastic run in progress.
 struct Driver<'a> {
     model: &'a Viscoelastic,
@@ -248,6 +334,7 @@ struct Driver<'a> {
     /// RK4's next grid point is `grid_k · step_s`.
     grid_k: u64,
     rotor: Rotor<'a>,
+    phase: DopriPhase<'a>,
     flips_in_place: u32,
     // What the run has recorded.
     steps: u64,
@@ -347,11 +434,20 @@ impl<'a> Driver<'a> {
             h,
             grid_k: 1,
             rotor: Rotor::new(model, set.step_s),
+            phase: DopriPhase::new(model),
             flips_in_place: 0,
             steps: 0,
             rejected: 0,
-            next_out: set.output_step_s,
-            samples: vec![first],
+            next_out: if set.output_samples {
+                set.output_step_s
+            } else {
+                f64::INFINITY
+            },
+            samples: if set.output_samples {
+                vec![first]
+            } else {
+                Vec::new()
+            },
             events: Vec::new(),
             event_points: Vec::new(),
             slack_start: if taut { None } else { Some(0.0) },
@@ -367,6 +463,23 @@ impl<'a> Driver<'a> {
     #[inline]
     fn note_tension(&mut self, t: f64, y: &[f64; STATE_LEN], u: &LawEval, v: f64) {
         self.ext.add(v, || sample(t, y, u, v));
+    }
+
+    /// Takes the tension inside the current step (from its start to `tc`) into the extremes:
+    /// where the debris's acceleration ±T/m2 is stationary on the step's interpolant (located
+    /// in closed form, [`Dense::stationary_slopes`]), the tension of the state interpolated
+    /// there, so a peak between step ends is found whatever the output grid.
+    #[inline]
+    fn note_tension_inside(&mut self, step: &Step, tc: f64) {
+        let (pts, n) = step.stationary_debris_accel(self.t, &self.y, &self.f);
+        for &(tm, _) in &pts[..n] {
+            if tm < tc {
+                let ym = step.eval(self.t, &self.y, &self.f, tm);
+                let um = self.model.law.eval(tm);
+                let v = self.tension(&um, &ym);
+                self.note_tension(tm, &ym, &um, v);
+            }
+        }
     }
 
     /// Takes the separation over the current step, from its start to `tc` (state `yc`), into
@@ -473,6 +586,7 @@ impl<'a> Driver<'a> {
     fn commit_plain(&mut self, t1: f64, step: &Step, g1: EventValues) {
         let (t0, y0, f0) = (self.t, self.y, self.f);
         self.note_separation(|t| step.eval(t0, &y0, &f0, t), t1, &step.y1);
+        self.note_tension_inside(step, t1);
         self.steps += 1;
         self.t = t1;
         self.y = step.y1;
@@ -639,10 +753,12 @@ impl<'a> Driver<'a> {
                 self.write_outputs(&dense, t1);
             } else {
                 self.note_separation(|t| dense.eval(t), e.t, &e.y);
+                self.note_tension_inside(&step, e.t);
                 return Ok(end);
             }
         }
         self.note_separation(|t| dense.eval(t), t1, &step.y1);
+        self.note_tension_inside(&step, t1);
         self.commit(t1, &step, g1, switched);
         if self.t > self.tk {
             // Unreachable when the floor event works (L(t_k) = 0 < floor); kept so a run can
@@ -764,7 +880,6 @@ impl<'a> Driver<'a> {
             let (y, u) = (dense.eval(t), self.model.law.eval(t));
             let v = self.tension(&u, &y);
             self.samples.push(sample(t, &y, &u, v));
-            self.note_tension(t, &y, &u, v);
             self.next_out += self.set.output_step_s;
         }
     }
@@ -777,14 +892,15 @@ impl<'a> Driver<'a> {
         self.u = step.u1;
         self.g = g1;
         let (y, u) = (self.y, self.u);
-        self.note_tension(t1, &y, &u, self.tension(&u, &y));
+        // From the slope, as on the plain path, so the extremes do not depend on which path
+        // a step took (an output sample sends a step down this one).
+        self.note_tension(t1, &y, &u, self.tension_from_slope(&y, &step.f1));
+        self.f = step.f1;
         if switched {
             self.taut = !self.taut;
             self.update_slack(t1);
             self.f = self.k.rhs(&u, &y, self.taut);
             self.note_tension(t1, &y, &u, self.tension(&u, &y));
-        } else {
-            self.f = step.f1;
         }
         self.advance_grid();
     }
@@ -823,7 +939,8 @@ impl<'a> Driver<'a> {
                 let mut hh = h.min(dopri.max_step);
                 let mut reject_run = false;
                 loop {
-                    let a = dopri_step(&sys, t, y, f, hh, dopri);
+                    let u = self.phase.inputs(self.model, t, hh);
+                    let a = dopri_step_with(&sys, t, y, f, hh, dopri, &u);
                     if a.err <= 1.0 || (fixed && a.err.is_finite()) {
                         let fac = dopri_factor(a.err);
                         if !fixed {
@@ -928,6 +1045,30 @@ impl Step {
         match &self.dense {
             Some(d) => d.eval(tt),
             None => self.interp(t, y, f).eval(tt),
+        }
+    }
+
+    /// Where the debris's acceleration (the slope of ẋ2, ±T/m2) is stationary inside the
+    /// step from (t, y, f), with its value there ([`Dense::stationary_slopes`]).
+    #[inline]
+    fn stationary_debris_accel(
+        &self,
+        t: f64,
+        y: &[f64; STATE_LEN],
+        f: &[f64; STATE_LEN],
+    ) -> ([(f64, f64); 2], usize) {
+        let v = idx::V2;
+        match &self.dense {
+            Some(d) => d.stationary_slopes(v),
+            None => Dense::<1>::Hermite {
+                t0: t,
+                h: self.h,
+                y0: [y[v]],
+                f0: [f[v]],
+                y1: [self.y1[v]],
+                f1: [self.f1[v]],
+            }
+            .stationary_slopes(0),
         }
     }
 

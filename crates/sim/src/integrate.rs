@@ -69,6 +69,67 @@ impl<const N: usize> Dense<N> {
         }
     }
 
+    /// Where component `i`'s slope is stationary strictly inside the step (its second
+    /// derivative on the interpolant vanishes), with the slope there: at most two points,
+    /// from the interpolant's polynomial in closed form (linear for the cubic Hermite,
+    /// quadratic for the quartic Dormand–Prince extension). Returns the points and their count.
+    pub fn stationary_slopes(&self, i: usize) -> ([(f64, f64); 2], usize) {
+        // The component as a polynomial in s = (t − t0)/h: y = Σ a_k s^k, k = 0..4.
+        let (t0, h, a) = match self {
+            Self::Hermite {
+                t0,
+                h,
+                y0,
+                f0,
+                y1,
+                f1,
+            } => {
+                let (p0, p1, d0, d1) = (y0[i], y1[i], h * f0[i], h * f1[i]);
+                (
+                    *t0,
+                    *h,
+                    [
+                        p0,
+                        d0,
+                        -3.0 * p0 - 2.0 * d0 + 3.0 * p1 - d1,
+                        2.0 * p0 + d0 - 2.0 * p1 + d1,
+                        0.0,
+                    ],
+                )
+            }
+            Self::Dopri { t0, h, r } => {
+                // r0 + s(r1 + (1−s)(r2 + s(r3 + (1−s) r4))) expanded in powers of s.
+                let (r0, r1, r2, r3, r4) = (r[0][i], r[1][i], r[2][i], r[3][i], r[4][i]);
+                (*t0, *h, [r0, r1 + r2, r3 + r4 - r2, -r3 - 2.0 * r4, r4])
+            }
+        };
+        // y'' ∝ 2 a2 + 6 a3 s + 12 a4 s² = 0.
+        let (qa, qb, qc) = (12.0 * a[4], 6.0 * a[3], 2.0 * a[2]);
+        let mut roots = [f64::NAN; 2];
+        if qa == 0.0 {
+            if qb != 0.0 {
+                roots[0] = -qc / qb;
+            }
+        } else {
+            let disc = qb * qb - 4.0 * qa * qc;
+            if disc >= 0.0 {
+                // The stable pair: q = −(b + sign(b)·√disc)/2, roots q/a and c/q.
+                let q = -0.5 * (qb + disc.sqrt().copysign(qb));
+                roots = [q / qa, if q != 0.0 { qc / q } else { f64::NAN }];
+            }
+        }
+        let mut out = [(0.0, 0.0); 2];
+        let mut n = 0;
+        for sr in roots {
+            if sr > 0.0 && sr < 1.0 {
+                let slope = (a[1] + sr * (2.0 * a[2] + sr * (3.0 * a[3] + sr * 4.0 * a[4]))) / h;
+                out[n] = (t0 + sr * h, slope);
+                n += 1;
+            }
+        }
+        (out, n)
+    }
+
     /// The interpolated state at `t` (meant for t in [t0, t1]).
     pub fn eval(&self, t: f64) -> [f64; N] {
         match self {
@@ -222,6 +283,10 @@ pub struct DopriAttempt<const N: usize, U> {
     pub dense: Dense<N>,
 }
 
+/// The fractions of a step at which Dormand–Prince evaluates the inputs after its first stage:
+/// c2, c3, c4, c5 and the step's end (stages 6 and 7 share it).
+pub const DOPRI_STAGE_FRACTIONS: [f64; 5] = [C2, C3, C4, C5, 1.0];
+
 /// Attempts one Dormand–Prince 5(4) step of size `h` from (t, y) with slope `k1`.
 pub fn dopri_step<S: System<N>, const N: usize>(
     sys: &S,
@@ -231,24 +296,36 @@ pub fn dopri_step<S: System<N>, const N: usize>(
     h: f64,
     set: &DopriSettings,
 ) -> DopriAttempt<N, S::Inputs> {
-    let u = sys.inputs(t + C2 * h);
-    let k2 = sys.rhs(t + C2 * h, &u, &axpy(y, h, &[(k1, A21)]));
-    let u = sys.inputs(t + C3 * h);
-    let k3 = sys.rhs(t + C3 * h, &u, &axpy(y, h, &[(k1, A31), (&k2, A32)]));
-    let u = sys.inputs(t + C4 * h);
+    let u = DOPRI_STAGE_FRACTIONS.map(|c| sys.inputs(if c == 1.0 { t + h } else { t + c * h }));
+    dopri_step_with(sys, t, y, k1, h, set, &u)
+}
+
+/// [`dopri_step`] with the inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]) supplied by the
+/// caller, who may compute them more cheaply than [`System::inputs`] (by rotating cos ωt).
+#[inline(always)]
+pub fn dopri_step_with<S: System<N>, const N: usize>(
+    sys: &S,
+    t: f64,
+    y: &[f64; N],
+    k1: &[f64; N],
+    h: f64,
+    set: &DopriSettings,
+    u: &[S::Inputs; 5],
+) -> DopriAttempt<N, S::Inputs> {
+    let k2 = sys.rhs(t + C2 * h, &u[0], &axpy(y, h, &[(k1, A21)]));
+    let k3 = sys.rhs(t + C3 * h, &u[1], &axpy(y, h, &[(k1, A31), (&k2, A32)]));
     let k4 = sys.rhs(
         t + C4 * h,
-        &u,
+        &u[2],
         &axpy(y, h, &[(k1, A41), (&k2, A42), (&k3, A43)]),
     );
-    let u = sys.inputs(t + C5 * h);
     let k5 = sys.rhs(
         t + C5 * h,
-        &u,
+        &u[3],
         &axpy(y, h, &[(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)]),
     );
     let t1 = t + h;
-    let u1 = sys.inputs(t1);
+    let u1 = u[4];
     let k6 = sys.rhs(
         t1,
         &u1,
@@ -291,13 +368,29 @@ pub fn dopri_step<S: System<N>, const N: usize>(
 }
 
 /// The step-size factor after a step with scaled error `err` (safety 0.9, exponent 1/5,
-/// clamped to [0.2, 5]).
+/// clamped to [0.2, 5]). err^(−1/5) is computed without `powf`: outside [0.9⁵/5⁵, 0.9⁵/0.2⁵]
+/// the clamp decides; inside, a first guess from the exponent bits (within 7 %) is refined by
+/// three Newton steps on y⁵·err = 1, to within 1e-5 of `powf` (a test checks it): the factor is
+/// a heuristic with a safety factor of 0.9, and its last digits only move the next step.
 pub fn dopri_factor(err: f64) -> f64 {
-    if err <= 0.0 {
-        5.0
-    } else {
-        (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+    // 0.9·err^(−1/5) >= 5 ⇔ err <= (0.9/5)^5, and <= 0.2 ⇔ err >= (0.9/0.2)^5.
+    const LO: f64 = 1.889_568e-4; // (0.18)^5
+    const HI: f64 = 1845.28125; // (4.5)^5
+    if !(err > LO) {
+        // Also NaN and err <= 0.
+        return 5.0;
     }
+    if err >= HI {
+        return 0.2;
+    }
+    // x^(−1/5) from the bits: log2 y ≈ −(log2 x)/5, and the bits are about 2^52·(log2 + 1023).
+    const ONE: f64 = (1023u64 << 52) as f64;
+    let mut y = f64::from_bits((1.2 * ONE - 0.2 * err.to_bits() as f64) as u64);
+    for _ in 0..3 {
+        let y2 = y * y;
+        y *= 1.2 - 0.2 * err * y2 * y2 * y;
+    }
+    (0.9 * y).clamp(0.2, 5.0)
 }
 
 /// A first step size by the standard heuristic (Hairer, Nørsett & Wanner, II.4).
@@ -404,6 +497,74 @@ mod tests {
         assert!((y[0] - 10f64.cos()).abs() < 1e-8, "{}", y[0] - 10f64.cos());
         // The continuous extension is fourth order: its error is a little above the step's.
         assert!(worst_dense < 1e-8, "{worst_dense}");
+    }
+
+    #[test]
+    fn step_factor_matches_powf() {
+        let mut err: f64 = 1e-6;
+        while err < 1e5 {
+            let want = if err <= 0.0 {
+                5.0
+            } else {
+                (0.9 * err.powf(-0.2)).clamp(0.2, 5.0)
+            };
+            assert_relative_eq!(dopri_factor(err), want, max_relative = 1e-5);
+            err *= 1.013;
+        }
+        assert_eq!(dopri_factor(0.0), 5.0);
+        assert_eq!(dopri_factor(f64::INFINITY), 0.2);
+    }
+
+    #[test]
+    fn stationary_slopes_are_the_inflections_of_the_interpolant() {
+        // y = t⁴ − 2t³ on [0, 2] as a Dormand–Prince extension (it holds any quartic):
+        // y'' = 12t² − 12t vanishes at t = 1 (inside) and t = 0 (the start, left out).
+        let quartic = |t: f64| t.powi(4) - 2.0 * t.powi(3);
+        // Fit r0..r4 of r0 + s(r1 + (1−s)(r2 + s(r3 + (1−s) r4))) to five points.
+        let h = 2.0;
+        let y: Vec<f64> = (0..5).map(|k| quartic(h * k as f64 / 4.0)).collect();
+        let (r0, r1) = (y[0], y[4] - y[0]);
+        // At s = 1/2, 1/4, 3/4 the remaining three unknowns solve a linear system.
+        let rest = |s: f64, v: f64| (v - r0 - s * r1) / (s * (1.0 - s));
+        let (g1, g2, g3) = (rest(0.5, y[2]), rest(0.25, y[1]), rest(0.75, y[3]));
+        // g(s) = r2 + s r3 + s(1−s) r4 at the three points.
+        let m = [[1.0, 0.5, 0.25], [1.0, 0.25, 0.1875], [1.0, 0.75, 0.1875]];
+        let g = [g1, g2, g3];
+        let det = |a: [[f64; 3]; 3]| {
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+                - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+                + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        };
+        let d = det(m);
+        let col = |j: usize| {
+            let mut a = m;
+            for (row, gi) in a.iter_mut().zip(g) {
+                row[j] = gi;
+            }
+            det(a) / d
+        };
+        let r = [[r0], [r1], [col(0)], [col(1)], [col(2)]];
+        let dense: Dense<1> = Dense::Dopri { t0: 0.0, h, r };
+        for t in [0.3, 1.1, 1.7] {
+            assert_relative_eq!(dense.eval(t)[0], quartic(t), epsilon = 1e-12);
+        }
+        let (pts, n) = dense.stationary_slopes(0);
+        assert_eq!(n, 1);
+        assert_relative_eq!(pts[0].0, 1.0, epsilon = 1e-12);
+        // y' = 4t³ − 6t² = −2 at t = 1.
+        assert_relative_eq!(pts[0].1, -2.0, epsilon = 1e-12);
+        // A cubic Hermite of y = t³ on [−1, 2]: y'' = 6t vanishes at t = 0, slope 0.
+        let cubic: Dense<1> = Dense::Hermite {
+            t0: -1.0,
+            h: 3.0,
+            y0: [-1.0],
+            f0: [3.0],
+            y1: [8.0],
+            f1: [12.0],
+        };
+        let (pts, n) = cubic.stationary_slopes(0);
+        assert_eq!(n, 1);
+        assert!(pts[0].0.abs() < 1e-12 && pts[0].1.abs() < 1e-12);
     }
 
     #[test]

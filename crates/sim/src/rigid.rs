@@ -383,7 +383,7 @@ pub(crate) fn simulate_rigid(
     extremes.min = min.marked(SampleKind::MinTension);
     let mut samples = Vec::new();
     let mut i = 0u64;
-    loop {
+    while set.output_samples {
         let t = i as f64 * set.output_step_s;
         if t >= t_end {
             break;

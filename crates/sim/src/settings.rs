@@ -63,6 +63,11 @@ pub struct SimSettings {
     pub max_step_s: Option<f64>,
     /// Interval of the output trajectory (s, default 0.1).
     pub output_step_s: f64,
+    /// Whether the trajectory holds samples at `output_step_s` (default `true`). With `false`
+    /// it holds only the events, the tension extremes and the end, and nothing is
+    /// interpolated for output: the summary is the same either way (no extremum is taken
+    /// at output samples), so a run that needs only the summary (a dispersion sample) sets it.
+    pub output_samples: bool,
     /// Docking radius (m, default 0.05): the bodies dock when their separation and the
     /// commanded length are both within it.
     pub docking_radius_m: f64,
@@ -85,6 +90,7 @@ impl Default for SimSettings {
             step_s: 1e-3,
             max_step_s: None,
             output_step_s: 0.1,
+            output_samples: true,
             docking_radius_m: 0.05,
             length_floor_m: 1e-3,
             stop_at: StopAt::Collision,
@@ -148,7 +154,8 @@ impl SimSettings {
     ///
     /// - `docking_radius_m` below the initial length L0 (at or above it the docking condition
     ///   holds from the start and the run would be a docking at t = 0, not a manoeuvre);
-    /// - `output_step_s` giving at most [`MAX_OUTPUT_SAMPLES`] samples over `duration_s`;
+    /// - with `output_samples`, `output_step_s` giving at most [`MAX_OUTPUT_SAMPLES`] samples
+    ///   over `duration_s`;
     /// - for RK4 on the viscoelastic model, `duration_s / step_s` at most `max_steps`.
     ///
     /// Fields are named relative to the settings (`docking_radius_m`, …).
@@ -169,7 +176,7 @@ impl SimSettings {
                 "must be below the system's initial_length_m (the bodies would dock at once)",
             ));
         }
-        if duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES {
+        if self.output_samples && duration_s / self.output_step_s > MAX_OUTPUT_SAMPLES {
             return Err(SimError::invalid(
                 "output_step_s",
                 self.output_step_s,

@@ -253,7 +253,12 @@ impl Context<'_> {
             error: None,
             margins: None,
         };
-        let set = self.s.sample_settings(sys.duration_s);
+        // No output samples: a record keeps only the summary, which does not depend on them
+        // (a replay with them reproduces it).
+        let set = SimSettings {
+            output_samples: false,
+            ..self.s.sample_settings(sys.duration_s)
+        };
         let run = LengthLaw::build(self.law, &sys, &init)
             .and_then(|law| simulate(&sys, &law, &init, &set));
         match run {

@@ -19,9 +19,9 @@ use tether_sim::{
 /// resolves failure probabilities of 10⁻⁶, the scale of a mission's collision budget.
 pub const MAX_SAMPLES: u64 = 10_000_000;
 
-/// Most trajectory samples one dispersion sample holds while it runs (a sample keeps only
-/// scalars, but the simulator records its trajectory): about 1 MB a sample in flight. Up to
-/// t_k = 1000 s the output interval stays the default 0.1 s.
+/// Most trajectory samples the replay of one dispersion sample holds (a sample itself runs
+/// without output samples): about 1 MB. Up to t_k = 1000 s the output interval stays the
+/// default 0.1 s.
 pub const MAX_SAMPLE_OUTPUTS: f64 = 1e4;
 
 /// The uncertain parameters: registry parameter → distribution, in the order written. The
@@ -424,10 +424,10 @@ impl DispersionSettings {
     }
 
     /// The simulation settings of a sample whose manoeuvre lasts `duration_s`: those of
-    /// [`Self::sim_settings`] with the output interval of a default `simulate` (the run's
-    /// extrema include its output samples, so a replayed sample reproduces its record
-    /// exactly), widened for long manoeuvres so that a sample holds at most
-    /// [`MAX_SAMPLE_OUTPUTS`] trajectory samples in flight.
+    /// [`Self::sim_settings`] with the output interval of a default `simulate`, widened for
+    /// long manoeuvres so that a replayed sample holds at most [`MAX_SAMPLE_OUTPUTS`]
+    /// trajectory samples. A sample itself runs with these settings and `output_samples` off;
+    /// the summary does not depend on output samples, so the replay reproduces its record.
     pub fn sample_settings(&self, duration_s: f64) -> SimSettings {
         let step = SimSettings::default().output_step_s;
         self.sim_settings(step.max(duration_s / MAX_SAMPLE_OUTPUTS))
