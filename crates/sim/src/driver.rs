@@ -133,6 +133,10 @@ struct Contact {
 
 /// Relative slack (of t_k) with which an output time counts as inside a step.
 const OUTPUT_SLACK: f64 = 1e-12;
+/// How close (relative to the largest |extreme| so far, at least 1 N) a tension estimated
+/// from the interpolant's slope must come to an extreme for the point to be evaluated: far
+/// above the estimate's error (that of the interpolant's derivative, about the tolerance).
+const EXTREMUM_SCREEN: f64 = 1e-3;
 /// Most mode flips in place (without advancing) before the run is declared stuck.
 const MAX_FLIPS_IN_PLACE: u32 = 8;
 
@@ -469,11 +473,25 @@ impl<'a> Driver<'a> {
     /// where the debris's acceleration ±T/m2 is stationary on the step's interpolant (located
     /// in closed form, [`Dense::stationary_slopes`]), the tension of the state interpolated
     /// there, so a peak between step ends is found whatever the output grid.
+    ///
+    /// The slope there, m2 times the interpolant's ẍ2, estimates the tension; only a point
+    /// whose estimate comes within [`EXTREMUM_SCREEN`] of the extremes is evaluated (all of
+    /// them in a step where x1 − x2 changes sign, which flips the estimate's sign).
     #[inline]
     fn note_tension_inside(&mut self, step: &Step, tc: f64) {
         let (pts, n) = step.stationary_debris_accel(self.t, &self.y, &self.f);
-        for &(tm, _) in &pts[..n] {
-            if tm < tc {
+        if n == 0 {
+            return;
+        }
+        let d0 = self.y[idx::X1] - self.y[idx::X2];
+        let d1 = step.y1[idx::X1] - step.y1[idx::X2];
+        let screen = (d0 >= 0.0) == (d1 >= 0.0);
+        let sign = if d0 >= 0.0 { self.m2 } else { -self.m2 };
+        let (hi, lo) = (self.ext.peak.tension_n, self.ext.min.tension_n);
+        let tol = EXTREMUM_SCREEN * hi.abs().max(lo.abs()).max(1.0);
+        for &(tm, accel) in &pts[..n] {
+            let est = sign * accel;
+            if tm < tc && (!screen || est > hi - tol || est < lo + tol) {
                 let ym = step.eval(self.t, &self.y, &self.f, tm);
                 let um = self.model.law.eval(tm);
                 let v = self.tension(&um, &ym);
