@@ -376,8 +376,7 @@ pub fn dopri_factor(err: f64) -> f64 {
     // 0.9·err^(−1/5) >= 5 ⇔ err <= (0.9/5)^5, and <= 0.2 ⇔ err >= (0.9/0.2)^5.
     const LO: f64 = 1.889_568e-4; // (0.18)^5
     const HI: f64 = 1845.28125; // (4.5)^5
-    if !(err > LO) {
-        // Also NaN and err <= 0.
+    if err.is_nan() || err <= LO {
         return 5.0;
     }
     if err >= HI {

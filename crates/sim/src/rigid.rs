@@ -383,7 +383,8 @@ pub(crate) fn simulate_rigid(
     extremes.min = min.marked(SampleKind::MinTension);
     let mut samples = Vec::new();
     let mut i = 0u64;
-    while set.output_samples {
+    let n_out = if set.output_samples { u64::MAX } else { 0 };
+    while i < n_out {
         let t = i as f64 * set.output_step_s;
         if t >= t_end {
             break;
