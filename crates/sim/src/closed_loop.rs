@@ -685,6 +685,11 @@ impl<'a> Run<'a> {
     }
 
     fn write_outputs(&mut self, dense: &Dense<CLOSED_LEN>, t_cut: f64) {
+        // Without output samples (a dispersion's runs) the extremes are the step ends' and
+        // the events'.
+        if !self.set.output_samples {
+            return;
+        }
         while self.next_out <= t_cut + TIME_SLACK * self.horizon {
             let t = self.next_out;
             let y = dense.eval(t);

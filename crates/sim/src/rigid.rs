@@ -285,7 +285,11 @@ pub(crate) fn simulate_rigid(
     let walk = run.walk(found, set.stop_at, params.duration_s);
     let t_end = walk.t_end;
     let extremes = run.extremes(t_end);
-    let samples = run.samples(t_end, set.output_step_s);
+    let samples = if set.output_samples {
+        run.samples(t_end, set.output_step_s)
+    } else {
+        Vec::new()
+    };
     let record = Record {
         model: Model::Rigid,
         integrator: None,
