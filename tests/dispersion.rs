@@ -290,3 +290,56 @@ fn shard_0_of_1_writes_a_shard_that_merges_and_edited_shards_are_refused() {
         "{err}"
     );
 }
+
+/// A rare-event config: x1(0) normal (mean 22 m, σ 0.5 m), the peak-tension limit at the
+/// initial-stretch tension of x1(0) = 23.5 m (EA·(x/L0 − 1) = 1050 N), three σ out.
+fn rare_config(method: &str) -> String {
+    format!(
+        r#"{{"law": {{"family": "odd_cosine", "coefficients": [1.0]}},
+        "dispersion": {{"seed": 5, "method": "{method}",
+          "importance": {{"stage_samples": 200, "samples": 600}},
+          "rare_modes": ["peak_tension"],
+          "parameters": {{"tug_position_m": {{"normal": {{"mean": 22, "std": 0.5, "min": 19, "max": 26}}}}}},
+          "requirements": {{"max_docking_speed_mps": null, "max_peak_tension_n": 1050}}}}}}"#
+    )
+}
+
+#[test]
+fn a_rare_event_method_runs_whole_and_names_the_most_likely_failure() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("rare.json");
+    std::fs::write(&cfg, rare_config("importance")).unwrap();
+    let o = bin().arg("dispersion").arg(&cfg).output().unwrap();
+    ok(&o);
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let m = &v["modes"][0];
+    assert_eq!(m["stats"]["mode"], "peak_tension");
+    // P(x1(0) > 23.5 m) = Φ(−3) = 1.35e-3 (the truncation at 26 m changes it by < 1e-9).
+    let p = m["stats"]["probability"].as_f64().unwrap();
+    let cov = m["stats"]["cov"].as_f64().unwrap();
+    let exact = 1.349_898e-3;
+    assert!(
+        (p - exact).abs() < 4.0 * cov * p,
+        "importance {p} (cov {cov}) vs {exact}"
+    );
+    assert!(m["stats"]["runs"].as_u64().unwrap() >= 600);
+    let x = m["most_probable_failure"]["values"][0].as_f64().unwrap();
+    assert!((x - 23.5).abs() < 0.05, "most likely failure at x1(0) = {x}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("peak_tension: P ≈"), "{err}");
+    assert!(err.contains("tug_position_m = 23.5"), "{err}");
+    // It does not shard, and has no samples to draw.
+    for extra in [&["--shard", "0/2"][..], &["--plot", "x.svg"][..]] {
+        let o = bin()
+            .arg("dispersion")
+            .arg(&cfg)
+            .args(extra)
+            .current_dir(dir.path())
+            .output()
+            .unwrap();
+        assert_eq!(o.status.code(), Some(2), "{extra:?}");
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("rare-event"), "{err}");
+    }
+    assert!(!dir.path().join("x.svg").exists());
+}

@@ -1,5 +1,7 @@
 """tether_opt.dispersion: shards merged equal the whole run, serially and on a Dask LocalCluster."""
 
+import json
+
 import pytest
 
 import tether_opt
@@ -48,3 +50,34 @@ def test_dask_local_cluster_shards_equal_the_serial_run():
                        for k in range(4)]
             shards = client.gather(futures)
     assert tether_opt.dispersion_merge(shards) == whole
+
+
+def _rare_config(method):
+    return {
+        "law": {"family": "odd_cosine", "coefficients": [1.0]},
+        "dispersion": {
+            "seed": 5,
+            "method": method,
+            "importance": {"stage_samples": 200, "samples": 600},
+            "rare_modes": ["peak_tension"],
+            "parameters": {
+                "tug_position_m": {"normal": {"mean": 22, "std": 0.5, "min": 19, "max": 26}}
+            },
+            "requirements": {"max_docking_speed_mps": None, "max_peak_tension_n": 1050},
+        },
+    }
+
+
+def test_rare_event_method_equals_the_cli(cli, tmp_path):
+    cfg = _rare_config("importance")
+    mine = tether_opt.dispersion(cfg)
+    path = tmp_path / "rare.json"
+    path.write_text(json.dumps(cfg))
+    r = cli.run(["dispersion", str(path)])
+    assert r.returncode == 0, r.stderr.decode()
+    assert mine == json.loads(r.stdout)
+    stats = mine["modes"][0]["stats"]
+    assert stats["mode"] == "peak_tension" and stats["cov"] > 0 and stats["runs"] >= 600
+    with pytest.raises(tether_opt.InvalidInput) as e:
+        tether_opt.dispersion(cfg, shard=(0, 2))
+    assert e.value.path == "shard" and "does not shard" in str(e.value)
