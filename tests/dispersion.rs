@@ -324,7 +324,10 @@ fn a_rare_event_method_runs_whole_and_names_the_most_likely_failure() {
     );
     assert!(m["stats"]["runs"].as_u64().unwrap() >= 600);
     let x = m["most_probable_failure"]["values"][0].as_f64().unwrap();
-    assert!((x - 23.5).abs() < 0.05, "most likely failure at x1(0) = {x}");
+    assert!(
+        (x - 23.5).abs() < 0.05,
+        "most likely failure at x1(0) = {x}"
+    );
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("peak_tension: P ≈"), "{err}");
     assert!(err.contains("tug_position_m = 23.5"), "{err}");
