@@ -3,6 +3,8 @@
 //! `simulate`, determinism over threads, shards and replay, and field-named errors.
 #![allow(clippy::unwrap_used)]
 
+mod support;
+
 use approx::assert_relative_eq;
 use tether_optim::dispersion::{
     draw, merge, merge_shards, replay, run_dispersion, scatter, summarize, DispersionSettings,
@@ -15,8 +17,7 @@ use tether_optim::stats::{
 };
 use tether_optim::{OptimError, Silent};
 use tether_sim::{
-    simulate, InitialState, LawSpec, LengthLaw, Param, SimSettings, StopAt, SystemParams,
-    TensionForm,
+    simulate, InitialState, LawSpec, LengthLaw, Param, SimSettings, SystemParams, TensionForm,
 };
 
 /// P(X <= k) for X ~ Binomial(n, p), summed term by term with the ratio of successive terms
@@ -227,34 +228,7 @@ fn nominal() -> (SystemParams, InitialState) {
 fn failure_probability_of_a_bisected_threshold() {
     // Law (8) at F = 100 N, Table 1, viscoelastic, paper form: it collides when x1(0) is
     // beyond a threshold between 25 and 26 m (26 m is Fig. 4d). Find it by bisection.
-    let (p, _) = nominal();
-    let law = LengthLaw::build(&LawSpec::paper_law8(), &p, &InitialState::at_rest(20.0)).unwrap();
-    let set = SimSettings {
-        stop_at: StopAt::Collision,
-        ..SimSettings::default()
-    };
-    let collides = |x: f64| {
-        simulate(
-            &p.with_tension(TensionForm::Paper),
-            &law,
-            &InitialState::at_rest(x),
-            &set,
-        )
-        .unwrap()
-        .summary
-        .collided
-    };
-    let (mut lo, mut hi) = (20.0, 27.0);
-    assert!(!collides(lo) && collides(hi));
-    while hi - lo > 1e-9 {
-        let mid = 0.5 * (lo + hi);
-        if collides(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    let threshold = 0.5 * (lo + hi);
+    let threshold = support::collision_edge();
     let (a, b) = (23.0, 27.0);
     let exact = (b - threshold) / (b - a);
     assert!(exact > 0.1 && exact < 0.9, "threshold {threshold}");

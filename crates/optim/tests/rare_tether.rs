@@ -4,51 +4,20 @@
 //! within their reported errors, and the most probable failure point is the edge itself.
 #![allow(clippy::unwrap_used)]
 
+mod support;
+
 use tether_optim::dispersion::{
     run_dispersion, run_rare_event, DispersionSettings, IntervalKind, Method, Mode, Shard,
 };
 use tether_optim::distribution::{normal_cdf, Distribution, Normal};
 use tether_optim::rare::{ImportanceSettings, SubsetSettings};
 use tether_optim::Silent;
-use tether_sim::{
-    simulate, InitialState, LawSpec, LengthLaw, Param, SimSettings, StopAt, SystemParams,
-    TensionForm,
-};
+use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, Param, SystemParams, TensionForm};
 
 const MEAN: f64 = 22.0;
 const STD: f64 = 0.5;
 
-/// The x1(0) beyond which law (8) at Table 1 collides (viscoelastic, paper form), to 1e-9 m.
-fn collision_edge() -> f64 {
-    let p = SystemParams::table1();
-    let law = LengthLaw::build(&LawSpec::paper_law8(), &p, &InitialState::at_rest(20.0)).unwrap();
-    let set = SimSettings {
-        stop_at: StopAt::Collision,
-        ..SimSettings::default()
-    };
-    let collides = |x: f64| {
-        simulate(
-            &p.with_tension(TensionForm::Paper),
-            &law,
-            &InitialState::at_rest(x),
-            &set,
-        )
-        .unwrap()
-        .summary
-        .collided
-    };
-    let (mut lo, mut hi) = (20.0, 27.0);
-    assert!(!collides(lo) && collides(hi));
-    while hi - lo > 1e-9 {
-        let mid = 0.5 * (lo + hi);
-        if collides(mid) {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
-}
+use support::collision_edge;
 
 fn settings(method: Method) -> DispersionSettings {
     let mut s = DispersionSettings {
