@@ -20,6 +20,8 @@ pub struct Args {
     pub samples: Option<u64>,
     /// `--seed`.
     pub seed: Option<u64>,
+    /// `--method`.
+    pub method: Option<String>,
     /// `--shard K/N`.
     pub shard: Option<String>,
     /// `--out`.
@@ -97,10 +99,17 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
         .transpose()
         .map_err(|e| Exit::input(format!("--shard: {e}")))?;
     let (name, cfg) = load_config(a.config.as_deref())?;
+    let method = a
+        .method
+        .as_deref()
+        .map(tether_api::method_named)
+        .transpose()
+        .map_err(|e| Exit::input(format!("--method: {}", e.message())))?;
     let opts = DispersionOptions {
         samples: a.samples,
         seed: a.seed,
         shard,
+        method,
     };
     if let Some(index) = a.replay {
         let replay = tether_api::dispersion_replay(&cfg, &opts, index).map_err(|e| {
@@ -116,7 +125,7 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
         }])?;
         return Ok(0);
     }
-    if tether_api::is_rare_event(&cfg) {
+    if tether_api::is_rare_event(&cfg, &opts) {
         return rare(&name, &cfg, &opts, a.out, a.samples_out, a.plot);
     }
     let observer = Bar(bar(

@@ -108,6 +108,10 @@ enum Command {
         /// Seed (overrides `dispersion.seed`).
         #[arg(long)]
         seed: Option<u64>,
+        /// Method (overrides `dispersion.method`): monte_carlo, sobol, lhs, subset or
+        /// importance.
+        #[arg(long)]
+        method: Option<String>,
         /// Run only shard K of N (`K/N`, 0 <= K < N) and write its records (to `--out`).
         #[arg(long)]
         shard: Option<String>,
@@ -200,6 +204,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             config,
             samples,
             seed,
+            method,
             shard,
             outputs,
             replay,
@@ -207,6 +212,7 @@ fn run(cli: Cli) -> anyhow::Result<u8> {
             config,
             samples,
             seed,
+            method,
             shard,
             out: outputs.out,
             samples_out: outputs.samples_out,

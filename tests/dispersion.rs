@@ -346,3 +346,33 @@ fn a_rare_event_method_runs_whole_and_names_the_most_likely_failure() {
     }
     assert!(!dir.path().join("x.svg").exists());
 }
+
+#[test]
+fn method_overrides_the_section_and_a_bad_name_exits_2() {
+    let dir = tempfile::tempdir().unwrap();
+    let (plain, rare) = (dir.path().join("mc.json"), dir.path().join("is.json"));
+    std::fs::write(&plain, rare_config("monte_carlo")).unwrap();
+    std::fs::write(&rare, rare_config("importance")).unwrap();
+    let overridden = bin()
+        .arg("dispersion")
+        .arg(&plain)
+        .args(["--method", "importance"])
+        .output()
+        .unwrap();
+    ok(&overridden);
+    let written = bin().arg("dispersion").arg(&rare).output().unwrap();
+    ok(&written);
+    assert_eq!(overridden.stdout, written.stdout);
+    let o = bin()
+        .arg("dispersion")
+        .arg(&plain)
+        .args(["--method", "mcmc"])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains("--method: must be one of monte_carlo, sobol, lhs, subset, importance"),
+        "{err}"
+    );
+}

@@ -4,7 +4,7 @@
 //! same document, bit for bit.
 
 use tether_optim::dispersion::{
-    self, DispersionSettings, DispersionSummary, RareEventResult, Shard, ShardResult,
+    self, DispersionSettings, DispersionSummary, Method, RareEventResult, Shard, ShardResult,
 };
 use tether_optim::{Observer, OptimError};
 use tether_sim::{InitialState, Param, SimSettings, SystemParams};
@@ -15,7 +15,7 @@ use crate::input::{self, optimise_error};
 use crate::limits;
 
 /// What a dispersion call may override from the config's `dispersion` section (the CLI's
-/// `--samples` and `--seed`), and which shard it runs.
+/// `--samples`, `--seed` and `--method`), and which shard it runs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct DispersionOptions {
     /// Overrides `dispersion.samples`.
@@ -24,6 +24,22 @@ pub struct DispersionOptions {
     pub seed: Option<u64>,
     /// The shard to run (`None`: all samples).
     pub shard: Option<Shard>,
+    /// Overrides `dispersion.method` ([`method_named`] reads one from its name).
+    pub method: Option<Method>,
+}
+
+/// The dispersion method called `name` (`monte_carlo`, `sobol`, `lhs`, `subset`,
+/// `importance`), or an invalid `method` naming them.
+pub fn method_named(name: &str) -> Result<Method> {
+    serde_json::from_value(serde_json::Value::String(name.to_string())).map_err(|_| {
+        ApiError::invalid(
+            "method",
+            format!(
+                "must be one of monte_carlo, sobol, lhs, subset, importance, got {}",
+                serde_json::Value::String(name.to_string())
+            ),
+        )
+    })
 }
 
 /// The validated settings of a config's dispersion with the options applied.
@@ -39,6 +55,9 @@ pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<Dis
     }
     if let Some(seed) = opts.seed {
         s.seed = seed;
+    }
+    if let Some(m) = opts.method {
+        s.method = m;
     }
     let system = input::system(&cfg.system)?;
     let initial = cfg.initial_or_default();
@@ -97,12 +116,12 @@ pub fn dispersion_run(
     .map_err(relative)
 }
 
-/// Whether a config's dispersion is a rare-event run (`dispersion.method` `subset` or
+/// Whether a config's dispersion (with the options' method, if any) is a rare-event run (`dispersion.method` `subset` or
 /// `importance`: [`dispersion_rare`]) rather than a run of samples ([`dispersion_run`]).
-pub fn is_rare_event(cfg: &Config) -> bool {
-    cfg.dispersion
-        .as_ref()
-        .is_some_and(|s| s.method.is_rare_event())
+pub fn is_rare_event(cfg: &Config, opts: &DispersionOptions) -> bool {
+    opts.method
+        .or_else(|| cfg.dispersion.as_ref().map(|s| s.method))
+        .is_some_and(|m| m.is_rare_event())
 }
 
 /// Runs a rare-event dispersion (`dispersion.method` `subset` or `importance`): per failure

@@ -53,7 +53,7 @@ pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
 pub use curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns, RIGID_CURVE_POINTS};
 pub use dispersion::{
     dispersion_merge, dispersion_rare, dispersion_replay, dispersion_run, dispersion_settings,
-    dispersion_summary, is_rare_event, DispersionOptions,
+    dispersion_summary, is_rare_event, method_named, DispersionOptions,
 };
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
@@ -64,6 +64,8 @@ pub use solve::{
     is_feedback_design, solve, solve_response_of, DesignSolve, FeedbackDesignSolve, RigidSolve,
     RobustFeedbackDesignSolve, SolveResponse, ThresholdSolve,
 };
+/// A dispersion's sampling plan or rare-event estimator (`dispersion.method`).
+pub use tether_optim::dispersion::Method;
 /// A rare-event dispersion's answer (subset simulation or importance sampling).
 pub use tether_optim::dispersion::{FailurePoint, RareEventResult, RareMode};
 /// The number formatter of every message (shortest round-trip, exponent form for large and

@@ -115,7 +115,7 @@ pub fn schema(py: Python<'_>) -> PyResult<Bound<'_, PyDict>> {
 /// `--shard K/N --out` writes; [`dispersion_merge`] of all of them gives the whole run's
 /// summary). Watched (progress, Ctrl-C, the stop).
 #[pyfunction]
-#[pyo3(signature = (config, shard=None, samples=None, seed=None, progress=None, cancel=None, timeout=None))]
+#[pyo3(signature = (config, shard=None, samples=None, seed=None, progress=None, cancel=None, timeout=None, method=None))]
 #[allow(clippy::too_many_arguments)]
 pub fn dispersion<'py>(
     py: Python<'py>,
@@ -126,8 +126,13 @@ pub fn dispersion<'py>(
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<Bound<'py, PyAny>>,
     timeout: Option<f64>,
+    method: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let stop = Stop::new(cancel.as_ref(), timeout);
+    let method = method
+        .map(tether_api::method_named)
+        .transpose()
+        .map_err(|e| to_py(py, &e))?;
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
     let shard = match shard {
         None => None,
@@ -147,10 +152,11 @@ pub fn dispersion<'py>(
         samples,
         seed,
         shard,
+        method,
     };
     let whole = shard.is_none_or(|s| s.count == 1);
     let doc = watched(py, progress.as_ref(), &stop, |obs| {
-        if tether_api::is_rare_event(&cfg) {
+        if tether_api::is_rare_event(&cfg, &opts) {
             return document(&tether_api::dispersion_rare(&cfg, &opts, obs)?);
         }
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
@@ -166,7 +172,8 @@ pub fn dispersion<'py>(
 /// Runs the config's whole dispersion (as [`dispersion`] without a shard) and draws its
 /// figure: the summary document and the SVG text `tether-opt dispersion --plot` writes.
 #[pyfunction]
-#[pyo3(signature = (config, samples=None, seed=None, progress=None, cancel=None, timeout=None))]
+#[pyo3(signature = (config, samples=None, seed=None, progress=None, cancel=None, timeout=None, method=None))]
+#[allow(clippy::too_many_arguments)]
 pub fn dispersion_figure<'py>(
     py: Python<'py>,
     config: &[u8],
@@ -175,15 +182,21 @@ pub fn dispersion_figure<'py>(
     progress: Option<Bound<'py, PyAny>>,
     cancel: Option<Bound<'py, PyAny>>,
     timeout: Option<f64>,
+    method: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
     let stop = Stop::new(cancel.as_ref(), timeout);
+    let method = method
+        .map(tether_api::method_named)
+        .transpose()
+        .map_err(|e| to_py(py, &e))?;
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
     let opts = tether_api::DispersionOptions {
         samples,
         seed,
         shard: None,
+        method,
     };
-    if tether_api::is_rare_event(&cfg) {
+    if tether_api::is_rare_event(&cfg, &opts) {
         return Err(invalid(
             py,
             "plot",

@@ -81,3 +81,13 @@ def test_rare_event_method_equals_the_cli(cli, tmp_path):
     with pytest.raises(tether_opt.InvalidInput) as e:
         tether_opt.dispersion(cfg, shard=(0, 2))
     assert e.value.path == "shard" and "does not shard" in str(e.value)
+
+
+def test_method_overrides_the_section():
+    assert tether_opt.dispersion(_rare_config("monte_carlo"), method="importance") == (
+        tether_opt.dispersion(_rare_config("importance"))
+    )
+    for bad in ["mcmc", 3]:
+        with pytest.raises(tether_opt.InvalidInput) as e:
+            tether_opt.dispersion(_rare_config("monte_carlo"), method=bad)
+        assert e.value.path == "method"

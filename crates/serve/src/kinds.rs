@@ -205,7 +205,7 @@ pub const KINDS: &[Kind] = &[
         run: |_, i, obs, limit| {
             let cfg = config(i)?;
             let opts = tether_api::DispersionOptions::default();
-            if tether_api::is_rare_event(&cfg) {
+            if tether_api::is_rare_event(&cfg, &opts) {
                 return result_json(&tether_api::dispersion_rare(&cfg, &opts, obs)?, limit);
             }
             let run = tether_api::dispersion_run(&cfg, &opts, obs)?;

@@ -365,6 +365,7 @@ fn dispersion_figure_keeps_the_axes_on_the_data() {
         samples: Some(64),
         seed: None,
         shard: None,
+        method: None,
     };
     let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
     let summary = tether_api::dispersion_summary(&run);
@@ -482,6 +483,7 @@ fn the_summary_line_names_a_driver_only_for_failures() {
         samples: Some(n),
         seed: None,
         shard: None,
+        method: None,
     };
     for n in [1, 3] {
         let run = tether_api::dispersion_run(&cfg, &opts(n), &tether_api::Silent).unwrap();

@@ -160,6 +160,7 @@ def dispersion(
     shard: Optional[Tuple[int, int]] = None,
     samples: Optional[int] = None,
     seed: Optional[int] = None,
+    method: Optional[str] = None,
     plot: Union[str, "os.PathLike[str]", None] = None,
     progress: Optional[Progress] = None,
     cancel: Optional[CancelHandle] = None,
@@ -170,11 +171,16 @@ def dispersion(
     intervals, quantiles, worst samples, sensitivities). With ``shard=(k, n)`` only shard k's
     samples run and their records are returned; ``dispersion_merge`` of all n shards equals
     the whole run's summary exactly. Sample i depends only on (seed, i). ``samples`` and
-    ``seed`` (whole numbers) override the section's. ``plot`` (a path) also writes the
+    ``seed`` (whole numbers) and ``method`` (``"monte_carlo"``, ``"sobol"``, ``"lhs"``,
+    ``"subset"`` or ``"importance"``) override the section's; with a rare-event method the
+    result is the estimate per failure mode with its most probable failure point (no shard,
+    no plot). ``plot`` (a path) also writes the
     figure ``tether-opt dispersion --plot`` draws (a whole run only: the summary does not
     hold the samples a figure draws). Stops on Ctrl-C, ``cancel`` and ``timeout`` as
     :func:`solve` does."""
     _, doc = document(config, None)
+    if method is not None and not isinstance(method, str):
+        raise InvalidInput("method", f"expected a string, got {type(method).__name__}")
     if plot is not None:
         if shard is not None:
             raise InvalidInput(
@@ -187,6 +193,7 @@ def dispersion(
             _args.progress(progress),
             _args.cancel(cancel),
             _args.timeout(timeout),
+            method=method,
         )
         _write(svg, plot)
         return summary
@@ -198,6 +205,7 @@ def dispersion(
         _args.progress(progress),
         _args.cancel(cancel),
         _args.timeout(timeout),
+        method=method,
     )
 
 
