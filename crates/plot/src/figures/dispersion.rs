@@ -45,7 +45,7 @@ pub fn summary_line(summary: &DispersionSummary) -> String {
 /// One line per failure mode of a rare-event dispersion: the estimate with its coefficient of
 /// variation and runs, and the most probable failure point in physical units when one was
 /// found (`peak_tension: P ≈ 2.120e-6 (CoV 0.25, 11000 runs); most likely failure (β = 4.60):
-/// tug_position_m = 25.2`).
+/// tug_position_m = 25.2000`; values to four decimals).
 pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
     result
         .modes
@@ -68,7 +68,7 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
                         .parameters
                         .iter()
                         .zip(&f.values)
-                        .map(|(k, v)| format!("{k} = {}", tether_api::number(*v)))
+                        .map(|(k, v)| format!("{k} = {v:.4}"))
                         .collect();
                     format!(
                         "{head}; most likely failure (β = {:.2}): {}",
