@@ -129,10 +129,7 @@ pub fn dispersion<'py>(
     method: Option<&str>,
 ) -> PyResult<Bound<'py, PyAny>> {
     let stop = Stop::new(cancel.as_ref(), timeout);
-    let method = method
-        .map(tether_api::method_named)
-        .transpose()
-        .map_err(|e| to_py(py, &e))?;
+    let method = method_of(py, method)?;
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
     let shard = match shard {
         None => None,
@@ -169,6 +166,14 @@ pub fn dispersion<'py>(
     to_python(py, &doc)
 }
 
+/// The `method` argument read by its name (an `InvalidInput` at `method` otherwise).
+fn method_of(py: Python<'_>, method: Option<&str>) -> PyResult<Option<tether_api::Method>> {
+    method
+        .map(tether_api::method_named)
+        .transpose()
+        .map_err(|e| to_py(py, &e))
+}
+
 /// Runs the config's whole dispersion (as [`dispersion`] without a shard) and draws its
 /// figure: the summary document and the SVG text `tether-opt dispersion --plot` writes.
 #[pyfunction]
@@ -185,10 +190,7 @@ pub fn dispersion_figure<'py>(
     method: Option<&str>,
 ) -> PyResult<(Bound<'py, PyAny>, String)> {
     let stop = Stop::new(cancel.as_ref(), timeout);
-    let method = method
-        .map(tether_api::method_named)
-        .transpose()
-        .map_err(|e| to_py(py, &e))?;
+    let method = method_of(py, method)?;
     let cfg = Config::from_bytes(config).map_err(|e| to_py(py, &e))?;
     let opts = tether_api::DispersionOptions {
         samples,
