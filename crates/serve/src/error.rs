@@ -80,6 +80,9 @@ pub enum StoreError {
     /// A row the store holds does not read back (a state name it does not know).
     #[error("corrupt row: {0}")]
     Corrupt(String),
+    /// The store was called while it was being closed.
+    #[error("the store is closed")]
+    Closed,
 }
 
 /// A store call's result.

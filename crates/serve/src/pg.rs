@@ -59,7 +59,19 @@ type Pool = r2d2::Pool<PostgresConnectionManager<NoTls>>;
 
 /// The store: a pool of connections to one database.
 pub struct PgStore {
-    pool: Pool,
+    /// Always present; taken only by `drop`.
+    pool: Option<Pool>,
+}
+
+impl Drop for PgStore {
+    /// The pool's clients close their connections with a blocking call, which panics on a
+    /// thread that drives the async runtime (where the server lets go of its store at
+    /// shutdown): the pool is dropped on a thread of its own.
+    fn drop(&mut self) {
+        if let Some(pool) = self.pool.take() {
+            let _ = std::thread::spawn(move || drop(pool)).join();
+        }
+    }
 }
 
 fn to_i64(v: u64) -> i64 {
@@ -124,13 +136,16 @@ impl PgStore {
             .test_on_check_out(false)
             .connection_timeout(CONNECT_TIMEOUT)
             .build(manager)?;
-        let store = Self { pool };
+        let store = Self { pool: Some(pool) };
         store.migrate()?;
         Ok(store)
     }
 
     fn client(&self) -> StoreResult<r2d2::PooledConnection<PostgresConnectionManager<NoTls>>> {
-        Ok(self.pool.get()?)
+        match &self.pool {
+            Some(pool) => Ok(pool.get()?),
+            None => Err(StoreError::Closed),
+        }
     }
 
     /// Applies the migrations this database has not had yet.
