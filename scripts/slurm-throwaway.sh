@@ -12,7 +12,7 @@ slurm_throwaway_start() {
     if ! command -v slurmctld >/dev/null || ! command -v munged >/dev/null; then
         echo "Slurm missing: installing the distribution's slurm-wlm and munge" >&2
         apt-get update -qq >&2
-        DEBIAN_FRONTEND=noninteractive apt-get install -y -qq slurm-wlm munge >&2
+        DEBIAN_FRONTEND=noninteractive apt-get install -o DPkg::Lock::Timeout=600 -y -qq slurm-wlm munge >&2
     fi
     SLURM_DIR=$(mktemp -d /tmp/tether-slurm.XXXXXX)
     chmod 755 "$SLURM_DIR"

@@ -20,7 +20,7 @@ if [ "$(id -u)" = 0 ] && command -v apt-get >/dev/null; then
     if [ -n "$missing" ]; then
         mkdir -p target
         echo "== fetching in the background:$missing (log: target/apt-prefetch.log)"
-        ( apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq $missing ) \
+        ( apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -o DPkg::Lock::Timeout=600 -y -qq $missing ) \
             >target/apt-prefetch.log 2>&1 &
         prefetch=$!
     fi
@@ -36,13 +36,30 @@ fi
 echo "== Python package"
 bash scripts/test-python.sh
 
-if [ -f scripts/test-service.sh ]; then
-    echo "== HTTP service"
-    bash scripts/test-service.sh
-fi
-
-echo "== replicas on PostgreSQL"
-bash scripts/test-cluster.sh
-
-echo "== cluster recipes (Slurm, Kubernetes manifests)"
-bash scripts/test-slurm.sh
+# The service, replica and cluster checks spend most of their time waiting (servers starting,
+# leases expiring, PostgreSQL restarting, Slurm scheduling), so they run side by side, each with
+# its own ports and temporary directories. What they build is built first, so they never wait
+# on each other's cargo. Their logs are printed whole, one after the other.
+cargo build -q --locked --bin tether-opt
+cargo test -q --locked -p tether-serve --features postgres-tests --test store_pg --no-run
+logs=target/test-logs
+mkdir -p "$logs"
+names=(service cluster slurm)
+titles=("HTTP service" "replicas on PostgreSQL" "cluster recipes (Slurm, Kubernetes manifests)")
+pids=()
+for name in "${names[@]}"; do
+    bash "scripts/test-$name.sh" >"$logs/$name.log" 2>&1 &
+    pids+=("$!")
+done
+failed=0
+for i in "${!names[@]}"; do
+    rc=0
+    wait "${pids[$i]}" || rc=$?
+    echo "== ${titles[$i]} (log: $logs/${names[$i]}.log)"
+    cat "$logs/${names[$i]}.log"
+    if [ "$rc" != 0 ]; then
+        echo "== ${titles[$i]}: FAILED (exit $rc)"
+        failed=1
+    fi
+done
+exit "$failed"

@@ -22,7 +22,7 @@ summary() { echo "test-service: $passed passed, $failed failed"; }
 if ! command -v chromium >/dev/null || ! command -v chromedriver >/dev/null; then
     echo "installing chromium and chromium-driver from Debian"
     export DEBIAN_FRONTEND=noninteractive
-    { apt-get update -qq && apt-get install -y -qq chromium chromium-driver; } >"$work/apt.log" 2>&1 \
+    { apt-get update -qq && apt-get install -o DPkg::Lock::Timeout=600 -y -qq chromium chromium-driver; } >"$work/apt.log" 2>&1 \
         || { echo "apt-get failed (see $work/apt.log)"; fail "install chromium"; summary; exit 1; }
 fi
 if [ ! -x "$venv/bin/python" ]; then
