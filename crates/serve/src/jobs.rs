@@ -6,7 +6,9 @@
 //! jobs whose lease expired (their replica died). At start the jobs a dead process left are
 //! run again; on shutdown running jobs get a grace period, then are cancelled and queued
 //! again. What one job keeps is bounded ([`JobLimits`]) and finished jobs are removed by the
-//! retention.
+//! retention. A job whose kind splits runs as shards on any replica's workers ([`shards`]).
+
+mod shards;
 
 use std::collections::HashMap;
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -86,6 +88,8 @@ pub struct Jobs {
     store: Arc<dyn JobStore>,
     pool: Pool,
     live: Mutex<HashMap<i64, Live>>,
+    /// The shards of split jobs this replica runs.
+    shards: Mutex<shards::LiveShards>,
     stopping: AtomicBool,
     limits: JobLimits,
     log: Log,
@@ -127,6 +131,7 @@ impl Jobs {
             store,
             pool,
             live: Mutex::new(HashMap::new()),
+            shards: Mutex::new(HashMap::new()),
             stopping: AtomicBool::new(false),
             limits,
             log,
@@ -156,6 +161,7 @@ impl Jobs {
     pub fn recover(self: &Arc<Self>) -> Result<usize, StoreError> {
         self.prune();
         self.store.requeue_running()?;
+        self.store.requeue_running_shards()?;
         let ids = self.store.ids_in(State::Queued)?;
         for &id in &ids {
             let _ = self.enqueue(id, true);
@@ -226,6 +232,11 @@ impl Jobs {
         }
         self.prune();
         let config = input.config.to_string();
+        if let Some(count) = kind.split.and_then(|split| (split.shards)(input)) {
+            return self
+                .submit_sharded(kind.name, &config, count)
+                .map_err(|e| store_problem(&e));
+        }
         let id = self
             .store
             .insert(kind.name, &config, input.points)
@@ -243,8 +254,9 @@ impl Jobs {
     }
 
     /// Records the end of attempt `attempt` of job `id`, trying again while the store fails
-    /// (for [`END_RETRY`]); nothing when the attempt no longer holds the job.
-    fn finish(&self, id: i64, attempt: u32, to: State, ended: Ended<'_>) {
+    /// (for [`END_RETRY`]); nothing when the attempt no longer holds the job. Whether it was
+    /// recorded.
+    fn finish(&self, id: i64, attempt: u32, to: State, ended: Ended<'_>) -> bool {
         let t = Transition {
             from: State::Running,
             to,
@@ -254,25 +266,26 @@ impl Jobs {
             attempt: Some(attempt),
         };
         let give_up = Instant::now() + END_RETRY;
-        loop {
+        let recorded = loop {
             match self.replica.time(|| self.store.transition(id, t)) {
-                Ok(true) => break,
+                Ok(true) => break true,
                 Ok(false) => {
                     (self.log)(format_args!(
                         "job {id}: attempt {attempt} no longer holds it; its end is not recorded"
                     ));
-                    break;
+                    break false;
                 }
                 Err(e) if Instant::now() >= give_up => {
                     (self.log)(format_args!("job {id}: could not record its end: {e}"));
-                    break;
+                    break false;
                 }
                 Err(_) => std::thread::sleep(Duration::from_millis(500)),
             }
-        }
+        };
         if to.is_final() {
             self.prune();
         }
+        recorded
     }
 
     /// Runs the job of `row` with `tracker`: its JSON or why not.
@@ -366,10 +379,12 @@ impl Jobs {
                 result: None,
                 error: Some(&text),
             };
-            self.finish(id, attempt, State::Failed, e);
+            self.finish(id, attempt, State::Failed, e)
         };
         match outcome {
-            Ok(json) => self.finish(id, attempt, State::Succeeded, ended(Some(&json), None)),
+            Ok(json) => {
+                self.finish(id, attempt, State::Succeeded, ended(Some(&json), None));
+            }
             Err(RunError::Api(ApiError::Cancelled)) if self.stopping.load(Ordering::SeqCst) => {
                 // Interrupted by shutdown, not by a user: the next start runs it again.
                 let requeued = Ended {
@@ -382,8 +397,12 @@ impl Jobs {
             Err(RunError::Api(ApiError::Cancelled)) => {
                 self.finish(id, attempt, State::Cancelled, ended(None, None));
             }
-            Err(RunError::Api(e)) => failed(Problem::from_api(&e)),
-            Err(RunError::TooLarge(limit)) => failed(too_large(limit)),
+            Err(RunError::Api(e)) => {
+                failed(Problem::from_api(&e));
+            }
+            Err(RunError::TooLarge(limit)) => {
+                failed(too_large(limit));
+            }
         }
     }
 
@@ -504,14 +523,25 @@ impl Jobs {
 
     /// Cancels job `id`: a queued job at once, a running one here at its next check of the
     /// tracker (within a second), one running on another replica at once in the store (its
-    /// runner stops at its next heartbeat). A finished job is left as it is.
+    /// runner stops at its next heartbeat). A split job's shards all end at once in the store
+    /// (their runners stop at their next check or heartbeat). A finished job is left as it is.
     pub fn cancel(&self, id: i64) -> Result<JobView, Problem> {
         let row = match self.store.get(id) {
             Ok(Some(r)) => r,
             Ok(None) => return Err(Problem::not_found(format!("no job {id}"))),
             Err(e) => return Err(store_problem(&e)),
         };
-        if !row.state.is_final() {
+        if !row.state.is_final()
+            && self
+                .store
+                .end_sharded(id, State::Cancelled, None)
+                .map_err(|e| store_problem(&e))?
+        {
+            self.cancel_local_shards(id);
+            if let Some(l) = self.live().get(&id) {
+                l.tracker.cancel();
+            }
+        } else if !row.state.is_final() {
             let here = match self.live().get(&id) {
                 Some(l) => {
                     l.tracker.cancel();
@@ -578,11 +608,12 @@ impl Jobs {
         if self.pool.join_until(deadline) {
             return;
         }
-        let live: Vec<Arc<Tracker>> = self
+        let mut live: Vec<Arc<Tracker>> = self
             .live()
             .values()
             .map(|l| Arc::clone(&l.tracker))
             .collect();
+        live.extend(self.shard_trackers());
         (self.log)(format_args!(
             "grace period over: cancelling {} unfinished job(s); they run again on the next start",
             live.len()
@@ -602,9 +633,9 @@ struct Ended<'a> {
     error: Option<&'a str>,
 }
 
-/// The keeper: claims queued work for idle workers every [`POLL`] (until shutdown), renews
-/// leases and expires the dead every [`HEARTBEAT`] (through the grace period too); ends when
-/// the jobs are dropped.
+/// The keeper: claims queued work (jobs, then shards and merges left behind) for idle workers
+/// every [`POLL`] (until shutdown), renews leases and expires the dead every [`HEARTBEAT`]
+/// (through the grace period too); ends when the jobs are dropped.
 fn keep(jobs: &std::sync::Weak<Jobs>) {
     let mut last_beat = Instant::now();
     loop {
@@ -615,7 +646,9 @@ fn keep(jobs: &std::sync::Weak<Jobs>) {
         if last_beat.elapsed() >= HEARTBEAT {
             last_beat = Instant::now();
             jobs.beat();
+            jobs.beat_shards();
         }
         jobs.fill_idle_workers();
+        jobs.fill_with_shards();
     }
 }

@@ -1,5 +1,7 @@
 //! The kinds of job `POST /v1/jobs` accepts — the one place a new kind is added: a name, what
-//! it checks at submission, and what it runs on a worker (returning exactly the CLI's JSON).
+//! it checks at submission, and what it runs on a worker (returning exactly the CLI's JSON),
+//! or for a kind that splits into shards, how many, what one shard runs and how the shards'
+//! documents merge into that JSON.
 
 use serde_json::Value;
 use tether_api::{limits, ApiError, Config, Document, Observer};
@@ -47,7 +49,82 @@ pub struct Kind {
     /// Runs the job, named `name`, on a worker; the observer hears progress and may cancel.
     /// Its JSON may take at most `limit` bytes.
     pub run: fn(&str, &Input, &dyn Observer, usize) -> Result<String, RunError>,
+    /// How a job of this kind splits into shards that any worker of any replica runs
+    /// (`None`: it always runs whole).
+    pub split: Option<&'static Split>,
 }
+
+/// A kind's split into shards (docs/service.md, "Shards").
+pub struct Split {
+    /// The number of shards a job of this input runs as (`None`: this one runs whole).
+    pub shards: fn(&Input) -> Option<u32>,
+    /// Runs shard `index` of `count`: its document (JSON text), at most `limit` bytes; the
+    /// observer may cancel.
+    pub run: fn(&Input, u32, u32, &dyn Observer, usize) -> Result<String, RunError>,
+    /// Merges every shard's document (by index) into the job's result, exactly the JSON of
+    /// [`Kind::run`] for the whole job, at most `limit` bytes.
+    pub merge: fn(&[String], usize) -> Result<String, RunError>,
+}
+
+/// The samples one dispersion shard runs: a job of `samples` samples is split into
+/// ⌈samples / SHARD_SAMPLES⌉ shards, at most [`MAX_SHARDS`].
+pub const SHARD_SAMPLES: u64 = 2000;
+
+/// The most shards one job is split into.
+pub const MAX_SHARDS: u64 = 256;
+
+/// The dispersion's shard count: [`SHARD_SAMPLES`] per shard, from 1 to [`MAX_SHARDS`]
+/// shards; a rare-event dispersion (subset, importance) runs stage by stage and whole.
+fn dispersion_shards(i: &Input) -> Option<u32> {
+    let cfg = config(i).ok()?;
+    let opts = tether_api::DispersionOptions::default();
+    if tether_api::is_rare_event(&cfg, &opts) {
+        return None;
+    }
+    let samples = tether_api::dispersion_settings(&cfg, &opts).ok()?.samples;
+    let n = samples.div_ceil(SHARD_SAMPLES).clamp(1, MAX_SHARDS);
+    u32::try_from(n).ok()
+}
+
+/// Shard `index` of `count` of a dispersion: the document `tether-opt dispersion CONFIG
+/// --shard index/count --out FILE` writes.
+fn dispersion_shard(
+    i: &Input,
+    index: u32,
+    count: u32,
+    obs: &dyn Observer,
+    limit: usize,
+) -> Result<String, RunError> {
+    let opts = tether_api::DispersionOptions {
+        shard: Some(tether_api::Shard {
+            index: u64::from(index),
+            count: u64::from(count),
+        }),
+        ..tether_api::DispersionOptions::default()
+    };
+    result_json(&tether_api::dispersion_run(&config(i)?, &opts, obs)?, limit)
+}
+
+/// The summary of a dispersion's shards, as `tether-opt dispersion merge` prints it (equal,
+/// bit for bit, to the summary of the whole run: docs/dispersion.md).
+fn dispersion_merge(shards: &[String], limit: usize) -> Result<String, RunError> {
+    let docs = shards
+        .iter()
+        .map(|text| {
+            let v = tether_api::parse::document(text.as_bytes())?;
+            tether_api::parse::typed::<tether_api::ShardResult>(v)
+        })
+        .collect::<Result<Vec<_>, ApiError>>()?;
+    let run = tether_api::dispersion_merge(&docs)?;
+    result_json(&tether_api::dispersion_summary(&run), limit)
+}
+
+/// The dispersion's split.
+const DISPERSION_SPLIT: Split = Split {
+    shards: dispersion_shards,
+    run: dispersion_shard,
+    merge: dispersion_merge,
+};
 
 /// Exactly the CLI's JSON (pretty, a trailing newline), as a library error if it fails.
 pub fn cli_json<T: serde::Serialize>(v: &T) -> Result<String, ApiError> {
@@ -148,6 +225,7 @@ pub const KINDS: &[Kind] = &[
         check: |i| no_points(i).and_then(|()| check_config(i)),
         least_bytes: unknown,
         run: |name, i, obs, limit| result_json(&tether_api::solve(name, &config(i)?, obs)?, limit),
+        split: None,
     },
     Kind {
         name: "pareto",
@@ -169,6 +247,9 @@ pub const KINDS: &[Kind] = &[
             let front = tether_api::pareto(name, &config(i)?, pareto_points(i), obs)?;
             result_json(&front, limit)
         },
+        // A front's points are solved in parallel on one worker: it is not split (its
+        // points have no shard document and merge, as a dispersion's samples do).
+        split: None,
     },
     Kind {
         name: "simulate",
@@ -177,6 +258,7 @@ pub const KINDS: &[Kind] = &[
         check: |i| no_points(i).and_then(|()| check_document(i)),
         least_bytes: simulate_bytes,
         run: |name, i, _, limit| result_json(&tether_api::simulate(name, &document(i)?)?, limit),
+        split: None,
     },
     Kind {
         name: "verify",
@@ -187,6 +269,7 @@ pub const KINDS: &[Kind] = &[
         run: |name, i, obs, limit| {
             result_json(&tether_api::verify(name, &document(i)?, obs)?, limit)
         },
+        split: None,
     },
     Kind {
         name: "dispersion",
@@ -211,6 +294,7 @@ pub const KINDS: &[Kind] = &[
             let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
             result_json(&tether_api::dispersion_summary(&run), limit)
         },
+        split: Some(&DISPERSION_SPLIT),
     },
 ];
 

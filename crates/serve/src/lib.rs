@@ -26,13 +26,16 @@ mod openapi;
 mod options;
 mod page;
 mod pg;
+mod pg_shards;
 mod pool;
 mod problem;
 mod route;
 #[cfg(test)]
 mod route_tests;
 mod routes;
+mod shard_store;
 mod sqlite;
+mod sqlite_shards;
 mod state;
 mod store;
 mod stream;
@@ -47,6 +50,9 @@ pub use error::{ServeError, StoreError, StoreResult};
 pub use options::{JobLimits, Limits, Log, Options, SolveFigure, StoreAt};
 /// The PostgreSQL job store (shared by replicas).
 pub use pg::PgStore;
+/// The store's calls on the shards of a job split across workers and replicas (every
+/// [`JobStore`] is one), and a shard as claimed.
+pub use shard_store::{ShardRow, ShardStore};
 /// The SQLite job store (one process).
 pub use sqlite::SqliteStore;
 /// The job store's interface, and what it stores.

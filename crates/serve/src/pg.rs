@@ -26,7 +26,8 @@ const CONNECT_TIMEOUT: Duration = Duration::from_secs(2);
 
 /// The migrations, in order; each runs once, in one transaction (its number is kept in
 /// `tether_schema`).
-const MIGRATIONS: &[&str] = &["CREATE TABLE jobs (
+const MIGRATIONS: &[&str] = &[
+    "CREATE TABLE jobs (
         id BIGSERIAL PRIMARY KEY,
         kind TEXT NOT NULL,
         config TEXT NOT NULL,
@@ -48,7 +49,9 @@ const MIGRATIONS: &[&str] = &["CREATE TABLE jobs (
         seq BIGINT NOT NULL,
         data BYTEA NOT NULL,
         PRIMARY KEY (job, seq)
-    );"];
+    );",
+    crate::pg_shards::MIGRATION,
+];
 
 const COLUMNS: &str = "id, kind, config, points, state, done, total, result_bytes, error, \
      created_s, updated_s, attempt";
@@ -129,7 +132,9 @@ impl PgStore {
         Ok(store)
     }
 
-    fn client(&self) -> StoreResult<r2d2::PooledConnection<PostgresConnectionManager<NoTls>>> {
+    pub(crate) fn client(
+        &self,
+    ) -> StoreResult<r2d2::PooledConnection<PostgresConnectionManager<NoTls>>> {
         Ok(self.pool.get()?)
     }
 
@@ -311,6 +316,7 @@ impl JobStore for PgStore {
                          lease_until = $2, done = 0, total = 0, updated_s = $3
                      WHERE id = (SELECT id FROM jobs WHERE state = 'queued'
                                  AND ($4::BIGINT IS NULL OR id = $4)
+                                 AND NOT EXISTS (SELECT 1 FROM shards WHERE job = jobs.id)
                                  ORDER BY id LIMIT 1 FOR UPDATE SKIP LOCKED)
                      RETURNING {COLUMNS}"
                 ),

@@ -115,6 +115,7 @@ impl SqliteStore {
         // passes through it).
         conn.pragma_update(None, "journal_size_limit", 8 << 20)?;
         conn.execute_batch(SCHEMA)?;
+        conn.execute_batch(crate::sqlite_shards::SCHEMA)?;
         Self::migrate(&conn)?;
         Ok(Self {
             conn: Mutex::new(conn),
@@ -158,7 +159,7 @@ impl SqliteStore {
         Ok(())
     }
 
-    fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
+    pub(crate) fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
         self.conn.lock().unwrap_or_else(PoisonError::into_inner)
     }
 }
@@ -179,6 +180,7 @@ fn write_chunks(c: &Connection, id: i64, text: &str) -> rusqlite::Result<()> {
 
 fn delete_job(c: &Connection, id: i64) -> rusqlite::Result<usize> {
     c.execute("DELETE FROM results WHERE job = ?1", [id])?;
+    c.execute("DELETE FROM shards WHERE job = ?1", [id])?;
     c.execute("DELETE FROM jobs WHERE id = ?1", [id])
 }
 
@@ -325,7 +327,9 @@ impl JobStore for SqliteStore {
                     "UPDATE jobs SET state = 'running', attempt = attempt + 1, owner = ?1,
                          lease_until = ?2, done = 0, total = 0, updated_s = ?3
                      WHERE id = (SELECT id FROM jobs WHERE state = 'queued'
-                                 AND (?4 IS NULL OR id = ?4) ORDER BY id LIMIT 1)
+                                 AND (?4 IS NULL OR id = ?4)
+                                 AND NOT EXISTS (SELECT 1 FROM shards WHERE job = jobs.id)
+                                 ORDER BY id LIMIT 1)
                      RETURNING {COLUMNS}"
                 ),
                 params![owner, t + lease.as_secs_f64(), t, id],

@@ -16,6 +16,7 @@
 use std::time::Duration;
 
 use crate::error::StoreResult;
+use crate::shard_store::ShardStore;
 
 /// A job's state.
 #[derive(
@@ -184,7 +185,8 @@ impl Retention {
 
 /// Where jobs are kept. Every call is short and synchronous (the service calls it off the
 /// async threads); a result is written whole when its job ends and read back chunk by chunk.
-pub trait JobStore: Send + Sync {
+/// A store keeps the shards of split jobs too ([`ShardStore`]).
+pub trait JobStore: ShardStore + Send + Sync {
     /// Whether the store answers (for `/readyz`).
     fn healthy(&self) -> bool;
     /// Records a new queued job; its id.

@@ -10,7 +10,7 @@ use tether_serve::{JobStore, PgStore, SqliteStore, State};
 
 #[test]
 fn sqlite_passes_the_store_suite() {
-    for (name, check) in store_suite::CHECKS {
+    for (name, check) in store_suite::CHECKS.iter().chain(store_suite::SHARD_CHECKS) {
         let dir = tempfile::tempdir().unwrap();
         let store = SqliteStore::open(&dir.path().join("jobs.sqlite")).unwrap();
         eprintln!("check {name}");
@@ -25,6 +25,15 @@ fn sqlite_claims_once_from_several_threads() {
     let store: Arc<dyn JobStore> = Arc::new(SqliteStore::open(&path).unwrap());
     let stores: Vec<Arc<dyn JobStore>> = (0..4).map(|_| Arc::clone(&store)).collect();
     store_suite::concurrent_claims(&stores, 200);
+}
+
+#[test]
+fn sqlite_commits_and_merges_shards_once_from_several_threads() {
+    let dir = tempfile::tempdir().unwrap();
+    let store: Arc<dyn JobStore> =
+        Arc::new(SqliteStore::open(&dir.path().join("j.sqlite")).unwrap());
+    let stores: Vec<Arc<dyn JobStore>> = (0..4).map(|_| Arc::clone(&store)).collect();
+    store_suite::concurrent_shards(&stores, 30, 5);
 }
 
 /// One process owns a SQLite file: at start every running job is queued again, lease or not.

@@ -26,7 +26,7 @@ fn fresh() -> PgStore {
 /// The checks share one database: they run one after another in this one test.
 #[test]
 fn postgres_passes_the_store_suite() {
-    for (name, check) in store_suite::CHECKS {
+    for (name, check) in store_suite::CHECKS.iter().chain(store_suite::SHARD_CHECKS) {
         eprintln!("check {name}");
         check(&fresh());
     }
@@ -38,6 +38,11 @@ fn postgres_passes_the_store_suite() {
         .map(|_| Arc::new(PgStore::connect(&url(), 2).unwrap()) as Arc<dyn JobStore>)
         .collect();
     store_suite::concurrent_claims(&stores, 400);
+
+    // The same four commit the shards of split jobs and claim their merges as they go: each
+    // shard committed once, each job merged once.
+    drop(fresh());
+    store_suite::concurrent_shards(&stores, 60, 5);
 
     // Replicas share the database: at start only expired leases are taken back.
     let s = fresh();

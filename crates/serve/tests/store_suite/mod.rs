@@ -268,3 +268,287 @@ pub fn concurrent_claims(stores: &[Arc<dyn JobStore>], jobs: usize) {
     assert_eq!(all.len(), jobs, "a job was claimed twice or not at all");
     assert_eq!(all.into_iter().collect::<BTreeSet<_>>(), ids);
 }
+
+/// The checks of split jobs: every one given an empty store.
+pub const SHARD_CHECKS: &[(&str, Check)] = &[
+    (
+        "shards_are_claimed_each_once_and_the_job_never_whole",
+        shard_claims,
+    ),
+    (
+        "an_expired_shard_lease_reruns_and_a_stale_commit_is_refused",
+        shard_expiry,
+    ),
+    ("a_shard_commits_once_and_counts_once", shard_commit_once),
+    (
+        "the_merge_is_claimed_once_and_an_expired_merge_again",
+        merge_once,
+    ),
+    ("a_cancel_ends_every_shard", shard_cancel),
+    ("shards_go_with_their_job", shard_removal),
+];
+
+fn shard_claims(s: &dyn JobStore) {
+    let whole = s.insert("solve", "{}", None).unwrap();
+    let a = s
+        .insert_sharded("dispersion", r#"{"d":1}"#, None, 3)
+        .unwrap();
+    let r = s.get(a).unwrap().unwrap();
+    assert_eq!((r.state, r.progress, r.attempt), (State::Queued, (0, 3), 0));
+    // A job claim takes the whole job, never the split one.
+    assert_eq!(s.claim(None, "r1", LONG).unwrap().unwrap().id, whole);
+    assert_eq!(s.claim(None, "r1", LONG).unwrap(), None);
+    assert_eq!(s.claim(Some(a), "r1", LONG).unwrap(), None);
+    // Its shards, lowest index first, each once; the job is then running.
+    let got: Vec<(i64, u32, u32, u32)> = (0..3)
+        .map(|i| {
+            let sh = s
+                .claim_shard(None, &format!("r{i}"), LONG)
+                .unwrap()
+                .unwrap();
+            assert_eq!(
+                (sh.kind.as_str(), sh.config.as_str()),
+                ("dispersion", r#"{"d":1}"#)
+            );
+            (sh.job, sh.index, sh.count, sh.attempt)
+        })
+        .collect();
+    assert_eq!(got, vec![(a, 0, 3, 1), (a, 1, 3, 1), (a, 2, 3, 1)]);
+    assert_eq!(s.claim_shard(None, "r9", LONG).unwrap(), None);
+    assert_eq!(s.claim_shard(Some(a), "r9", LONG).unwrap(), None);
+    let r = s.get(a).unwrap().unwrap();
+    assert_eq!((r.state, r.progress), (State::Running, (0, 3)));
+    // A heartbeat holds the lease of the attempt that has it, only.
+    assert!(s.heartbeat_shard(a, 1, 1, LONG).unwrap());
+    assert!(!s.heartbeat_shard(a, 1, 2, LONG).unwrap());
+    assert_eq!(s.expire_shard_leases(now()).unwrap(), 0);
+    // A job's own claim: shards of the job named.
+    let b = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let c = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let sh = s.claim_shard(Some(c), "r1", LONG).unwrap().unwrap();
+    assert_eq!((sh.job, sh.index), (c, 0));
+    assert_eq!(s.get(b).unwrap().unwrap().state, State::Queued);
+}
+
+fn shard_expiry(s: &dyn JobStore) {
+    let a = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let first = s
+        .claim_shard(None, "dead", Duration::ZERO)
+        .unwrap()
+        .unwrap();
+    let other = s.claim_shard(None, "alive", LONG).unwrap().unwrap();
+    assert_eq!((first.index, other.index), (0, 1));
+    assert_eq!(s.expire_shard_leases(now() + 1.0).unwrap(), 1);
+    let second = s.claim_shard(None, "alive", LONG).unwrap().unwrap();
+    assert_eq!(
+        (second.job, second.index, second.attempt),
+        (a, 0, first.attempt + 1)
+    );
+    // The dead attempt neither renews nor commits; the live one commits.
+    assert!(!s.heartbeat_shard(a, 0, first.attempt, LONG).unwrap());
+    assert!(!s.commit_shard(a, 0, first.attempt, "stale").unwrap());
+    assert!(s.commit_shard(a, 0, second.attempt, "fresh").unwrap());
+    assert!(s.commit_shard(a, 1, other.attempt, "one").unwrap());
+    assert_eq!(s.shard_results(a).unwrap(), vec!["fresh", "one"]);
+    // A shard put back (a shutdown) is claimed again by the next attempt.
+    let b = s.insert_sharded("dispersion", "{}", None, 1).unwrap();
+    let sh = s.claim_shard(Some(b), "r1", LONG).unwrap().unwrap();
+    assert!(s.requeue_shard(b, 0, sh.attempt).unwrap());
+    assert!(!s.requeue_shard(b, 0, sh.attempt).unwrap());
+    assert_eq!(
+        s.claim_shard(Some(b), "r2", LONG).unwrap().unwrap().attempt,
+        2
+    );
+}
+
+fn shard_commit_once(s: &dyn JobStore) {
+    let a = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let sh = s.claim_shard(None, "r1", LONG).unwrap().unwrap();
+    assert!(s.commit_shard(a, sh.index, sh.attempt, "first").unwrap());
+    assert!(!s.commit_shard(a, sh.index, sh.attempt, "second").unwrap());
+    assert_eq!(s.get(a).unwrap().unwrap().progress, (1, 2));
+    // A committed shard is not claimed, renewed or expired again.
+    assert!(!s.heartbeat_shard(a, sh.index, sh.attempt, LONG).unwrap());
+    assert_eq!(s.expire_shard_leases(now() + 3600.0).unwrap(), 0);
+    let next = s.claim_shard(None, "r1", LONG).unwrap().unwrap();
+    assert_eq!(next.index, 1 - sh.index);
+    assert_eq!(s.claim_shard(None, "r1", LONG).unwrap(), None);
+    assert!(s.commit_shard(a, next.index, next.attempt, "last").unwrap());
+    assert_eq!(s.get(a).unwrap().unwrap().progress, (2, 2));
+    let mut want = vec!["first", "last"];
+    if sh.index == 1 {
+        want.reverse();
+    }
+    assert_eq!(s.shard_results(a).unwrap(), want);
+}
+
+fn run_all_shards(s: &dyn JobStore, job: i64) {
+    while let Some(sh) = s.claim_shard(Some(job), "r1", LONG).unwrap() {
+        assert!(s
+            .commit_shard(job, sh.index, sh.attempt, &format!("shard {}", sh.index))
+            .unwrap());
+    }
+}
+
+fn merge_once(s: &dyn JobStore) {
+    let a = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let whole = s.insert("solve", "{}", None).unwrap();
+    let sh = s.claim_shard(None, "r1", LONG).unwrap().unwrap();
+    assert!(s.commit_shard(a, sh.index, sh.attempt, "x").unwrap());
+    // Not ripe while a shard is left; an unsplit job never is.
+    assert_eq!(s.claim_merge(Some(a), "r1", LONG).unwrap(), None);
+    assert_eq!(s.claim_merge(Some(whole), "r1", LONG).unwrap(), None);
+    let sh = s.claim_shard(None, "r1", LONG).unwrap().unwrap();
+    assert!(s.commit_shard(a, sh.index, sh.attempt, "y").unwrap());
+    // Ripe: one claim of the merge, a dead one's lease expires, the next attempt merges.
+    let dead = s
+        .claim_merge(None, "dead", Duration::ZERO)
+        .unwrap()
+        .unwrap();
+    assert_eq!(dead, (a, 1));
+    assert_eq!(s.get(a).unwrap().unwrap().state, State::Running);
+    assert_eq!(s.expire_leases(now() + 1.0).unwrap(), 1);
+    let live = s.claim_merge(Some(a), "alive", LONG).unwrap().unwrap();
+    assert_eq!(live, (a, 2));
+    assert_eq!(s.claim_merge(Some(a), "late", LONG).unwrap(), None);
+    assert_eq!(s.claim_merge(None, "late", LONG).unwrap(), None);
+    // The merge's result is committed by the attempt holding it, once.
+    let done = |attempt, text| {
+        s.transition(
+            a,
+            Transition {
+                from: State::Running,
+                to: State::Succeeded,
+                progress: (2, 2),
+                result: Some(text),
+                error: None,
+                attempt: Some(attempt),
+            },
+        )
+        .unwrap()
+    };
+    assert!(!done(dead.1, "stale"));
+    assert!(done(live.1, "merged"));
+    assert!(!done(live.1, "again"));
+    let r = s.get(a).unwrap().unwrap();
+    assert_eq!(
+        (r.state, r.progress, r.attempt),
+        (State::Succeeded, (2, 2), 2)
+    );
+    assert_eq!(s.result_chunk(a, 0).unwrap().unwrap(), b"merged");
+    assert_eq!(s.claim_merge(None, "late", LONG).unwrap(), None);
+    // Its shard documents go once the result is kept.
+    assert_eq!(s.drop_shard_results(a).unwrap(), 2);
+    assert!(s.shard_results(a).is_err());
+}
+
+fn shard_cancel(s: &dyn JobStore) {
+    let a = s.insert_sharded("dispersion", "{}", None, 3).unwrap();
+    let done = s.claim_shard(None, "r1", LONG).unwrap().unwrap();
+    assert!(s.commit_shard(a, done.index, done.attempt, "x").unwrap());
+    let running = s.claim_shard(None, "r2", LONG).unwrap().unwrap();
+    assert!(s.end_sharded(a, State::Cancelled, None).unwrap());
+    let r = s.get(a).unwrap().unwrap();
+    assert_eq!((r.state, r.progress), (State::Cancelled, (1, 3)));
+    // The running shard's runner learns at its next heartbeat and cannot commit; the
+    // queued one is not claimed; nothing merges.
+    assert!(!s
+        .heartbeat_shard(a, running.index, running.attempt, LONG)
+        .unwrap());
+    assert!(!s
+        .commit_shard(a, running.index, running.attempt, "late")
+        .unwrap());
+    assert_eq!(s.claim_shard(None, "r3", LONG).unwrap(), None);
+    assert_eq!(s.claim_merge(None, "r3", LONG).unwrap(), None);
+    assert_eq!(s.get(a).unwrap().unwrap().progress, (1, 3));
+    // Once final, or for an unsplit job, it does nothing.
+    assert!(!s.end_sharded(a, State::Failed, Some("{}")).unwrap());
+    let whole = s.insert("solve", "{}", None).unwrap();
+    assert!(!s.end_sharded(whole, State::Cancelled, None).unwrap());
+    assert_eq!(s.get(whole).unwrap().unwrap().state, State::Queued);
+    // A shard's failure fails the job with its problem.
+    let b = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    s.claim_shard(Some(b), "r1", LONG).unwrap().unwrap();
+    assert!(s
+        .end_sharded(b, State::Failed, Some(r#"{"status":422}"#))
+        .unwrap());
+    let r = s.get(b).unwrap().unwrap();
+    assert_eq!(
+        (r.state, r.error.as_deref()),
+        (State::Failed, Some(r#"{"status":422}"#))
+    );
+    assert_eq!(s.claim_shard(None, "r3", LONG).unwrap(), None);
+}
+
+fn shard_removal(s: &dyn JobStore) {
+    let a = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    let b = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
+    run_all_shards(s, a);
+    run_all_shards(s, b);
+    assert_eq!(s.shard_results(a).unwrap(), vec!["shard 0", "shard 1"]);
+    for id in [a, b] {
+        assert!(s.end_sharded(id, State::Cancelled, None).is_ok());
+    }
+    // Nothing to merge once cancelled; then removed with their jobs, by delete and by prune.
+    assert_eq!(s.remove_finished(a).unwrap(), Some(State::Cancelled));
+    assert_eq!(s.shard_results(a).unwrap(), Vec::<String>::new());
+    let keep = Retention {
+        count: Some(0),
+        age: None,
+    };
+    assert_eq!(s.prune(keep, now()).unwrap(), 1);
+    assert_eq!(s.shard_results(b).unwrap(), Vec::<String>::new());
+    // A new split job's shards are its own (no row of a removed job is reused).
+    let c = s.insert_sharded("dispersion", "{}", None, 1).unwrap();
+    run_all_shards(s, c);
+    assert_eq!(s.shard_results(c).unwrap(), vec!["shard 0"]);
+}
+
+/// Several runners (threads, each with its own handle on the store) commit the shards of
+/// `jobs` split jobs and claim merges as they go: every shard is committed once and every job
+/// merged once.
+pub fn concurrent_shards(stores: &[Arc<dyn JobStore>], jobs: usize, shards: u32) {
+    let ids: BTreeSet<i64> = (0..jobs)
+        .map(|_| {
+            stores[0]
+                .insert_sharded("dispersion", "{}", None, shards)
+                .unwrap()
+        })
+        .collect();
+    let threads: Vec<_> = stores
+        .iter()
+        .enumerate()
+        .map(|(i, s)| {
+            let s = Arc::clone(s);
+            std::thread::spawn(move || {
+                let (mut committed, mut merged) = (0usize, Vec::new());
+                let me = format!("r{i}");
+                while let Some(sh) = s.claim_shard(None, &me, LONG).unwrap() {
+                    assert_eq!(sh.attempt, 1);
+                    assert!(s.commit_shard(sh.job, sh.index, sh.attempt, "x").unwrap());
+                    committed += 1;
+                    if let Some((job, _)) = s.claim_merge(Some(sh.job), &me, LONG).unwrap() {
+                        merged.push(job);
+                    }
+                }
+                (committed, merged)
+            })
+        })
+        .collect();
+    let mut committed = 0;
+    let mut merged: Vec<i64> = Vec::new();
+    for t in threads {
+        let (c, m) = t.join().unwrap();
+        committed += c;
+        merged.extend(m);
+    }
+    // Merges a runner missed (another committed the last shard while it claimed) are left
+    // for the keepers: one more pass claims each at most once.
+    while let Some((job, _)) = stores[0].claim_merge(None, "keeper", LONG).unwrap() {
+        merged.push(job);
+    }
+    merged.sort_unstable();
+    assert_eq!(committed, jobs * shards as usize);
+    assert_eq!(merged.len(), jobs, "a job was merged twice or not at all");
+    assert_eq!(merged.into_iter().collect::<BTreeSet<_>>(), ids);
+}

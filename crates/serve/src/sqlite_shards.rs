@@ -1,0 +1,231 @@
+//! The shards of jobs in the SQLite store ([`ShardStore`] for [`SqliteStore`]): a `shards`
+//! table beside `jobs`, one row per shard, removed with its job.
+
+use std::time::Duration;
+
+use rusqlite::{params, OptionalExtension};
+
+use crate::error::{StoreError, StoreResult};
+use crate::shard_store::{ShardRow, ShardStore};
+use crate::sqlite::{now_s, SqliteStore};
+use crate::store::State;
+
+/// The table, created at open if missing (a store of an earlier version gains it).
+pub(crate) const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS shards (
+        job INTEGER NOT NULL,
+        idx INTEGER NOT NULL,
+        count INTEGER NOT NULL,
+        state TEXT NOT NULL,
+        attempt INTEGER NOT NULL DEFAULT 0,
+        owner TEXT,
+        lease_until REAL,
+        result TEXT,
+        PRIMARY KEY (job, idx)
+    );
+    CREATE INDEX IF NOT EXISTS shards_state ON shards (state, job, idx);";
+
+fn to_u32(v: i64) -> u32 {
+    u32::try_from(v).unwrap_or(u32::MAX)
+}
+
+impl ShardStore for SqliteStore {
+    fn insert_sharded(
+        &self,
+        kind: &str,
+        config: &str,
+        points: Option<usize>,
+        shards: u32,
+    ) -> StoreResult<i64> {
+        let c = self.conn();
+        let tx = c.unchecked_transaction()?;
+        let t = now_s();
+        let points = points.map(|p| i64::try_from(p).unwrap_or(i64::MAX));
+        tx.execute(
+            "INSERT INTO jobs (kind, config, points, state, total, created_s, updated_s)
+             VALUES (?1, ?2, ?3, 'queued', ?4, ?5, ?5)",
+            params![kind, config, points, shards.max(1), t],
+        )?;
+        let id = tx.last_insert_rowid();
+        {
+            let mut st = tx.prepare_cached(
+                "INSERT INTO shards (job, idx, count, state) VALUES (?1, ?2, ?3, 'queued')",
+            )?;
+            for k in 0..shards.max(1) {
+                st.execute(params![id, k, shards.max(1)])?;
+            }
+        }
+        tx.commit()?;
+        Ok(id)
+    }
+
+    fn claim_shard(
+        &self,
+        job: Option<i64>,
+        owner: &str,
+        lease: Duration,
+    ) -> StoreResult<Option<ShardRow>> {
+        let c = self.conn();
+        let tx = c.unchecked_transaction()?;
+        let t = now_s();
+        let claimed: Option<(i64, i64, i64, i64)> = tx
+            .query_row(
+                "UPDATE shards SET state = 'running', attempt = attempt + 1, owner = ?1,
+                     lease_until = ?2
+                 WHERE rowid = (SELECT rowid FROM shards WHERE state = 'queued'
+                                AND (?3 IS NULL OR job = ?3) ORDER BY job, idx LIMIT 1)
+                 RETURNING job, idx, count, attempt",
+                params![owner, t + lease.as_secs_f64(), job],
+                |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?, r.get(3)?)),
+            )
+            .optional()?;
+        let Some((job, index, count, attempt)) = claimed else {
+            return Ok(None);
+        };
+        tx.execute(
+            "UPDATE jobs SET state = 'running', updated_s = ?2 WHERE id = ?1 AND state = 'queued'",
+            params![job, t],
+        )?;
+        let (kind, config): (String, String) =
+            tx.query_row("SELECT kind, config FROM jobs WHERE id = ?1", [job], |r| {
+                Ok((r.get(0)?, r.get(1)?))
+            })?;
+        tx.commit()?;
+        Ok(Some(ShardRow {
+            job,
+            index: to_u32(index),
+            count: to_u32(count),
+            attempt: to_u32(attempt),
+            kind,
+            config,
+        }))
+    }
+
+    fn heartbeat_shard(
+        &self,
+        job: i64,
+        index: u32,
+        attempt: u32,
+        lease: Duration,
+    ) -> StoreResult<bool> {
+        let n = self.conn().execute(
+            "UPDATE shards SET lease_until = ?4
+             WHERE job = ?1 AND idx = ?2 AND attempt = ?3 AND state = 'running'",
+            params![job, index, attempt, now_s() + lease.as_secs_f64()],
+        )?;
+        Ok(n == 1)
+    }
+
+    fn commit_shard(&self, job: i64, index: u32, attempt: u32, result: &str) -> StoreResult<bool> {
+        let c = self.conn();
+        let tx = c.unchecked_transaction()?;
+        let n = tx.execute(
+            "UPDATE shards SET state = 'succeeded', result = ?4, owner = NULL, lease_until = NULL
+             WHERE job = ?1 AND idx = ?2 AND attempt = ?3 AND state = 'running'",
+            params![job, index, attempt, result],
+        )?;
+        if n == 1 {
+            tx.execute("UPDATE jobs SET done = done + 1 WHERE id = ?1", [job])?;
+        }
+        tx.commit()?;
+        Ok(n == 1)
+    }
+
+    fn requeue_shard(&self, job: i64, index: u32, attempt: u32) -> StoreResult<bool> {
+        let n = self.conn().execute(
+            "UPDATE shards SET state = 'queued', owner = NULL, lease_until = NULL
+             WHERE job = ?1 AND idx = ?2 AND attempt = ?3 AND state = 'running'",
+            params![job, index, attempt],
+        )?;
+        Ok(n == 1)
+    }
+
+    fn expire_shard_leases(&self, now: f64) -> StoreResult<usize> {
+        Ok(self.conn().execute(
+            "UPDATE shards SET state = 'queued', owner = NULL, lease_until = NULL
+             WHERE state = 'running' AND lease_until < ?1",
+            params![now],
+        )?)
+    }
+
+    fn requeue_running_shards(&self) -> StoreResult<usize> {
+        // One process owns the file: whatever ran belonged to the process that died.
+        Ok(self.conn().execute(
+            "UPDATE shards SET state = 'queued', owner = NULL, lease_until = NULL
+             WHERE state = 'running'",
+            [],
+        )?)
+    }
+
+    fn claim_merge(
+        &self,
+        job: Option<i64>,
+        owner: &str,
+        lease: Duration,
+    ) -> StoreResult<Option<(i64, u32)>> {
+        let t = now_s();
+        let got: Option<(i64, i64)> = self
+            .conn()
+            .query_row(
+                "UPDATE jobs SET state = 'running', attempt = attempt + 1, owner = ?1,
+                     lease_until = ?2, updated_s = ?3
+                 WHERE id = (SELECT j.id FROM jobs j
+                             WHERE j.state IN ('queued', 'running') AND (?4 IS NULL OR j.id = ?4)
+                             AND (j.lease_until IS NULL OR j.lease_until < ?3)
+                             AND EXISTS (SELECT 1 FROM shards s WHERE s.job = j.id)
+                             AND NOT EXISTS (SELECT 1 FROM shards s WHERE s.job = j.id
+                                             AND s.state <> 'succeeded')
+                             ORDER BY j.id LIMIT 1)
+                 RETURNING id, attempt",
+                params![owner, t + lease.as_secs_f64(), t, job],
+                |r| Ok((r.get(0)?, r.get(1)?)),
+            )
+            .optional()?;
+        Ok(got.map(|(id, a)| (id, to_u32(a))))
+    }
+
+    fn shard_results(&self, job: i64) -> StoreResult<Vec<String>> {
+        let c = self.conn();
+        let mut st = c.prepare("SELECT idx, result FROM shards WHERE job = ?1 ORDER BY idx")?;
+        let rows = st.query_map([job], |r| {
+            Ok((r.get::<_, i64>(0)?, r.get::<_, Option<String>>(1)?))
+        })?;
+        rows.map(|r| {
+            let (idx, text) = r?;
+            text.ok_or_else(|| StoreError::Corrupt(format!("job {job}: shard {idx} has no result")))
+        })
+        .collect()
+    }
+
+    fn end_sharded(&self, job: i64, to: State, error: Option<&str>) -> StoreResult<bool> {
+        let c = self.conn();
+        let tx = c.unchecked_transaction()?;
+        let n = tx.execute(
+            "UPDATE jobs SET state = ?2, error = ?3, updated_s = ?4, owner = NULL,
+                 lease_until = NULL
+             WHERE id = ?1 AND state IN ('queued', 'running')
+             AND EXISTS (SELECT 1 FROM shards WHERE job = ?1)",
+            params![job, to.as_str(), error, now_s()],
+        )?;
+        if n == 1 {
+            tx.execute(
+                "UPDATE shards SET state = 'cancelled', owner = NULL, lease_until = NULL
+                 WHERE job = ?1 AND state IN ('queued', 'running')",
+                [job],
+            )?;
+        }
+        tx.commit()?;
+        Ok(n == 1)
+    }
+
+    fn drop_shard_results(&self, job: i64) -> StoreResult<usize> {
+        let c = self.conn();
+        let n = c.execute(
+            "UPDATE shards SET result = NULL WHERE job = ?1 AND result IS NOT NULL",
+            [job],
+        )?;
+        if n > 0 {
+            c.execute_batch("PRAGMA incremental_vacuum")?;
+        }
+        Ok(n)
+    }
+}
