@@ -59,11 +59,13 @@ fn postgres_passes_the_store_suite() {
     assert_eq!(s.get(held).unwrap().unwrap().state, State::Running);
     assert_eq!(s.get(dead).unwrap().unwrap().state, State::Queued);
 
-    // Migrations ran once however many stores connected.
+    // Migrations ran once however many stores connected: each of the two (jobs and
+    // results, then shards) is recorded once.
     drop(s);
     let s = fresh();
     s.execute(
-        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 1 THEN \
+        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 2 \
+         OR (SELECT count(DISTINCT version) FROM tether_schema) <> 2 THEN \
          RAISE EXCEPTION 'migrated more than once'; END IF; END $$",
     )
     .unwrap();
