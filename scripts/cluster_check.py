@@ -5,11 +5,15 @@ scripts/test-cluster.sh (which starts the database and the replicas). Standard l
     cluster_check.py round-robin URL...          300 mixed jobs posted round-robin
     cluster_check.py submit URL CONFIG           posts one dispersion job, prints its id
     cluster_check.py wait-running URL ID         until the job runs with some progress
-    cluster_check.py wait-result URL ID OUT      until it succeeds; its result to OUT
+    cluster_check.py wait-shards URL ID MIN      until a job of at least MIN shards has some
+                                                 but not all of them done
+    cluster_check.py wait-result URL ID OUT [S]  until it succeeds (within S s, default 300);
+                                                 its result to OUT
     cluster_check.py outage-submit URL N OUT     posts N jobs, their ids to OUT
     cluster_check.py expect-503 URL              POST and readyz answer 503 + Retry-After
     cluster_check.py wait-all URL IDS            every id in file IDS succeeds
     cluster_check.py busy-replica URL...         the number (from 1) of the one busy replica
+    cluster_check.py busy-replicas URL...        the numbers (from 1) of the busy replicas
     cluster_check.py metric URL... NAME          the sum of a metric over replicas
 
 Bounded: every wait has a deadline, and every request a timeout.
@@ -160,8 +164,21 @@ def main():
                 return
             time.sleep(0.2)
         raise SystemExit(f"job {args[1]} did not start running with progress")
+    elif cmd == "wait-shards":
+        end = time.monotonic() + 600
+        while time.monotonic() < end:
+            v = job(args[0], args[1])
+            done, total = v["progress"]["done"], v["progress"]["total"]
+            if v["state"] != "running" and v["state"] != "queued":
+                raise SystemExit(f"job {args[1]} ended before the kill: {v}")
+            if total >= int(args[2]) and 0 < done < total:
+                print(f"job {args[1]} running: {done} of {total} shards done")
+                return
+            time.sleep(0.2)
+        raise SystemExit(f"job {args[1]} did not reach some but not all shards done")
     elif cmd == "wait-result":
-        v = wait_final(args[0], [int(args[1])], 300)[int(args[1])]
+        within = float(args[3]) if len(args) > 3 else 300
+        v = wait_final(args[0], [int(args[1])], within)[int(args[1])]
         if v["state"] != "succeeded":
             raise SystemExit(f"job {args[1]}: {v}")
         with open(args[2], "wb") as f:
@@ -195,6 +212,8 @@ def main():
         if len(busy) != 1:
             raise SystemExit(f"want one busy replica, found {busy}")
         print(busy[0])
+    elif cmd == "busy-replicas":
+        print(" ".join(str(i + 1) for i, b in enumerate(args) if metric([b], "tether_workers_busy") > 0))
     elif cmd == "metric":
         print(metric(args[:-1], args[-1]))
     else:

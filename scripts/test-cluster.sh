@@ -5,8 +5,10 @@
 #   1. the store suite on PostgreSQL (crates/serve/tests/store_pg.rs);
 #   2. three replicas, 300 mixed jobs posted round-robin: all succeed, each claimed once, every
 #      GET the same on every replica;
-#   3. a dispersion job whose replica is killed with kill -9 mid-run: its lease expires, another
-#      replica runs it again, and its result equals the CLI's single-process run byte for byte;
+#   3. a dispersion job split into shards that the three replicas run, one replica killed with
+#      kill -9 once some but not all shards are done: its shard's lease expires, a survivor runs
+#      it again, and the merged result equals the CLI's single-process run byte for byte
+#      (TETHER_CLUSTER_SAMPLES samples, docs/service.md "Shards");
 #   4. PostgreSQL stopped during a run: 503 with Retry-After and readyz 503 meanwhile; started
 #      again: every accepted job succeeds.
 # Prints "test-cluster: N passed, N failed"; exits non-zero when anything failed.
@@ -74,8 +76,8 @@ else
     fail "300 jobs round-robin over 3 replicas"
 fi
 
-# --- 3. kill -9 mid-job ---
-samples="${TETHER_CLUSTER_SAMPLES:-2000}"
+# --- 3. a sharded dispersion, kill -9 mid-job ---
+samples="${TETHER_CLUSTER_SAMPLES:-12000}"
 python3 - "$samples" >"$work/dispersion.json" <<'PY'
 import json, sys
 cfg = json.load(open("configs/dispersion-demo.json"))
@@ -84,21 +86,36 @@ print(json.dumps(cfg))
 PY
 "$bin" dispersion "$work/dispersion.json" >"$work/single.json" 2>"$work/single.log" &
 single=$!
-# The replica that runs it (one worker each, the others idle) is killed; a survivor answers.
+claims_before=()
+for n in 1 2 3; do claims_before[$n]=$(check metric "${url[$n]}" tether_claims_total); done
+# Every replica runs shards (one worker each); one that runs one when some shards are done is
+# killed; the survivors rerun its shard and merge.
+t0=$(date +%s)
 id=$(check submit "${url[1]}" "$work/dispersion.json") \
-    && check wait-running "${url[1]}" "$id" \
-    && victim=$(check busy-replica "${url[1]}" "${url[2]}" "${url[3]}") \
+    && check wait-shards "${url[2]}" "$id" 3 \
+    && busy=$(check busy-replicas "${url[1]}" "${url[2]}" "${url[3]}") \
+    && victim=$(echo "$busy" | tr ' ' '\n' | tail -1) && [ -n "$victim" ] \
     && kill -9 "${pid[$victim]}" \
-    && echo "replica $victim killed with kill -9 while running job $id" \
+    && echo "replica $victim killed with kill -9 while running a shard of job $id (busy: $busy)" \
     && survivors=() && for n in 1 2 3; do [ "$n" != "$victim" ] && survivors+=("${url[$n]}"); done \
-    && check wait-result "${survivors[0]}" "$id" "$work/rerun.json"
+    && check wait-result "${survivors[0]}" "$id" "$work/rerun.json" 1800
 ran=$?
+t1=$(date +%s)
 wait "$single"
-if [ "$ran" = 0 ] && cmp -s "$work/single.json" "$work/rerun.json" \
-    && [ "$(check metric "${survivors[@]}" tether_reruns_total)" != "0.0" ]; then
-    pass "kill -9 mid-job: rerun elsewhere, result equal to the single process ($samples samples)"
+t2=$(date +%s)
+echo "sharded job: $((t1 - t0)) s to its result; the single-process run beside it: $((t2 - t0)) s"
+# The survivors both claimed shards of it (the victim's claims died with it).
+claimed_both=1
+for n in 1 2 3; do
+    [ "$n" = "${victim:-}" ] && continue
+    [ "$(check metric "${url[$n]}" tether_claims_total)" != "${claims_before[$n]}" ] || claimed_both=0
+done
+if [ "$ran" = 0 ] && cmp -s "$work/single.json" "$work/rerun.json" && [ "$claimed_both" = 1 ] \
+    && [ "$(check metric "${survivors[@]}" tether_reruns_total)" != "0.0" ] \
+    && [ "$(check metric "${survivors[@]}" tether_lease_expiries_total)" != "0.0" ]; then
+    pass "sharded dispersion on 3 replicas, kill -9 mid-job: shard rerun elsewhere, result equal to the single process ($samples samples)"
 else
-    fail "kill -9 mid-job (see $work)"
+    fail "sharded dispersion, kill -9 mid-job (see $work)"
 fi
 
 # --- 4. PostgreSQL stopped and started mid-run ---

@@ -10,6 +10,7 @@
 //!
 //! Module layers (lowest first; a module uses only its own layer or lower ones):
 //! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `pg`, `options`, `kinds`, `metrics` →
+//! `sqlite_shards`, `pg_shards` →
 //! `jobs` → `state` → `body`, `auth`, `stream`, `page`, `route` → `handlers`, `openapi` →
 //! `routes` → `conn` → this root (`tests/layering.rs` checks it).
 
@@ -33,7 +34,6 @@ mod route;
 #[cfg(test)]
 mod route_tests;
 mod routes;
-mod shard_store;
 mod sqlite;
 mod sqlite_shards;
 mod state;
@@ -50,13 +50,13 @@ pub use error::{ServeError, StoreError, StoreResult};
 pub use options::{JobLimits, Limits, Log, Options, SolveFigure, StoreAt};
 /// The PostgreSQL job store (shared by replicas).
 pub use pg::PgStore;
-/// The store's calls on the shards of a job split across workers and replicas (every
-/// [`JobStore`] is one), and a shard as claimed.
-pub use shard_store::{ShardRow, ShardStore};
 /// The SQLite job store (one process).
 pub use sqlite::SqliteStore;
 /// The job store's interface, and what it stores.
 pub use store::{JobStore, Retention, Row, State, Transition, CHUNK_BYTES};
+/// The store's calls on the shards of a job split across workers and replicas (every
+/// [`JobStore`] is one), and a shard as claimed.
+pub use store::{ShardRow, ShardStore};
 
 /// Runs the server until SIGTERM or SIGINT, then shuts down gracefully: no new connections,
 /// in-flight requests and running jobs get the grace period, then running jobs are cancelled

@@ -50,7 +50,19 @@ const MIGRATIONS: &[&str] = &[
         data BYTEA NOT NULL,
         PRIMARY KEY (job, seq)
     );",
-    crate::pg_shards::MIGRATION,
+    // The shards of split jobs (crate::pg_shards), removed with their job.
+    "CREATE TABLE shards (
+        job BIGINT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
+        idx INTEGER NOT NULL,
+        count INTEGER NOT NULL,
+        state TEXT NOT NULL,
+        attempt INTEGER NOT NULL DEFAULT 0,
+        owner TEXT,
+        lease_until DOUBLE PRECISION,
+        result TEXT,
+        PRIMARY KEY (job, idx)
+    );
+    CREATE INDEX shards_state ON shards (state, job, idx);",
 ];
 
 const COLUMNS: &str = "id, kind, config, points, state, done, total, result_bytes, error, \

@@ -9,23 +9,8 @@ use postgres::types::Type;
 
 use crate::error::{StoreError, StoreResult};
 use crate::pg::PgStore;
-use crate::shard_store::{ShardRow, ShardStore};
 use crate::sqlite::now_s;
-use crate::store::State;
-
-/// The migration that adds the table (one of [`crate::pg`]'s migrations, in order).
-pub(crate) const MIGRATION: &str = "CREATE TABLE shards (
-        job BIGINT NOT NULL REFERENCES jobs (id) ON DELETE CASCADE,
-        idx INTEGER NOT NULL,
-        count INTEGER NOT NULL,
-        state TEXT NOT NULL,
-        attempt INTEGER NOT NULL DEFAULT 0,
-        owner TEXT,
-        lease_until DOUBLE PRECISION,
-        result TEXT,
-        PRIMARY KEY (job, idx)
-    );
-    CREATE INDEX shards_state ON shards (state, job, idx);";
+use crate::store::{ShardRow, ShardStore, State};
 
 fn i32_of(v: u32) -> i32 {
     i32::try_from(v).unwrap_or(i32::MAX)

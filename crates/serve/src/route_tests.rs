@@ -15,9 +15,9 @@ use tower::ServiceExt as _;
 use crate::kinds::cli_json;
 use crate::options::{Limits, Options};
 use crate::routes::{router, ROUTES};
-use crate::shard_store::ShardStore as _;
 use crate::sqlite::SqliteStore;
 use crate::state::App;
+use crate::store::ShardStore as _;
 use crate::store::{JobStore as _, State, Transition};
 
 fn settings() -> Limits {

@@ -85,7 +85,19 @@ const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS jobs (
         seq INTEGER NOT NULL,
         data BLOB NOT NULL,
         PRIMARY KEY (job, seq)
-    ) WITHOUT ROWID;";
+    ) WITHOUT ROWID;
+    CREATE TABLE IF NOT EXISTS shards (
+        job INTEGER NOT NULL,
+        idx INTEGER NOT NULL,
+        count INTEGER NOT NULL,
+        state TEXT NOT NULL,
+        attempt INTEGER NOT NULL DEFAULT 0,
+        owner TEXT,
+        lease_until REAL,
+        result TEXT,
+        PRIMARY KEY (job, idx)
+    );
+    CREATE INDEX IF NOT EXISTS shards_state ON shards (state, job, idx);";
 
 impl SqliteStore {
     /// Opens (or creates) the store at `path`.
@@ -115,7 +127,6 @@ impl SqliteStore {
         // passes through it).
         conn.pragma_update(None, "journal_size_limit", 8 << 20)?;
         conn.execute_batch(SCHEMA)?;
-        conn.execute_batch(crate::sqlite_shards::SCHEMA)?;
         Self::migrate(&conn)?;
         Ok(Self {
             conn: Mutex::new(conn),

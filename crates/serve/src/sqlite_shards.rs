@@ -6,23 +6,8 @@ use std::time::Duration;
 use rusqlite::{params, OptionalExtension};
 
 use crate::error::{StoreError, StoreResult};
-use crate::shard_store::{ShardRow, ShardStore};
 use crate::sqlite::{now_s, SqliteStore};
-use crate::store::State;
-
-/// The table, created at open if missing (a store of an earlier version gains it).
-pub(crate) const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS shards (
-        job INTEGER NOT NULL,
-        idx INTEGER NOT NULL,
-        count INTEGER NOT NULL,
-        state TEXT NOT NULL,
-        attempt INTEGER NOT NULL DEFAULT 0,
-        owner TEXT,
-        lease_until REAL,
-        result TEXT,
-        PRIMARY KEY (job, idx)
-    );
-    CREATE INDEX IF NOT EXISTS shards_state ON shards (state, job, idx);";
+use crate::store::{ShardRow, ShardStore, State};
 
 fn to_u32(v: i64) -> u32 {
     u32::try_from(v).unwrap_or(u32::MAX)

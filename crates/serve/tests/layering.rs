@@ -10,6 +10,7 @@ use std::path::Path;
 const LAYERS: &[(&str, &[&str])] = &[
     ("base", &["error", "json", "problem", "store", "pool"]),
     ("parts", &["sqlite", "pg", "options", "kinds", "metrics"]),
+    ("shard stores", &["sqlite_shards", "pg_shards"]),
     ("jobs", &["jobs"]),
     ("state", &["state"]),
     (

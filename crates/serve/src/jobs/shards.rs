@@ -19,9 +19,8 @@ use crate::error::StoreError;
 use crate::kinds::{self, Input, RunError, Split};
 use crate::metrics::Replica;
 use crate::problem::Problem;
-use crate::shard_store::ShardRow;
 use crate::sqlite::now_s;
-use crate::store::State;
+use crate::store::{ShardRow, State};
 
 /// A shard this replica runs: its tracker (for a cancel) and the attempt that holds it.
 pub(super) struct LiveShard {
@@ -80,10 +79,26 @@ impl Jobs {
         // A full queue leaves the shards to the keepers.
         let _ = self.pool.try_submit(Box::new(move || {
             if let Ok(Some(row)) = this.claim_shard(Some(id)) {
-                this.execute_shard(&row);
+                this.execute_shards(&row);
             }
         }));
         Ok(id)
+    }
+
+    /// Runs claimed shard `row`, then, while nothing else waits for this worker, the next
+    /// queued shard of any job (without waiting for the keeper's next look).
+    fn execute_shards(&self, row: &ShardRow) {
+        self.execute_shard(row);
+        while !self.stopping.load(Ordering::SeqCst) && self.pool.depth() == 0 {
+            match self.claim_shard(None) {
+                Ok(Some(next)) => self.execute_shard(&next),
+                Ok(None) => return,
+                Err(e) => {
+                    (self.log)(format_args!("claiming queued shards: {e}"));
+                    return;
+                }
+            }
+        }
     }
 
     /// Claims a queued shard (of job `job`, or of the oldest job with one) for this replica,
@@ -125,7 +140,7 @@ impl Jobs {
             let (job, index, attempt) = (row.job, row.index, row.attempt);
             if self
                 .pool
-                .try_submit(Box::new(move || this.execute_shard(&row)))
+                .try_submit(Box::new(move || this.execute_shards(&row)))
                 .is_err()
             {
                 // Back to the queue for whoever has room.
