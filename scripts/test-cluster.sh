@@ -97,7 +97,7 @@ id=$(check submit "${url[1]}" "$work/dispersion.json") \
     && victim=$(echo "$busy" | tr ' ' '\n' | tail -1) && [ -n "$victim" ] \
     && kill -9 "${pid[$victim]}" \
     && echo "replica $victim killed with kill -9 while running a shard of job $id (busy: $busy)" \
-    && survivors=() && for n in 1 2 3; do [ "$n" != "$victim" ] && survivors+=("${url[$n]}"); done \
+    && survivors=() && for n in 1 2 3; do [ "$n" = "$victim" ] || survivors+=("${url[$n]}"); done \
     && check wait-result "${survivors[0]}" "$id" "$work/rerun.json" 1800
 ran=$?
 t1=$(date +%s)
