@@ -61,9 +61,11 @@ pub struct Split {
     /// Runs shard `index` of `count`: its document (JSON text), at most `limit` bytes; the
     /// observer may cancel.
     pub run: fn(&Input, u32, u32, &dyn Observer, usize) -> Result<String, RunError>,
-    /// Merges every shard's document (by index) into the job's result, exactly the JSON of
-    /// [`Kind::run`] for the whole job, at most `limit` bytes.
-    pub merge: fn(&[String], usize) -> Result<String, RunError>,
+    /// Merges the documents of shards `0..count`, read one at a time by the given function,
+    /// into the job's result: exactly the JSON of [`Kind::run`] for the whole job, at most
+    /// `limit` bytes.
+    pub merge:
+        fn(u32, &mut dyn FnMut(u32) -> Result<String, RunError>, usize) -> Result<String, RunError>,
 }
 
 /// The samples one dispersion shard runs: a job of `samples` samples is split into
@@ -107,14 +109,16 @@ fn dispersion_shard(
 
 /// The summary of a dispersion's shards, as `tether-opt dispersion merge` prints it (equal,
 /// bit for bit, to the summary of the whole run: docs/dispersion.md).
-fn dispersion_merge(shards: &[String], limit: usize) -> Result<String, RunError> {
-    let docs = shards
-        .iter()
-        .map(|text| {
-            let v = tether_api::parse::document(text.as_bytes())?;
-            tether_api::parse::typed::<tether_api::ShardResult>(v)
-        })
-        .collect::<Result<Vec<_>, ApiError>>()?;
+fn dispersion_merge(
+    count: u32,
+    shard: &mut dyn FnMut(u32) -> Result<String, RunError>,
+    limit: usize,
+) -> Result<String, RunError> {
+    let mut docs = Vec::new();
+    for k in 0..count {
+        let v = tether_api::parse::document(shard(k)?.as_bytes())?;
+        docs.push(tether_api::parse::typed::<tether_api::ShardResult>(v)?);
+    }
     let run = tether_api::dispersion_merge(&docs)?;
     result_json(&tether_api::dispersion_summary(&run), limit)
 }

@@ -7,7 +7,7 @@ use std::time::Duration;
 
 use postgres::types::Type;
 
-use crate::error::{StoreError, StoreResult};
+use crate::error::StoreResult;
 use crate::pg::PgStore;
 use crate::sqlite::now_s;
 use crate::store::{ShardRow, ShardStore, State};
@@ -188,21 +188,15 @@ impl ShardStore for PgStore {
             .transpose()
     }
 
-    fn shard_results(&self, job: i64) -> StoreResult<Vec<String>> {
-        self.client()?
-            .query(
-                "SELECT idx, result FROM shards WHERE job = $1 ORDER BY idx",
-                &[&job],
-            )?
-            .iter()
-            .map(|r| {
-                let idx: i32 = r.try_get(0)?;
-                let text: Option<String> = r.try_get(1)?;
-                text.ok_or_else(|| {
-                    StoreError::Corrupt(format!("job {job}: shard {idx} has no result"))
-                })
-            })
-            .collect()
+    fn shard_result(&self, job: i64, index: u32) -> StoreResult<Option<String>> {
+        let row = self.client()?.query_opt(
+            "SELECT result FROM shards WHERE job = $1 AND idx = $2",
+            &[&job, &i32_of(index)],
+        )?;
+        Ok(match row {
+            Some(r) => r.try_get::<_, Option<String>>(0)?,
+            None => None,
+        })
     }
 
     fn end_sharded(&self, job: i64, to: State, error: Option<&str>) -> StoreResult<bool> {

@@ -1128,11 +1128,17 @@ async fn a_split_dispersion_runs_on_two_replicas_and_equals_the_whole_run() {
     assert_eq!(sum("tether_claims_total", &ma, &mb), 3);
     assert_eq!(sum("tether_reruns_total", &ma, &mb), 1);
     assert_eq!(store.get(id).unwrap().unwrap().attempt, 1);
-    assert!(store.shard_results(id).is_err(), "shard documents kept");
+    let docs = |id| {
+        (0..3)
+            .map(|k| store.shard_result(id, k).unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(docs(id), [None, None, None], "shard documents kept");
     // Removed with the job.
     let d = call(&a, Method::DELETE, &format!("/v1/jobs/{id}"), None).await;
     assert_eq!(d.status, StatusCode::NO_CONTENT);
-    assert_eq!(store.shard_results(id).unwrap(), Vec::<String>::new());
+    assert_eq!(docs(id), [None, None, None]);
+    assert_eq!(store.get(id).unwrap(), None);
 }
 
 /// A submitted dispersion is split by the documented rule (one shard per

@@ -5,7 +5,7 @@ use std::time::Duration;
 
 use rusqlite::{params, OptionalExtension};
 
-use crate::error::{StoreError, StoreResult};
+use crate::error::StoreResult;
 use crate::sqlite::{now_s, SqliteStore};
 use crate::store::{ShardRow, ShardStore, State};
 
@@ -168,17 +168,16 @@ impl ShardStore for SqliteStore {
         Ok(got.map(|(id, a)| (id, to_u32(a))))
     }
 
-    fn shard_results(&self, job: i64) -> StoreResult<Vec<String>> {
-        let c = self.conn();
-        let mut st = c.prepare("SELECT idx, result FROM shards WHERE job = ?1 ORDER BY idx")?;
-        let rows = st.query_map([job], |r| {
-            Ok((r.get::<_, i64>(0)?, r.get::<_, Option<String>>(1)?))
-        })?;
-        rows.map(|r| {
-            let (idx, text) = r?;
-            text.ok_or_else(|| StoreError::Corrupt(format!("job {job}: shard {idx} has no result")))
-        })
-        .collect()
+    fn shard_result(&self, job: i64, index: u32) -> StoreResult<Option<String>> {
+        Ok(self
+            .conn()
+            .query_row(
+                "SELECT result FROM shards WHERE job = ?1 AND idx = ?2",
+                params![job, index],
+                |r| r.get::<_, Option<String>>(0),
+            )
+            .optional()?
+            .flatten())
     }
 
     fn end_sharded(&self, job: i64, to: State, error: Option<&str>) -> StoreResult<bool> {

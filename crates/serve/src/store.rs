@@ -312,9 +312,10 @@ pub trait ShardStore {
         owner: &str,
         lease: Duration,
     ) -> StoreResult<Option<(i64, u32)>>;
-    /// The committed results of `job`'s shards, by index (every shard's, once all are
-    /// committed).
-    fn shard_results(&self, job: i64) -> StoreResult<Vec<String>>;
+    /// The committed document of shard `index` of `job` (`None` when there is no such shard
+    /// or it has none: not committed yet, or dropped after the merge). Read one at a time, so
+    /// a merge never holds every shard's text at once.
+    fn shard_result(&self, job: i64, index: u32) -> StoreResult<Option<String>>;
     /// Ends a sharded job that is not finished: the job moves to `to` (`cancelled`, or
     /// `failed` with `error`) and every shard not committed to `cancelled`, in one
     /// transaction. `false` when `job` is not sharded or already finished.

@@ -340,17 +340,23 @@ impl Jobs {
                 row.kind
             )))
         })?;
-        let docs = self
-            .store
-            .shard_results(job)
-            .map_err(|e| super::store_problem(&e))?;
+        let count = u32::try_from(row.progress.1).unwrap_or(u32::MAX);
+        let mut shard = |k: u32| match self.store.shard_result(job, k) {
+            Ok(Some(text)) => Ok(text),
+            Ok(None) => {
+                Err(ApiError::failed(format!("job {job}: shard {k} has no document")).into())
+            }
+            Err(e) => Err(ApiError::failed(format!("the job store failed: {e}")).into()),
+        };
         let limit = self.limits.result_bytes;
-        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| (split.merge)(&docs, limit)))
-            .unwrap_or_else(|_| Err(ApiError::failed("the merge panicked (a bug)").into()))
-            .map_err(|e| match e {
-                RunError::Api(e) => Problem::from_api(&e),
-                RunError::TooLarge(limit) => too_large(limit),
-            })
+        std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
+            (split.merge)(count, &mut shard, limit)
+        }))
+        .unwrap_or_else(|_| Err(ApiError::failed("the merge panicked (a bug)").into()))
+        .map_err(|e| match e {
+            RunError::Api(e) => Problem::from_api(&e),
+            RunError::TooLarge(limit) => too_large(limit),
+        })
     }
 
     /// Cancels the trackers of `job`'s shards running here (their runners stop at their next

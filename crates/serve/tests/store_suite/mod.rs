@@ -349,7 +349,7 @@ fn shard_expiry(s: &dyn JobStore) {
     assert!(!s.commit_shard(a, 0, first.attempt, "stale").unwrap());
     assert!(s.commit_shard(a, 0, second.attempt, "fresh").unwrap());
     assert!(s.commit_shard(a, 1, other.attempt, "one").unwrap());
-    assert_eq!(s.shard_results(a).unwrap(), vec!["fresh", "one"]);
+    assert_eq!(docs(s, a, 2), kept(&["fresh", "one"]));
     // A shard put back (a shutdown) is claimed again by the next attempt.
     let b = s.insert_sharded("dispersion", "{}", None, 1).unwrap();
     let sh = s.claim_shard(Some(b), "r1", LONG).unwrap().unwrap();
@@ -375,11 +375,21 @@ fn shard_commit_once(s: &dyn JobStore) {
     assert_eq!(s.claim_shard(None, "r1", LONG).unwrap(), None);
     assert!(s.commit_shard(a, next.index, next.attempt, "last").unwrap());
     assert_eq!(s.get(a).unwrap().unwrap().progress, (2, 2));
-    let mut want = vec!["first", "last"];
+    let mut want = ["first", "last"];
     if sh.index == 1 {
         want.reverse();
     }
-    assert_eq!(s.shard_results(a).unwrap(), want);
+    assert_eq!(docs(s, a, 2), kept(&want));
+}
+
+/// The documents of shards `0..n` of `job` (`None`: none kept).
+fn docs(s: &dyn JobStore, job: i64, n: u32) -> Vec<Option<String>> {
+    (0..n).map(|k| s.shard_result(job, k).unwrap()).collect()
+}
+
+/// Every one of `texts` kept, as [`docs`] reads them.
+fn kept(texts: &[&str]) -> Vec<Option<String>> {
+    texts.iter().map(|t| Some((*t).to_string())).collect()
 }
 
 fn run_all_shards(s: &dyn JobStore, job: i64) {
@@ -439,7 +449,7 @@ fn merge_once(s: &dyn JobStore) {
     assert_eq!(s.claim_merge(None, "late", LONG).unwrap(), None);
     // Its shard documents go once the result is kept.
     assert_eq!(s.drop_shard_results(a).unwrap(), 2);
-    assert!(s.shard_results(a).is_err());
+    assert_eq!(docs(s, a, 2), [None, None]);
 }
 
 fn shard_cancel(s: &dyn JobStore) {
@@ -485,23 +495,23 @@ fn shard_removal(s: &dyn JobStore) {
     let b = s.insert_sharded("dispersion", "{}", None, 2).unwrap();
     run_all_shards(s, a);
     run_all_shards(s, b);
-    assert_eq!(s.shard_results(a).unwrap(), vec!["shard 0", "shard 1"]);
+    assert_eq!(docs(s, a, 2), kept(&["shard 0", "shard 1"]));
     for id in [a, b] {
         assert!(s.end_sharded(id, State::Cancelled, None).is_ok());
     }
     // Nothing to merge once cancelled; then removed with their jobs, by delete and by prune.
     assert_eq!(s.remove_finished(a).unwrap(), Some(State::Cancelled));
-    assert_eq!(s.shard_results(a).unwrap(), Vec::<String>::new());
+    assert_eq!(docs(s, a, 2), [None, None]);
     let keep = Retention {
         count: Some(0),
         age: None,
     };
     assert_eq!(s.prune(keep, now()).unwrap(), 1);
-    assert_eq!(s.shard_results(b).unwrap(), Vec::<String>::new());
+    assert_eq!(docs(s, b, 2), [None, None]);
     // A new split job's shards are its own (no row of a removed job is reused).
     let c = s.insert_sharded("dispersion", "{}", None, 1).unwrap();
     run_all_shards(s, c);
-    assert_eq!(s.shard_results(c).unwrap(), vec!["shard 0"]);
+    assert_eq!(docs(s, c, 1), kept(&["shard 0"]));
 }
 
 /// Several runners (threads, each with its own handle on the store) commit the shards of
