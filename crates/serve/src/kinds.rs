@@ -4,7 +4,7 @@
 //! documents merge into that JSON.
 
 use serde_json::Value;
-use tether_api::{limits, ApiError, Config, Document, Observer};
+use tether_api::{limits, ApiError, Config, Document, Observer, Shard};
 
 use crate::json::{self, Refused};
 
@@ -58,15 +58,20 @@ pub struct Kind {
 pub struct Split {
     /// The number of shards a job of this input runs as (`None`: this one runs whole).
     pub shards: fn(&Input) -> Option<u32>,
-    /// Runs shard `index` of `count`: its document (JSON text), at most `limit` bytes; the
-    /// observer may cancel.
-    pub run: fn(&Input, u32, u32, &dyn Observer, usize) -> Result<String, RunError>,
+    /// Runs one shard: its document (JSON text), at most `limit` bytes; the observer may
+    /// cancel.
+    pub run: fn(&Input, Shard, &dyn Observer, usize) -> Outcome,
     /// Merges the documents of shards `0..count`, read one at a time by the given function,
     /// into the job's result: exactly the JSON of [`Kind::run`] for the whole job, at most
     /// `limit` bytes.
-    pub merge:
-        fn(u32, &mut dyn FnMut(u32) -> Result<String, RunError>, usize) -> Result<String, RunError>,
+    pub merge: fn(u32, &mut ShardReader<'_>, usize) -> Outcome,
 }
+
+/// A job's JSON, or why it has none.
+pub type Outcome = Result<String, RunError>;
+
+/// Reads the document of shard K (for [`Split::merge`]).
+pub type ShardReader<'a> = dyn FnMut(u32) -> Outcome + 'a;
 
 /// The samples one dispersion shard runs: a job of `samples` samples is split into
 /// ⌈samples / SHARD_SAMPLES⌉ shards, at most [`MAX_SHARDS`].
@@ -88,20 +93,11 @@ fn dispersion_shards(i: &Input) -> Option<u32> {
     u32::try_from(n).ok()
 }
 
-/// Shard `index` of `count` of a dispersion: the document `tether-opt dispersion CONFIG
-/// --shard index/count --out FILE` writes.
-fn dispersion_shard(
-    i: &Input,
-    index: u32,
-    count: u32,
-    obs: &dyn Observer,
-    limit: usize,
-) -> Result<String, RunError> {
+/// Shard K/N of a dispersion: the document `tether-opt dispersion CONFIG --shard K/N --out
+/// FILE` writes.
+fn dispersion_shard(i: &Input, shard: Shard, obs: &dyn Observer, limit: usize) -> Outcome {
     let opts = tether_api::DispersionOptions {
-        shard: Some(tether_api::Shard {
-            index: u64::from(index),
-            count: u64::from(count),
-        }),
+        shard: Some(shard),
         ..tether_api::DispersionOptions::default()
     };
     result_json(&tether_api::dispersion_run(&config(i)?, &opts, obs)?, limit)
@@ -109,11 +105,7 @@ fn dispersion_shard(
 
 /// The summary of a dispersion's shards, as `tether-opt dispersion merge` prints it (equal,
 /// bit for bit, to the summary of the whole run: docs/dispersion.md).
-fn dispersion_merge(
-    count: u32,
-    shard: &mut dyn FnMut(u32) -> Result<String, RunError>,
-    limit: usize,
-) -> Result<String, RunError> {
+fn dispersion_merge(count: u32, shard: &mut ShardReader<'_>, limit: usize) -> Outcome {
     let mut docs = Vec::new();
     for k in 0..count {
         let v = tether_api::parse::document(shard(k)?.as_bytes())?;

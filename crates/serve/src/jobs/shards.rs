@@ -221,7 +221,11 @@ impl Jobs {
         let limit = self.limits.result_bytes;
         let outcome = input_of(row).map_err(RunError::from).and_then(|input| {
             std::panic::catch_unwind(std::panic::AssertUnwindSafe(|| {
-                (split.run)(&input, row.index, row.count, tracker, limit)
+                let shard = tether_api::Shard {
+                    index: u64::from(row.index),
+                    count: u64::from(row.count),
+                };
+                (split.run)(&input, shard, tracker, limit)
             }))
             .unwrap_or_else(|_| Err(ApiError::failed("the run panicked (a bug)").into()))
         });
