@@ -12,7 +12,6 @@ scripts/test-cluster.sh (which starts the database and the replicas). Standard l
     cluster_check.py outage-submit URL N OUT     posts N jobs, their ids to OUT
     cluster_check.py expect-503 URL              POST and readyz answer 503 + Retry-After
     cluster_check.py wait-all URL IDS            every id in file IDS succeeds
-    cluster_check.py busy-replica URL...         the number (from 1) of the one busy replica
     cluster_check.py busy-replicas URL...        the numbers (from 1) of the busy replicas
     cluster_check.py metric URL... NAME          the sum of a metric over replicas
 
@@ -207,11 +206,6 @@ def main():
         if status != 200:
             raise SystemExit(f"readyz after the outage: {status}")
         print(f"outage: all {len(ids)} jobs accepted before it succeeded, readyz 200 again")
-    elif cmd == "busy-replica":
-        busy = [i + 1 for i, b in enumerate(args) if metric([b], "tether_workers_busy") > 0]
-        if len(busy) != 1:
-            raise SystemExit(f"want one busy replica, found {busy}")
-        print(busy[0])
     elif cmd == "busy-replicas":
         print(" ".join(str(i + 1) for i, b in enumerate(args) if metric([b], "tether_workers_busy") > 0))
     elif cmd == "metric":
