@@ -61,9 +61,9 @@ pub struct Gauges {
 /// What one replica did with the store since it started (counters only grow).
 #[derive(Debug, Default)]
 pub struct Replica {
-    /// Jobs it claimed.
+    /// Jobs and shards it claimed.
     pub claims: AtomicU64,
-    /// Of those, claims of a job that had run before (its earlier lease expired).
+    /// Of those, claims of a job or shard that had run before (its earlier lease expired).
     pub reruns: AtomicU64,
     /// Leases (of any replica) it found expired and queued again.
     pub lease_expiries: AtomicU64,
@@ -97,12 +97,12 @@ impl Replica {
         let counters = [
             (
                 "tether_claims_total",
-                "Jobs this replica claimed.",
+                "Jobs and shards of split jobs this replica claimed.",
                 &self.claims,
             ),
             (
                 "tether_reruns_total",
-                "Claims of a job that had run before (its lease expired).",
+                "Claims of a job or shard that had run before (its lease expired).",
                 &self.reruns,
             ),
             (
