@@ -10,6 +10,7 @@
 //!
 //! Module layers (lowest first; a module uses only its own layer or lower ones):
 //! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `pg`, `options`, `kinds`, `metrics` →
+//! `sqlite_shards`, `pg_shards` →
 //! `jobs` → `state` → `body`, `auth`, `stream`, `page`, `route` → `handlers`, `openapi` →
 //! `routes` → `conn` → this root (`tests/layering.rs` checks it).
 
@@ -26,6 +27,7 @@ mod openapi;
 mod options;
 mod page;
 mod pg;
+mod pg_shards;
 mod pool;
 mod problem;
 mod route;
@@ -33,6 +35,7 @@ mod route;
 mod route_tests;
 mod routes;
 mod sqlite;
+mod sqlite_shards;
 mod state;
 mod store;
 mod stream;
@@ -51,6 +54,9 @@ pub use pg::PgStore;
 pub use sqlite::SqliteStore;
 /// The job store's interface, and what it stores.
 pub use store::{JobStore, Retention, Row, State, Transition, CHUNK_BYTES};
+/// The store's calls on the shards of a job split across workers and replicas (every
+/// [`JobStore`] is one), and a shard as claimed.
+pub use store::{ShardRow, ShardStore};
 
 /// Runs the server until SIGTERM or SIGINT, then shuts down gracefully: no new connections,
 /// in-flight requests and running jobs get the grace period, then running jobs are cancelled

@@ -85,7 +85,19 @@ const SCHEMA: &str = "CREATE TABLE IF NOT EXISTS jobs (
         seq INTEGER NOT NULL,
         data BLOB NOT NULL,
         PRIMARY KEY (job, seq)
-    ) WITHOUT ROWID;";
+    ) WITHOUT ROWID;
+    CREATE TABLE IF NOT EXISTS shards (
+        job INTEGER NOT NULL,
+        idx INTEGER NOT NULL,
+        count INTEGER NOT NULL,
+        state TEXT NOT NULL,
+        attempt INTEGER NOT NULL DEFAULT 0,
+        owner TEXT,
+        lease_until REAL,
+        result TEXT,
+        PRIMARY KEY (job, idx)
+    );
+    CREATE INDEX IF NOT EXISTS shards_state ON shards (state, job, idx);";
 
 impl SqliteStore {
     /// Opens (or creates) the store at `path`.
@@ -158,7 +170,7 @@ impl SqliteStore {
         Ok(())
     }
 
-    fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
+    pub(crate) fn conn(&self) -> std::sync::MutexGuard<'_, Connection> {
         self.conn.lock().unwrap_or_else(PoisonError::into_inner)
     }
 }
@@ -179,6 +191,7 @@ fn write_chunks(c: &Connection, id: i64, text: &str) -> rusqlite::Result<()> {
 
 fn delete_job(c: &Connection, id: i64) -> rusqlite::Result<usize> {
     c.execute("DELETE FROM results WHERE job = ?1", [id])?;
+    c.execute("DELETE FROM shards WHERE job = ?1", [id])?;
     c.execute("DELETE FROM jobs WHERE id = ?1", [id])
 }
 
@@ -325,7 +338,9 @@ impl JobStore for SqliteStore {
                     "UPDATE jobs SET state = 'running', attempt = attempt + 1, owner = ?1,
                          lease_until = ?2, done = 0, total = 0, updated_s = ?3
                      WHERE id = (SELECT id FROM jobs WHERE state = 'queued'
-                                 AND (?4 IS NULL OR id = ?4) ORDER BY id LIMIT 1)
+                                 AND (?4 IS NULL OR id = ?4)
+                                 AND NOT EXISTS (SELECT 1 FROM shards WHERE job = jobs.id)
+                                 ORDER BY id LIMIT 1)
                      RETURNING {COLUMNS}"
                 ),
                 params![owner, t + lease.as_secs_f64(), t, id],

@@ -26,7 +26,7 @@ fn fresh() -> PgStore {
 /// The checks share one database: they run one after another in this one test.
 #[test]
 fn postgres_passes_the_store_suite() {
-    for (name, check) in store_suite::CHECKS {
+    for (name, check) in store_suite::CHECKS.iter().chain(store_suite::SHARD_CHECKS) {
         eprintln!("check {name}");
         check(&fresh());
     }
@@ -38,6 +38,11 @@ fn postgres_passes_the_store_suite() {
         .map(|_| Arc::new(PgStore::connect(&url(), 2).unwrap()) as Arc<dyn JobStore>)
         .collect();
     store_suite::concurrent_claims(&stores, 400);
+
+    // The same four commit the shards of split jobs and claim their merges as they go: each
+    // shard committed once, each job merged once.
+    drop(fresh());
+    store_suite::concurrent_shards(&stores, 60, 5);
 
     // Replicas share the database: at start only expired leases are taken back.
     let s = fresh();
@@ -54,11 +59,13 @@ fn postgres_passes_the_store_suite() {
     assert_eq!(s.get(held).unwrap().unwrap().state, State::Running);
     assert_eq!(s.get(dead).unwrap().unwrap().state, State::Queued);
 
-    // Migrations ran once however many stores connected.
+    // Migrations ran once however many stores connected: each of the two (jobs and
+    // results, then shards) is recorded once.
     drop(s);
     let s = fresh();
     s.execute(
-        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 1 THEN \
+        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 2 \
+         OR (SELECT count(DISTINCT version) FROM tether_schema) <> 2 THEN \
          RAISE EXCEPTION 'migrated more than once'; END IF; END $$",
     )
     .unwrap();
