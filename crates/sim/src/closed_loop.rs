@@ -14,8 +14,8 @@ use crate::integrate::{
 };
 use crate::params::SystemParams;
 use crate::result::{
-    ControlRecord, ControlSample, EndReason, EnergyBalance, Extremes, Record, Sample, SampleKind,
-    SimResult,
+    Clearance, ControlRecord, ControlSample, EndReason, EnergyBalance, Extremes, Record, Sample,
+    SampleKind, SimResult,
 };
 use crate::sensor::SensorBank;
 use crate::series::LawEval;
@@ -242,6 +242,8 @@ struct Run<'a> {
     ext: Extremes,
     /// The least separation x1 − x2 so far and its time.
     least: (f64, f64),
+    /// The least separation up to the last slack minimum so far.
+    clearance: Clearance,
     control: Vec<ControlSample>,
     max_rate: f64,
     max_accel: f64,
@@ -327,6 +329,7 @@ impl<'a> Run<'a> {
             slack_intervals: Vec::new(),
             ext: Extremes::new(first),
             least: (first.tug_position_m - first.debris_position_m, 0.0),
+            clearance: Clearance::start(first.tug_position_m - first.debris_position_m),
             control: Vec::new(),
             max_rate: r0.ldot.abs(),
             max_accel: 0.0,
@@ -496,6 +499,7 @@ impl<'a> Run<'a> {
         let gap = |y: &State| y[c::X1] - y[c::X2];
         let closing = |y: &State| y[c::V1] - y[c::V2];
         let end = gap(&step.y1);
+        let before = self.least;
         if end < self.least.0 {
             self.least = (end, t1);
         }
@@ -515,6 +519,7 @@ impl<'a> Run<'a> {
             if inside < self.least.0 {
                 self.least = (inside, t);
             }
+            self.clearance.note_minimum(!self.taut, before, inside, t);
         }
     }
 
@@ -737,6 +742,7 @@ impl<'a> Run<'a> {
             slack_intervals: self.slack_intervals,
             steps: (self.steps, self.rejected),
             least_separation: self.least,
+            clearance: self.clearance,
         };
         let mut result = record.finish(
             end.reason,

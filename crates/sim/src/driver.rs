@@ -12,7 +12,7 @@ use crate::integrate::{
     DOPRI_STAGE_FRACTIONS,
 };
 use crate::law::{LawEval, SeriesLaw};
-use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
+use crate::result::{Clearance, EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
 use crate::viscoelastic::{idx, Coefficients, Fixed, InMode, Viscoelastic, STATE_LEN};
 
@@ -352,6 +352,8 @@ struct Driver<'a> {
     ext: Extremes,
     /// The least separation x1 − x2 so far and its time.
     least: (f64, f64),
+    /// The least separation up to the last slack minimum so far.
+    clearance: Clearance,
     /// Set once a collision has ended the run while the trajectory is followed past contact.
     contact: Option<Contact>,
     /// Events found in the current step (reused).
@@ -458,6 +460,7 @@ impl<'a> Driver<'a> {
             slack_intervals: Vec::new(),
             ext: Extremes::new(first),
             least: (y[idx::X1] - y[idx::X2], 0.0),
+            clearance: Clearance::start(y[idx::X1] - y[idx::X2]),
             contact: None,
             found: Vec::new(),
         }
@@ -511,6 +514,7 @@ impl<'a> Driver<'a> {
         yc: &[f64; STATE_LEN],
     ) {
         let dc = yc[idx::X1] - yc[idx::X2];
+        let before = self.least;
         if dc < self.least.0 {
             self.least = (dc, tc);
         }
@@ -526,6 +530,7 @@ impl<'a> Driver<'a> {
         if dm < self.least.0 {
             self.least = (dm, tm);
         }
+        self.clearance.note_minimum(!self.taut, before, dm, tm);
     }
 
     /// Past contact, whether the separation has passed its minimum (it rises at the step end).
@@ -1021,6 +1026,7 @@ impl<'a> Driver<'a> {
             slack_intervals: self.slack_intervals,
             steps: (self.steps, self.rejected),
             least_separation: self.least,
+            clearance: self.clearance,
         };
         record.finish(
             end.reason,

@@ -162,6 +162,16 @@ pub struct Summary {
     pub least_separation_m: f64,
     /// When it occurred (s).
     pub least_separation_time_s: f64,
+    /// Least separation before the final approach (m): the least x1 − x2 from the start up to
+    /// the run's last *slack minimum*, a minimum of the separation inside a step (located as
+    /// for `least_separation_m`) while the tether is slack, where only the thrust acts and
+    /// turns the closing bodies round; the initial separation when the run has none. A
+    /// collision happens in slack (x1 − x2 < L there), so a run that collides has it ≤ 0; a
+    /// run that docks after a slack dip has the dip, not the docking radius that ends its
+    /// least separation (docs/model.md, "Clearance").
+    pub clearance_m: f64,
+    /// When it occurred (s).
+    pub clearance_time_s: f64,
     /// Work done by the tether on the bodies, −∫ T ḋ dt (J), up to the end of the run.
     pub tether_work_j: f64,
     /// Work of the winch on the bodies and the tether's elastic energy, ∫ −EA L̇ (ε + ε²/2) dt
@@ -321,6 +331,34 @@ pub(crate) struct Record {
     pub steps: (u64, u64),
     /// The least separation x1 − x2 and its time ([`Summary::least_separation_m`]).
     pub least_separation: (f64, f64),
+    /// The clearance and its time ([`Summary::clearance_m`]).
+    pub clearance: Clearance,
+}
+
+/// The least separation before the final approach ([`Summary::clearance_m`]), kept as a run
+/// goes: each minimum of the separation located inside a step while slack extends its window
+/// to that minimum.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Clearance {
+    /// The value (m) and its time (s).
+    pub least: (f64, f64),
+}
+
+impl Clearance {
+    /// At the start, separation `d0` at t = 0.
+    pub(crate) fn start(d0: f64) -> Self {
+        Self { least: (d0, 0.0) }
+    }
+
+    /// A minimum `(d, t)` of the separation inside a step; `before` is the least separation
+    /// before that step (the separation falls from the step's start to the minimum, so the
+    /// least up to it is the lesser of the two). Only a minimum while `slack` counts.
+    #[inline]
+    pub(crate) fn note_minimum(&mut self, slack: bool, before: (f64, f64), d: f64, t: f64) {
+        if slack {
+            self.least = if d < before.0 { (d, t) } else { before };
+        }
+    }
 }
 
 impl Record {
@@ -344,6 +382,7 @@ impl Record {
             slack_intervals,
             steps: (steps, rejected_steps),
             least_separation,
+            clearance,
         } = self;
         let collisions: Vec<&Event> = events
             .iter()
@@ -379,6 +418,8 @@ impl Record {
                 min_tension_time_s: extremes.min.time_s,
                 least_separation_m: least_separation.0,
                 least_separation_time_s: least_separation.1,
+                clearance_m: clearance.least.0,
+                clearance_time_s: clearance.least.1,
                 tether_work_j,
                 winch_work_j,
                 collided: n_collisions > 0,

@@ -8,7 +8,7 @@ use crate::initial::InitialState;
 use crate::input::Input;
 use crate::law::{LengthLaw, SeriesLaw};
 use crate::params::SystemParams;
-use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
+use crate::result::{Clearance, EndReason, Extremes, Record, Sample, SampleKind, SimResult};
 use crate::settings::{Model, SimSettings, StopAt};
 
 /// Exact extrema of the tension over an interval.
@@ -301,6 +301,8 @@ pub(crate) fn simulate_rigid(
         slack_intervals: walk.slack_intervals,
         steps: (0, 0),
         least_separation: rigid.least_separation_until(t_end, walk.reason == EndReason::Collision),
+        // A rigid tether is never slack: no slack minimum, the initial separation L0.
+        clearance: Clearance::start(run.sample(0.0).length_m),
     };
     Ok(record.finish(
         walk.reason,

@@ -127,3 +127,54 @@ fn rigid_least_separation_is_the_least_length_on_a_fine_grid() {
     let d = s.docking.unwrap();
     assert!((s.least_separation_m - d.separation_m).abs() < 1e-9);
 }
+
+#[test]
+fn clearance_is_the_least_separation_up_to_the_last_slack_minimum_of_a_fine_grid() {
+    // Law (8) at Table 1 from x1(0) = 24 m: the stretched tether throws the bodies together,
+    // they coast slack and the thrust turns them round (a dip near 8.7 m), then they close
+    // taut with the law and dock at the docking radius.
+    let p = SystemParams::table1();
+    let law =
+        LengthLaw::from_spec(&LawSpec::paper_law8(), p.initial_length_m, p.duration_s).unwrap();
+    for integrator in [Integrator::Dopri5, Integrator::Rk4] {
+        let set = SimSettings {
+            integrator,
+            output_step_s: FINE,
+            ..SimSettings::default()
+        };
+        let r = simulate(&p, &law, &InitialState::at_rest(24.0), &set).unwrap();
+        let s = &r.summary;
+        assert_eq!(s.end_reason, EndReason::Docking, "{integrator:?}");
+        // The reference: the last grid minimum of the separation while slack (|d| < L), and
+        // the least separation of the grid up to it.
+        let tr = &r.trajectory;
+        let t_last = tr
+            .windows(3)
+            .filter(|w| {
+                let d = [separation(&w[0]), separation(&w[1]), separation(&w[2])];
+                d[1] < d[0] && d[1] <= d[2] && d[1].abs() < w[1].length_m
+            })
+            .map(|w| w[1].time_s)
+            .last()
+            .unwrap();
+        let (g, tg) = grid_min(&r, 0.0, t_last);
+        assert!(
+            s.clearance_m <= g + 1e-12 && s.clearance_m >= g - 1e-7,
+            "{integrator:?}: {} vs {g}",
+            s.clearance_m
+        );
+        assert!((s.clearance_time_s - tg).abs() <= FINE, "{integrator:?}");
+        // Far above the docking radius, where the least separation ends.
+        assert!(g > 1.0 && (s.least_separation_m - set.docking_radius_m).abs() < 1e-9);
+    }
+    // A rigid tether is never slack: the clearance is the initial separation L0.
+    let rigid = SimSettings {
+        model: Model::Rigid,
+        ..SimSettings::default()
+    };
+    let r = simulate(&p, &law, &InitialState::at_rest(p.initial_length_m), &rigid).unwrap();
+    assert_eq!(
+        (r.summary.clearance_m, r.summary.clearance_time_s),
+        (p.initial_length_m, 0.0)
+    );
+}
