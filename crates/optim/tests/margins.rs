@@ -1,7 +1,8 @@
 //! The margins of a dispersion sample (docs/dispersion.md, "Margins"): g ≤ 0 exactly where the
-//! record fails in that mode, on the documentation's example dispersion; a collision margin
-//! continuous across the collision edge of a one-parameter case whose edge is bisected on
-//! `simulate`; and a merge that refuses a margin disagreeing with its record.
+//! record fails in that mode, on the documentation's example dispersion; both collision
+//! margins continuous across the collision edge of a one-parameter case whose edge is bisected
+//! on `simulate`, the clearance varying short of it; and a merge that refuses a margin
+//! disagreeing with its record.
 #![allow(clippy::unwrap_used)]
 
 use tether_optim::dispersion::{
@@ -51,6 +52,16 @@ fn a_margin_is_at_most_zero_exactly_where_its_mode_fails() {
                 }
                 None => assert!(!r.fails(*mode, req)),
             }
+        }
+        // The clearance is the least separation over part of the run: never below the whole
+        // run's; for a collision the two are one number.
+        assert!(
+            g.collision_clearance_m >= g.collision_m,
+            "sample {}",
+            r.index
+        );
+        if r.outcome == Outcome::Collision {
+            assert_eq!(g.collision_clearance_m, g.collision_m);
         }
         // Each margin is the number it is made of, against the record's own numbers.
         if let (Some(v), Some(lim)) = (r.docking_speed_mps, req.max_docking_speed_mps) {
@@ -123,18 +134,25 @@ fn the_collision_margin_is_continuous_across_the_collision_edge() {
         )
         .unwrap();
         let r = &run.samples[0];
-        (r.outcome, r.margins.unwrap().collision_m)
+        let g = r.margins.unwrap();
+        assert_eq!(g.of(Mode::Collision), Some(g.collision_clearance_m));
+        (r.outcome, g.collision_m, g.collision_clearance_m)
     };
-    // The edge is where the separation reaches zero just as the length reaches the docking
-    // radius; further below it the bodies dock with the separation at the radius, the most a
-    // docked sample's least separation can be.
-    let (docked, g) = margin(edge - 0.1);
+    // The edge is where the slack dip near t = 20 s (the stretched tether has thrown the bodies
+    // together and the thrust turns them round) just reaches zero; further below it the bodies
+    // dock with the separation at the radius, the most a docked sample's least separation can
+    // be.
+    let (docked, g, clearance) = margin(edge - 0.1);
     assert_eq!(docked, Outcome::Docked);
     assert!((g - 0.05).abs() < 1e-9, "{g}");
+    // The clearance there is the slack dip the thrust turns the bodies round from, short of
+    // contact by about 0.1 m of x1(0) times the slope the margins below show (about 8).
+    assert!(clearance > 0.3 && clearance < 3.0, "{clearance}");
     let mut last = f64::INFINITY;
+    let mut last_clearance = f64::INFINITY;
     for delta in [1e-3, 1e-4, 1e-5] {
-        let (below, g_below) = margin(edge - delta);
-        let (above, g_above) = margin(edge + delta);
+        let (below, g_below, c_below) = margin(edge - delta);
+        let (above, g_above, c_above) = margin(edge + delta);
         assert_eq!(below, Outcome::Docked);
         assert_eq!(above, Outcome::Collision);
         assert!(
@@ -149,7 +167,27 @@ fn the_collision_margin_is_continuous_across_the_collision_edge() {
         );
         assert!(g_below < 0.2 * last, "δ = {delta}: {g_below} after {last}");
         last = g_below;
+        // The clearance near the edge is the same dip: equal to the least separation on both
+        // sides, so continuous through zero alike.
+        assert_eq!((c_below, c_above), (g_below, g_above), "δ = {delta}");
+        assert!(c_below < last_clearance);
+        last_clearance = c_below;
     }
+    // Short of the edge the clearance falls with x1(0) where the least separation is the
+    // docking radius throughout (a slack dip forms from about 21.5 m on).
+    let short: Vec<(f64, f64)> = [22.0, 23.0, 24.0, 25.0, edge - 0.1]
+        .iter()
+        .map(|&x| {
+            let (o, g, c) = margin(x);
+            assert_eq!(o, Outcome::Docked);
+            (g, c)
+        })
+        .collect();
+    assert!(
+        short.iter().all(|(g, _)| (g - 0.05).abs() < 1e-9),
+        "{short:?}"
+    );
+    assert!(short.windows(2).all(|w| w[1].1 < w[0].1), "{short:?}");
 }
 
 #[test]
@@ -176,6 +214,16 @@ fn merge_refuses_a_margin_that_disagrees_with_its_record() {
     assert_eq!(
         e.field().unwrap().to_string(),
         format!("shards[1].samples[{docked}].margins.collision_m"),
+        "{e}"
+    );
+    let mut bad = shards.clone();
+    if let Some(g) = bad[1].samples[docked].margins.as_mut() {
+        g.collision_clearance_m = -1.0;
+    }
+    let e = merge_shards(&bad).unwrap_err();
+    assert_eq!(
+        e.field().unwrap().to_string(),
+        format!("shards[1].samples[{docked}].margins.collision_clearance_m"),
         "{e}"
     );
     let mut bad = shards.clone();

@@ -1,13 +1,15 @@
-//! Rare-event estimators on the tether: x1(0) normal (truncated far out), the peak-tension
-//! limit at the peak of x1(0) = mean + 3.5 σ, so the exact P(peak tension over the limit) is
-//! the normal's tail beyond it. Subset simulation and importance sampling each hold it
-//! within their reported errors, and the most probable failure point is the edge itself.
+//! Rare-event estimators on the tether: x1(0) normal (truncated far out), so the exact
+//! probability of a failure whose edge in x1(0) is located is the normal's tail beyond it —
+//! for collision, the bisected collision edge of law (8); for peak tension, a limit set at the
+//! peak of x1(0) = mean + 3.5 σ. Every estimator holds it within its reported error, and the
+//! most probable failure point is the edge itself.
 #![allow(clippy::unwrap_used)]
 
 mod support;
 
 use tether_optim::dispersion::{
-    run_dispersion, run_rare_event, DispersionSettings, IntervalKind, Method, Mode, Shard,
+    run_dispersion, run_rare_event, summarize, DispersionSettings, IntervalKind, Method, Mode,
+    Outcome, Shard,
 };
 use tether_optim::distribution::{normal_cdf, Distribution, Normal};
 use tether_optim::rare::{ImportanceSettings, SubsetSettings};
@@ -52,9 +54,7 @@ fn peak_tension(s: &DispersionSettings, x: f64) -> f64 {
 
 #[test]
 fn subset_and_importance_hold_the_tail_beyond_a_located_tension_edge() {
-    // The collision margin is the docking radius for every sample that docks cleanly (its
-    // least separation is at docking), flat up to the collision edge: no level can form on
-    // it. The peak-tension margin varies: with the limit set to the peak at
+    // The peak-tension margin: with the limit set to the peak at
     // x* = mean + 3.5 σ, and the peak increasing in x1(0) (checked on a grid), the exact
     // P(peak > limit) is the normal's tail beyond x*, Φ(−3.5) = 2.3e-4.
     let beta = 3.5;
@@ -117,20 +117,205 @@ fn subset_and_importance_hold_the_tail_beyond_a_located_tension_edge() {
     assert!((mpp.design.probability / exact - 1.0).abs() < 1e-2);
 }
 
-#[test]
-fn on_the_flat_collision_margin_subset_simulation_reports_no_failure_found() {
-    // The limitation above, as the output says it: no level below the plateau, no estimate,
-    // and an upper bound of 3/N in its place.
+/// Settings drawing x1(0) from N(`mean`, `std`²) truncated to [mean − 4σ, mean + 8σ], for the
+/// collision mode only, and that normal's exact tail beyond `edge`.
+fn collision_case(method: Method, mean: f64, std: f64, edge: f64) -> (DispersionSettings, f64) {
+    let (lo, hi) = (-4.0, 8.0);
+    let mut s = DispersionSettings {
+        method,
+        seed: 5,
+        rare_modes: Some(vec![Mode::Collision]),
+        ..DispersionSettings::default()
+    };
+    s.requirements.max_docking_speed_mps = None;
+    s.parameters.push(
+        Param::TugPosition,
+        Distribution::Normal(Normal {
+            mean,
+            std,
+            min: Some(mean + lo * std),
+            max: Some(mean + hi * std),
+        }),
+    );
+    let z = (edge - mean) / std;
+    let exact = (normal_cdf(hi) - normal_cdf(z)) / (normal_cdf(hi) - normal_cdf(lo));
+    (s, exact)
+}
+
+/// One sample of law (8) at Table 1 from x1(0) = `x`, run as a dispersion sample runs: its
+/// outcome and its collision margin (the limit state of the mode).
+fn collision_margin(x: f64) -> (Outcome, f64) {
+    let mut s = DispersionSettings {
+        samples: 1,
+        ..DispersionSettings::default()
+    };
+    s.parameters
+        .push(Param::TugPosition, Distribution::Values(vec![x]));
     let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
-    let mut s = settings(Method::Subset);
+    let run = run_dispersion(&p, &LawSpec::paper_law8(), &init, &s, Shard::WHOLE, &Silent).unwrap();
+    let r = &run.samples[0];
+    (r.outcome, r.margins.unwrap().of(Mode::Collision).unwrap())
+}
+
+/// Over `[lo, hi]` (a grid of 25 points and the edge ± 1e-6 m) a sample collides exactly
+/// beyond the located edge, and its collision margin falls with x1(0) on the safe side: the
+/// edge is the one edge of the support, and the margin is informative short of it.
+fn check_one_edge(lo: f64, hi: f64, edge: f64) {
+    let mut xs: Vec<f64> = (0..=24)
+        .map(|k| lo + (hi - lo) * f64::from(k) / 24.0)
+        .collect();
+    xs.extend([edge - 1e-6, edge + 1e-6]);
+    xs.sort_by(f64::total_cmp);
+    let runs: Vec<(f64, Outcome, f64)> = xs
+        .iter()
+        .map(|&x| {
+            let (o, g) = collision_margin(x);
+            (x, o, g)
+        })
+        .collect();
+    for (x, o, g) in &runs {
+        assert_eq!(*o == Outcome::Collision, *x > edge, "x1(0) = {x}: {o:?}");
+        assert_eq!(*g <= 0.0, *x > edge, "x1(0) = {x}: {g}");
+    }
+    // Short of the edge the margin varies: distinct values on every grid point above 21.5 m
+    // (a slack dip forms from there on), falling towards the edge.
+    let safe: Vec<f64> = runs
+        .iter()
+        .filter(|(x, _, _)| *x > 21.5 && *x < edge)
+        .map(|r| r.2)
+        .collect();
+    assert!(safe.len() >= 5, "{safe:?}");
+    assert!(safe.windows(2).all(|w| w[1] < w[0]), "{safe:?}");
+}
+
+#[test]
+fn every_estimator_holds_the_collision_tail_beyond_the_located_edge() {
+    // x1(0) ~ N(24.6, 0.4²): the edge (about 25.22 m) is 1.55 σ out, P ≈ 0.06, within reach
+    // of every method. The plans count collisions; subset simulation, importance sampling and
+    // the design point need the collision margin to vary on the safe side.
+    let edge = collision_edge();
+    let (mean, std) = (24.6, 0.4);
+    check_one_edge(mean - 4.0 * std, mean + 8.0 * std, edge);
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let law = LawSpec::paper_law8();
+    for method in [Method::MonteCarlo, Method::Sobol, Method::Lhs] {
+        let (mut s, exact) = collision_case(method, mean, std, edge);
+        s.samples = 400;
+        let run = run_dispersion(&p, &law, &init, &s, Shard::WHOLE, &Silent).unwrap();
+        let col = summarize(&run).mode(Mode::Collision);
+        assert!(
+            col.ci95.contains(exact),
+            "{method:?}: {} {:?} vs {exact}",
+            col.probability,
+            col.ci95
+        );
+    }
+    let (mut s, exact) = collision_case(Method::Subset, mean, std, edge);
     s.subset = Some(SubsetSettings {
-        samples_per_level: 200,
+        samples_per_level: 300,
         ..SubsetSettings::default()
     });
-    let r = run_rare_event(&p, &LawSpec::paper_law8(), &init, &s, &Silent).unwrap();
-    let sub = r.modes[0].subset.as_ref().unwrap();
-    assert!(!sub.reached_failure && r.modes[0].stats.cov.is_none());
-    assert_eq!(sub.ci95.upper, 3.0 / 200.0);
+    let r = run_rare_event(&p, &law, &init, &s, &Silent).unwrap();
+    let m = &r.modes[0];
+    let sub = m.subset.as_ref().unwrap();
+    assert!(sub.reached_failure, "{sub:?}");
+    let cov = m.stats.cov.unwrap();
+    assert!(
+        (m.stats.probability / exact).ln().abs() < 3.0 * cov,
+        "subset {} (cov {cov}) vs {exact}",
+        m.stats.probability
+    );
+    // The design point is the edge: β = (edge − mean)/σ and x1(0) = edge.
+    let mpp = m.most_probable_failure.as_ref().unwrap();
+    let beta = (edge - mean) / std;
+    assert!(
+        (mpp.design.beta - beta).abs() < 1e-3,
+        "{:?} vs {beta}",
+        mpp.design
+    );
+    assert!(
+        (mpp.values[0] - edge).abs() < 1e-3 * std,
+        "{:?}",
+        mpp.values
+    );
+
+    s.method = Method::Importance;
+    s.subset = None;
+    s.importance = Some(ImportanceSettings {
+        stage_samples: 200,
+        samples: 500,
+        components: 1,
+        ..ImportanceSettings::default()
+    });
+    let r = run_rare_event(&p, &law, &init, &s, &Silent).unwrap();
+    let m = &r.modes[0];
+    let imp = m.importance.as_ref().unwrap();
+    assert!(imp.warnings.is_empty(), "{:?}", imp.warnings);
+    assert!(
+        (m.stats.probability - exact).abs() < 3.0 * imp.std_error,
+        "importance {} ± {} vs {exact}",
+        m.stats.probability,
+        imp.std_error
+    );
+}
+
+#[test]
+fn subset_and_importance_hold_a_rare_collision_tail_on_the_collision_margin() {
+    // x1(0) ~ N(22, 0.9²): the edge is 3.58 σ out, P ≈ 1.7e-4. The collision margin (the
+    // clearance before the final approach) falls from about 19 m towards the edge, so the
+    // levels and stages form on it where the least separation stays at the docking radius.
+    let edge = collision_edge();
+    let (mean, std) = (22.0, 0.9);
+    check_one_edge(mean - 4.0 * std, mean + 8.0 * std, edge);
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let law = LawSpec::paper_law8();
+    let (mut s, exact) = collision_case(Method::Subset, mean, std, edge);
+    assert!(exact > 1e-4 && exact < 3e-4, "{exact}");
+    s.subset = Some(SubsetSettings {
+        samples_per_level: 500,
+        ..SubsetSettings::default()
+    });
+    let r = run_rare_event(&p, &law, &init, &s, &Silent).unwrap();
+    let m = &r.modes[0];
+    assert_eq!(
+        (m.stats.mode, m.stats.interval, m.errors),
+        (Mode::Collision, IntervalKind::Subset, 0)
+    );
+    let sub = m.subset.as_ref().unwrap();
+    assert!(sub.reached_failure && sub.levels.len() >= 4, "{sub:?}");
+    let cov = m.stats.cov.unwrap();
+    assert!(
+        (m.stats.probability / exact).ln().abs() < 3.0 * cov,
+        "subset {} (cov {cov}) vs {exact}",
+        m.stats.probability
+    );
+    // FORM on a one-parameter limit state is exact: Φ(−β) is the (untruncated) tail.
+    let mpp = m.most_probable_failure.as_ref().unwrap();
+    assert!(
+        (mpp.values[0] - edge).abs() < 1e-3 * std,
+        "{:?}",
+        mpp.values
+    );
+    assert!((mpp.design.probability / exact - 1.0).abs() < 1e-2);
+
+    s.method = Method::Importance;
+    s.subset = None;
+    s.importance = Some(ImportanceSettings {
+        stage_samples: 300,
+        samples: 1000,
+        components: 1,
+        ..ImportanceSettings::default()
+    });
+    let r = run_rare_event(&p, &law, &init, &s, &Silent).unwrap();
+    let m = &r.modes[0];
+    let imp = m.importance.as_ref().unwrap();
+    assert!(imp.warnings.is_empty(), "{:?}", imp.warnings);
+    assert!(
+        (m.stats.probability - exact).abs() < 3.0 * imp.std_error,
+        "importance {} ± {} vs {exact}",
+        m.stats.probability,
+        imp.std_error
+    );
 }
 
 #[test]

@@ -3,8 +3,7 @@
 //! consistent in itself.
 
 use super::engine::{Shard, ShardResult};
-use super::mode::Mode;
-use super::sample::{draw, Outcome, SampleRecord};
+use super::sample::{draw, MarginFault, Outcome, SampleRecord};
 use super::settings::DispersionSettings;
 use super::summary::{summarize, DispersionSummary};
 use crate::error::{Input, OptimError, Result};
@@ -179,13 +178,13 @@ pub fn check_record(settings: &DispersionSettings, shard: Shard, r: &SampleRecor
     check_outcome(r)?;
     match r.margin_disagreement(&settings.requirements) {
         None => Ok(()),
-        Some(Mode::Error) => Err(OptimError::invalid(
+        Some(MarginFault::Missing) => Err(OptimError::invalid(
             "margins",
             "absent",
             "are required for a sample that ran",
         )),
-        Some(mode) => Err(OptimError::invalid(
-            FieldPath::from("margins").key(mode.margin_key()),
+        Some(MarginFault::Disagrees(key)) => Err(OptimError::invalid(
+            FieldPath::from("margins").key(key),
             "a margin",
             "must be <= 0 exactly when the sample fails in that mode",
         )),

@@ -36,7 +36,7 @@ mod summary;
 pub use engine::{replay, run_dispersion, Shard, ShardResult};
 pub use merge::{check_record, merge, merge_shards};
 pub use mode::Mode;
-pub use sample::{draw, uniforms, Margins, Outcome, SampleRecord};
+pub use sample::{draw, uniforms, MarginFault, Margins, Outcome, SampleRecord};
 pub use settings::{
     DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
     DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,

@@ -77,7 +77,7 @@ impl Mode {
     /// names are returned).
     pub fn margin_key(self) -> &'static str {
         match self {
-            Mode::Collision => "collision_m",
+            Mode::Collision => "collision_clearance_m",
             Mode::NoDocking => "no_docking_m",
             Mode::DockingSpeed => "docking_speed_mps",
             Mode::PeakTension => "peak_tension_n",
@@ -94,8 +94,16 @@ impl Mode {
 #[serde(deny_unknown_fields)]
 pub struct Margins {
     /// Collision (m): the least separation x1 − x2 before docking; for a collision, how far
-    /// past contact the separation goes (≤ 0).
+    /// past contact the separation goes (≤ 0). At most the docking radius for a docked sample,
+    /// so flat on the safe side: the limit state of the collision mode is
+    /// [`Self::collision_clearance_m`].
     pub collision_m: f64,
+    /// Collision (m), the mode's limit state g: the least separation before the final
+    /// approach ([`tether_sim::Summary::clearance_m`]: up to the last minimum of the
+    /// separation while slack, the dip the thrust turns the bodies round from); for a
+    /// collision, `collision_m`. It varies with the draws on the safe side, where
+    /// `collision_m` is the docking radius.
+    pub collision_clearance_m: f64,
     /// No docking (m): docked, the length L left above the length floor at docking (> 0);
     /// ended at the floor, r − |x1 − x2| there (< 0: how far outside the docking radius r).
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -112,22 +120,25 @@ impl Margins {
     /// The margins of a run with summary `m`, made with `set`, under `req`.
     fn of_run(m: &Summary, set: &SimSettings, req: &DispersionRequirements) -> Self {
         let fin = &m.final_state;
-        let (collision_m, no_docking_m) = match m.end_reason {
+        let ((collision_m, collision_clearance_m), no_docking_m) = match m.end_reason {
             // A grazing contact whose located dip stays a rounding error above zero counts
             // as zero: the run did collide.
-            EndReason::Collision => (m.least_separation_m.min(0.0), None),
+            EndReason::Collision => {
+                let g = m.least_separation_m.min(0.0);
+                ((g, g), None)
+            }
             EndReason::Docking => (
-                m.least_separation_m,
+                (m.least_separation_m, m.clearance_m),
                 Some(fin.length_m - set.length_floor_m),
             ),
             EndReason::LengthFloor => (
-                m.least_separation_m,
+                (m.least_separation_m, m.clearance_m),
                 Some(set.docking_radius_m - (fin.tug_position_m - fin.debris_position_m).abs()),
             ),
             // A feedback run that reached its time limit did not dock: at most zero, by how
             // far the bodies were from the docking radius.
             EndReason::TimeLimit => (
-                m.least_separation_m,
+                (m.least_separation_m, m.clearance_m),
                 Some(
                     (set.docking_radius_m - (fin.tug_position_m - fin.debris_position_m).abs())
                         .min(0.0),
@@ -136,6 +147,7 @@ impl Margins {
         };
         Self {
             collision_m,
+            collision_clearance_m,
             no_docking_m,
             docking_speed_mps: m
                 .docking
@@ -148,13 +160,23 @@ impl Margins {
     /// The margin to `mode`, if this sample has one (none for `error` and `any`).
     pub fn of(&self, mode: Mode) -> Option<f64> {
         match mode {
-            Mode::Collision => Some(self.collision_m),
+            Mode::Collision => Some(self.collision_clearance_m),
             Mode::NoDocking => self.no_docking_m,
             Mode::DockingSpeed => self.docking_speed_mps,
             Mode::PeakTension => self.peak_tension_n,
             Mode::Error | Mode::Any => None,
         }
     }
+}
+
+/// What is wrong with a record's margins ([`SampleRecord::margin_disagreement`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[non_exhaustive]
+pub enum MarginFault {
+    /// A sample that ran has none.
+    Missing,
+    /// The margin of this key in [`Margins`] disagrees with the record's failure in its mode.
+    Disagrees(&'static str),
 }
 
 /// One sample's scalars: what was drawn and how its run went (no trajectory).
@@ -206,21 +228,26 @@ impl SampleRecord {
         }
     }
 
-    /// The first failure mode whose margin disagrees with the record's failure in it (a margin
-    /// ≤ 0 for a mode it passes, > 0 for one it fails, or one missing where the run decides the
-    /// mode); `None` when they all agree. At a limit exactly (a margin of 0) the sample passes,
-    /// as [`Self::fails`] says, so 0 agrees either way.
-    pub fn margin_disagreement(&self, req: &DispersionRequirements) -> Option<Mode> {
+    /// The first margin that disagrees with the record's failure in its mode (a margin ≤ 0 for
+    /// a mode it passes, > 0 for one it fails, or one missing where the run decides the mode):
+    /// both collision margins, then each other mode's; `None` when they all agree. At a limit
+    /// exactly (a margin of 0) the sample passes, as [`Self::fails`] says, so 0 agrees either
+    /// way.
+    pub fn margin_disagreement(&self, req: &DispersionRequirements) -> Option<MarginFault> {
         let Some(g) = self.margins else {
-            return (self.outcome != Outcome::Error).then_some(Mode::Error);
+            return (self.outcome != Outcome::Error).then_some(MarginFault::Missing);
         };
-        Mode::ALL[..4].iter().copied().find(|&mode| {
-            let fails = self.fails(mode, req);
-            match g.of(mode) {
-                Some(v) => !v.is_finite() || (fails && v > 0.0) || (!fails && v < 0.0),
-                None => fails,
-            }
-        })
+        let least = ("collision_m", Mode::Collision, Some(g.collision_m));
+        std::iter::once(least)
+            .chain(Mode::ALL[..4].iter().map(|&m| (m.margin_key(), m, g.of(m))))
+            .find(|&(_, mode, value)| {
+                let fails = self.fails(mode, req);
+                match value {
+                    Some(v) => !v.is_finite() || (fails && v > 0.0) || (!fails && v < 0.0),
+                    None => fails,
+                }
+            })
+            .map(|(key, _, _)| MarginFault::Disagrees(key))
     }
 
     /// The failure modes of this sample (without `any`).
