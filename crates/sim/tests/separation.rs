@@ -150,12 +150,12 @@ fn clearance_is_the_least_separation_up_to_the_last_slack_minimum_of_a_fine_grid
         let tr = &r.trajectory;
         let t_last = tr
             .windows(3)
-            .filter(|w| {
+            .rev()
+            .find(|w| {
                 let d = [separation(&w[0]), separation(&w[1]), separation(&w[2])];
                 d[1] < d[0] && d[1] <= d[2] && d[1].abs() < w[1].length_m
             })
             .map(|w| w[1].time_s)
-            .last()
             .unwrap();
         let (g, tg) = grid_min(&r, 0.0, t_last);
         assert!(
