@@ -467,6 +467,47 @@ fn solve_infeasible_and_invalid() {
     }
 }
 
+/// A feedback design's tension floor after the settling time: a floor no law can hold (law
+/// (8) at F = 100 N never pulls 1000 N after 30 s) is an infeasible answer, exit 3, its
+/// closest candidate's failure naming the requirement; the floor without a settling time is
+/// invalid input naming `optimise.min_tension_n`.
+#[test]
+fn solve_feedback_tension_floor_infeasible_and_invalid() {
+    let config = |extra: &str| {
+        format!(
+            r#"{{"system": {{"thrust_n": 100}},
+            "optimise": {{"model": "viscoelastic", "thrust_n": 100, {extra}
+              "scenarios": [{{"name": "a", "tug_position_m": 20}}],
+              "feedback": {{"search": {{"max_generations": 2, "restarts": 0}}}},
+              "law": {{"family": "tension_feedback",
+                "reference": {{"family": "odd_cosine", "coefficients": [1.0]}},
+                "gains": {{"k_t": 0.001, "k_l": 0.1}},
+                "winch": {{"max_speed_mps": 1, "max_accel_mps2": 0.5, "time_constant_s": 0.2}},
+                "sensors": {{"sample_rate_hz": 10, "delay_samples": 1}}}}}}}}"#
+        )
+    };
+    let o = run(
+        &["solve", "-"],
+        &config(r#""settle_time_s": 30, "min_tension_n": 1000,"#),
+    );
+    assert_eq!(o.status.code(), Some(3), "{}", stderr(&o));
+    let v = json(&o);
+    assert_eq!(v["status"], "infeasible", "{v}");
+    assert!(v["law"].is_null(), "{v}");
+    let failure = v["first_failure"].as_str().unwrap();
+    assert!(failure.ends_with("(min_tension)"), "{failure}");
+    assert!(failure.contains("below the least 1000 N"), "{failure}");
+
+    let o = run(&["solve", "-"], &config(r#""min_tension_n": 10,"#));
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    assert!(
+        stderr(&o).contains("optimise.min_tension_n: needs settle_time_s"),
+        "{}",
+        stderr(&o)
+    );
+    assert!(o.stdout.is_empty());
+}
+
 /// `pareto`: peak tension falls as the thrust (work) rises, every point stays above its
 /// physical bound, and the plot is written.
 #[test]

@@ -55,6 +55,7 @@ fn the_schema_rejects_what_the_parser_rejects() {
         r#"{"optimise": {"model": "viscoelastic", "scenarios": [{"name": "a"}]}}"#,
         r#"{"verify": {"bogus": 1}}"#,
         r#"{"verify": {"min_tension_n": "x"}}"#,
+        r#"{"optimise": {"model": "viscoelastic", "settle_time_s": 30, "min_tension_n": "x"}}"#,
     ];
     for text in bad {
         let value: Value = serde_json::from_str(text).unwrap();
@@ -73,6 +74,7 @@ fn a_partial_config_is_valid() {
         "{}",
         r#"{"system": {"thrust_n": 50}}"#,
         r#"{"optimise": {"terms": 8}}"#,
+        r#"{"optimise": {"model": "viscoelastic", "settle_time_s": 30, "min_tension_n": 5}}"#,
     ] {
         let value: Value = serde_json::from_str(text).unwrap();
         assert!(v.is_valid(&value), "{text}");

@@ -7,7 +7,8 @@
 
 use tether_optim::robust::{robust_feedback_design, Uncertainty};
 use tether_optim::{
-    evaluate, feedback_design, ElasticProblem, ElasticSettings, Silent, Status, ThrustSpec,
+    evaluate, feedback_design, ElasticProblem, ElasticSettings, Requirement, Silent, Status,
+    ThrustSpec,
 };
 use tether_sim::{InitialState, LawSpec, SystemParams};
 
@@ -102,4 +103,81 @@ fn drawn_scenarios_get_the_check_and_no_a_priori_guarantee() {
     if c.violations == 0 {
         approx::assert_relative_eq!(bound, 1.0 - 0.05_f64.powf(1.0 / 20.0), max_relative = 1e-9);
     }
+}
+
+/// The least settled tension over the runs of `law` under `p`'s requirements, and whether a
+/// run broke the tension floor.
+fn settled_floor(p: &ElasticProblem, law: &LawSpec) -> (f64, bool) {
+    let outs = evaluate(p, law, &Silent).unwrap();
+    let least = outs
+        .iter()
+        .map(|o| o.settled_min_tension_n.unwrap())
+        .fold(f64::INFINITY, f64::min);
+    let broken = outs.iter().any(|o| {
+        o.violations
+            .iter()
+            .any(|v| v.requirement == Requirement::MinTension)
+    });
+    (least, broken)
+}
+
+/// A tension floor after the settling time changes the design: from the same start (gains
+/// that pass every case with the tension above 48 N after 35 s), the unconstrained design
+/// raises k_T until case a's tension near docking falls below the floor; with the floor the
+/// design keeps every case at or above it, re-simulated independently.
+#[test]
+fn a_tension_floor_after_the_settling_time_changes_the_design() {
+    let floor = 40.0;
+    let mut free = problem(8);
+    free.settings.law = Some(feedback_law(0.001, 0.1));
+    free.settings.settle_time_s = Some(35.0);
+    free.settings.max_slack_time_s = Some(1000.0);
+    let mut held = free.clone();
+    held.settings.min_tension_n = Some(floor);
+    // The start holds the floor in every case.
+    let (start_least, start_broken) = settled_floor(&held, &feedback_law(0.001, 0.1));
+    assert!(start_least >= floor && !start_broken, "{start_least}");
+
+    let d_free = feedback_design(&free, &Silent).unwrap();
+    assert_ne!(d_free.status, Status::Infeasible, "{d_free:?}");
+    let (least, broken) = settled_floor(&held, d_free.law.as_ref().unwrap());
+    assert!(least < floor && broken, "the floor is active: {least} N");
+
+    let d_held = feedback_design(&held, &Silent).unwrap();
+    assert_ne!(d_held.status, Status::Infeasible, "{d_held:?}");
+    assert_ne!((d_held.k_t, d_held.k_l), (d_free.k_t, d_free.k_l));
+    let (least, broken) = settled_floor(&held, d_held.law.as_ref().unwrap());
+    assert!(least >= floor && !broken, "{least} N");
+    // The floor costs peak tension: the held design is no better than the free one.
+    assert!(d_held.objective_value >= d_free.objective_value, "{d_held:?} {d_free:?}");
+}
+
+/// A floor no gain can hold (law (8) at 100 N never pulls 1000 N after 35 s) is an
+/// infeasible answer, not an error, its closest candidate failing on the floor.
+#[test]
+fn an_unreachable_tension_floor_is_infeasible() {
+    let mut p = problem(2);
+    p.settings.settle_time_s = Some(35.0);
+    p.settings.max_slack_time_s = Some(1000.0);
+    p.settings.min_tension_n = Some(1000.0);
+    let d = feedback_design(&p, &Silent).unwrap();
+    assert_eq!(d.status, Status::Infeasible, "{d:?}");
+    assert!(d.law.is_none() && d.thrust_n.is_none());
+    assert!(d.violation > 0.0);
+    // Every run that reaches the settling time breaks the floor there (one that ends before
+    // it fails on docking instead).
+    let outs = evaluate(&p, &feedback_law(d.k_t, d.k_l), &Silent).unwrap();
+    let mut judged = 0;
+    for o in outs.iter().filter(|o| o.end_time_s >= 35.0) {
+        let v = o
+            .violations
+            .iter()
+            .find(|v| v.requirement == Requirement::MinTension)
+            .unwrap();
+        assert_eq!(Some(v.value), o.settled_min_tension_n);
+        assert_eq!(v.limit, 1000.0);
+        assert!(v.value < 1000.0 && v.time_s >= 35.0, "{v:?}");
+        judged += 1;
+    }
+    assert!(judged >= 3, "{outs:?}");
 }

@@ -23,12 +23,14 @@
 //! 2. *Trust-region SLP.* At the current x, forward differences (all n perturbed designs
 //!    simulated together, in parallel) give the sensitivities of each scenario × form's peak
 //!    tension, docking speed, smallest stretch (x1 − x2)/L (the collision margin: 0 at
-//!    contact) and slack time after `settle_time_s`. Clarabel solves the LP
+//!    contact), slack time after `settle_time_s` and the shortfall below `min_tension_n` after
+//!    it. Clarabel solves the LP
 //!    min  w·(t + λ·mean_j ∇P_j·δ)/P_s + μ Σ σ_k
 //!    s.t. P_j + ∇P_j·δ ≤ t·P_s (every j),  g_k + ∇g_k·δ ≤ σ_k, σ ≥ 0,  |δ_i| ≤ Δ_i, x + δ in
 //!    bounds,
 //!    where g_k are the scaled requirements (stretch ≥ 5 %, docking speed ≤ 99 % of the limit,
-//!    peak ≤ 99 % of its limit, no slack after the settling time), λ = [`MEAN_PEAK_WEIGHT`]
+//!    peak ≤ 99 % of its limit, no slack and no tension below `min_tension_n` after the
+//!    settling time), λ = [`MEAN_PEAK_WEIGHT`]
 //!    breaks ties when one scenario pins the maximum (a stretched capture starts at
 //!    T(0) = EA ε0 − C L̇(0) d0/L0², which no design below the winch limit can lower), and
 //!    the elastic slacks σ make every LP feasible. While no design passes, w = 0.01: the LP is

@@ -25,6 +25,9 @@ pub(super) struct Metrics {
     pub(super) speed: f64,
     /// Slack time after the settling time beyond its allowance (0 without one).
     pub(super) slack: f64,
+    /// How far the least tension after the settling time falls below `min_tension_n` (N; 0
+    /// without one or when met).
+    pub(super) short: f64,
 }
 
 pub(super) fn metrics(o: &ScenarioOutcome, s: &ElasticSettings) -> Metrics {
@@ -43,6 +46,10 @@ pub(super) fn metrics(o: &ScenarioOutcome, s: &ElasticSettings) -> Metrics {
                     - s.max_slack_time_s.unwrap_or(0.0)
             })
             .max(0.0),
+        short: match (s.min_tension_n, o.settled_min_tension_n) {
+            (Some(lim), Some(t)) => (lim - t).max(0.0),
+            _ => 0.0,
+        },
     }
 }
 
@@ -67,6 +74,9 @@ pub(crate) fn score(outs: Vec<ScenarioOutcome>, s: &ElasticSettings, tk: f64) ->
             viol += ((m.peak - p) / p).max(0.0);
         }
         viol += m.slack / tk;
+        if let Some(lim) = s.min_tension_n {
+            viol += m.short / lim;
+        }
         if let (Some(w), Some(t)) = (s.docking_window_s, o.docking_time_s) {
             viol += (((t - tk).abs() - w) / tk).max(0.0);
         }

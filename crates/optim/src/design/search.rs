@@ -146,6 +146,7 @@ impl<'a> Slp<'a> {
             stretch: 0.0,
             speed: 0.0,
             slack: 0.0,
+            short: 0.0,
         };
         let grad: Vec<Vec<Metrics>> = fd
             .iter()
@@ -168,6 +169,7 @@ impl<'a> Slp<'a> {
                             stretch: d(b.stretch, a.stretch),
                             speed: d(b.speed, a.speed),
                             slack: d(b.slack, a.slack),
+                            short: d(b.short, a.short),
                         }
                     })
                     .collect(),

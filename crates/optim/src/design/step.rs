@@ -60,6 +60,9 @@ pub(super) fn solve_step(
         if s.settle_time_s.is_some() {
             req.push((m.slack / tk, col(&|g| g.slack / tk)));
         }
+        if let Some(lim) = s.min_tension_n {
+            req.push((m.short / lim, col(&|g| g.short / lim)));
+        }
     }
     let nr = req.len();
     let nv = n + 1 + nr; // δ, t, σ

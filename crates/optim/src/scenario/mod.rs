@@ -200,6 +200,17 @@ mod tests {
             &|s| s.max_slack_time_s = Some(1.0),
             "max_slack_time_s: needs settle_time_s",
         );
+        check(
+            &|s| s.min_tension_n = Some(10.0),
+            "min_tension_n: needs settle_time_s",
+        );
+        check(
+            &|s| {
+                s.settle_time_s = Some(1.0);
+                s.min_tension_n = Some(0.0);
+            },
+            "min_tension_n: must be finite and > 0",
+        );
         check(&|s| s.docking_window_s = Some(0.0), "docking_window_s");
         check(
             &|s| s.feedback.k_t = [0.01, 0.01],

@@ -31,6 +31,10 @@ pub enum Requirement {
     /// slack time after it (s); `limit`: `max_slack_time_s` (0 without one); `time_s`: when it
     /// first went slack after the settling time.
     Taut,
+    /// The tension fell below `min_tension_n` after `settle_time_s`. `value`: the least
+    /// tension after it (N, 0 where the tether is slack); `limit`: `min_tension_n`; `time_s`:
+    /// when.
+    MinTension,
     /// Docked outside `docking_window_s` of t_k. `value`: |docking time − t_k| (s); `limit`:
     /// the window.
     DockingWindow,
@@ -49,6 +53,7 @@ impl Requirement {
             Self::DockingSpeed => "docking_speed",
             Self::PeakTension => "peak_tension",
             Self::Taut => "taut",
+            Self::MinTension => "min_tension",
             Self::DockingWindow => "docking_window",
             Self::ReelSpeed => "reel_speed",
             Self::ReelAccel => "reel_accel",
@@ -174,6 +179,14 @@ pub struct ScenarioOutcome {
     pub min_tension_time_s: f64,
     /// Slack intervals [start, end] (s).
     pub slack_intervals: Vec<[f64; 2]>,
+    /// The least tension from `settle_time_s` until docking (N): over the trajectory samples
+    /// (every [`OUTPUT_STEP_S`] and at events) in that window, and 0 in any slack interval
+    /// in it; `null` without a settling time.
+    #[serde(default)]
+    pub settled_min_tension_n: Option<f64>,
+    /// When (s).
+    #[serde(default)]
+    pub settled_min_tension_time_s: Option<f64>,
     /// Work of the tension on the bodies, −∫ T ḋ dt, up to the end of the run (J); 0 in a
     /// result written before it was recorded.
     #[serde(default)]
@@ -243,6 +256,9 @@ pub(super) fn outcome(
     let horizon = dock_t.unwrap_or(sm.end_time_s);
     let min_stretch = min_stretch(run, horizon);
     let reel = reel_extrema(law, horizon);
+    let settled = s
+        .settle_time_s
+        .and_then(|t0| settled_min_tension(run, t0, horizon));
     // Each requirement's violation, in this order (the sort below is stable).
     let mut v: Vec<Violation> = [
         collision(run, horizon),
@@ -250,6 +266,7 @@ pub(super) fn outcome(
         docking(sm, s),
         peak_tension(sm, s),
         taut(sm, s, horizon),
+        min_tension(settled, s),
         reel_speed(&reel, s),
         reel_accel(&reel, s),
     ]
@@ -270,6 +287,8 @@ pub(super) fn outcome(
         min_tension_n: sm.min_tension_n,
         min_tension_time_s: sm.min_tension_time_s,
         slack_intervals: sm.slack_intervals.clone(),
+        settled_min_tension_n: settled.map(|(t, _)| t),
+        settled_min_tension_time_s: settled.map(|(_, at)| at),
         tether_work_j: sm.tether_work_j,
         collisions: sm.collisions,
         first_collision_s: sm.first_collision_s,
@@ -429,6 +448,47 @@ fn taut(sm: &Summary, s: &ElasticSettings, horizon: f64) -> Option<Violation> {
         message: format!(
             "slack at {start:.3} s, after the settling time {} s ({total:.3} s slack in \
              all{allowance})",
+            tether_sim::number(t0)
+        ),
+    })
+}
+
+/// The least tension in [`t0`, `horizon`] and when: the trajectory samples in it, and 0 at
+/// the start (within it) of any slack interval that overlaps it; `None` if it holds neither.
+fn settled_min_tension(
+    run: &tether_sim::SimResult,
+    t0: f64,
+    horizon: f64,
+) -> Option<(f64, f64)> {
+    let window = |t: f64| t >= t0 && t <= horizon;
+    let samples = run
+        .trajectory
+        .iter()
+        .filter(|p| window(p.time_s))
+        .map(|p| (p.tension_n, p.time_s));
+    let slack = run
+        .summary
+        .slack_intervals
+        .iter()
+        .filter(|[a, b]| *b > t0 && *a < horizon)
+        .map(|[a, _]| (0.0, a.max(t0)));
+    samples
+        .chain(slack)
+        .min_by(|x, y| x.0.total_cmp(&y.0).then(x.1.total_cmp(&y.1)))
+}
+
+/// A tension below `min_tension_n` after `settle_time_s` (`settled`: the least one and when).
+fn min_tension(settled: Option<(f64, f64)>, s: &ElasticSettings) -> Option<Violation> {
+    let (lim, t0) = (s.min_tension_n?, s.settle_time_s?);
+    let (t, at) = settled?;
+    (t < lim).then(|| Violation {
+        requirement: Requirement::MinTension,
+        time_s: at,
+        value: t,
+        limit: lim,
+        message: format!(
+            "tension {t:.3} N at {at:.3} s, below the least {} N after the settling time {} s",
+            tether_sim::number(lim),
             tether_sim::number(t0)
         ),
     })

@@ -192,6 +192,9 @@ pub struct ElasticSettings {
     /// With `settle_time_s`, the total slack time (s) allowed after it before docking;
     /// default `null`: none (the tether stays taut).
     pub max_slack_time_s: Option<f64>,
+    /// With `settle_time_s`, the least tension (N, > 0) from it until docking: the tension
+    /// must stay at or above it (a slack tether has none); default `null`: no floor.
+    pub min_tension_n: Option<f64>,
     /// Docking must happen within this many seconds of t_k (s); default `null`: at any time.
     pub docking_window_s: Option<f64>,
     /// Largest |L̇| of the commanded length (m/s); default `null`: no limit.
@@ -237,6 +240,7 @@ impl Default for ElasticSettings {
             max_peak_tension_n: None,
             settle_time_s: None,
             max_slack_time_s: None,
+            min_tension_n: None,
             docking_window_s: None,
             max_reel_speed_mps: None,
             max_reel_accel_mps2: None,
@@ -347,6 +351,16 @@ impl ElasticSettings {
                     "max_slack_time_s",
                     tether_sim::number(t),
                     "needs settle_time_s (the slack it bounds is counted after it)",
+                ));
+            }
+        }
+        if let Some(t) = self.min_tension_n {
+            positive("min_tension_n", t, "N")?;
+            if self.settle_time_s.is_none() {
+                return Err(OptimError::invalid(
+                    "min_tension_n",
+                    tether_sim::number(t),
+                    "needs settle_time_s (the tension it bounds is the tension after it)",
                 ));
             }
         }
