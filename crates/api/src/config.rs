@@ -213,6 +213,12 @@ pub struct SolveResult {
     /// The box of masses a robust rigid solve certified its law over (`verify` checks the
     /// requirements at its four corners; see docs/robust.md).
     pub mass_box: Option<tether_optim::MassBox>,
+    /// The nominal capture state of a robust feedback design (its draws are about it).
+    pub initial_state: Option<InitialState>,
+    /// The uncertainty a robust feedback design drew its scenarios and check from.
+    pub uncertainty: Option<tether_optim::robust::Uncertainty>,
+    /// The a-posteriori check a robust design states (`verify` re-runs a feedback design's).
+    pub check: Option<tether_optim::robust::PosterioriCheck>,
 }
 
 /// The keys a `solve` result carries besides its sections: the fields of every kind of
@@ -233,7 +239,17 @@ fn result_keys() -> Vec<String> {
             keys.extend(props.keys().cloned());
         }
     }
-    keys.extend(["config", "system", "optimise", "law"].map(String::from));
+    keys.extend(
+        [
+            "config",
+            "system",
+            "optimise",
+            "law",
+            "initial_state",
+            "uncertainty",
+        ]
+        .map(String::from),
+    );
     keys
 }
 
@@ -279,6 +295,9 @@ impl SolveResult {
             peak_tension_n: num("peak_tension_n")?,
             min_tension_n: num("min_tension_n")?,
             mass_box: parse::section(get("mass_box"), "mass_box")?,
+            initial_state: parse::section(get("initial_state"), "initial_state")?,
+            uncertainty: parse::section(get("uncertainty"), "uncertainty")?,
+            check: parse::section(get("check"), "check")?,
         })
     }
 }

@@ -151,6 +151,10 @@ pub struct RobustFeedbackDesignSolve {
     pub config: String,
     /// The nominal system, its `thrust_n` the design's thrust.
     pub system: SystemParams,
+    /// The nominal capture state the scenarios and the check samples were drawn about.
+    pub initial_state: tether_sim::InitialState,
+    /// The uncertainty they were drawn from: with it `verify` re-runs the check's samples.
+    pub uncertainty: tether_optim::robust::Uncertainty,
     /// The settings used.
     pub optimise: ElasticSettings,
     /// Every scenario × tension form of the settings simulated at the result's law and thrust
@@ -370,6 +374,8 @@ pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveR
                             design: d,
                             config: name.to_string(),
                             system: out_system,
+                            initial_state: initial,
+                            uncertainty: (**u).clone(),
                             optimise: s,
                             runs,
                         },

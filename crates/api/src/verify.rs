@@ -5,6 +5,7 @@
 
 use schemars::JsonSchema;
 use serde::Serialize;
+use tether_optim::robust::PosterioriCheck;
 use tether_optim::{
     first_violation, Check, CheckKind, ElasticProblem, Input, MassBox, Observer, Requirements,
     ScenarioOutcome, Status,
@@ -101,6 +102,35 @@ pub struct ScenarioReport {
     pub first_violation: Option<ScenarioViolation>,
     /// Every run's outcome.
     pub scenarios: Vec<ScenarioOutcome>,
+    /// A robust feedback result's a-posteriori check, re-run on its samples (absent for
+    /// other results and configs).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub check: Option<CheckVerdict>,
+}
+
+/// A result's stated a-posteriori check against the same samples re-run: the same draws and
+/// sensor-noise seeds give the same violations, and the stated Clopper–Pearson bound must be
+/// at least the one of the re-run count.
+#[derive(Debug, Clone, PartialEq, Serialize, JsonSchema)]
+pub struct CheckVerdict {
+    /// The stated bound holds and the re-run count is the stated one.
+    pub ok: bool,
+    /// M, the check's samples.
+    pub samples: u64,
+    /// Their first stream index.
+    pub first_index: u64,
+    /// Violations the result states.
+    pub stated_violations: u64,
+    /// Violations of the re-run.
+    pub violations: u64,
+    /// Level of the bounds.
+    pub confidence: f64,
+    /// The upper bound on P(violation) the result states.
+    pub stated_upper_bound: f64,
+    /// The one-sided Clopper–Pearson bound of the re-run count at `confidence`.
+    pub upper_bound: f64,
+    /// In words.
+    pub message: String,
 }
 
 /// The response of `verify`.
@@ -163,6 +193,11 @@ impl VerifyReport {
                         ),
                     }
                 })
+                .chain(
+                    s.check
+                        .iter()
+                        .map(|c| ("a-posteriori check".to_string(), c.ok, c.message.clone())),
+                )
                 .collect(),
         }
     }
@@ -179,15 +214,17 @@ impl VerifyReport {
                     .unwrap_or_default();
                 format!("{}{at} — {}", c.requirement, check_words(c))
             }),
-            Self::Scenarios(s) => s.first_violation.as_ref().map(|v| {
-                format!(
+            Self::Scenarios(s) => match (&s.first_violation, &s.check) {
+                (Some(v), _) => Some(format!(
                     "scenario {} under {}: {} (requirement {})",
                     v.scenario,
                     v.tension.name(),
                     v.message,
                     v.requirement
-                )
-            }),
+                )),
+                (None, Some(c)) if !c.ok => Some(format!("a-posteriori check: {}", c.message)),
+                (None, _) => None,
+            },
         }
     }
 }
@@ -382,7 +419,96 @@ fn scenarios(
         law: law.clone(),
         first_violation: first,
         scenarios: outcomes,
+        check: None,
     })))
+}
+
+/// Re-runs the a-posteriori check a robust feedback result states (`problem`: its system and
+/// `optimise` section) and compares: paths name the result's keys.
+fn recheck(
+    r: &SolveResult,
+    problem: &ElasticProblem,
+    law: &LawSpec,
+    stated: &PosterioriCheck,
+    observer: &dyn Observer,
+) -> Result<CheckVerdict> {
+    let Some(u) = &r.uncertainty else {
+        return Err(ApiError::invalid(
+            "uncertainty",
+            "missing: a result that states a feedback design's check holds the uncertainty \
+             its samples were drawn from",
+        ));
+    };
+    let Some(initial) = &r.initial_state else {
+        return Err(ApiError::invalid(
+            "initial_state",
+            "missing: a result that states a feedback design's check holds the capture state \
+             its samples were drawn about",
+        ));
+    };
+    let Some(peak) = r.peak_tension_n else {
+        return Err(ApiError::invalid(
+            "peak_tension_n",
+            "missing: the check's peak cap is the design's largest drawn peak",
+        ));
+    };
+    if stated.confidence != u.check_confidence {
+        return Err(ApiError::invalid(
+            "check.confidence",
+            format!(
+                "{} disagrees with uncertainty.check_confidence = {}",
+                number(stated.confidence),
+                number(u.check_confidence)
+            ),
+        ));
+    }
+    let again = tether_optim::robust::rerun_feedback_check(
+        problem,
+        initial,
+        u,
+        law,
+        problem.system.thrust_n,
+        stated.first_index,
+        stated.samples,
+        peak,
+        observer,
+    )
+    .map_err(|e| optimise_error(e, true))?;
+    let (k, m) = (again.violations, again.samples);
+    let bound_holds = stated.upper_bound >= again.upper_bound;
+    let count_holds = stated.violations == k;
+    let words = format!(
+        "{k} of {m} re-run samples (indices {}..{}) violate, Clopper–Pearson bound {} at {}",
+        stated.first_index,
+        stated.first_index + m,
+        number(again.upper_bound),
+        number(again.confidence)
+    );
+    let message = match (count_holds, bound_holds) {
+        (true, true) => format!(
+            "{words}: the stated bound {} holds",
+            number(stated.upper_bound)
+        ),
+        (true, false) => format!(
+            "{words}: the stated bound {} is below it",
+            number(stated.upper_bound)
+        ),
+        (false, _) => format!(
+            "{words}: the result states {} violations",
+            stated.violations
+        ),
+    };
+    Ok(CheckVerdict {
+        ok: count_holds && bound_holds,
+        samples: m,
+        first_index: stated.first_index,
+        stated_violations: stated.violations,
+        violations: k,
+        confidence: again.confidence,
+        stated_upper_bound: stated.upper_bound,
+        upper_bound: again.upper_bound,
+        message,
+    })
 }
 
 fn from_result(name: &str, r: &SolveResult, observer: &dyn Observer) -> Result<VerifyReport> {
@@ -463,7 +589,7 @@ fn from_result(name: &str, r: &SolveResult, observer: &dyn Observer) -> Result<V
                 ..crate::Config::default()
             };
             let problem = elastic_problem(&cfg, s)?;
-            scenarios(
+            let mut report = scenarios(
                 name,
                 &problem,
                 law,
@@ -472,7 +598,17 @@ fn from_result(name: &str, r: &SolveResult, observer: &dyn Observer) -> Result<V
                  scenario × tension form"
                     .into(),
                 observer,
-            )
+            )?;
+            // A robust feedback design states its check: re-run it on the same samples.
+            if let (Some(stated), true) = (&r.check, crate::solve::is_feedback_design(s)) {
+                let verdict = recheck(r, &problem, law, stated, observer)?;
+                if let VerifyReport::Scenarios(sr) = &mut report {
+                    sr.ok &= verdict.ok;
+                    sr.check = Some(verdict);
+                }
+                report = crate::finite::checked(report)?;
+            }
+            Ok(report)
         }
     }
 }

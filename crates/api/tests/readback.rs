@@ -184,3 +184,74 @@ fn a_feedback_design_result_reads_back() {
     let report = reads_back(&result);
     assert!(report.ok(), "{report:?}");
 }
+
+/// A robust feedback design states its a-posteriori check; `verify` re-runs the check's
+/// samples (the same draws and noise seeds) and finds the stated count and bound; a result
+/// whose bound was lowered by hand, or whose count was edited, fails verification.
+#[test]
+fn a_robust_feedback_result_is_verified_against_its_check() {
+    let mut d = viscoelastic_light();
+    d.as_object_mut().unwrap().remove("scenarios");
+    d["thrust_n"] = json!(100);
+    d["law"] = json!({
+        "family": "tension_feedback",
+        "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+        "gains": {"k_t": 0.001, "k_l": 0.1},
+        "winch": {"max_speed_mps": 1.0, "max_accel_mps2": 0.5, "time_constant_s": 0.2},
+        "sensors": {"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2.0},
+        "seed": 4
+    });
+    d["feedback"] = json!({"scenarios": 3, "k_t": [0.001, 0.0012], "k_l": [0.05, 0.15],
+                           "search": {"max_generations": 2, "restarts": 0, "tolerance": 1e6}});
+    d["uncertainty"] = json!({"parameters": {"tug_position_m": {"uniform": [19, 21]}},
+                              "check_samples": 6, "seed": 2});
+    let result = solved(json!({"optimise": d}));
+    let stated = result["check"].clone();
+    assert_eq!(stated["samples"], 6, "{result}");
+    assert_eq!(stated["first_index"], 3);
+    let check_of = |r: &Value| {
+        let VerifyReport::Scenarios(v) = verify("r", &Document::from_value(r.clone()).unwrap(), &Silent).unwrap() else {
+            panic!("a viscoelastic result is checked over scenarios")
+        };
+        v
+    };
+    let v = check_of(&result);
+    let c = v.check.clone().unwrap();
+    assert!(c.ok, "{c:?}");
+    assert_eq!(c.violations, stated["violations"].as_u64().unwrap());
+    assert_eq!(c.upper_bound, stated["upper_bound"].as_f64().unwrap());
+    let bound =
+        tether_optim::stats::clopper_pearson_upper(c.violations, 6, c.confidence).unwrap();
+    assert_eq!(c.upper_bound, bound);
+    assert_eq!(v.ok, v.scenarios.iter().all(|o| o.ok));
+
+    // A lowered bound no longer holds: verify fails, naming the check.
+    let mut tampered = result.clone();
+    tampered["check"]["upper_bound"] = json!(bound / 2.0);
+    let v = check_of(&tampered);
+    let c = v.check.clone().unwrap();
+    assert!(!c.ok && !v.ok, "{c:?}");
+    assert!(c.message.ends_with("is below it"), "{}", c.message);
+    let report = VerifyReport::Scenarios(v);
+    if report
+        .cases()
+        .iter()
+        .all(|(name, ok, _)| *ok || name == "a-posteriori check")
+    {
+        let f = report.failure().unwrap();
+        assert!(f.starts_with("a-posteriori check: "), "{f}");
+    }
+
+    // An edited count fails too.
+    let mut tampered = result.clone();
+    tampered["check"]["violations"] = json!(c.violations + 1);
+    let c = check_of(&tampered).check.unwrap();
+    assert!(!c.ok, "{c:?}");
+    assert!(c.message.contains("the result states"), "{}", c.message);
+
+    // The uncertainty the samples were drawn from is required to re-run them.
+    let mut bare = result.clone();
+    bare.as_object_mut().unwrap().remove("uncertainty");
+    let e = verify("r", &Document::from_value(bare).unwrap(), &Silent).unwrap_err();
+    assert!(e.to_string().starts_with("uncertainty: missing"), "{e}");
+}

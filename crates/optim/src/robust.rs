@@ -9,7 +9,8 @@ pub mod sampled;
 
 pub use mass_box::{solve_robust, CornerCertificate, MassBox, RobustSolution};
 pub use sampled::{
-    design_decision_variables, robust_design, robust_feedback_design, robust_min_thrust,
+    design_decision_variables, rerun_feedback_check, robust_design, robust_feedback_design,
+    robust_min_thrust,
     FailedSample, Guarantee, PosterioriCheck, RobustDesign, RobustFeedbackDesign, RobustThreshold,
     Uncertainty,
 };

@@ -7,11 +7,11 @@ use super::guarantee::Guarantee;
 use super::settings::{prepare, with_scenarios, Uncertainty};
 use crate::feedback::design_over;
 use crate::{
-    feedback_decision_variables, ElasticProblem, FeedbackDesign, FeedbackObjective, Observer,
-    Result,
+    feedback_decision_variables, ElasticProblem, ElasticSettings, FeedbackDesign,
+    FeedbackObjective, Observer, Result,
 };
 use serde::{Deserialize, Serialize};
-use tether_sim::InitialState;
+use tether_sim::{InitialState, LawSpec};
 
 /// The answer of [`robust_feedback_design`].
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
@@ -58,10 +58,7 @@ pub fn robust_feedback_design(
          support set was computed, so no a-priori guarantee is established; the a-posteriori \
          check on fresh samples is valid"
     );
-    let cap = match s.feedback.objective {
-        FeedbackObjective::PeakTension => Some(design.peak_tension_n),
-        FeedbackObjective::Work => None,
-    };
+    let cap = peak_cap(s, design.peak_tension_n);
     let check = match (&design.law, design.thrust_n) {
         (Some(law), Some(f)) => Some(check(system, initial, law, f, &st, u, n, cap, observer)?),
         _ => None,
@@ -72,4 +69,44 @@ pub fn robust_feedback_design(
         guarantee: Guarantee::new(u, n, d, false, basis)?,
         check,
     })
+}
+
+/// The epigraph cap of a feedback design's check: its largest drawn peak for the
+/// `peak_tension` objective, none for `work`.
+fn peak_cap(s: &ElasticSettings, design_peak_n: f64) -> Option<f64> {
+    match s.feedback.objective {
+        FeedbackObjective::PeakTension => Some(design_peak_n),
+        FeedbackObjective::Work => None,
+    }
+}
+
+/// The a-posteriori check of a robust feedback design re-run from what its result states: the
+/// designed `law` at `thrust_n` on the `samples` fresh captures drawn from `u` from stream
+/// index `first_index` on (the same draws and sensor-noise seeds as the design's check), a
+/// sample violating as in [`robust_feedback_design`] (`design_peak_n`: the design's largest
+/// drawn peak, the cap of the `peak_tension` objective). `verify` compares it with the
+/// stated check.
+///
+/// Errors: invalid settings or uncertainty, simulation errors, [`crate::OptimError::Cancelled`].
+#[allow(clippy::too_many_arguments)]
+pub fn rerun_feedback_check(
+    problem: &ElasticProblem,
+    initial: &InitialState,
+    u: &Uncertainty,
+    law: &LawSpec,
+    thrust_n: f64,
+    first_index: u64,
+    samples: u64,
+    design_peak_n: f64,
+    observer: &dyn Observer,
+) -> Result<PosterioriCheck> {
+    let (system, s) = prepare(problem, initial, u)?;
+    let u = Uncertainty {
+        check_samples: samples,
+        ..u.clone()
+    };
+    u.validate(system, initial)
+        .map_err(|e| e.within("uncertainty"))?;
+    let cap = peak_cap(s, design_peak_n);
+    check(system, initial, law, thrust_n, s, &u, first_index, cap, observer)
 }

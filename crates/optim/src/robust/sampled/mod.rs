@@ -18,7 +18,7 @@ mod feedback;
 
 pub use check::{FailedSample, PosterioriCheck, LISTED_FAILURES};
 pub use design::{design_decision_variables, robust_design, RobustDesign};
-pub use feedback::{robust_feedback_design, RobustFeedbackDesign};
+pub use feedback::{rerun_feedback_check, robust_feedback_design, RobustFeedbackDesign};
 pub use guarantee::Guarantee;
 pub use settings::{Uncertainty, MAX_CHECK_SAMPLES, MAX_SCENARIOS};
 pub use threshold::{robust_min_thrust, RobustThreshold};
