@@ -4,10 +4,13 @@
 //! certified rigid optimum and the robust feedforward design, all on the same dispersion
 //! samples (Table 1 at F = 100 N, x1(0) uniform in [20, 26] m, debris mass ±20 %, EA
 //! lognormal (median 6000 N, σ 0.2), C ±20 %; tension noise σ_T = 2 N at 10 Hz, one sample of
-//! delay, τ = 0.2 s). Writes a Markdown table to stdout and, with `--svg FILE`, the figure.
+//! delay, τ = 0.2 s). Writes a Markdown table to stdout and, with `--json FILE`, the table as
+//! JSON, from which tether-plot draws the figure (`tether_plot::trade_svg`):
 //!
 //! `cargo run --release -p tether-optim --example feedback_trade -- --samples 2000
-//!  --design-scenarios 40 --speeds 0.5,1,2,4 --svg docs/figures/feedback-trade.svg`
+//!  --design-scenarios 40 --speeds 0.5,1,2,4 --json feedback-trade.json`, then
+//! `cargo run -p tether-plot --example trade_figure -- feedback-trade.json
+//!  docs/figures/feedback-trade.svg`
 
 use std::time::Instant;
 use tether_optim::dispersion::{run_dispersion, DispersionSettings, Mode, Shard};
@@ -29,7 +32,7 @@ impl Observer for Log {
     }
 }
 
-/// The command line: sample counts, speeds, seeds, the figure.
+/// The command line: sample counts, speeds, seeds, the table's JSON.
 struct Args {
     samples: u64,
     design_scenarios: u64,
@@ -38,7 +41,7 @@ struct Args {
     robust_eps: f64,
     open_loop: bool,
     untuned: bool,
-    svg: Option<String>,
+    json: Option<String>,
 }
 
 fn args() -> Result<Args, String> {
@@ -50,7 +53,7 @@ fn args() -> Result<Args, String> {
         robust_eps: 0.1,
         open_loop: true,
         untuned: true,
-        svg: None,
+        json: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(k) = it.next() {
@@ -67,7 +70,7 @@ fn args() -> Result<Args, String> {
                     .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
                     .collect::<Result<_, _>>()?
             }
-            "--svg" => a.svg = Some(v),
+            "--json" => a.json = Some(v),
             "--open-loop" => a.open_loop = v == "yes",
             "--untuned" => a.untuned = v == "yes",
             _ => return Err(format!("unknown option {k}")),
@@ -170,8 +173,8 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         feedback_rows(&mut rows, &a, &d, &u, v)?;
     }
     print_table(&rows, a.samples);
-    if let Some(path) = &a.svg {
-        std::fs::write(path, svg(&rows, &a.speeds))?;
+    if let Some(path) = &a.json {
+        std::fs::write(path, table_json(&rows, a.samples)?)?;
         eprintln!("wrote {path}");
     }
     Ok(())
@@ -300,102 +303,22 @@ fn print_table(rows: &[Row], samples: u64) {
     }
 }
 
-/// The figure: P(collision) and its interval against the winch speed for the two feedback
-/// laws, the open-loop laws as horizontal lines (a plain SVG: tether-plot is above this crate).
-fn svg(rows: &[Row], speeds: &[f64]) -> String {
-    let (w, h, l, r, t, b) = (640.0, 400.0, 70.0, 190.0, 30.0, 50.0);
-    let vmax = speeds.iter().copied().fold(1.0_f64, f64::max) * 1.1;
-    let pmax = rows
+/// The table as JSON in the shape `tether_plot::TradeTable` reads (tether-plot, above this
+/// crate, draws the figure from it).
+fn table_json(rows: &[Row], samples: u64) -> serde_json::Result<String> {
+    let rows: Vec<serde_json::Value> = rows
         .iter()
-        .map(|r| r.ci.upper)
-        .fold(0.01_f64, f64::max)
-        .min(1.0);
-    let x = |v: f64| l + (w - l - r) * v / vmax;
-    let y = |p: f64| h - b - (h - t - b) * p / pmax;
-    let mut out = format!(
-        r#"<svg xmlns="http://www.w3.org/2000/svg" width="{w}" height="{h}" font-family="sans-serif" font-size="12">
-<rect width="{w}" height="{h}" fill="white"/>
-<line x1="{l}" y1="{}" x2="{}" y2="{}" stroke="black"/>
-<line x1="{l}" y1="{t}" x2="{l}" y2="{}" stroke="black"/>
-<text x="{}" y="{}" text-anchor="middle">winch speed limit (m/s), acceleration limit half of it (m/s²)</text>
-<text x="15" y="{}" transform="rotate(-90 15 {})" text-anchor="middle">P(collision), 95 % Clopper–Pearson</text>
-"#,
-        h - b,
-        w - r,
-        h - b,
-        h - b,
-        (l + w - r) / 2.0,
-        h - 12.0,
-        (t + h - b) / 2.0,
-        (t + h - b) / 2.0
-    );
-    for k in 0..=4 {
-        let p = pmax * k as f64 / 4.0;
-        out += &format!(
-            "<text x=\"{}\" y=\"{}\" text-anchor=\"end\">{p:.3}</text>\n",
-            l - 5.0,
-            y(p) + 4.0
-        );
-    }
-    for &v in speeds {
-        out += &format!(
-            "<text x=\"{}\" y=\"{}\" text-anchor=\"middle\">{v}</text>\n",
-            x(v),
-            h - b + 15.0
-        );
-    }
-    let colours = [
-        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b",
-    ];
-    let mut legend = 0;
-    let mut key = |out: &mut String, name: &str, c: &str| {
-        let ly = t + 15.0 + 18.0 * legend as f64;
-        *out += &format!(
-            "<line x1=\"{}\" y1=\"{ly}\" x2=\"{}\" y2=\"{ly}\" stroke=\"{c}\" stroke-width=\"2\"/>\n\
-             <text x=\"{}\" y=\"{}\">{name}</text>\n",
-            w - r + 10.0,
-            w - r + 30.0,
-            w - r + 35.0,
-            ly + 4.0
-        );
-        legend += 1;
-    };
-    let mut c = 0;
-    for r0 in rows.iter().filter(|r| r.speed.is_none()) {
-        let col = colours[c % colours.len()];
-        out += &format!(
-            "<line x1=\"{l}\" y1=\"{0}\" x2=\"{1}\" y2=\"{0}\" stroke=\"{col}\" stroke-dasharray=\"5,4\"/>\n",
-            y(r0.p),
-            w - r
-        );
-        key(&mut out, &r0.what, col);
-        c += 1;
-    }
-    for name in ["feedback, designed", "feedback, untuned"] {
-        let col = colours[c % colours.len()];
-        let pts: Vec<&Row> = rows
-            .iter()
-            .filter(|r| r.what == name && r.speed.is_some())
-            .collect();
-        let path: Vec<String> = pts
-            .iter()
-            .map(|r| format!("{:.1},{:.1}", x(r.speed.unwrap_or(0.0)), y(r.p)))
-            .collect();
-        out += &format!(
-            "<polyline points=\"{}\" fill=\"none\" stroke=\"{col}\" stroke-width=\"2\"/>\n",
-            path.join(" ")
-        );
-        for r in &pts {
-            let xv = x(r.speed.unwrap_or(0.0));
-            out += &format!(
-                "<line x1=\"{xv}\" y1=\"{}\" x2=\"{xv}\" y2=\"{}\" stroke=\"{col}\"/>\n<circle cx=\"{xv}\" cy=\"{}\" r=\"3\" fill=\"{col}\"/>\n",
-                y(r.ci.lower),
-                y(r.ci.upper),
-                y(r.p)
-            );
-        }
-        key(&mut out, name, col);
-        c += 1;
-    }
-    out + "</svg>\n"
+        .map(|r| {
+            serde_json::json!({
+                "law": r.what,
+                "winch_speed_mps": r.speed,
+                "winch_accel_mps2": r.speed.map(|v| v / 2.0),
+                "collisions": r.collisions,
+                "p_collision": r.p,
+                "ci95": [r.ci.lower, r.ci.upper],
+                "note": r.note,
+            })
+        })
+        .collect();
+    serde_json::to_string_pretty(&serde_json::json!({"samples": samples, "rows": rows}))
 }

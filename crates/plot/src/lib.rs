@@ -28,4 +28,4 @@ pub use engine::{
 // Why a figure could not be drawn.
 pub use error::PlotError;
 // Each command's figure as SVG text, from its response.
-pub use figures::{dispersion_svg, pareto_svg, simulation_svg, solve_svg};
+pub use figures::{dispersion_svg, pareto_svg, simulation_svg, solve_svg, trade_svg, TradeTable};

@@ -1,6 +1,6 @@
 //! Each command's figure, built from its tether-api response: `simulate` (one run or several
 //! overlaid), `solve` (the rigid law's curves, or one panel per capture scenario), `pareto`
-//! and `dispersion`. A response carries what its figure draws; nothing here simulates or
+//! and `dispersion`; and the winch trade study's, from the trade example's table. A response carries what its figure draws; nothing here simulates or
 //! evaluates a law.
 
 mod dispersion;
@@ -8,6 +8,7 @@ mod format;
 mod pareto;
 mod simulation;
 mod solve;
+mod trade;
 #[cfg(test)]
 mod tests;
 
@@ -19,5 +20,7 @@ pub use dispersion::{
 pub use pareto::{pareto, pareto_svg};
 pub use simulation::{scenarios, simulation, simulation_svg};
 pub use solve::{solution, solve, solve_svg};
+// The winch trade study's figure, from the trade example's table.
+pub use trade::{trade, trade_svg, TradeRow, TradeTable};
 // How a config path labels a run in an overlay (`configs/fig4d.json` → `fig4d`).
 pub use format::stem;

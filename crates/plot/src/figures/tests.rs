@@ -495,3 +495,48 @@ fn the_summary_line_names_a_driver_only_for_failures() {
         assert!(!line.contains("driver"), "{line}");
     }
 }
+
+/// The trade figure draws each feedback law's P(collision) at its winch limits with an
+/// interval bar per limit, and each open-loop law as a horizontal line, from the table's JSON
+/// as the trade example writes it; a key the table does not have is refused.
+#[test]
+fn the_trade_figure_draws_the_tables_rows() {
+    let json = serde_json::json!({"samples": 1000, "rows": [
+        {"law": "law (8)", "winch_speed_mps": null, "winch_accel_mps2": null,
+         "collisions": 128, "p_collision": 0.128, "ci95": [0.1079, 0.1503], "note": ""},
+        {"law": "feedback, designed", "winch_speed_mps": 1.0, "winch_accel_mps2": 0.5,
+         "collisions": 43, "p_collision": 0.043, "ci95": [0.0313, 0.0575], "note": "k_T"},
+        {"law": "feedback, untuned", "winch_speed_mps": 1.0, "winch_accel_mps2": 0.5,
+         "collisions": 45, "p_collision": 0.045, "ci95": [0.033, 0.06], "note": ""},
+        {"law": "feedback, designed", "winch_speed_mps": 2.0, "winch_accel_mps2": 1.0,
+         "collisions": 17, "p_collision": 0.017, "ci95": [0.0099, 0.0271], "note": ""}
+    ]});
+    let t: TradeTable = serde_json::from_value(json.clone()).unwrap();
+    let fig = trade(&t);
+    let p = &fig.panels[0];
+    let designed: Vec<_> = p
+        .series
+        .iter()
+        .filter(|s| s.label == "feedback, designed")
+        .collect();
+    assert_eq!(designed.len(), 1);
+    assert_eq!(designed[0].points, vec![(1.0, 0.043), (2.0, 0.017)]);
+    let colour = designed[0].color;
+    // One bar per row with limits, in its curve's colour, spanning the interval.
+    let bars: Vec<_> = p
+        .series
+        .iter()
+        .filter(|s| s.label.is_empty() && s.style == crate::LineStyle::Solid)
+        .collect();
+    assert_eq!(bars.len(), 3);
+    assert!(bars.iter().any(|b| b.points == vec![(2.0, 0.0099), (2.0, 0.0271)] && b.color == colour));
+    assert_eq!(p.hlines.len(), 1);
+    assert_eq!(p.hlines[0].y, 0.128);
+    assert!(p.hlines[0].label.starts_with("law (8): 0.1280 [0.1079, 0.1503]"));
+    let svg = trade_svg(&t).unwrap();
+    assert!(svg.starts_with("<svg") && svg.contains("feedback, untuned"), "{svg}");
+    assert!(svg.contains("1000 samples"));
+    let mut bad = json;
+    bad["rows"][0]["speed"] = 1.0.into();
+    assert!(serde_json::from_value::<TradeTable>(bad).is_err());
+}
