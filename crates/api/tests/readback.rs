@@ -210,7 +210,9 @@ fn a_robust_feedback_result_is_verified_against_its_check() {
     assert_eq!(stated["samples"], 6, "{result}");
     assert_eq!(stated["first_index"], 3);
     let check_of = |r: &Value| {
-        let VerifyReport::Scenarios(v) = verify("r", &Document::from_value(r.clone()).unwrap(), &Silent).unwrap() else {
+        let VerifyReport::Scenarios(v) =
+            verify("r", &Document::from_value(r.clone()).unwrap(), &Silent).unwrap()
+        else {
             panic!("a viscoelastic result is checked over scenarios")
         };
         v
@@ -220,8 +222,7 @@ fn a_robust_feedback_result_is_verified_against_its_check() {
     assert!(c.ok, "{c:?}");
     assert_eq!(c.violations, stated["violations"].as_u64().unwrap());
     assert_eq!(c.upper_bound, stated["upper_bound"].as_f64().unwrap());
-    let bound =
-        tether_optim::stats::clopper_pearson_upper(c.violations, 6, c.confidence).unwrap();
+    let bound = tether_optim::stats::clopper_pearson_upper(c.violations, 6, c.confidence).unwrap();
     assert_eq!(c.upper_bound, bound);
     assert_eq!(v.ok, v.scenarios.iter().all(|o| o.ok));
 

@@ -10,7 +10,6 @@ pub mod sampled;
 pub use mass_box::{solve_robust, CornerCertificate, MassBox, RobustSolution};
 pub use sampled::{
     design_decision_variables, rerun_feedback_check, robust_design, robust_feedback_design,
-    robust_min_thrust,
-    FailedSample, Guarantee, PosterioriCheck, RobustDesign, RobustFeedbackDesign, RobustThreshold,
-    Uncertainty,
+    robust_min_thrust, FailedSample, Guarantee, PosterioriCheck, RobustDesign,
+    RobustFeedbackDesign, RobustThreshold, Uncertainty,
 };

@@ -149,7 +149,10 @@ fn a_tension_floor_after_the_settling_time_changes_the_design() {
     let (least, broken) = settled_floor(&held, d_held.law.as_ref().unwrap());
     assert!(least >= floor && !broken, "{least} N");
     // The floor costs peak tension: the held design is no better than the free one.
-    assert!(d_held.objective_value >= d_free.objective_value, "{d_held:?} {d_free:?}");
+    assert!(
+        d_held.objective_value >= d_free.objective_value,
+        "{d_held:?} {d_free:?}"
+    );
 }
 
 /// A floor no gain can hold (law (8) at 100 N never pulls 1000 N after 35 s) is an

@@ -455,11 +455,7 @@ fn taut(sm: &Summary, s: &ElasticSettings, horizon: f64) -> Option<Violation> {
 
 /// The least tension in [`t0`, `horizon`] and when: the trajectory samples in it, and 0 at
 /// the start (within it) of any slack interval that overlaps it; `None` if it holds neither.
-fn settled_min_tension(
-    run: &tether_sim::SimResult,
-    t0: f64,
-    horizon: f64,
-) -> Option<(f64, f64)> {
+fn settled_min_tension(run: &tether_sim::SimResult, t0: f64, horizon: f64) -> Option<(f64, f64)> {
     let window = |t: f64| t >= t0 && t <= horizon;
     let samples = run
         .trajectory

@@ -8,9 +8,9 @@ mod format;
 mod pareto;
 mod simulation;
 mod solve;
-mod trade;
 #[cfg(test)]
 mod tests;
+mod trade;
 
 // The figures, as [`crate::Figure`]s to adjust or as SVG text.
 pub use dispersion::{

@@ -529,12 +529,19 @@ fn the_trade_figure_draws_the_tables_rows() {
         .filter(|s| s.label.is_empty() && s.style == crate::LineStyle::Solid)
         .collect();
     assert_eq!(bars.len(), 3);
-    assert!(bars.iter().any(|b| b.points == vec![(2.0, 0.0099), (2.0, 0.0271)] && b.color == colour));
+    assert!(bars
+        .iter()
+        .any(|b| b.points == vec![(2.0, 0.0099), (2.0, 0.0271)] && b.color == colour));
     assert_eq!(p.hlines.len(), 1);
     assert_eq!(p.hlines[0].y, 0.128);
-    assert!(p.hlines[0].label.starts_with("law (8): 0.1280 [0.1079, 0.1503]"));
+    assert!(p.hlines[0]
+        .label
+        .starts_with("law (8): 0.1280 [0.1079, 0.1503]"));
     let svg = trade_svg(&t).unwrap();
-    assert!(svg.starts_with("<svg") && svg.contains("feedback, untuned"), "{svg}");
+    assert!(
+        svg.starts_with("<svg") && svg.contains("feedback, untuned"),
+        "{svg}"
+    );
     assert!(svg.contains("1000 samples"));
     let mut bad = json;
     bad["rows"][0]["speed"] = 1.0.into();

@@ -108,5 +108,15 @@ pub fn rerun_feedback_check(
     u.validate(system, initial)
         .map_err(|e| e.within("uncertainty"))?;
     let cap = peak_cap(s, design_peak_n);
-    check(system, initial, law, thrust_n, s, &u, first_index, cap, observer)
+    check(
+        system,
+        initial,
+        law,
+        thrust_n,
+        s,
+        &u,
+        first_index,
+        cap,
+        observer,
+    )
 }
