@@ -415,6 +415,60 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     assert_eq!(a.json()["state"], json!("succeeded"));
 }
 
+/// The job kinds carry feedback laws: a `simulate` job of the shipped feedback config keeps
+/// its control record, a `solve` job designs the gains of a `tension_feedback` law, and a
+/// `dispersion` job disperses one; each result is exactly the library's JSON.
+#[tokio::test]
+async fn jobs_carry_feedback_simulate_solve_and_dispersion() {
+    let r = router(app());
+    let law: Value =
+        serde_json::from_str(include_str!("../../../configs/feedback-law8-f100.json")).unwrap();
+    let mut design = law.clone();
+    design["optimise"] = json!({"model": "viscoelastic", "thrust_n": 100,
+        "scenarios": [{"name": "a", "tug_position_m": 20}],
+        "law": law["law"].clone(),
+        "feedback": {"search": {"max_generations": 2, "restarts": 0}}});
+    let mut dispersed = law.clone();
+    dispersed["dispersion"] = json!({"samples": 4, "parameters":
+        {"tug_position_m": {"uniform": [20, 26]}}});
+    for (kind, config) in [
+        ("simulate", law),
+        ("solve", design),
+        ("dispersion", dispersed),
+    ] {
+        let body = json!({"kind": kind, "config": config});
+        let a = call(&r, Method::POST, "/v1/jobs", Some(&body.to_string())).await;
+        assert_eq!(a.status, StatusCode::ACCEPTED, "{kind}: {}", a.body);
+        let id = a.json()["id"].as_i64().unwrap();
+        wait_for(&r, id, Duration::from_secs(120), state_is("succeeded")).await;
+        let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
+        let name = format!("job-{id}");
+        let want = match kind {
+            "simulate" => {
+                let doc = tether_api::Document::from_value(config).unwrap();
+                let v = serde_json::to_value(tether_api::simulate(&name, &doc).unwrap()).unwrap();
+                let samples = v["control"]["samples"].as_array();
+                assert!(samples.is_some_and(|s| !s.is_empty()), "{v}");
+                v
+            }
+            "solve" => {
+                let cfg = tether_api::Config::from_value(config).unwrap();
+                let s = tether_api::solve(&name, &cfg, &tether_api::Silent).unwrap();
+                let v = serde_json::to_value(s).unwrap();
+                assert_eq!(v["law"]["family"], json!("tension_feedback"), "{v}");
+                v
+            }
+            _ => {
+                let cfg = tether_api::Config::from_value(config).unwrap();
+                let opts = tether_api::DispersionOptions::default();
+                let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
+                serde_json::to_value(tether_api::dispersion_summary(&run)).unwrap()
+            }
+        };
+        assert_eq!(got.json(), want, "{kind}");
+    }
+}
+
 fn id_max(list: &Value) -> i64 {
     list.as_array()
         .unwrap()
