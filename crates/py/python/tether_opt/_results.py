@@ -108,8 +108,9 @@ class Trajectory:
 class SimResult:
     """The result of :func:`tether_opt.simulate`: ``summary`` (dict), ``events`` (list of
     dicts), ``trajectory`` (:class:`Trajectory`), ``config`` (the input's name), ``input``
-    (what was run) and, for a rigid ``solve`` result run on the viscoelastic tether,
-    ``rigid_certificate``. ``to_dict()`` gives the CLI's document."""
+    (what was run), for a feedback law ``control`` (the controller's record) and, for a rigid
+    ``solve`` result run on the viscoelastic tether, ``rigid_certificate``. ``to_dict()`` gives
+    the CLI's document."""
 
     __slots__ = ("_doc", "trajectory")
 
@@ -149,6 +150,14 @@ class SimResult:
     def events(self) -> List[Dict[str, Any]]:
         """Collisions, slack/taut switches, docking, the end."""
         return self._doc["events"]
+
+    @property
+    def control(self) -> Optional[Dict[str, Any]]:
+        """A feedback law's controller record: ``samples`` (at each controller instant the
+        command, payout rate, length, reference length, true, measured and reference tension),
+        the winch's largest rate and acceleration, the energy balance; ``None`` for an
+        open-loop law."""
+        return self._doc.get("control")
 
     @property
     def rigid_certificate(self) -> Optional[Dict[str, Any]]:
