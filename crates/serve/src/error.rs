@@ -53,7 +53,7 @@ impl ServeError {
             self,
             Self::Option { .. }
                 | Self::Store {
-                    source: StoreError::Url(_),
+                    source: StoreError::Url(_) | StoreError::Tls(_),
                     ..
                 }
         )
@@ -70,6 +70,10 @@ pub enum StoreError {
     /// The PostgreSQL store's URL does not read (invalid input, not a failure to connect).
     #[error("PostgreSQL: {0}")]
     Url(#[source] postgres::Error),
+    /// The PostgreSQL store's TLS options do not read or its root certificates do not load
+    /// (invalid input, not a failure to connect).
+    #[error("PostgreSQL TLS: {0}")]
+    Tls(String),
     /// The PostgreSQL store: a statement failed or the connection broke.
     #[error("PostgreSQL: {0}")]
     Postgres(#[from] postgres::Error),

@@ -26,6 +26,7 @@ mod openapi;
 mod options;
 mod page;
 mod pg;
+mod pg_tls;
 mod pool;
 mod problem;
 mod route;

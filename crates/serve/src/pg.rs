@@ -5,17 +5,16 @@
 //! holds it. The schema is created or brought up to date at start (under an advisory lock, so
 //! replicas starting together do not race); connections come from a pool.
 //!
-//! TLS: the client speaks plain TCP or a Unix socket (`sslmode=disable` or the default
-//! `prefer`, which falls back to plain); `sslmode=require` is refused at connection. Reach a
-//! database elsewhere through a Unix socket, loopback or a TLS-terminating proxy
-//! (docs/service.md, "Deployment").
+//! TLS: rustls, with libpq's `sslmode` (`disable`, `prefer`, `require`, `verify-ca`,
+//! `verify-full`) and `sslrootcert` read from the URL ([`crate::pg_tls`]).
 
 use std::str::FromStr;
 use std::time::Duration;
 
 use postgres::types::{ToSql, Type};
-use postgres::{Client, NoTls};
+use postgres::Client;
 use r2d2_postgres::PostgresConnectionManager;
+use tokio_postgres_rustls::MakeRustlsConnect;
 
 use crate::error::{StoreError, StoreResult};
 use crate::sqlite::now_s;
@@ -55,7 +54,47 @@ const COLUMNS: &str = "id, kind, config, points, state, done, total, result_byte
 
 const FINAL: &str = "state IN ('succeeded', 'failed', 'cancelled')";
 
-type Pool = r2d2::Pool<PostgresConnectionManager<NoTls>>;
+type Pool = r2d2::Pool<Manager>;
+
+/// The pool's connections: those of `r2d2_postgres`, with every cause of a failure to
+/// connect in its message (the pool keeps only a message: "error performing TLS handshake"
+/// alone would not say that the certificate was refused, or why).
+struct Manager(PostgresConnectionManager<MakeRustlsConnect>);
+
+/// A connection that failed, told with its causes.
+#[derive(Debug)]
+struct ConnectError(postgres::Error);
+
+impl std::fmt::Display for ConnectError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}", self.0)?;
+        let mut cause = std::error::Error::source(&self.0);
+        while let Some(c) = cause {
+            write!(f, ": {c}")?;
+            cause = c.source();
+        }
+        Ok(())
+    }
+}
+
+impl std::error::Error for ConnectError {}
+
+impl r2d2::ManageConnection for Manager {
+    type Connection = Client;
+    type Error = ConnectError;
+
+    fn connect(&self) -> Result<Client, ConnectError> {
+        self.0.connect().map_err(ConnectError)
+    }
+
+    fn is_valid(&self, c: &mut Client) -> Result<(), ConnectError> {
+        self.0.is_valid(c).map_err(ConnectError)
+    }
+
+    fn has_broken(&self, c: &mut Client) -> bool {
+        self.0.has_broken(c)
+    }
+}
 
 /// The store: a pool of connections to one database.
 pub struct PgStore {
@@ -111,11 +150,14 @@ pub fn redact(url: &str) -> String {
 
 impl PgStore {
     /// Connects to the database at `url` (`postgres://user:password@host:port/db`, or with
-    /// `?host=/run/postgresql` for a Unix socket) with at most `connections` connections, and
+    /// `?host=/run/postgresql` for a Unix socket; `sslmode` and `sslrootcert` as libpq reads
+    /// them, docs/service.md) with at most `connections` connections, and
     /// brings its schema up to date.
     pub fn connect(url: &str, connections: u32) -> StoreResult<Self> {
-        let config = postgres::Config::from_str(url).map_err(StoreError::Url)?;
-        let manager = PostgresConnectionManager::new(config, NoTls);
+        let (url, verify) = crate::pg_tls::split(url)?;
+        let config = postgres::Config::from_str(&url).map_err(StoreError::Url)?;
+        let tls = crate::pg_tls::connector(&verify)?;
+        let manager = Manager(PostgresConnectionManager::new(config, tls));
         let pool = r2d2::Pool::builder()
             .max_size(connections.max(1))
             .min_idle(Some(1))
@@ -129,7 +171,7 @@ impl PgStore {
         Ok(store)
     }
 
-    fn client(&self) -> StoreResult<r2d2::PooledConnection<PostgresConnectionManager<NoTls>>> {
+    fn client(&self) -> StoreResult<r2d2::PooledConnection<Manager>> {
         Ok(self.pool.get()?)
     }
 
