@@ -1,0 +1,107 @@
+//! The job store's own cost per job (or shard) on both backends: a claim and the commit of a
+//! 20 kB result (`claim_commit`), and one lease renewal (`heartbeat`), as a replica's runner
+//! makes them, one after another on one connection.
+//!
+//! ```sh
+//! cargo bench -p tether-serve --bench store                      # SQLite only
+//! source scripts/pg-throwaway.sh && pg_throwaway_start            # a throwaway PostgreSQL
+//! TETHER_OPT_BENCH_PG="$PG_URL" cargo bench -p tether-serve --bench store
+//! pg_throwaway_remove
+//! ```
+//! The PostgreSQL half runs only when `TETHER_OPT_BENCH_PG` names a database (its `jobs` and
+//! `results` tables are emptied); docs/performance.md quotes the figures.
+#![allow(clippy::unwrap_used, missing_docs)]
+
+use std::time::{Duration, Instant};
+
+use criterion::{criterion_group, criterion_main, Criterion};
+use tether_serve::{JobStore, PgStore, Retention, SqliteStore, State, Transition};
+
+/// The size of the result each job commits.
+const BYTES: usize = 20_000;
+const LEASE: Duration = Duration::from_secs(30);
+
+/// Removes every finished job (between batches, so the tables stay small).
+fn empty(store: &dyn JobStore) {
+    let all = Retention {
+        count: Some(0),
+        age: None,
+    };
+    store.prune(all, f64::MAX).unwrap();
+}
+
+/// `iters` claims, each followed by its commit, timed; the jobs are queued beforehand.
+fn claim_commit(store: &dyn JobStore, iters: u64, result: &str) -> Duration {
+    empty(store);
+    for _ in 0..iters {
+        store.insert("dispersion", "{}", None).unwrap();
+    }
+    let start = Instant::now();
+    for _ in 0..iters {
+        let row = store.claim(None, "bench", LEASE).unwrap().unwrap();
+        let end = Transition {
+            from: State::Running,
+            to: State::Succeeded,
+            progress: (2, 2),
+            result: Some(result),
+            error: None,
+            attempt: Some(row.attempt),
+        };
+        assert!(store.transition(row.id, end).unwrap());
+    }
+    start.elapsed()
+}
+
+/// `iters` lease renewals of one running job, timed.
+fn heartbeats(store: &dyn JobStore, iters: u64) -> Duration {
+    empty(store);
+    let id = store.insert("dispersion", "{}", None).unwrap();
+    let row = store.claim(Some(id), "bench", LEASE).unwrap().unwrap();
+    let start = Instant::now();
+    for i in 0..iters {
+        assert!(store.heartbeat(id, row.attempt, (i, iters), LEASE).unwrap());
+    }
+    let t = start.elapsed();
+    assert!(store.remove(id).unwrap());
+    t
+}
+
+fn bench(c: &mut Criterion) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut stores: Vec<(&str, Box<dyn JobStore>)> = vec![(
+        "sqlite",
+        Box::new(SqliteStore::open(&dir.path().join("bench.sqlite")).unwrap()),
+    )];
+    match std::env::var("TETHER_OPT_BENCH_PG") {
+        Ok(url) => {
+            let pg = PgStore::connect(&url, 2).unwrap();
+            pg.execute("TRUNCATE jobs, results RESTART IDENTITY CASCADE")
+                .unwrap();
+            stores.push(("postgres", Box::new(pg)));
+        }
+        Err(_) => eprintln!(
+            "store bench: TETHER_OPT_BENCH_PG is not set, so the PostgreSQL half is not run \
+             (set it to a database URL, e.g. the one scripts/pg-throwaway.sh starts)"
+        ),
+    }
+    let result = "x".repeat(BYTES);
+    let mut g = c.benchmark_group("claim_commit");
+    g.sample_size(20);
+    for (name, store) in &stores {
+        g.bench_function(*name, |b| {
+            b.iter_custom(|iters| claim_commit(store.as_ref(), iters, &result));
+        });
+    }
+    g.finish();
+    let mut g = c.benchmark_group("heartbeat");
+    g.sample_size(20);
+    for (name, store) in &stores {
+        g.bench_function(*name, |b| {
+            b.iter_custom(|iters| heartbeats(store.as_ref(), iters));
+        });
+    }
+    g.finish();
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);
