@@ -1,10 +1,13 @@
 #!/usr/bin/env bash
 # Replicas of `tether-opt serve` sharing one PostgreSQL store (docs/service.md, "Deployment"):
 # a throwaway database (scripts/pg-throwaway.sh: initdb into a temporary directory, pg_ctl on
-# a loopback port, removed at the end), then
-#   1. the store suite on PostgreSQL (crates/serve/tests/store_pg.rs);
+# a loopback port, removed at the end; ssl=on with a certificate made for the run), then
+#   1. the store suite on PostgreSQL (crates/serve/tests/store_pg.rs) and the TLS modes
+#      (crates/serve/tests/store_pg_tls.rs);
 #   2. three replicas, 300 mixed jobs posted round-robin: all succeed, each claimed once, every
-#      GET the same on every replica;
+#      GET the same on every replica; the replicas connect plain (sslmode=disable), with TLS
+#      (the default prefer) and with TLS verified (verify-full against the run's CA), and the
+#      server's pg_stat_ssl says which connections are encrypted;
 #   3. a dispersion job whose replica is killed with kill -9 mid-run: its lease expires, another
 #      replica runs it again, and its result equals the CLI's single-process run byte for byte;
 #   4. PostgreSQL stopped during a run: 503 with Retry-After and readyz 503 meanwhile; started
@@ -34,7 +37,7 @@ cleanup() {
 }
 trap cleanup EXIT
 
-pg_throwaway_start || { fail "start PostgreSQL"; summary; exit 1; }
+PG_TLS=1 pg_throwaway_start || { fail "start PostgreSQL"; summary; exit 1; }
 echo "PostgreSQL at $PG_URL ($PG_DIR)"
 
 # --- 1. the store suite ---
@@ -44,16 +47,25 @@ if TETHER_OPT_TEST_PG="$PG_URL" cargo test -q -p tether-serve --features postgre
 else
     tail -30 "$work/store_pg.log"; fail "store suite on PostgreSQL"
 fi
+if TETHER_OPT_TEST_PG="$PG_URL" TETHER_OPT_TEST_PG_CA="$PG_CA" \
+    TETHER_OPT_TEST_PG_OTHER_CA="$PG_OTHER_CA" cargo test -q -p tether-serve \
+    --features postgres-tests --test store_pg_tls >"$work/store_pg_tls.log" 2>&1; then
+    pass "TLS to PostgreSQL: require, verify-ca, verify-full, plain"
+else
+    tail -30 "$work/store_pg_tls.log"; fail "TLS to PostgreSQL"
+fi
 psql -q "$PG_URL" -c "TRUNCATE jobs, results RESTART IDENTITY CASCADE" >/dev/null
 
 cargo build -q --bin tether-opt || { fail "cargo build"; summary; exit 1; }
 bin="$root/target/debug/tether-opt"
 
-# Starts replica $1 on a free loopback port; sets url[$1] and pid[$1].
+# Starts replica $1 on a free loopback port, connecting with the URL's options $2; sets
+# url[$1] and pid[$1].
 declare -A url pid
 start_replica() {
-    local n="$1"
-    "$bin" serve --addr 127.0.0.1:0 --store "$PG_URL" --workers 1 --keep-jobs all \
+    local n="$1" store="$PG_URL?$2&application_name=tether-replica-$1"
+    [ "$1" = 3 ] && store="postgres://tether@localhost:$PG_PORT/tether?$2&application_name=tether-replica-3"
+    "$bin" serve --addr 127.0.0.1:0 --store "$store" --workers 1 --keep-jobs all \
         2>>"$work/replica-$n.log" &
     pid[$n]=$!
     pids+=("$!")
@@ -65,13 +77,26 @@ start_replica() {
     echo "replica $n did not start:"; cat "$work/replica-$n.log"
     return 1
 }
-for n in 1 2 3; do start_replica "$n" || { fail "start replica $n"; summary; exit 1; }; done
+# Plain, TLS (the default prefer, the server offering it), TLS verified against the run's CA
+# (the certificate names localhost, so replica 3 connects to localhost).
+tls_of=([1]="sslmode=disable" [2]="sslmode=prefer" [3]="sslmode=verify-full&sslrootcert=$PG_CA")
+for n in 1 2 3; do
+    start_replica "$n" "${tls_of[$n]}" || { fail "start replica $n"; summary; exit 1; }
+done
 
 # --- 2. round-robin ---
 if check round-robin "${url[1]}" "${url[2]}" "${url[3]}"; then
     pass "300 jobs round-robin over 3 replicas"
 else
     fail "300 jobs round-robin over 3 replicas"
+fi
+ssl_seen=$(psql -At "$PG_URL" -c "SELECT a.application_name || ':' || bool_and(s.ssl) || ':' \
+    || bool_or(s.ssl) FROM pg_stat_activity a JOIN pg_stat_ssl s USING (pid) \
+    WHERE a.application_name LIKE 'tether-replica-%' GROUP BY a.application_name ORDER BY 1" | tr '\n' ' ')
+if [ "$ssl_seen" = "tether-replica-1:false:false tether-replica-2:true:true tether-replica-3:true:true " ]; then
+    pass "replica connections: plain, TLS, TLS verified, as the server sees them"
+else
+    fail "replica connections as the server sees them: $ssl_seen"
 fi
 
 # --- 3. kill -9 mid-job ---

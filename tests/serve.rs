@@ -3,7 +3,8 @@
 //! same store, graceful shutdown, and the token.
 //!
 //! `TETHER_SERVE_LOAD=2000 cargo test --release --test serve load -- --nocapture` runs the
-//! benchmark of docs/performance.md (`TETHER_SERVE_MIX=solve` for solves only).
+//! benchmark of docs/performance.md (`TETHER_SERVE_MIX=solve` for solves only,
+//! `TETHER_SERVE_STORE=postgres://…` for a PostgreSQL store).
 #![allow(clippy::unwrap_used, missing_docs)]
 
 use std::io::{BufRead, BufReader};
@@ -273,7 +274,10 @@ fn load_of_mixed_requests_answers_as_the_cli() {
         .unwrap_or(300);
     let solve_only = std::env::var("TETHER_SERVE_MIX").is_ok_and(|v| v == "solve");
     let clients = 32;
-    let s = Server::start(&dir.join("jobs.sqlite"), &["--queue", "64"], &[]);
+    // `TETHER_SERVE_STORE` runs it against another store (a PostgreSQL URL).
+    let store = std::env::var_os("TETHER_SERVE_STORE")
+        .map_or_else(|| dir.join("jobs.sqlite"), std::path::PathBuf::from);
+    let s = Server::start(&store, &["--queue", "64"], &[]);
     let mut all = cases(&dir);
     if solve_only {
         all.retain(|c| c.route.starts_with("/v1/solve") && c.want.is_ok());

@@ -9,7 +9,7 @@
 //! drawn by a function the front end passes ([`SolveFigure`]).
 //!
 //! Module layers (lowest first; a module uses only its own layer or lower ones):
-//! `error`, `json`, `problem`, `store`, `pool` → `sqlite`, `pg`, `options`, `kinds`, `metrics` →
+//! `error`, `json`, `problem`, `store`, `pool`, `pg_tls` → `sqlite`, `pg`, `options`, `kinds`, `metrics` →
 //! `jobs` → `state` → `body`, `auth`, `stream`, `page`, `route` → `handlers`, `openapi` →
 //! `routes` → `conn` → this root (`tests/layering.rs` checks it).
 

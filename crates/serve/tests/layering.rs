@@ -8,7 +8,10 @@ use std::path::Path;
 
 /// The layers, lowest first. A module may use modules of its own layer or below.
 const LAYERS: &[(&str, &[&str])] = &[
-    ("base", &["error", "json", "problem", "store", "pool"]),
+    (
+        "base",
+        &["error", "json", "problem", "store", "pool", "pg_tls"],
+    ),
     ("parts", &["sqlite", "pg", "options", "kinds", "metrics"]),
     ("jobs", &["jobs"]),
     ("state", &["state"]),

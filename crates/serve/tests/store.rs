@@ -60,6 +60,24 @@ fn unreachable_postgres_fails_fast() {
 fn a_malformed_postgres_url_is_invalid_input() {
     let e = PgStore::connect("postgres://u@127.0.0.1:1/db?sslmode=bogus", 1).err();
     assert!(matches!(e, Some(tether_serve::StoreError::Url(_))), "{e:?}");
+    // TLS options that do not go together, and a root file that does not load, are refused
+    // before connecting, as invalid input.
+    for url in [
+        "postgres://u@127.0.0.1:1/db?sslmode=verify-full",
+        "postgres://u@127.0.0.1:1/db?sslmode=prefer&sslrootcert=/ca.pem",
+        "postgres://u@127.0.0.1:1/db?sslmode=verify-full&sslrootcert=/nonexistent/ca.pem",
+    ] {
+        let e = PgStore::connect(url, 1).err().unwrap();
+        assert!(
+            matches!(e, tether_serve::StoreError::Tls(_)),
+            "{url}: {e:?}"
+        );
+        let e = tether_serve::ServeError::Store {
+            store: url.into(),
+            source: e,
+        };
+        assert!(e.is_invalid_input(), "{url}");
+    }
     let e = PgStore::connect("postgres://u@127.0.0.1:1/db", 1).err();
     assert!(
         matches!(e, Some(tether_serve::StoreError::Pool(_))),

@@ -84,6 +84,7 @@ fn tls_connections_by_sslmode() {
             2,
         )
         .err();
+        eprintln!("verify-full at {host} with {root}: {e:?}");
         assert!(
             matches!(&e, Some(StoreError::Pool(p)) if p.to_string().contains("certificate")),
             "{host} {root}: {e:?}"
