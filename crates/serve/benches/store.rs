@@ -1,6 +1,7 @@
 //! The job store's own cost per job (or shard) on both backends: a claim and the commit of a
 //! 20 kB result (`claim_commit`), and one lease renewal (`heartbeat`), as a replica's runner
-//! makes them, one after another on one connection.
+//! makes them, one after another on one connection; and, as the floor under the same load,
+//! one PostgreSQL round trip that does nothing (`round_trip/postgres_select_1`).
 //!
 //! ```sh
 //! cargo bench -p tether-serve --bench store                      # SQLite only
@@ -12,6 +13,7 @@
 //! `results` tables are emptied); docs/performance.md quotes the figures.
 #![allow(clippy::unwrap_used, missing_docs)]
 
+use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -68,16 +70,19 @@ fn heartbeats(store: &dyn JobStore, iters: u64) -> Duration {
 
 fn bench(c: &mut Criterion) {
     let dir = tempfile::tempdir().unwrap();
-    let mut stores: Vec<(&str, Box<dyn JobStore>)> = vec![(
+    let mut stores: Vec<(&str, Arc<dyn JobStore>)> = vec![(
         "sqlite",
-        Box::new(SqliteStore::open(&dir.path().join("bench.sqlite")).unwrap()),
+        Arc::new(SqliteStore::open(&dir.path().join("bench.sqlite")).unwrap()),
     )];
+    let mut pg: Option<Arc<PgStore>> = None;
     match std::env::var("TETHER_OPT_BENCH_PG") {
         Ok(url) => {
-            let pg = PgStore::connect(&url, 2).unwrap();
-            pg.execute("TRUNCATE jobs, results RESTART IDENTITY CASCADE")
+            let store = Arc::new(PgStore::connect(&url, 2).unwrap());
+            store
+                .execute("TRUNCATE jobs, results RESTART IDENTITY CASCADE")
                 .unwrap();
-            stores.push(("postgres", Box::new(pg)));
+            stores.push(("postgres", Arc::clone(&store) as Arc<dyn JobStore>));
+            pg = Some(store);
         }
         Err(_) => eprintln!(
             "store bench: TETHER_OPT_BENCH_PG is not set, so the PostgreSQL half is not run \
@@ -101,6 +106,16 @@ fn bench(c: &mut Criterion) {
         });
     }
     g.finish();
+    // The floor under the same load: one round trip that does nothing (`SELECT 1`) on the
+    // same pool, so a call's cost can be read as round trips.
+    if let Some(pg) = &pg {
+        let mut g = c.benchmark_group("round_trip");
+        g.sample_size(20);
+        g.bench_function("postgres_select_1", |b| {
+            b.iter(|| pg.execute("SELECT 1").unwrap());
+        });
+        g.finish();
+    }
 }
 
 criterion_group!(benches, bench);
