@@ -115,7 +115,7 @@ id=$(check submit "${url[1]}" "$work/dispersion.json") \
     && victim=$(check busy-replica "${url[1]}" "${url[2]}" "${url[3]}") \
     && kill -9 "${pid[$victim]}" \
     && echo "replica $victim killed with kill -9 while running job $id" \
-    && survivors=() && for n in 1 2 3; do [ "$n" != "$victim" ] && survivors+=("${url[$n]}"); done \
+    && survivors=() && for n in 1 2 3; do [ "$n" = "$victim" ] || survivors+=("${url[$n]}"); done \
     && check wait-result "${survivors[0]}" "$id" "$work/rerun.json"
 ran=$?
 wait "$single"
