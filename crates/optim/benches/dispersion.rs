@@ -2,7 +2,11 @@
 //! dispersion of `docs/dispersion.md` (debris mass, x1(0), thrust, EA), viscoelastic, paper form,
 //! Dormand–Prince at rtol 1e-9; samples per second on 1 and 2 rayon threads (target on this
 //! 2-core machine: >= 7,000 samples/s). Also the parts of one sample (law build, simulation)
-//! and the summary of 10,000 records, to show what dominates.
+//! and the summary of 10,000 records, to show what dominates. Then a feedback-law sample
+//! against an open-loop one on the same draws (`dispersion_feedback`): the tension feedback of
+//! `configs/feedback-law8-f100.json` (law (8) as the reference, 10 Hz, one sample of delay,
+//! σ_T = 2 N) and law (8) itself, 1 thread (target: the feedback sample at most 2× the
+//! open-loop one).
 //!
 //! `cargo bench -p tether-optim --bench dispersion`
 
@@ -74,6 +78,45 @@ fn bench_dispersion(c: &mut Criterion) {
     s10k.samples = 10_000;
     if let Ok(run) = run_dispersion(&p, &law, &init, &s10k, Shard::WHOLE, &Silent) {
         g.bench_function("summarize_10000", |b| b.iter(|| summarize(black_box(&run))));
+    }
+    g.finish();
+    bench_feedback(c, &s, &p, &init, &law);
+}
+
+/// The tension feedback law of `configs/feedback-law8-f100.json`.
+const FEEDBACK: &str = r#"{"family": "tension_feedback",
+  "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+  "gains": {"k_t": 0.002, "k_l": 0.2},
+  "winch": {"max_speed_mps": 1.0, "max_accel_mps2": 0.5, "time_constant_s": 0.2},
+  "sensors": {"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2},
+  "seed": 1}"#;
+
+/// A feedback-law dispersion sample against an open-loop one, the same 500 draws, 1 thread.
+fn bench_feedback(
+    c: &mut Criterion,
+    s: &DispersionSettings,
+    p: &SystemParams,
+    init: &InitialState,
+    open: &LawSpec,
+) {
+    let Ok(feedback) = serde_json::from_str::<LawSpec>(FEEDBACK) else {
+        return;
+    };
+    let Ok(pool) = rayon::ThreadPoolBuilder::new().num_threads(1).build() else {
+        return;
+    };
+    let mut s = s.clone();
+    s.samples = 500;
+    let mut g = c.benchmark_group("dispersion_feedback");
+    g.sample_size(10)
+        .measurement_time(Duration::from_secs(8))
+        .throughput(Throughput::Elements(s.samples));
+    for (name, law) in [("open_loop_law8", open), ("feedback_law8", &feedback)] {
+        g.bench_function(name, |b| {
+            b.iter(|| {
+                pool.install(|| run_dispersion(black_box(p), law, init, &s, Shard::WHOLE, &Silent))
+            })
+        });
     }
     g.finish();
 }

@@ -8,9 +8,11 @@
 use crate::error::{Result, SimError};
 use crate::events::{crossings, may_cross, Event, EventKind};
 use crate::feedback::FeedbackLaw;
+use crate::feedback::Reference;
+use crate::feedback_spec::CommandForm;
 use crate::initial::InitialState;
 use crate::integrate::{
-    dopri_factor, dopri_step, initial_step, rk4_step, Dense, DopriSettings, System,
+    dopri_factor, dopri_step_with, initial_step, rk4_step, Dense, DopriSettings, System,
 };
 use crate::params::SystemParams;
 use crate::result::{
@@ -18,7 +20,7 @@ use crate::result::{
     SimResult,
 };
 use crate::sensor::SensorBank;
-use crate::series::LawEval;
+use crate::series::{DopriPhase, LawEval};
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
 use crate::viscoelastic::Coefficients;
 
@@ -86,6 +88,12 @@ impl Loop<'_> {
     /// The tether force at `y` (L and w from the state).
     #[inline]
     pub fn force(&self, y: &State) -> LoopForce {
+        self.force_with(&Coefficients::new(self.params), y)
+    }
+
+    /// [`Self::force`] with the system's coefficients `k` (of `self.params`) given.
+    #[inline(always)]
+    fn force_with(&self, k: &Coefficients, y: &State) -> LoopForce {
         let u = LawEval {
             l: y[c::L],
             ldot: y[c::W],
@@ -93,7 +101,7 @@ impl Loop<'_> {
             jerk: 0.0,
         };
         let sim = [y[c::X1], y[c::X2], y[c::V1], y[c::V2], 0.0, 0.0];
-        let fo = Coefficients::new(self.params).force(&u, &sim, self.taut);
+        let fo = k.force(&u, &sim, self.taut);
         let t = &self.params.tether;
         let formula = if self.taut {
             t.stiffness_n * fo.strain + t.damping_ns * fo.strain_rate
@@ -113,19 +121,12 @@ impl Loop<'_> {
     pub fn command(&self, r: &LawEval) -> f64 {
         self.law.feedforward(r) + self.correction
     }
-}
 
-impl System<CLOSED_LEN> for Loop<'_> {
-    type Inputs = LawEval;
-
-    #[inline]
-    fn inputs(&self, t: f64) -> LawEval {
-        self.law.reference_eval(t)
-    }
-
-    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+    /// The right-hand side with the system's coefficients `k` (of `self.params`) given.
+    #[inline(always)]
+    fn rhs_with(&self, k: &Coefficients, r: &LawEval, y: &State) -> State {
         let p = self.params;
-        let fo = self.force(y);
+        let fo = self.force_with(k, y);
         let d = y[c::X1] - y[c::X2];
         let rel_v = y[c::V1] - y[c::V2];
         let sign = if d >= 0.0 { 1.0 } else { -1.0 };
@@ -154,6 +155,52 @@ impl System<CLOSED_LEN> for Loop<'_> {
             damp,
             (fo.tension - fo.formula) * rdot,
         ]
+    }
+}
+
+impl System<CLOSED_LEN> for Loop<'_> {
+    /// x1, x2, v1, v2, L, w: the five work quadratures only accumulate.
+    const READS: usize = 6;
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.law.reference_eval(t)
+    }
+
+    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+        self.rhs_with(&Coefficients::new(self.params), r, y)
+    }
+}
+
+/// The loop as a run steps it: a [`Loop`] with its coefficients computed once per run rather
+/// than at every right-hand side (the same numbers).
+#[derive(Debug, Clone, Copy)]
+struct Stepped<'a> {
+    lp: Loop<'a>,
+    k: Coefficients,
+}
+
+impl Stepped<'_> {
+    /// [`Loop::force`].
+    #[inline]
+    fn force(&self, y: &State) -> LoopForce {
+        self.lp.force_with(&self.k, y)
+    }
+}
+
+impl System<CLOSED_LEN> for Stepped<'_> {
+    const READS: usize = <Loop<'static> as System<CLOSED_LEN>>::READS;
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.lp.inputs(t)
+    }
+
+    #[inline]
+    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+        self.lp.rhs_with(&self.k, r, y)
     }
 }
 
@@ -212,6 +259,11 @@ const MAX_FLIPS_IN_PLACE: u32 = 8;
 struct Run<'a> {
     law: &'a FeedbackLaw,
     params: &'a SystemParams,
+    /// The coefficients of `params`.
+    coef: Coefficients,
+    /// The reference's phase at Dormand–Prince's stages (a cosine series rotated, not
+    /// evaluated afresh).
+    phase: DopriPhase<'a>,
     set: &'a SimSettings,
     dopri: DopriSettings,
     horizon: f64,
@@ -302,6 +354,16 @@ impl<'a> Run<'a> {
         Self {
             law,
             params,
+            coef: Coefficients::new(params),
+            phase: DopriPhase::new(
+                match law.reference() {
+                    Reference::Series(s) => Some(s),
+                    Reference::Feedforward(_) => None,
+                },
+                law.reference_duration(),
+                // The plain command reads L̇_ref alone; the lag-compensated one L̈_ref too.
+                law.options().command == CommandForm::LagCompensated,
+            ),
             set,
             dopri,
             horizon,
@@ -333,12 +395,15 @@ impl<'a> Run<'a> {
         }
     }
 
-    fn sys(&self) -> Loop<'a> {
-        Loop {
-            law: self.law,
-            params: self.params,
-            correction: self.correction,
-            taut: self.taut,
+    fn sys(&self) -> Stepped<'a> {
+        Stepped {
+            lp: Loop {
+                law: self.law,
+                params: self.params,
+                correction: self.correction,
+                taut: self.taut,
+            },
+            k: self.coef,
         }
     }
 
@@ -355,12 +420,13 @@ impl<'a> Run<'a> {
         let m = self
             .sensors
             .read(self.k, t, tension, y[c::L], y[c::X1] - y[c::X2]);
-        if let Some(seen) = self.sensors.delayed(m) {
-            self.correction = self
-                .law
-                .correction(t, seen.time_s, seen.tension_n, seen.length_m);
-        }
+        // The reference at t, evaluated once for the correction, the record and the slope.
         let r = self.law.reference_eval(t);
+        if let Some(seen) = self.sensors.delayed(m) {
+            self.correction =
+                self.law
+                    .correction_at(t, seen.time_s, seen.tension_n, seen.length_m, &r);
+        }
         self.control.push(ControlSample {
             time_s: t,
             command_mps: self.law.feedforward(&r) + self.correction,
@@ -369,7 +435,7 @@ impl<'a> Run<'a> {
             reference_length_m: r.l,
             tension_n: tension,
             measured_tension_n: m.tension_n,
-            reference_tension_n: self.law.reference_tension(t),
+            reference_tension_n: self.law.reference_tension_at(t, &r),
             measured_range_m: m.range_m,
         });
         self.k += 1;
@@ -425,8 +491,10 @@ impl<'a> Run<'a> {
             Integrator::Dopri5 => {
                 let mut hh = h;
                 let mut rejected_before = false;
+                let law = self.law;
                 loop {
-                    let a = dopri_step(&sys, t, &y, &f, hh, &self.dopri);
+                    let u = self.phase.inputs(t, hh, |tt| law.reference_eval(tt));
+                    let a = dopri_step_with(&sys, t, &y, &f, hh, &self.dopri, &u);
                     if a.err <= 1.0 || (fixed && a.err.is_finite()) {
                         if !fixed {
                             let fac = dopri_factor(a.err);

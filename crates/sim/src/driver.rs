@@ -9,10 +9,10 @@ use crate::events::{crossings, illinois, may_cross, Event, EventKind};
 use crate::initial::InitialState;
 use crate::integrate::{
     dopri_factor, dopri_step_with, initial_step, rk4_step_with, Dense, DopriSettings, System,
-    DOPRI_STAGE_FRACTIONS,
 };
 use crate::law::{LawEval, SeriesLaw};
 use crate::result::{EndReason, Extremes, Record, Sample, SampleKind, SimResult};
+use crate::series::DopriPhase;
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
 use crate::viscoelastic::{idx, Coefficients, Fixed, InMode, Viscoelastic, STATE_LEN};
 
@@ -225,91 +225,6 @@ impl<'a> Rotor<'a> {
     }
 }
 
-/// Dormand–Prince's stage inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]). For a cosine series
-/// the phase (cos ωt, sin ωt) at a step's start is the end phase of the step before (kept from
-/// its last attempt, the accepted one), re-synchronised exactly every [`Self::RESYNC`] steps,
-/// and each stage rotates it through ω cᵢ h, whose cos and sin are short Taylor series (the
-/// angle of a step is at most ω·t_k/100 ≈ 0.03 by default; above [`Self::MAX_ANGLE`] they are
-/// computed directly). Only L and L̇ are evaluated, all the right-hand side reads.
-struct DopriPhase<'a> {
-    series: Option<&'a SeriesLaw>,
-    tk: f64,
-    omega: f64,
-    /// The phase at `t`.
-    t: f64,
-    c: f64,
-    s: f64,
-    /// The phase at the end of the last attempt.
-    end: (f64, f64, f64),
-    count: u32,
-}
-
-impl<'a> DopriPhase<'a> {
-    const RESYNC: u32 = 64;
-    /// Largest rotation angle of the Taylor series (error below 1e-18 up to it).
-    const MAX_ANGLE: f64 = 0.1;
-
-    fn new(model: &'a Viscoelastic) -> Self {
-        let series = model.law.as_series();
-        Self {
-            series,
-            tk: model.law.duration(),
-            omega: series.map_or(0.0, |s| s.omega()),
-            t: f64::NAN,
-            c: 1.0,
-            s: 0.0,
-            end: (f64::NAN, 1.0, 0.0),
-            count: 0,
-        }
-    }
-
-    /// cos and sin of a small angle `a` (|a| <= MAX_ANGLE): Taylor to a⁹ and a¹⁰.
-    #[inline(always)]
-    fn small_cos_sin(a: f64) -> (f64, f64) {
-        let a2 = a * a;
-        let s = a
-            * (1.0
-                + a2 * (-1.0 / 6.0
-                    + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
-        let c = 1.0
-            + a2 * (-0.5
-                + a2 * (1.0 / 24.0
-                    + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 - a2 * (1.0 / 3_628_800.0)))));
-        (c, s)
-    }
-
-    /// The inputs at the stage times of a step of size `h` from `t`.
-    #[inline(always)]
-    fn inputs(&mut self, model: &Viscoelastic, t: f64, h: f64) -> [LawEval; 5] {
-        let Some(series) = self
-            .series
-            .filter(|_| t + h <= self.tk && self.omega * h <= Self::MAX_ANGLE)
-        else {
-            return DOPRI_STAGE_FRACTIONS
-                .map(|c| model.inputs(if c == 1.0 { t + h } else { t + c * h }));
-        };
-        if t == self.end.0 && t != self.t {
-            // The step before was accepted: its end phase is this step's start.
-            (self.t, self.c, self.s) = self.end;
-            self.count += 1;
-        }
-        if t != self.t || self.count >= Self::RESYNC {
-            let (s, c) = (self.omega * t).sin_cos();
-            (self.t, self.c, self.s, self.count) = (t, c, s, 0);
-        }
-        let (c0, s0) = (self.c, self.s);
-        let mut end = (c0, s0);
-        let u = DOPRI_STAGE_FRACTIONS.map(|frac| {
-            let (cr, sr) = Self::small_cos_sin(self.omega * frac * h);
-            let (x, s) = (c0 * cr - s0 * sr, s0 * cr + c0 * sr);
-            end = (x, s);
-            series.eval_length_rate_cs(x, s)
-        });
-        self.end = (t + h, end.0, end.1);
-        u
-    }
-}
-
 /// The viscoelastic run in progress.
 struct Driver<'a> {
     model: &'a Viscoelastic,
@@ -438,7 +353,7 @@ impl<'a> Driver<'a> {
             h,
             grid_k: 1,
             rotor: Rotor::new(model, set.step_s),
-            phase: DopriPhase::new(model),
+            phase: DopriPhase::new(model.law.as_series(), tk, false),
             flips_in_place: 0,
             steps: 0,
             rejected: 0,
@@ -957,7 +872,8 @@ impl<'a> Driver<'a> {
                 let mut hh = h.min(dopri.max_step);
                 let mut reject_run = false;
                 loop {
-                    let u = self.phase.inputs(self.model, t, hh);
+                    let model = self.model;
+                    let u = self.phase.inputs(t, hh, |tt| model.inputs(tt));
                     let a = dopri_step_with(&sys, t, y, f, hh, dopri, &u);
                     if a.err <= 1.0 || (fixed && a.err.is_finite()) {
                         let fac = dopri_factor(a.err);

@@ -148,10 +148,14 @@ impl FeedbackLaw {
     /// T_ref(t) (N): the rigid tension of the reference, eq. (10), at the masses and thrust of
     /// the system the law was built for (a feedforward reference's own T_ref).
     pub fn reference_tension(&self, t: f64) -> f64 {
+        self.reference_tension_at(t, &self.reference_eval(t))
+    }
+
+    /// [`Self::reference_tension`] at `t` with the reference evaluated there (`r`, from
+    /// [`Self::reference_eval`]`(t)`), so a controller instant evaluates it once.
+    pub(crate) fn reference_tension_at(&self, t: f64, r: &LawEval) -> f64 {
         match &self.reference {
-            Reference::Series(_) => {
-                self.reduced_mass * (self.thrust_accel - self.reference_eval(t).lddot)
-            }
+            Reference::Series(_) => self.reduced_mass * (self.thrust_accel - r.lddot),
             Reference::Feedforward(f) => f.reference_tension(t),
         }
     }
@@ -172,12 +176,33 @@ impl FeedbackLaw {
     /// of tension `tension_n` and length `length_m`: against the references at t_k (the
     /// family's formula) or, lag compensated, at the measurement's own instant.
     pub fn correction(&self, t_k: f64, measured_at: f64, tension_n: f64, length_m: f64) -> f64 {
+        self.correction_at(
+            t_k,
+            measured_at,
+            tension_n,
+            length_m,
+            &self.reference_eval(t_k),
+        )
+    }
+
+    /// [`Self::correction`] with the reference evaluated at t_k given (`r_k`, from
+    /// [`Self::reference_eval`]`(t_k)`).
+    pub(crate) fn correction_at(
+        &self,
+        t_k: f64,
+        measured_at: f64,
+        tension_n: f64,
+        length_m: f64,
+        r_k: &LawEval,
+    ) -> f64 {
         let (k_t, k_l) = self.options.gains.at(t_k);
-        let at = match self.options.command {
-            CommandForm::Plain => t_k,
-            CommandForm::LagCompensated => measured_at,
+        let (t_ref, l_ref) = match self.options.command {
+            CommandForm::Plain => (self.reference_tension_at(t_k, r_k), r_k.l),
+            CommandForm::LagCompensated => {
+                let r = self.reference_eval(measured_at);
+                (self.reference_tension_at(measured_at, &r), r.l)
+            }
         };
-        k_t * (tension_n - self.reference_tension(at))
-            + k_l * (self.reference_eval(at).l - length_m)
+        k_t * (tension_n - t_ref) + k_l * (l_ref - length_m)
     }
 }

@@ -4,6 +4,11 @@
 /// An ODE y' = f(t, y) whose right-hand side depends on time through shared inputs (for the
 /// tether, the commanded length law at t), evaluated once per distinct stage time.
 pub trait System<const N: usize> {
+    /// How many leading components of the state [`Self::rhs`] reads (the rest, quadratures
+    /// such as work integrals, only accumulate): the stage states of a step are formed for
+    /// these alone, the others keep the step start's values, which the right-hand side never
+    /// sees. All of them by default.
+    const READS: usize = N;
     /// Time-dependent inputs at one instant.
     type Inputs: Copy;
     /// The inputs at time `t`.
@@ -14,10 +19,22 @@ pub trait System<const N: usize> {
 
 #[inline]
 fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(&[f64; N], f64)]) -> [f64; N] {
+    stage_state(y, h, terms, N)
+}
+
+/// y + h·Σ cⱼ kⱼ in the first `reads` components (the others are y's): a stage's input state,
+/// of which the right-hand side reads only the first [`System::READS`].
+#[inline(always)]
+fn stage_state<const N: usize>(
+    y: &[f64; N],
+    h: f64,
+    terms: &[(&[f64; N], f64)],
+    reads: usize,
+) -> [f64; N] {
     let mut out = *y;
     for (k, c) in terms {
         let hc = h * c;
-        for i in 0..N {
+        for i in 0..reads.min(N) {
             out[i] += hc * k[i];
         }
     }
@@ -200,7 +217,7 @@ pub fn rk4_step_with<S: System<N>, const N: usize>(
     let hh = 0.5 * h;
     let stage = |k: &[f64; N], c: f64| -> [f64; N] {
         let mut out = *y;
-        for (o, ki) in out.iter_mut().zip(k) {
+        for (o, ki) in out.iter_mut().zip(k).take(S::READS) {
             *o += c * ki;
         }
         out
@@ -287,6 +304,22 @@ pub struct DopriAttempt<const N: usize, U> {
 /// c2, c3, c4, c5 and the step's end (stages 6 and 7 share it).
 pub const DOPRI_STAGE_FRACTIONS: [f64; 5] = [C2, C3, C4, C5, 1.0];
 
+/// `input` at Dormand–Prince's stage times after the first of a step of size `h` from `t`
+/// (t + cᵢ h for [`DOPRI_STAGE_FRACTIONS`], the last exactly t + h), in order: written out
+/// rather than mapped over the fractions, since `array::map` of a closure is not unrolled in
+/// the inner loop.
+#[inline(always)]
+pub fn dopri_stage_inputs<U>(mut input: impl FnMut(f64) -> U, t: f64, h: f64) -> [U; 5] {
+    let c = DOPRI_STAGE_FRACTIONS;
+    [
+        input(t + c[0] * h),
+        input(t + c[1] * h),
+        input(t + c[2] * h),
+        input(t + c[3] * h),
+        input(t + h),
+    ]
+}
+
 /// Attempts one Dormand–Prince 5(4) step of size `h` from (t, y) with slope `k1`.
 pub fn dopri_step<S: System<N>, const N: usize>(
     sys: &S,
@@ -296,7 +329,7 @@ pub fn dopri_step<S: System<N>, const N: usize>(
     h: f64,
     set: &DopriSettings,
 ) -> DopriAttempt<N, S::Inputs> {
-    let u = DOPRI_STAGE_FRACTIONS.map(|c| sys.inputs(if c == 1.0 { t + h } else { t + c * h }));
+    let u = dopri_stage_inputs(|tt| sys.inputs(tt), t, h);
     dopri_step_with(sys, t, y, k1, h, set, &u)
 }
 
@@ -312,27 +345,41 @@ pub fn dopri_step_with<S: System<N>, const N: usize>(
     set: &DopriSettings,
     u: &[S::Inputs; 5],
 ) -> DopriAttempt<N, S::Inputs> {
-    let k2 = sys.rhs(t + C2 * h, &u[0], &axpy(y, h, &[(k1, A21)]));
-    let k3 = sys.rhs(t + C3 * h, &u[1], &axpy(y, h, &[(k1, A31), (&k2, A32)]));
+    let k2 = sys.rhs(
+        t + C2 * h,
+        &u[0],
+        &stage_state(y, h, &[(k1, A21)], S::READS),
+    );
+    let k3 = sys.rhs(
+        t + C3 * h,
+        &u[1],
+        &stage_state(y, h, &[(k1, A31), (&k2, A32)], S::READS),
+    );
     let k4 = sys.rhs(
         t + C4 * h,
         &u[2],
-        &axpy(y, h, &[(k1, A41), (&k2, A42), (&k3, A43)]),
+        &stage_state(y, h, &[(k1, A41), (&k2, A42), (&k3, A43)], S::READS),
     );
     let k5 = sys.rhs(
         t + C5 * h,
         &u[3],
-        &axpy(y, h, &[(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)]),
+        &stage_state(
+            y,
+            h,
+            &[(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)],
+            S::READS,
+        ),
     );
     let t1 = t + h;
     let u1 = u[4];
     let k6 = sys.rhs(
         t1,
         &u1,
-        &axpy(
+        &stage_state(
             y,
             h,
             &[(k1, A61), (&k2, A62), (&k3, A63), (&k4, A64), (&k5, A65)],
+            S::READS,
         ),
     );
     let y1 = axpy(

@@ -1,7 +1,9 @@
 //! Cosine-series length laws L(t): the paper's odd-cosine series (5) and a full cosine series,
-//! with L, L̇, L̈ and jerk evaluated by the Chebyshev (Clenshaw) recurrence.
+//! with L, L̇, L̈ and jerk evaluated by the Chebyshev (Clenshaw) recurrence; and a series
+//! evaluated at Dormand–Prince's stages by rotation of its phase ([`DopriPhase`]).
 
 use crate::error::{finite, positive, Result, SimError};
+use crate::integrate::{dopri_stage_inputs, DOPRI_STAGE_FRACTIONS};
 use crate::spec::LawSpec;
 
 /// L and its first three time derivatives at one instant.
@@ -260,6 +262,111 @@ impl SeriesLaw {
             ldot: s * u1,
             jerk: s * v1,
         }
+    }
+}
+
+/// Dormand–Prince's stage inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]), shared by the
+/// open-loop run and the closed loop's reference. For a cosine series
+/// the phase (cos ωt, sin ωt) at a step's start is the end phase of the step before (kept from
+/// its last attempt, the accepted one), re-synchronised exactly every [`Self::RESYNC`] steps,
+/// and each stage rotates it through ω cᵢ h, whose cos and sin are short Taylor series (the
+/// angle of a step is at most ω·t_k/100 ≈ 0.03 by default; above [`Self::MAX_ANGLE`] they are
+/// computed directly). Unless `full`, only L and L̇ are evaluated (L̈ and the jerk are NaN):
+/// all the open-loop right-hand side reads.
+pub(crate) struct DopriPhase<'a> {
+    series: Option<&'a SeriesLaw>,
+    tk: f64,
+    omega: f64,
+    /// Whether L̈ and the jerk are evaluated too.
+    full: bool,
+    /// The phase at `t`.
+    t: f64,
+    c: f64,
+    s: f64,
+    /// The phase at the end of the last attempt.
+    end: (f64, f64, f64),
+    count: u32,
+}
+
+impl<'a> DopriPhase<'a> {
+    const RESYNC: u32 = 64;
+    /// Largest rotation angle of the Taylor series (error below 1e-18 up to it).
+    const MAX_ANGLE: f64 = 0.1;
+
+    /// The phase of `series` (none: every input from the fallback of [`Self::inputs`]), which
+    /// is rotated only over steps that end by `tk` (its duration).
+    pub(crate) fn new(series: Option<&'a SeriesLaw>, tk: f64, full: bool) -> Self {
+        Self {
+            series,
+            tk,
+            omega: series.map_or(0.0, |s| s.omega()),
+            full,
+            t: f64::NAN,
+            c: 1.0,
+            s: 0.0,
+            end: (f64::NAN, 1.0, 0.0),
+            count: 0,
+        }
+    }
+
+    /// cos and sin of a small angle `a` (|a| <= MAX_ANGLE): Taylor to a⁹ and a¹⁰.
+    #[inline(always)]
+    fn small_cos_sin(a: f64) -> (f64, f64) {
+        let a2 = a * a;
+        let s = a
+            * (1.0
+                + a2 * (-1.0 / 6.0
+                    + a2 * (1.0 / 120.0 + a2 * (-1.0 / 5040.0 + a2 * (1.0 / 362_880.0)))));
+        let c = 1.0
+            + a2 * (-0.5
+                + a2 * (1.0 / 24.0
+                    + a2 * (-1.0 / 720.0 + a2 * (1.0 / 40_320.0 - a2 * (1.0 / 3_628_800.0)))));
+        (c, s)
+    }
+
+    /// The inputs at the stage times of a step of size `h` from `t`; `fallback(t)` gives them
+    /// where rotation does not apply (no series, a step past `tk` or too long).
+    #[inline(always)]
+    pub(crate) fn inputs(
+        &mut self,
+        t: f64,
+        h: f64,
+        fallback: impl Fn(f64) -> LawEval,
+    ) -> [LawEval; 5] {
+        let Some(series) = self
+            .series
+            .filter(|_| t + h <= self.tk && self.omega * h <= Self::MAX_ANGLE)
+        else {
+            return dopri_stage_inputs(fallback, t, h);
+        };
+        if t == self.end.0 && t != self.t {
+            // The step before was accepted: its end phase is this step's start.
+            (self.t, self.c, self.s) = self.end;
+            self.count += 1;
+        }
+        if t != self.t || self.count >= Self::RESYNC {
+            let (s, c) = (self.omega * t).sin_cos();
+            (self.t, self.c, self.s, self.count) = (t, c, s, 0);
+        }
+        let (c0, s0) = (self.c, self.s);
+        let omega = self.omega;
+        // The phase at each stage, written out (see `dopri_stage_inputs`).
+        let at = |frac: f64| {
+            let (cr, sr) = Self::small_cos_sin(omega * frac * h);
+            (c0 * cr - s0 * sr, s0 * cr + c0 * sr)
+        };
+        let f = DOPRI_STAGE_FRACTIONS;
+        let p = [at(f[0]), at(f[1]), at(f[2]), at(f[3]), at(f[4])];
+        self.end = (t + h, p[4].0, p[4].1);
+        let full = self.full;
+        let eval = |(x, s): (f64, f64)| {
+            if full {
+                series.eval_cs(x, s)
+            } else {
+                series.eval_length_rate_cs(x, s)
+            }
+        };
+        [eval(p[0]), eval(p[1]), eval(p[2]), eval(p[3]), eval(p[4])]
     }
 }
 

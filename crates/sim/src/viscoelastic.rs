@@ -92,6 +92,8 @@ impl Viscoelastic {
 }
 
 impl System<STATE_LEN> for Viscoelastic {
+    /// x1, x2, v1, v2: the work quadratures only accumulate.
+    const READS: usize = 4;
     type Inputs = LawEval;
 
     #[inline]
@@ -118,6 +120,8 @@ pub struct InMode<'a> {
 }
 
 impl System<STATE_LEN> for InMode<'_> {
+    /// x1, x2, v1, v2: the work quadratures only accumulate.
+    const READS: usize = 4;
     type Inputs = LawEval;
 
     #[inline]
@@ -231,6 +235,8 @@ pub(crate) struct Fixed<'a, const TAUT: bool> {
 }
 
 impl<const TAUT: bool> System<STATE_LEN> for Fixed<'_, TAUT> {
+    /// x1, x2, v1, v2: the work quadratures only accumulate.
+    const READS: usize = 4;
     type Inputs = LawEval;
 
     #[inline]
