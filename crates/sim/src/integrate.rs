@@ -18,17 +18,22 @@ pub trait System<const N: usize> {
 }
 
 #[inline]
-fn axpy<const N: usize>(y: &[f64; N], h: f64, terms: &[(&[f64; N], f64)]) -> [f64; N] {
+fn axpy<const N: usize, const M: usize>(
+    y: &[f64; N],
+    h: f64,
+    terms: [(&[f64; N], f64); M],
+) -> [f64; N] {
     stage_state(y, h, terms, N)
 }
 
 /// y + h·Σ cⱼ kⱼ in the first `reads` components (the others are y's): a stage's input state,
 /// of which the right-hand side reads only the first [`System::READS`].
+/// The terms are an array, not a slice, so that their loop is unrolled.
 #[inline(always)]
-fn stage_state<const N: usize>(
+fn stage_state<const N: usize, const M: usize>(
     y: &[f64; N],
     h: f64,
-    terms: &[(&[f64; N], f64)],
+    terms: [(&[f64; N], f64); M],
     reads: usize,
 ) -> [f64; N] {
     let mut out = *y;
@@ -345,20 +350,16 @@ pub fn dopri_step_with<S: System<N>, const N: usize>(
     set: &DopriSettings,
     u: &[S::Inputs; 5],
 ) -> DopriAttempt<N, S::Inputs> {
-    let k2 = sys.rhs(
-        t + C2 * h,
-        &u[0],
-        &stage_state(y, h, &[(k1, A21)], S::READS),
-    );
+    let k2 = sys.rhs(t + C2 * h, &u[0], &stage_state(y, h, [(k1, A21)], S::READS));
     let k3 = sys.rhs(
         t + C3 * h,
         &u[1],
-        &stage_state(y, h, &[(k1, A31), (&k2, A32)], S::READS),
+        &stage_state(y, h, [(k1, A31), (&k2, A32)], S::READS),
     );
     let k4 = sys.rhs(
         t + C4 * h,
         &u[2],
-        &stage_state(y, h, &[(k1, A41), (&k2, A42), (&k3, A43)], S::READS),
+        &stage_state(y, h, [(k1, A41), (&k2, A42), (&k3, A43)], S::READS),
     );
     let k5 = sys.rhs(
         t + C5 * h,
@@ -366,7 +367,7 @@ pub fn dopri_step_with<S: System<N>, const N: usize>(
         &stage_state(
             y,
             h,
-            &[(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)],
+            [(k1, A51), (&k2, A52), (&k3, A53), (&k4, A54)],
             S::READS,
         ),
     );
@@ -378,14 +379,14 @@ pub fn dopri_step_with<S: System<N>, const N: usize>(
         &stage_state(
             y,
             h,
-            &[(k1, A61), (&k2, A62), (&k3, A63), (&k4, A64), (&k5, A65)],
+            [(k1, A61), (&k2, A62), (&k3, A63), (&k4, A64), (&k5, A65)],
             S::READS,
         ),
     );
     let y1 = axpy(
         y,
         h,
-        &[(k1, A71), (&k3, A73), (&k4, A74), (&k5, A75), (&k6, A76)],
+        [(k1, A71), (&k3, A73), (&k4, A74), (&k5, A75), (&k6, A76)],
     );
     let k7 = sys.rhs(t1, &u1, &y1);
     let mut acc = 0.0;
@@ -461,7 +462,7 @@ pub fn initial_step<S: System<N>, const N: usize>(
         0.01 * d0 / d1
     };
     let h0 = h0.min(set.max_step);
-    let y1 = axpy(y, h0, &[(f0, 1.0)]);
+    let y1 = axpy(y, h0, [(f0, 1.0)]);
     let u = sys.inputs(t + h0);
     let f1 = sys.rhs(t + h0, &u, &y1);
     let mut d2 = 0.0;
