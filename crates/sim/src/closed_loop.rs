@@ -8,11 +8,9 @@
 use crate::error::{Result, SimError};
 use crate::events::{crossings, may_cross, Event, EventKind};
 use crate::feedback::FeedbackLaw;
-use crate::feedback::Reference;
-use crate::feedback_spec::CommandForm;
 use crate::initial::InitialState;
 use crate::integrate::{
-    dopri_factor, dopri_step_with, initial_step, rk4_step, Dense, DopriSettings, System,
+    dopri_factor, dopri_step, initial_step, rk4_step, Dense, DopriSettings, System,
 };
 use crate::params::SystemParams;
 use crate::result::{
@@ -20,7 +18,7 @@ use crate::result::{
     SimResult,
 };
 use crate::sensor::SensorBank;
-use crate::series::{DopriPhase, LawEval};
+use crate::series::LawEval;
 use crate::settings::{Integrator, Model, SimSettings, StopAt};
 use crate::viscoelastic::Coefficients;
 
@@ -261,9 +259,6 @@ struct Run<'a> {
     params: &'a SystemParams,
     /// The coefficients of `params`.
     coef: Coefficients,
-    /// The reference's phase at Dormand–Prince's stages (a cosine series rotated, not
-    /// evaluated afresh).
-    phase: DopriPhase<'a>,
     set: &'a SimSettings,
     dopri: DopriSettings,
     horizon: f64,
@@ -355,15 +350,6 @@ impl<'a> Run<'a> {
             law,
             params,
             coef: Coefficients::new(params),
-            phase: DopriPhase::new(
-                match law.reference() {
-                    Reference::Series(s) => Some(s),
-                    Reference::Feedforward(_) => None,
-                },
-                law.reference_duration(),
-                // The plain command reads L̇_ref alone; the lag-compensated one L̈_ref too.
-                law.options().command == CommandForm::LagCompensated,
-            ),
             set,
             dopri,
             horizon,
@@ -491,10 +477,11 @@ impl<'a> Run<'a> {
             Integrator::Dopri5 => {
                 let mut hh = h;
                 let mut rejected_before = false;
-                let law = self.law;
+                // The reference is evaluated afresh at each stage, not rotated as in the
+                // open-loop run: a closed-loop run's docking time moves by up to milliseconds
+                // under rounding-level changes of its inputs (docs/performance.md).
                 loop {
-                    let u = self.phase.inputs(t, hh, |tt| law.reference_eval(tt));
-                    let a = dopri_step_with(&sys, t, &y, &f, hh, &self.dopri, &u);
+                    let a = dopri_step(&sys, t, &y, &f, hh, &self.dopri);
                     if a.err <= 1.0 || (fixed && a.err.is_finite()) {
                         if !fixed {
                             let fac = dopri_factor(a.err);

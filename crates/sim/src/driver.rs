@@ -353,7 +353,7 @@ impl<'a> Driver<'a> {
             h,
             grid_k: 1,
             rotor: Rotor::new(model, set.step_s),
-            phase: DopriPhase::new(model.law.as_series(), tk, false),
+            phase: DopriPhase::new(model.law.as_series(), tk),
             flips_in_place: 0,
             steps: 0,
             rejected: 0,

@@ -265,20 +265,18 @@ impl SeriesLaw {
     }
 }
 
-/// Dormand–Prince's stage inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]), shared by the
-/// open-loop run and the closed loop's reference. For a cosine series
+/// Dormand–Prince's stage inputs at t + cᵢ h ([`DOPRI_STAGE_FRACTIONS`]) in the open-loop
+/// run. For a cosine series
 /// the phase (cos ωt, sin ωt) at a step's start is the end phase of the step before (kept from
 /// its last attempt, the accepted one), re-synchronised exactly every [`Self::RESYNC`] steps,
 /// and each stage rotates it through ω cᵢ h, whose cos and sin are short Taylor series (the
 /// angle of a step is at most ω·t_k/100 ≈ 0.03 by default; above [`Self::MAX_ANGLE`] they are
-/// computed directly). Unless `full`, only L and L̇ are evaluated (L̈ and the jerk are NaN):
-/// all the open-loop right-hand side reads.
+/// computed directly). Only L and L̇ are evaluated (L̈ and the jerk are NaN): all the
+/// open-loop right-hand side reads.
 pub(crate) struct DopriPhase<'a> {
     series: Option<&'a SeriesLaw>,
     tk: f64,
     omega: f64,
-    /// Whether L̈ and the jerk are evaluated too.
-    full: bool,
     /// The phase at `t`.
     t: f64,
     c: f64,
@@ -295,12 +293,11 @@ impl<'a> DopriPhase<'a> {
 
     /// The phase of `series` (none: every input from the fallback of [`Self::inputs`]), which
     /// is rotated only over steps that end by `tk` (its duration).
-    pub(crate) fn new(series: Option<&'a SeriesLaw>, tk: f64, full: bool) -> Self {
+    pub(crate) fn new(series: Option<&'a SeriesLaw>, tk: f64) -> Self {
         Self {
             series,
             tk,
             omega: series.map_or(0.0, |s| s.omega()),
-            full,
             t: f64::NAN,
             c: 1.0,
             s: 0.0,
@@ -358,14 +355,7 @@ impl<'a> DopriPhase<'a> {
         let f = DOPRI_STAGE_FRACTIONS;
         let p = [at(f[0]), at(f[1]), at(f[2]), at(f[3]), at(f[4])];
         self.end = (t + h, p[4].0, p[4].1);
-        let full = self.full;
-        let eval = |(x, s): (f64, f64)| {
-            if full {
-                series.eval_cs(x, s)
-            } else {
-                series.eval_length_rate_cs(x, s)
-            }
-        };
+        let eval = |(x, s): (f64, f64)| series.eval_length_rate_cs(x, s);
         [eval(p[0]), eval(p[1]), eval(p[2]), eval(p[3]), eval(p[4])]
     }
 }
