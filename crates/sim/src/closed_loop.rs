@@ -86,6 +86,12 @@ impl Loop<'_> {
     /// The tether force at `y` (L and w from the state).
     #[inline]
     pub fn force(&self, y: &State) -> LoopForce {
+        self.force_with(&Coefficients::new(self.params), y)
+    }
+
+    /// [`Self::force`] with the system's coefficients `k` (of `self.params`) given.
+    #[inline(always)]
+    fn force_with(&self, k: &Coefficients, y: &State) -> LoopForce {
         let u = LawEval {
             l: y[c::L],
             ldot: y[c::W],
@@ -93,7 +99,7 @@ impl Loop<'_> {
             jerk: 0.0,
         };
         let sim = [y[c::X1], y[c::X2], y[c::V1], y[c::V2], 0.0, 0.0];
-        let fo = Coefficients::new(self.params).force(&u, &sim, self.taut);
+        let fo = k.force(&u, &sim, self.taut);
         let t = &self.params.tether;
         let formula = if self.taut {
             t.stiffness_n * fo.strain + t.damping_ns * fo.strain_rate
@@ -113,19 +119,12 @@ impl Loop<'_> {
     pub fn command(&self, r: &LawEval) -> f64 {
         self.law.feedforward(r) + self.correction
     }
-}
 
-impl System<CLOSED_LEN> for Loop<'_> {
-    type Inputs = LawEval;
-
-    #[inline]
-    fn inputs(&self, t: f64) -> LawEval {
-        self.law.reference_eval(t)
-    }
-
-    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+    /// The right-hand side with the system's coefficients `k` (of `self.params`) given.
+    #[inline(always)]
+    fn rhs_with(&self, k: &Coefficients, r: &LawEval, y: &State) -> State {
         let p = self.params;
-        let fo = self.force(y);
+        let fo = self.force_with(k, y);
         let d = y[c::X1] - y[c::X2];
         let rel_v = y[c::V1] - y[c::V2];
         let sign = if d >= 0.0 { 1.0 } else { -1.0 };
@@ -154,6 +153,52 @@ impl System<CLOSED_LEN> for Loop<'_> {
             damp,
             (fo.tension - fo.formula) * rdot,
         ]
+    }
+}
+
+impl System<CLOSED_LEN> for Loop<'_> {
+    /// x1, x2, v1, v2, L, w: the five work quadratures only accumulate.
+    const READS: usize = 6;
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.law.reference_eval(t)
+    }
+
+    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+        self.rhs_with(&Coefficients::new(self.params), r, y)
+    }
+}
+
+/// The loop as a run steps it: a [`Loop`] with its coefficients computed once per run rather
+/// than at every right-hand side (the same numbers).
+#[derive(Debug, Clone, Copy)]
+struct Stepped<'a> {
+    lp: Loop<'a>,
+    k: Coefficients,
+}
+
+impl Stepped<'_> {
+    /// [`Loop::force`].
+    #[inline]
+    fn force(&self, y: &State) -> LoopForce {
+        self.lp.force_with(&self.k, y)
+    }
+}
+
+impl System<CLOSED_LEN> for Stepped<'_> {
+    const READS: usize = <Loop<'static> as System<CLOSED_LEN>>::READS;
+    type Inputs = LawEval;
+
+    #[inline]
+    fn inputs(&self, t: f64) -> LawEval {
+        self.lp.inputs(t)
+    }
+
+    #[inline]
+    fn rhs(&self, _t: f64, r: &LawEval, y: &State) -> State {
+        self.lp.rhs_with(&self.k, r, y)
     }
 }
 
@@ -212,6 +257,8 @@ const MAX_FLIPS_IN_PLACE: u32 = 8;
 struct Run<'a> {
     law: &'a FeedbackLaw,
     params: &'a SystemParams,
+    /// The coefficients of `params`.
+    coef: Coefficients,
     set: &'a SimSettings,
     dopri: DopriSettings,
     horizon: f64,
@@ -304,6 +351,7 @@ impl<'a> Run<'a> {
         Self {
             law,
             params,
+            coef: Coefficients::new(params),
             set,
             dopri,
             horizon,
@@ -336,12 +384,15 @@ impl<'a> Run<'a> {
         }
     }
 
-    fn sys(&self) -> Loop<'a> {
-        Loop {
-            law: self.law,
-            params: self.params,
-            correction: self.correction,
-            taut: self.taut,
+    fn sys(&self) -> Stepped<'a> {
+        Stepped {
+            lp: Loop {
+                law: self.law,
+                params: self.params,
+                correction: self.correction,
+                taut: self.taut,
+            },
+            k: self.coef,
         }
     }
 
@@ -358,12 +409,13 @@ impl<'a> Run<'a> {
         let m = self
             .sensors
             .read(self.k, t, tension, y[c::L], y[c::X1] - y[c::X2]);
-        if let Some(seen) = self.sensors.delayed(m) {
-            self.correction = self
-                .law
-                .correction(t, seen.time_s, seen.tension_n, seen.length_m);
-        }
+        // The reference at t, evaluated once for the correction, the record and the slope.
         let r = self.law.reference_eval(t);
+        if let Some(seen) = self.sensors.delayed(m) {
+            self.correction =
+                self.law
+                    .correction_at(t, seen.time_s, seen.tension_n, seen.length_m, &r);
+        }
         self.control.push(ControlSample {
             time_s: t,
             command_mps: self.law.feedforward(&r) + self.correction,
@@ -372,7 +424,7 @@ impl<'a> Run<'a> {
             reference_length_m: r.l,
             tension_n: tension,
             measured_tension_n: m.tension_n,
-            reference_tension_n: self.law.reference_tension(t),
+            reference_tension_n: self.law.reference_tension_at(t, &r),
             measured_range_m: m.range_m,
         });
         self.k += 1;
@@ -428,6 +480,9 @@ impl<'a> Run<'a> {
             Integrator::Dopri5 => {
                 let mut hh = h;
                 let mut rejected_before = false;
+                // The reference is evaluated afresh at each stage, not rotated as in the
+                // open-loop run: a closed-loop run's docking time moves by up to milliseconds
+                // under rounding-level changes of its inputs (docs/performance.md).
                 loop {
                     let a = dopri_step(&sys, t, &y, &f, hh, &self.dopri);
                     if a.err <= 1.0 || (fixed && a.err.is_finite()) {
