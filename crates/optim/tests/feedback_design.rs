@@ -7,9 +7,10 @@
 
 use tether_optim::robust::{robust_feedback_design, Uncertainty};
 use tether_optim::{
-    evaluate, feedback_design, ElasticProblem, ElasticSettings, Silent, Status, ThrustSpec,
+    evaluate, feedback_decision_variables, feedback_design, ElasticProblem, ElasticSettings,
+    Silent, Status, ThrustSpec,
 };
-use tether_sim::{InitialState, LawSpec, SystemParams};
+use tether_sim::{GainKnot, InitialState, LawSpec, SystemParams};
 
 fn feedback_law(k_t: f64, k_l: f64) -> LawSpec {
     serde_json::from_value(serde_json::json!({
@@ -102,4 +103,73 @@ fn drawn_scenarios_get_the_check_and_no_a_priori_guarantee() {
     if c.violations == 0 {
         approx::assert_relative_eq!(bound, 1.0 - 0.05_f64.powf(1.0 / 20.0), max_relative = 1e-9);
     }
+}
+
+/// `law` with its gains replaced by k_T = `k_t` (a schedule when given) and k_L = `k_l`.
+fn with_gains(law: &LawSpec, k_t: f64, k_l: f64, schedule: Vec<GainKnot>) -> LawSpec {
+    let mut law = law.clone();
+    if let LawSpec::TensionFeedback { options, .. } = &mut law {
+        options.gains.k_t = k_t;
+        options.gains.k_l = k_l;
+        options.gains.schedule = schedule;
+    }
+    law
+}
+
+#[test]
+fn scheduled_design_carries_its_knots_and_resimulates() {
+    let mut p = problem(3);
+    p.settings.feedback.schedule_s = vec![20.0, 40.0];
+    assert_eq!(feedback_decision_variables(&p.settings), 4);
+    let d = feedback_design(&p, &Silent).unwrap();
+    // One k_T per knot, at the knot's time, inside the box; k_L the designed constant.
+    let times: Vec<f64> = d.schedule.iter().map(|k| k.time_s).collect();
+    assert_eq!(times, [20.0, 40.0]);
+    for k in &d.schedule {
+        assert!((0.0..=0.01).contains(&k.k_t), "{d:?}");
+        assert_eq!(k.k_l, d.k_l);
+    }
+    // The candidate, rebuilt from the reported gains, re-simulates to the reported peak.
+    let law = with_gains(&feedback_law(0.0, 0.0), d.k_t, d.k_l, d.schedule.clone());
+    if let Some(designed) = &d.law {
+        assert_eq!(designed, &law);
+    }
+    let again = evaluate(&p, &law, &Silent).unwrap();
+    let peak = again
+        .iter()
+        .map(|o| o.peak_tension_n)
+        .fold(f64::NEG_INFINITY, f64::max);
+    assert_eq!(peak, d.peak_tension_n);
+    assert_eq!(d.failing_runs, again.iter().filter(|o| !o.ok).count());
+    // Knots all at the start's gains are the constant law: the same runs.
+    let flat = vec![
+        GainKnot {
+            time_s: 20.0,
+            k_t: 0.004,
+            k_l: 0.3,
+        },
+        GainKnot {
+            time_s: 40.0,
+            k_t: 0.004,
+            k_l: 0.3,
+        },
+    ];
+    let base = feedback_law(0.0, 0.0);
+    assert_eq!(
+        evaluate(&p, &with_gains(&base, 0.004, 0.3, flat), &Silent).unwrap(),
+        evaluate(&p, &with_gains(&base, 0.004, 0.3, Vec::new()), &Silent).unwrap()
+    );
+}
+
+#[test]
+fn a_start_of_the_wrong_length_names_the_scheduled_variables() {
+    let mut p = problem(1);
+    p.settings.feedback.schedule_s = vec![20.0];
+    p.settings.feedback.search.start = Some(vec![0.001, 0.1]);
+    let e = feedback_design(&p, &Silent).unwrap_err().to_string();
+    assert!(
+        e.contains("feedback.search.start")
+            && e.contains("must have 3 values (k_t, k_l, k_t at each knot)"),
+        "{e}"
+    );
 }

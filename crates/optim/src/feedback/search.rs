@@ -40,6 +40,10 @@ pub struct FeedbackDesign {
     pub k_t: f64,
     /// Its k_L (1/s).
     pub k_l: f64,
+    /// Its k_T schedule when `feedback.schedule_s` names knots (k_T there, k_L = `k_l`);
+    /// absent for constant gains.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub schedule: Vec<tether_sim::GainKnot>,
     /// Its thrust (N).
     pub candidate_thrust_n: f64,
     /// What was minimised.
@@ -187,6 +191,7 @@ fn report(
         thrust_n: best.pass.then_some(f),
         k_t: x[0],
         k_l: x[1],
+        schedule: space.schedule_at(x),
         candidate_thrust_n: f,
         objective,
         objective_value: value,

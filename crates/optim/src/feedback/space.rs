@@ -1,15 +1,17 @@
-//! The decision vector of a feedback design: x = (k_T, k_L) or (k_T, k_L, F), its box, its
-//! start, and the law and thrust it stands for.
+//! The decision vector of a feedback design: x = (k_T, k_L, k_T at each knot of
+//! `feedback.schedule_s`, then F when the thrust is free), its box, its start, and the law and
+//! thrust it stands for.
 
 use crate::dfo::Bounds;
 use crate::error::{OptimError, Result};
 use crate::scenario::ElasticSettings;
-use tether_sim::{LawSpec, SystemParams};
+use tether_sim::{GainKnot, LawSpec, SystemParams};
 
-/// d of a feedback design: k_T, k_L and the thrust when `thrust_n` is a range.
+/// d of a feedback design: k_T, k_L, k_T at each schedule knot, and the thrust when
+/// `thrust_n` is a range.
 pub fn feedback_decision_variables(s: &ElasticSettings) -> u64 {
     let (lo, hi) = s.thrust_n.bounds();
-    2 + u64::from(hi > lo)
+    2 + s.feedback.schedule_s.len() as u64 + u64::from(hi > lo)
 }
 
 /// The decision space of one design.
@@ -18,14 +20,16 @@ pub(super) struct Space {
     pub template: LawSpec,
     pub bounds: Bounds,
     pub start: Vec<f64>,
-    /// The fixed thrust, or `None` when it is the third variable.
+    /// Knot times of the designed k_T schedule (empty: constant gains).
+    knots: Vec<f64>,
+    /// The fixed thrust, or `None` when it is the last variable.
     fixed_thrust: Option<f64>,
 }
 
 impl Space {
     /// The space of `s` (its `law` must be a `tension_feedback` law with constant gains);
-    /// the search starts from the law's gains (clamped into the box) and the system's thrust
-    /// (clamped into `thrust_n`) unless the search names a start.
+    /// the search starts from the law's gains (clamped into the box; its k_T at every knot)
+    /// and the system's thrust (clamped into `thrust_n`) unless the search names a start.
     pub fn new(s: &ElasticSettings, system: &SystemParams) -> Result<Self> {
         let (template, k_t, k_l) = match &s.law {
             Some(law @ LawSpec::TensionFeedback { options, .. }) => {
@@ -55,7 +59,9 @@ impl Space {
             hi.push(f_hi);
         }
         let bounds = Bounds::new(lo, hi)?;
+        let knots = s.feedback.schedule_s.clone();
         let mut start = vec![k_t, k_l];
+        start.extend(std::iter::repeat_n(k_t, knots.len()));
         if free {
             start.push(system.thrust_n);
         }
@@ -68,8 +74,13 @@ impl Space {
                     "feedback.search.start",
                     format!("{} values", given.len()),
                     format!(
-                        "must have {} values (k_t, k_l{})",
+                        "must have {} values (k_t, k_l{}{})",
                         bounds.dim(),
+                        if knots.is_empty() {
+                            ""
+                        } else {
+                            ", k_t at each knot"
+                        },
                         if free { ", thrust_n" } else { "" }
                     ),
                 ));
@@ -80,6 +91,7 @@ impl Space {
             template,
             bounds,
             start,
+            knots,
             fixed_thrust: (!free).then_some(f_lo),
         })
     }
@@ -90,7 +102,22 @@ impl Space {
         if let LawSpec::TensionFeedback { options, .. } = &mut law {
             options.gains.k_t = x[0];
             options.gains.k_l = x[1];
+            options.gains.schedule = self.schedule_at(x);
         }
-        (law, self.fixed_thrust.unwrap_or_else(|| x[2]))
+        let n = 2 + self.knots.len();
+        (law, self.fixed_thrust.unwrap_or_else(|| x[n]))
+    }
+
+    /// The knots of `x`'s schedule: k_T from x, k_L the constant x[1].
+    pub fn schedule_at(&self, x: &[f64]) -> Vec<GainKnot> {
+        self.knots
+            .iter()
+            .zip(&x[2..])
+            .map(|(&time_s, &k_t)| GainKnot {
+                time_s,
+                k_t,
+                k_l: x[1],
+            })
+            .collect()
     }
 }

@@ -210,6 +210,18 @@ mod tests {
             "feedback.k_l[0]: must be finite and >= 0",
         );
         check(
+            &|s| s.feedback.schedule_s = vec![0.0],
+            "feedback.schedule_s[0]: must be finite and > 0, got 0",
+        );
+        check(
+            &|s| s.feedback.schedule_s = vec![10.0, 10.0],
+            "feedback.schedule_s[1]: must be finite and > schedule_s[0] (10), got 10",
+        );
+        check(
+            &|s| s.feedback.schedule_s = vec![1.0; 65],
+            "feedback.schedule_s: must be in 0..=64",
+        );
+        check(
             &|s| s.feedback.scenarios = 0,
             "feedback.scenarios: must be in 1..=10000",
         );

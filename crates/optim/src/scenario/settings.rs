@@ -105,6 +105,11 @@ pub struct FeedbackDesignSettings {
     pub k_t: [f64; 2],
     /// [min, max] of the length gain k_L searched (1/s); default [0, 1].
     pub k_l: [f64; 2],
+    /// Knot times (s) of a designed k_T schedule, > 0 and increasing; default empty (constant
+    /// gains). With n knots the search designs k_T at t = 0 and at each knot (each in the
+    /// `k_t` box; piecewise linear between them, held after the last) and one k_L.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub schedule_s: Vec<f64>,
     /// `peak_tension` (default) or `work`.
     pub objective: FeedbackObjective,
     /// With an `uncertainty`: the scenarios drawn for the design (N, default 200). No
@@ -121,6 +126,7 @@ impl Default for FeedbackDesignSettings {
         Self {
             k_t: [0.0, 0.01],
             k_l: [0.0, 1.0],
+            schedule_s: Vec::new(),
             objective: FeedbackObjective::default(),
             scenarios: 200,
             search: DfoSettings {
@@ -420,7 +426,8 @@ impl ElasticSettings {
 }
 
 impl FeedbackDesignSettings {
-    /// The search box of (k_T, k_L), checked (errors name `feedback.k_t[1]`, …).
+    /// The search box of (k_T, k_L, then k_T at each knot of `schedule_s`), checked (errors
+    /// name `feedback.k_t[1]`, `feedback.schedule_s[2]`, …).
     pub fn gain_bounds(&self) -> Result<crate::dfo::Bounds> {
         for (key, [lo, hi]) in [("k_t", self.k_t), ("k_l", self.k_l)] {
             let at = |i: usize| FieldPath::root().key("feedback").key(key).index(i);
@@ -435,10 +442,40 @@ impl FeedbackDesignSettings {
                 ));
             }
         }
-        crate::dfo::Bounds::new(
-            vec![self.k_t[0], self.k_l[0]],
-            vec![self.k_t[1], self.k_l[1]],
-        )
+        self.check_schedule()?;
+        let knots = self.schedule_s.len();
+        let mut lo = vec![self.k_t[0], self.k_l[0]];
+        let mut hi = vec![self.k_t[1], self.k_l[1]];
+        lo.extend(std::iter::repeat_n(self.k_t[0], knots));
+        hi.extend(std::iter::repeat_n(self.k_t[1], knots));
+        crate::dfo::Bounds::new(lo, hi)
+    }
+
+    /// `schedule_s`: at most [`tether_sim::feedback_spec::MAX_GAIN_KNOTS`] finite times, > 0, increasing.
+    fn check_schedule(&self) -> Result<()> {
+        let path = FieldPath::root().key("feedback").key("schedule_s");
+        count_in(
+            path.clone(),
+            self.schedule_s.len(),
+            0,
+            tether_sim::feedback_spec::MAX_GAIN_KNOTS,
+        )?;
+        let mut last = 0.0;
+        for (i, &t) in self.schedule_s.iter().enumerate() {
+            if !(t.is_finite() && t > last) {
+                return Err(OptimError::invalid(
+                    path.clone().index(i),
+                    t,
+                    if i == 0 {
+                        "must be finite and > 0".to_string()
+                    } else {
+                        format!("must be finite and > schedule_s[{}] ({last})", i - 1)
+                    },
+                ));
+            }
+            last = t;
+        }
+        Ok(())
     }
 
     fn validate(&self) -> Result<()> {
