@@ -4,13 +4,21 @@
 //! certified rigid optimum and the robust feedforward design, all on the same dispersion
 //! samples (Table 1 at F = 100 N, x1(0) uniform in [20, 26] m, debris mass ±20 %, EA
 //! lognormal (median 6000 N, σ 0.2), C ±20 %; tension noise σ_T = 2 N at 10 Hz, one sample of
-//! delay, τ = 0.2 s). Writes a Markdown table to stdout and, with `--svg FILE`, the figure.
+//! delay, τ = 0.2 s). Writes a Markdown table to stdout, with `--json FILE` the same table as
+//! JSON (one [`Table`]), and with `--svg FILE` the figure. `--schedule 5,20,35` designs k_T at
+//! t = 0 and at those knot times (piecewise linear) instead of constant gains; `--kt-max` is
+//! the top of the k_T box. For every designed law that still collides, the capture with the
+//! least stored elastic energy that defeats it is replayed and its energy balance printed (the
+//! `evidence` of the JSON).
 //!
-//! `cargo run --release -p tether-optim --example feedback_trade -- --samples 2000
+//! `cargo run --profile wheel-test -p tether-optim --example feedback_trade -- --samples 2000
 //!  --design-scenarios 40 --speeds 0.5,1,2,4 --svg docs/figures/feedback-trade.svg`
 
+use serde::Serialize;
 use std::time::Instant;
-use tether_optim::dispersion::{run_dispersion, DispersionSettings, Mode, Shard};
+use tether_optim::dispersion::{
+    replay, run_dispersion, DispersionSettings, Mode, Outcome, Shard, ShardResult,
+};
 use tether_optim::distribution::{Distribution, Lognormal};
 use tether_optim::robust::{robust_design, Uncertainty};
 use tether_optim::stats::Interval;
@@ -18,7 +26,8 @@ use tether_optim::{
     feedback_design, solve, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Silent, ThrustSpec,
 };
-use tether_sim::{InitialState, LawSpec, Param, SystemParams};
+use tether_sim::noise::NoiseStream;
+use tether_sim::{simulate, GainKnot, InitialState, LawSpec, LengthLaw, Param, SystemParams};
 
 /// Prints progress messages.
 struct Log;
@@ -37,8 +46,15 @@ struct Args {
     generations: usize,
     robust_eps: f64,
     open_loop: bool,
+    law8_only: bool,
     untuned: bool,
+    rtol: f64,
+    kt_max: f64,
+    schedule: Vec<f64>,
+    robust_reference: Vec<f64>,
+    design_rtol: Option<f64>,
     svg: Option<String>,
+    json: Option<String>,
 }
 
 fn args() -> Result<Args, String> {
@@ -49,8 +65,15 @@ fn args() -> Result<Args, String> {
         generations: 25,
         robust_eps: 0.1,
         open_loop: true,
+        law8_only: false,
         untuned: true,
+        rtol: DispersionSettings::default().integrator.rtol,
+        kt_max: 0.01,
+        schedule: Vec::new(),
+        robust_reference: Vec::new(),
+        design_rtol: None,
         svg: None,
+        json: None,
     };
     let mut it = std::env::args().skip(1);
     while let Some(k) = it.next() {
@@ -64,11 +87,33 @@ fn args() -> Result<Args, String> {
             "--speeds" => {
                 a.speeds = v
                     .split(',')
+                    .filter(|s| *s != "none")
                     .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
                     .collect::<Result<_, _>>()?
             }
+            "--schedule" => {
+                a.schedule = v
+                    .split(',')
+                    .filter(|s| !s.is_empty() && *s != "none")
+                    .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
+                    .collect::<Result<_, _>>()?
+            }
+            "--robust-reference" => {
+                a.robust_reference = v
+                    .split(',')
+                    .filter(|s| !s.is_empty() && *s != "none")
+                    .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
+                    .collect::<Result<_, _>>()?
+            }
+            "--kt-max" => a.kt_max = v.parse().map_err(|e| bad(&e))?,
+            "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
             "--svg" => a.svg = Some(v),
-            "--open-loop" => a.open_loop = v == "yes",
+            "--json" => a.json = Some(v),
+            "--open-loop" => {
+                a.open_loop = v == "yes" || v == "law8";
+                a.law8_only = v == "law8";
+            }
+            "--rtol" => a.rtol = v.parse().map_err(|e| bad(&e))?,
             "--untuned" => a.untuned = v == "yes",
             _ => return Err(format!("unknown option {k}")),
         }
@@ -94,20 +139,45 @@ fn parameters() -> tether_optim::dispersion::Parameters {
 
 /// The study's feedback law at winch speed `v` (acceleration v/2): the lag-compensated command
 /// (docs/feedback.md, "The model"), with which the table in docs/feedback.md was measured.
-fn feedback_law(v: f64, k_t: f64, k_l: f64) -> Result<LawSpec, serde_json::Error> {
+/// Its reference is law (8) unless `reference` names another open-loop law.
+fn feedback_law(
+    v: f64,
+    k_t: f64,
+    k_l: f64,
+    schedule: &[GainKnot],
+    reference: Option<&LawSpec>,
+) -> Result<LawSpec, serde_json::Error> {
+    let reference = serde_json::to_string(reference.unwrap_or(&LawSpec::paper_law8()))?;
     let doc = format!(
         r#"{{"family": "tension_feedback",
-            "reference": {{"family": "odd_cosine", "coefficients": [1.0]}},
-            "gains": {{"k_t": {k_t}, "k_l": {k_l}}},
+            "reference": {reference},
+            "gains": {{"k_t": {k_t}, "k_l": {k_l}, "schedule": {sched}}},
             "winch": {{"max_speed_mps": {v}, "max_accel_mps2": {a}, "time_constant_s": 0.2}},
             "sensors": {{"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2.0}},
             "seed": 1, "command": "lag_compensated"}}"#,
-        a = v / 2.0
+        a = v / 2.0,
+        sched = serde_json::to_string(schedule)?
     );
     serde_json::from_str(&doc)
 }
 
+/// The study: its samples, its rows and the evidence of the collisions left (the JSON of
+/// `--json`).
+#[derive(Serialize)]
+struct Table {
+    samples: u64,
+    seed: u64,
+    design_scenarios: u64,
+    schedule_s: Vec<f64>,
+    rows: Vec<Row>,
+    evidence: Vec<Evidence>,
+}
+
+/// The name of the rows of a feedback law about the robust feedforward design.
+const ROBUST_REFERENCE: &str = "feedback about robust feedforward, designed";
+
 /// One row of the table.
+#[derive(Serialize)]
 struct Row {
     what: String,
     speed: Option<f64>,
@@ -115,6 +185,41 @@ struct Row {
     p: f64,
     ci: Interval,
     note: String,
+    /// The designed law (feedback rows).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    law: Option<LawSpec>,
+}
+
+/// The colliding capture of a designed law with the least stored elastic energy at capture,
+/// replayed: its draws and where the energy went up to the collision.
+#[derive(Serialize)]
+struct Evidence {
+    speed: f64,
+    index: u64,
+    tug_position_m: f64,
+    debris_mass_kg: f64,
+    stiffness_n: f64,
+    damping_ns: f64,
+    /// U0 = ½ (EA/L0)(x1(0) − L0)².
+    elastic_energy_j: f64,
+    /// T0 = EA (x1(0)/L0 − 1).
+    initial_tension_n: f64,
+    /// The first slack instant (s): the stretch released.
+    slack_time_s: Option<f64>,
+    /// Length paid out by then (m).
+    payout_by_slack_m: Option<f64>,
+    /// Most the winch could pay out by then from rest at its limits after one sample of delay
+    /// (m); T0 times it bounds the energy it could take out before the slack.
+    payout_bound_m: Option<f64>,
+    /// The relative speed at the first slack (m/s).
+    slack_closing_speed_mps: Option<f64>,
+    /// The largest closing speed the thrust alone stops within the separation there (m/s).
+    stoppable_speed_mps: Option<f64>,
+    collision_time_s: Option<f64>,
+    damping_j: f64,
+    winch_absorbed_j: f64,
+    kinetic_change_j: f64,
+    thrust_work_j: f64,
 }
 
 fn p_collision(
@@ -124,6 +229,17 @@ fn p_collision(
     d: &DispersionSettings,
     note: String,
 ) -> Result<Row, Box<dyn std::error::Error>> {
+    Ok(dispersed(what, speed, law, d, note)?.0)
+}
+
+/// The row of `law` on the samples, and the run.
+fn dispersed(
+    what: &str,
+    speed: Option<f64>,
+    law: &LawSpec,
+    d: &DispersionSettings,
+    note: String,
+) -> Result<(Row, ShardResult), Box<dyn std::error::Error>> {
     let sys = SystemParams::table1().with_thrust(100.0);
     let init = InitialState::at_rest(sys.initial_length_m);
     let t = Instant::now();
@@ -135,24 +251,27 @@ fn p_collision(
         d.samples,
         t.elapsed().as_secs_f64()
     );
-    Ok(Row {
+    let row = Row {
         what: what.into(),
         speed,
         collisions: m.count,
         p: m.probability,
         ci: m.ci95,
         note,
-    })
+        law: speed.map(|_| law.clone()),
+    };
+    Ok((row, run))
 }
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let a = args()?;
-    let d = DispersionSettings {
+    let mut d = DispersionSettings {
         samples: a.samples,
         seed: 7,
         parameters: parameters(),
         ..DispersionSettings::default()
     };
+    d.integrator.rtol = a.rtol;
     // The design's scenarios: another seed, so independent of the samples judged.
     let u = Uncertainty {
         parameters: parameters(),
@@ -162,30 +281,84 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seed: 8,
         ..Uncertainty::default()
     };
-    let mut rows = Vec::new();
+    let mut table = Table {
+        samples: a.samples,
+        seed: d.seed,
+        design_scenarios: a.design_scenarios,
+        schedule_s: a.schedule.clone(),
+        rows: Vec::new(),
+        evidence: Vec::new(),
+    };
+    let mut robust = None;
     if a.open_loop {
-        open_loop_rows(&mut rows, &a, &d, &u)?;
+        robust = open_loop_rows(&mut table.rows, &a, &d, &u)?;
     }
     for &v in &a.speeds {
-        feedback_rows(&mut rows, &a, &d, &u, v)?;
+        feedback_rows(&mut table, &a, &d, &u, v, None)?;
     }
-    print_table(&rows, a.samples);
+    // The feedback law about the robust feedforward design instead of law (8): a reference
+    // that pays out under the capture's tension (`--robust-reference 1,2`: at those speeds).
+    if !a.robust_reference.is_empty() {
+        let ff = match robust {
+            Some(ff) => ff,
+            None => robust_feedforward(&a, &u)?.0,
+        };
+        for &v in &a.robust_reference {
+            feedback_rows(&mut table, &a, &d, &u, v, Some(&ff))?;
+        }
+    }
+    print_table(&table.rows, a.samples);
+    print_evidence(&table.evidence);
+    if let Some(path) = &a.json {
+        std::fs::write(path, serde_json::to_string_pretty(&table)?)?;
+        eprintln!("wrote {path}");
+    }
     if let Some(path) = &a.svg {
-        std::fs::write(path, svg(&rows, &a.speeds))?;
+        std::fs::write(path, svg(&table.rows, &a.speeds))?;
         eprintln!("wrote {path}");
     }
     Ok(())
 }
 
-/// Law (8), the certified rigid optimum at F = 100 N and the robust feedforward design.
+/// The robust feedforward design of the study (docs/robust.md) and its note.
+fn robust_feedforward(
+    a: &Args,
+    u: &Uncertainty,
+) -> Result<(LawSpec, String), Box<dyn std::error::Error>> {
+    let sys = SystemParams::table1().with_thrust(100.0);
+    let init = InitialState::at_rest(sys.initial_length_m);
+    let t = Instant::now();
+    let ff = robust_design(
+        &ElasticProblem {
+            system: sys,
+            settings: ElasticSettings {
+                thrust_n: ThrustSpec::Fixed(100.0),
+                ..ElasticSettings::default()
+            },
+        },
+        &init,
+        u,
+        &Log,
+    )?;
+    let note = format!(
+        "N = {} (ε = {}), {:.0} s",
+        ff.guarantee.scenarios,
+        a.robust_eps,
+        t.elapsed().as_secs_f64()
+    );
+    let law = ff.law.ok_or("the robust feedforward design found no law")?;
+    Ok((law, note))
+}
+
+/// Law (8), the certified rigid optimum at F = 100 N and the robust feedforward design (its
+/// law returned).
 fn open_loop_rows(
     rows: &mut Vec<Row>,
     a: &Args,
     d: &DispersionSettings,
     u: &Uncertainty,
-) -> Result<(), Box<dyn std::error::Error>> {
+) -> Result<Option<LawSpec>, Box<dyn std::error::Error>> {
     let sys = SystemParams::table1().with_thrust(100.0);
-    let init = InitialState::at_rest(sys.initial_length_m);
     rows.push(p_collision(
         "law (8)",
         None,
@@ -193,6 +366,9 @@ fn open_loop_rows(
         d,
         String::new(),
     )?);
+    if a.law8_only {
+        return Ok(None);
+    }
 
     let rigid = solve(&Problem {
         system: sys,
@@ -209,81 +385,182 @@ fn open_loop_rows(
         rows.push(p_collision("rigid optimum", None, law, d, note)?);
     }
 
-    let t = Instant::now();
-    let ff = robust_design(
-        &ElasticProblem {
-            system: sys,
-            settings: ElasticSettings {
-                thrust_n: ThrustSpec::Fixed(100.0),
-                ..ElasticSettings::default()
-            },
-        },
-        &init,
-        u,
-        &Log,
-    )?;
-    if let Some(law) = &ff.law {
-        let note = format!(
-            "N = {} (ε = {}), {:.0} s",
-            ff.guarantee.scenarios,
-            a.robust_eps,
-            t.elapsed().as_secs_f64()
-        );
-        rows.push(p_collision("robust feedforward", None, law, d, note)?);
-    }
-    Ok(())
+    let (law, note) = robust_feedforward(a, u)?;
+    rows.push(p_collision("robust feedforward", None, &law, d, note)?);
+    Ok(Some(law))
 }
 
 /// The designed (and, with `--untuned yes`, the untuned) feedback law at winch speed `v`.
 fn feedback_rows(
-    rows: &mut Vec<Row>,
+    table: &mut Table,
     a: &Args,
     d: &DispersionSettings,
     u: &Uncertainty,
     v: f64,
+    reference: Option<&LawSpec>,
 ) -> Result<(), Box<dyn std::error::Error>> {
     let sys = SystemParams::table1().with_thrust(100.0);
     let init = InitialState::at_rest(sys.initial_length_m);
-    {
-        let mut s = ElasticSettings {
-            law: Some(feedback_law(v, 0.002, 0.2)?),
-            thrust_n: ThrustSpec::Fixed(100.0),
-            scenarios: Some(u.scenarios(&init, 0..a.design_scenarios)),
-            ..ElasticSettings::default()
-        };
-        s.feedback.search.max_generations = a.generations;
-        s.feedback.search.restarts = 0;
-        let t = Instant::now();
-        let fd = feedback_design(
-            &ElasticProblem {
-                system: sys,
-                settings: s,
-            },
-            &Log,
-        )?;
-        let note = format!(
-            "k_T = {:.5}, k_L = {:.3}, {:?}, {} of {} design runs fail, {:.0} s",
-            fd.k_t,
-            fd.k_l,
-            fd.status,
-            fd.failing_runs,
-            fd.runs_per_candidate,
-            t.elapsed().as_secs_f64()
-        );
-        let law = feedback_law(v, fd.k_t, fd.k_l)?;
-        rows.push(p_collision("feedback, designed", Some(v), &law, d, note)?);
-        if a.untuned {
-            let untuned = feedback_law(v, 0.002, 0.2)?;
-            rows.push(p_collision(
-                "feedback, untuned",
-                Some(v),
-                &untuned,
-                d,
-                "k_T = 0.002, k_L = 0.2".into(),
-            )?);
-        }
+    let mut s = ElasticSettings {
+        law: Some(feedback_law(v, 0.002, 0.2, &[], reference)?),
+        thrust_n: ThrustSpec::Fixed(100.0),
+        scenarios: Some(u.scenarios(&init, 0..a.design_scenarios)),
+        ..ElasticSettings::default()
+    };
+    s.feedback.k_t = [0.0, a.kt_max];
+    s.feedback.schedule_s = a.schedule.clone();
+    s.feedback.search.max_generations = a.generations;
+    s.feedback.search.restarts = 0;
+    if let Some(rtol) = a.design_rtol {
+        s.rtol = rtol;
+    }
+    let t = Instant::now();
+    let fd = feedback_design(
+        &ElasticProblem {
+            system: sys,
+            settings: s,
+        },
+        &Log,
+    )?;
+    let sched: String = fd
+        .schedule
+        .iter()
+        .map(|k| format!(", {:.5} at {} s", k.k_t, k.time_s))
+        .collect();
+    let note = format!(
+        "k_T = {:.5}{sched}, k_L = {:.3}, {:?}, {} of {} design runs fail, {} evaluations, {:.0} s",
+        fd.k_t,
+        fd.k_l,
+        fd.status,
+        fd.failing_runs,
+        fd.runs_per_candidate,
+        fd.search.evaluations,
+        t.elapsed().as_secs_f64()
+    );
+    let law = feedback_law(v, fd.k_t, fd.k_l, &fd.schedule, reference)?;
+    let what = if reference.is_some() {
+        ROBUST_REFERENCE
+    } else {
+        "feedback, designed"
+    };
+    let (row, run) = dispersed(what, Some(v), &law, d, note)?;
+    table.rows.push(row);
+    if let Some(e) = evidence(&run, d, v)? {
+        table.evidence.push(e);
+    }
+    if a.untuned && reference.is_none() {
+        let untuned = feedback_law(v, 0.002, 0.2, &[], reference)?;
+        table.rows.push(p_collision(
+            "feedback, untuned",
+            Some(v),
+            &untuned,
+            d,
+            "k_T = 0.002, k_L = 0.2".into(),
+        )?);
     }
     Ok(())
+}
+
+/// The colliding sample of `run` with the least stored elastic energy, replayed with its own
+/// noise stream (as the dispersion runs it); `None` when nothing collides.
+fn evidence(
+    run: &ShardResult,
+    d: &DispersionSettings,
+    v: f64,
+) -> Result<Option<Evidence>, Box<dyn std::error::Error>> {
+    let l0 = run.system.initial_length_m;
+    // The draws are in the order of `parameters()`: x1(0), m2, EA, C.
+    let energy = |x: &[f64]| 0.5 * x[2] / l0 * (x[0] - l0).powi(2);
+    let Some(rec) = run
+        .samples
+        .iter()
+        .filter(|r| r.outcome == Outcome::Collision)
+        .min_by(|a, b| energy(&a.values).total_cmp(&energy(&b.values)))
+    else {
+        return Ok(None);
+    };
+    let (sys, init) = replay(&run.system, &run.initial, d, rec.index)?;
+    let law = match LengthLaw::build(&run.law, &run.system, &run.initial)? {
+        LengthLaw::Feedback(f) => LengthLaw::Feedback(Box::new(
+            f.with_noise(NoiseStream::for_sample(d.seed, rec.index)),
+        )),
+        other => other,
+    };
+    let r = simulate(&sys, &law, &init, &d.sample_settings(sys.duration_s))?;
+    let ctl = r.control.as_ref();
+    let first_slack = r
+        .events
+        .iter()
+        .find(|e| e.kind == tether_sim::EventKind::Slack);
+    let slack = first_slack.map(|e| e.time_s);
+    let payout = first_slack.map(|e| e.length_m - l0);
+    let closing = first_slack.map(|e| e.relative_speed_mps);
+    // Slack, only the thrust decelerates the closing: r̈ = F/m1, so from separation r at
+    // speed s the bodies meet unless s < √(2 r F/m1).
+    let stoppable =
+        first_slack.map(|e| (2.0 * e.separation_m * sys.thrust_n / sys.tug_mass_kg).sqrt());
+    let (a_max, delay) = (v / 2.0, 0.1);
+    let bound = slack.map(|ts| {
+        let t = (ts - delay).max(0.0);
+        if t <= v / a_max {
+            0.5 * a_max * t * t
+        } else {
+            v * t - v * v / (2.0 * a_max)
+        }
+    });
+    let e = ctl.map(|c| c.energy);
+    Ok(Some(Evidence {
+        speed: v,
+        index: rec.index,
+        tug_position_m: rec.values[0],
+        debris_mass_kg: rec.values[1],
+        stiffness_n: rec.values[2],
+        damping_ns: rec.values[3],
+        elastic_energy_j: energy(&rec.values),
+        initial_tension_n: rec.values[2] * (rec.values[0] / l0 - 1.0),
+        slack_time_s: slack,
+        payout_by_slack_m: payout,
+        payout_bound_m: bound,
+        slack_closing_speed_mps: closing,
+        stoppable_speed_mps: stoppable,
+        collision_time_s: rec.collision_time_s,
+        damping_j: e.map_or(f64::NAN, |e| e.damping_j),
+        winch_absorbed_j: e.map_or(f64::NAN, |e| e.winch_absorbed_j),
+        kinetic_change_j: e.map_or(f64::NAN, |e| e.kinetic_change_j),
+        thrust_work_j: e.map_or(f64::NAN, |e| e.thrust_work_j),
+    }))
+}
+
+fn print_evidence(ev: &[Evidence]) {
+    if ev.is_empty() {
+        return;
+    }
+    println!();
+    println!("| v (m/s) | sample | x1(0) (m) | m2 (kg) | EA (N) | C (N·s) | U0 (J) | T0 (N) | slack at (s) | paid out by then (m) | bound (m) | T0·bound (J) | damping (J) | winch (J) | closing at slack (m/s) | thrust stops (m/s) | collision (s) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
+    let o = |x: Option<f64>, p: usize| x.map_or("—".to_string(), |v| format!("{v:.p$}"));
+    for e in ev {
+        println!(
+            "| {} | {} | {:.2} | {:.0} | {:.0} | {:.0} | {:.0} | {:.0} | {} | {} | {} | {} | {:.0} | {:.0} | {} | {} | {} |",
+            e.speed,
+            e.index,
+            e.tug_position_m,
+            e.debris_mass_kg,
+            e.stiffness_n,
+            e.damping_ns,
+            e.elastic_energy_j,
+            e.initial_tension_n,
+            o(e.slack_time_s, 2),
+            o(e.payout_by_slack_m, 2),
+            o(e.payout_bound_m, 2),
+            o(e.payout_bound_m.map(|b| b * e.initial_tension_n), 0),
+            e.damping_j,
+            e.winch_absorbed_j,
+            o(e.slack_closing_speed_mps, 2),
+            o(e.stoppable_speed_mps, 2),
+            o(e.collision_time_s, 2),
+        );
+    }
 }
 
 fn print_table(rows: &[Row], samples: u64) {
@@ -371,7 +648,7 @@ fn svg(rows: &[Row], speeds: &[f64]) -> String {
         key(&mut out, &r0.what, col);
         c += 1;
     }
-    for name in ["feedback, designed", "feedback, untuned"] {
+    for name in ["feedback, designed", "feedback, untuned", ROBUST_REFERENCE] {
         let col = colours[c % colours.len()];
         let pts: Vec<&Row> = rows
             .iter()
