@@ -8,9 +8,10 @@ use serde::{Deserialize, Serialize};
 use crate::engine::{render_svg, Figure, HLine, LineStyle, Panel, Series};
 use crate::error::PlotError;
 
-/// The trade study's table: one row per law (and winch limit), as the example writes it.
+/// The trade study's table: one row per law (and winch limit), as the example writes it. The
+/// example's table carries more than the figure draws (its seed, the designed laws, the
+/// evidence of the collisions left), so other keys are read past.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TradeTable {
     /// Dispersion samples behind every row.
     pub samples: u64,
@@ -20,7 +21,6 @@ pub struct TradeTable {
 
 /// One law of the trade study on the table's samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
 pub struct TradeRow {
     /// The law (`law (8)`, `feedback, designed`, …): rows of one name form one curve.
     pub law: String,
