@@ -5,7 +5,7 @@
 use std::fmt::Write as _;
 use std::str::FromStr;
 
-use tether_api::{DispersionOptions, FieldPath, Segment, Shard, ShardResult};
+use tether_api::{DispersionOptions, FieldPath, ImportanceShard, Segment, Shard, ShardResult};
 
 use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};
@@ -166,8 +166,8 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
 }
 
 /// A rare-event dispersion (`dispersion.method` `subset` or `importance`): its result JSON,
-/// and one line per failure mode on stderr. It has no samples to write or draw, and does not
-/// shard.
+/// and one line per failure mode on stderr; with `--shard K/N` (importance sampling only) the
+/// shard's document for `dispersion merge`. It has no samples to write or draw.
 fn rare(
     name: &str,
     cfg: &tether_api::Config,
@@ -176,19 +176,37 @@ fn rare(
     samples_out: Option<String>,
     plot: Option<String>,
 ) -> anyhow::Result<u8> {
-    if opts.shard.is_some() {
-        return Err(Exit::input(
-            "--shard: a rare-event dispersion (method subset or importance) runs stage by stage \
-             and does not shard; run it whole",
-        )
-        .into());
-    }
     if samples_out.is_some() || plot.is_some() {
         return Err(Exit::input(
             "--samples-out and --plot go with a run of samples (method monte_carlo, sobol or \
              lhs), not with a rare-event method",
         )
         .into());
+    }
+    let method = opts
+        .method
+        .or_else(|| cfg.dispersion.as_ref().map(|s| s.method));
+    if let Some(shard) = opts.shard {
+        if method != Some(tether_api::Method::Importance) {
+            return Err(Exit::input(
+                "--shard: subset simulation, a rare-event method, runs level by level and does \
+                 not shard; run it whole (importance sampling shards)",
+            )
+            .into());
+        }
+        let observer = Bar(bar("dispersion {bar:40} {pos}/{len} {elapsed} {msg}"));
+        let part = tether_api::dispersion_importance_shard(cfg, opts, &observer)
+            .map_err(|e| api_exit(name, e))?;
+        drop(observer);
+        output::write_all(&[Output {
+            path: out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&part)?,
+        }])?;
+        let finals = part.modes.first().map_or(0, |m| m.margins.len());
+        say(format_args!(
+            "{name}: shard {shard} done: {finals} final importance samples per mode"
+        ));
+        return Ok(0);
     }
     let observer = Bar(bar("dispersion {bar:40} {pos}/{len} {elapsed} {msg}"));
     let result =
@@ -204,7 +222,8 @@ fn rare(
     Ok(0)
 }
 
-/// `dispersion merge FILES…`: the summary of all shards, identical to a single run's.
+/// `dispersion merge FILES…`: the summary of all shards, identical to a single run's; for
+/// importance-sampling shards, the rare-event result, identical to the whole run's.
 pub fn merge(
     files: &[String],
     out: Option<String>,
@@ -216,11 +235,55 @@ pub fn merge(
         ("--samples-out", samples_out.as_deref()),
         ("--plot", plot.as_deref()),
     ])?;
-    let mut shards = Vec::new();
+    let mut docs = Vec::new();
     for f in files {
         let name = name_of(f);
         let bytes = read_source(f)?;
         let v = tether_api::parse::document(&bytes).map_err(|e| api_exit(&name, e))?;
+        docs.push((name, v));
+    }
+    // An importance-sampling shard has `modes` where a shard of samples has `samples`.
+    let importance = |v: &serde_json::Value| v.get("modes").is_some();
+    if docs.first().is_some_and(|(_, v)| importance(v)) {
+        if samples_out.is_some() || plot.is_some() {
+            return Err(Exit::input(
+                "--samples-out and --plot go with shards of samples, not importance sampling",
+            )
+            .into());
+        }
+        let mut shards = Vec::new();
+        for (i, (name, v)) in docs.into_iter().enumerate() {
+            if !importance(&v) {
+                return Err(Exit::input(format!(
+                    "shard {i} ({}): must be an importance-sampling shard, as shard 0",
+                    files[i]
+                ))
+                .into());
+            }
+            let shard: ImportanceShard =
+                tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
+            shards.push(shard);
+        }
+        let result =
+            tether_api::dispersion_importance_merge(&shards).map_err(|e| merge_exit(files, e))?;
+        output::write_all(&[Output {
+            path: out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&result)?,
+        }])?;
+        for line in tether_plot::figures::rare_summary_lines(&result) {
+            say(format_args!("merge: {line}"));
+        }
+        return Ok(0);
+    }
+    let mut shards = Vec::new();
+    for (i, (name, v)) in docs.into_iter().enumerate() {
+        if importance(&v) {
+            return Err(Exit::input(format!(
+                "shard {i} ({}): must be a shard of samples, as shard 0",
+                files[i]
+            ))
+            .into());
+        }
         let shard: ShardResult = tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
         shards.push(shard);
     }

@@ -331,11 +331,23 @@ fn a_rare_event_method_runs_whole_and_names_the_most_likely_failure() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(err.contains("peak_tension: P ≈"), "{err}");
     assert!(err.contains("tug_position_m = 23.5"), "{err}");
-    // It does not shard, and has no samples to draw.
-    for extra in [&["--shard", "0/2"][..], &["--plot", "x.svg"][..]] {
+    // Subset simulation does not shard, and neither method has samples to draw.
+    let subset = dir.path().join("subset.json");
+    std::fs::write(
+        &subset,
+        rare_config("subset").replace(
+            r#""importance": {"stage_samples": 200, "samples": 600},"#,
+            "",
+        ),
+    )
+    .unwrap();
+    for (cfg, extra) in [
+        (&subset, &["--shard", "0/2"][..]),
+        (&cfg, &["--plot", "x.svg"][..]),
+    ] {
         let o = bin()
             .arg("dispersion")
-            .arg(&cfg)
+            .arg(cfg)
             .args(extra)
             .current_dir(dir.path())
             .output()
@@ -373,6 +385,84 @@ fn method_overrides_the_section_and_a_bad_name_exits_2() {
     let err = String::from_utf8_lossy(&o.stderr);
     assert!(
         err.contains("--method: must be one of monte_carlo, sobol, lhs, subset, importance"),
+        "{err}"
+    );
+}
+
+#[test]
+fn importance_shards_in_separate_processes_merge_to_the_whole_run_byte_for_byte() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("rare.json");
+    std::fs::write(&cfg, rare_config("importance")).unwrap();
+    let path = |name: &str| dir.path().join(name).to_str().unwrap().to_string();
+    let whole = path("whole.json");
+    let o = bin()
+        .env("RAYON_NUM_THREADS", "1")
+        .arg("dispersion")
+        .arg(&cfg)
+        .args(["--out", &whole])
+        .output()
+        .unwrap();
+    ok(&o);
+    let expected = std::fs::read(&whole).unwrap();
+    for threads in ["1", "2"] {
+        for k in 0..2 {
+            let o = bin()
+                .env("RAYON_NUM_THREADS", threads)
+                .arg("dispersion")
+                .arg(&cfg)
+                .args([
+                    "--shard",
+                    &format!("{k}/2"),
+                    "--out",
+                    &path(&format!("shard-{k}.json")),
+                ])
+                .output()
+                .unwrap();
+            ok(&o);
+            let err = String::from_utf8_lossy(&o.stderr);
+            assert!(
+                err.contains(&format!("shard {k}/2 done: 300 final")),
+                "{err}"
+            );
+        }
+        let merged = path("merged.json");
+        let o = bin()
+            .env("RAYON_NUM_THREADS", threads)
+            .args([
+                "dispersion",
+                "merge",
+                &path("shard-1.json"),
+                &path("shard-0.json"),
+            ])
+            .args(["--out", &merged])
+            .output()
+            .unwrap();
+        ok(&o);
+        assert!(
+            std::fs::read(&merged).unwrap() == expected,
+            "merged importance shards differ from the whole run ({threads} threads)"
+        );
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert!(err.contains("merge: peak_tension: P ≈"), "{err}");
+    }
+    // A shard with another proposal is refused, naming its file.
+    let mut v: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(path("shard-1.json")).unwrap()).unwrap();
+    let mean = &mut v["modes"][0]["adaptation"]["proposal"]["means"][0][0];
+    *mean = serde_json::json!(mean.as_f64().unwrap() + 1e-6);
+    let edited = path("edited.json");
+    std::fs::write(&edited, v.to_string()).unwrap();
+    let o = bin()
+        .args(["dispersion", "merge", &path("shard-0.json"), &edited])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        err.contains(&format!(
+            "shard 1 ({edited}): modes[0].adaptation: must equal that of shards[0]"
+        )),
         "{err}"
     );
 }

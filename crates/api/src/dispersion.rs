@@ -4,7 +4,8 @@
 //! same document, bit for bit.
 
 use tether_optim::dispersion::{
-    self, DispersionSettings, DispersionSummary, Method, RareEventResult, Shard, ShardResult,
+    self, DispersionSettings, DispersionSummary, ImportanceShard, Method, RareEventResult, Shard,
+    ShardResult,
 };
 use tether_optim::{Observer, OptimError};
 use tether_sim::{InitialState, Param, SimSettings, SystemParams};
@@ -126,10 +127,10 @@ pub fn is_rare_event(cfg: &Config, opts: &DispersionOptions) -> bool {
 
 /// Runs a rare-event dispersion (`dispersion.method` `subset` or `importance`): per failure
 /// mode of `dispersion.rare_modes` the estimate with its coefficient of variation and runs,
-/// and the most probable failure point in physical units. Subset simulation runs level by
-/// level and importance sampling adapts its proposal from stage to stage, so neither takes a
-/// shard here (`opts.shard` must be `None` or 0/1); `samples` is ignored (each method's own
-/// settings say how many runs it makes).
+/// and the most probable failure point in physical units. This is the whole run
+/// (`opts.shard` must be `None` or 0/1): importance sampling runs a shard with
+/// [`dispersion_importance_shard`], and subset simulation, which runs level by level, does not
+/// shard. `samples` is ignored (each method's own settings say how many runs it makes).
 pub fn dispersion_rare(
     cfg: &Config,
     opts: &DispersionOptions,
@@ -138,7 +139,9 @@ pub fn dispersion_rare(
     if opts.shard.is_some_and(|s| s.count > 1) {
         return Err(ApiError::invalid(
             "shard",
-            "a rare-event dispersion (method subset or importance) runs stage by stage and              does not shard: run it whole",
+            "a whole rare-event run takes no shard: importance sampling runs one with \
+             dispersion_importance_shard, subset simulation runs level by level and does not \
+             shard",
         ));
     }
     let s = dispersion_settings(cfg, opts)?;
@@ -151,6 +154,36 @@ pub fn dispersion_rare(
     )
     .map_err(relative)
     .and_then(crate::finite::checked)
+}
+
+/// Runs shard `opts.shard` (`None`: 0/1) of an importance-sampling dispersion: every shard
+/// repeats the cross-entropy adaptation and the design-point search, and runs its share of
+/// the final samples; [`dispersion_importance_merge`] of all shards equals
+/// [`dispersion_rare`] bit for bit. Any other method is an invalid `dispersion.method`.
+pub fn dispersion_importance_shard(
+    cfg: &Config,
+    opts: &DispersionOptions,
+    observer: &dyn Observer,
+) -> Result<ImportanceShard> {
+    let s = dispersion_settings(cfg, opts)?;
+    dispersion::run_importance_shard(
+        &cfg.system,
+        &cfg.law_or_default(),
+        &cfg.initial_or_default(),
+        &s,
+        opts.shard.unwrap_or(Shard::WHOLE),
+        observer,
+    )
+    .map_err(relative)
+    .and_then(crate::finite::checked)
+}
+
+/// Merges the shards of one importance-sampling dispersion (every shard exactly once, all
+/// with the same adaptation) into the result of the whole run.
+pub fn dispersion_importance_merge(shards: &[ImportanceShard]) -> Result<RareEventResult> {
+    dispersion::merge_importance(shards)
+        .map_err(ApiError::from)
+        .and_then(crate::finite::checked)
 }
 
 /// The summary of a whole run or of merged shards (failure probabilities with their

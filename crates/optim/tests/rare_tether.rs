@@ -7,7 +7,8 @@
 mod support;
 
 use tether_optim::dispersion::{
-    run_dispersion, run_rare_event, DispersionSettings, IntervalKind, Method, Mode, Shard,
+    merge_importance, run_dispersion, run_importance_shard, run_rare_event, DispersionSettings,
+    ImportanceShard, IntervalKind, Method, Mode, Shard,
 };
 use tether_optim::distribution::{normal_cdf, Distribution, Normal};
 use tether_optim::rare::{ImportanceSettings, SubsetSettings};
@@ -181,4 +182,94 @@ fn rare_event_methods_refuse_shards_and_plans_of_values() {
             .to_string(),
         "rare_modes[0]"
     );
+}
+
+#[test]
+fn importance_shards_merge_to_the_whole_run_bit_for_bit_on_any_threads() {
+    // The tension edge of the test above: the adaptation reaches the failure set, so the
+    // final samples carry weights of every size, and a merge must sum them exactly.
+    let beta = 3.5;
+    let mut s = settings(Method::Importance);
+    s.requirements.max_peak_tension_n = Some(peak_tension(&s, MEAN + beta * STD));
+    s.rare_modes = Some(vec![Mode::PeakTension]);
+    s.importance = Some(ImportanceSettings {
+        stage_samples: 100,
+        samples: 301,
+        components: 1,
+        ..ImportanceSettings::default()
+    });
+    let (p, init, law) = (
+        SystemParams::table1(),
+        InitialState::at_rest(20.0),
+        LawSpec::paper_law8(),
+    );
+    let pool = |n: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build()
+            .unwrap()
+    };
+    let whole = pool(1).install(|| run_rare_event(&p, &law, &init, &s, &Silent).unwrap());
+    let text = serde_json::to_string(&whole).unwrap();
+    let m = &whole.modes[0];
+    assert!(m.stats.count >= 30, "{:?}", m.importance);
+    assert_eq!(
+        m.stats.runs,
+        m.importance.as_ref().unwrap().stages.len() as u64 * 100 + 301
+    );
+    for threads in [1, 2] {
+        let mut shards: Vec<ImportanceShard> = (0..3)
+            .map(|k| {
+                let sh = pool(threads).install(|| {
+                    run_importance_shard(&p, &law, &init, &s, Shard { index: k, count: 3 }, &Silent)
+                        .unwrap()
+                });
+                // Every shard goes through JSON, as a shard file does.
+                serde_json::from_str(&serde_json::to_string(&sh).unwrap()).unwrap()
+            })
+            .collect();
+        assert_eq!(
+            shards
+                .iter()
+                .map(|sh| sh.modes[0].margins.len())
+                .sum::<usize>(),
+            301
+        );
+        shards.rotate_left(1);
+        let merged = merge_importance(&shards).unwrap();
+        assert_eq!(
+            serde_json::to_string(&merged).unwrap(),
+            text,
+            "{threads} threads"
+        );
+
+        let mut other = shards.clone();
+        other[1].modes[0].adaptation.proposal.means[0][0] += 1e-9;
+        let e = merge_importance(&other).unwrap_err();
+        assert_eq!(
+            e.field().unwrap().to_string(),
+            "shards[1].modes[0].adaptation",
+            "{e}"
+        );
+        let mut short = shards.clone();
+        short[2].modes[0].margins.pop();
+        let e = merge_importance(&short).unwrap_err();
+        assert_eq!(e.field().unwrap().to_string(), "shards[2].modes[0].margins");
+        let e = merge_importance(&shards[..2]).unwrap_err();
+        assert_eq!(e.field().unwrap().to_string(), "shards");
+    }
+    let whole2 = pool(2).install(|| run_rare_event(&p, &law, &init, &s, &Silent).unwrap());
+    assert_eq!(serde_json::to_string(&whole2).unwrap(), text);
+    // Subset simulation has no shards.
+    let e = run_importance_shard(
+        &p,
+        &law,
+        &init,
+        &settings(Method::Subset),
+        Shard::WHOLE,
+        &Silent,
+    )
+    .unwrap_err();
+    assert_eq!(e.field().unwrap().to_string(), "method");
+    assert!(e.to_string().contains("does not shard"), "{e}");
 }

@@ -15,15 +15,17 @@ use tether_sim::FieldPath;
 /// draws are recomputed from its settings, so a shard file's edited distribution (a uniform
 /// range upside down, a mean outside its bounds) is an error naming it, never a draw from it.
 /// Errors name `shards[0].system.…`, `shards[0].initial.…` or `shards[0].settings.…`.
-fn check_inputs(first: &ShardResult) -> Result<()> {
+pub(super) fn check_inputs(
+    settings: &DispersionSettings,
+    system: &tether_sim::SystemParams,
+    initial: &tether_sim::InitialState,
+) -> Result<()> {
     let at = FieldPath::from("shards").index(0);
-    first
-        .initial
+    initial
         .validate()
         .map_err(|e| e.within(at.clone().key("initial")))?;
-    first
-        .settings
-        .validate(&first.system, &first.initial)
+    settings
+        .validate(system, initial)
         .map_err(|e| match e.split() {
             Some((Input::System, _)) => e.within(at),
             _ => e.within(at.key("settings")),
@@ -48,7 +50,7 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             format!("must be all {count} shards of shards[0] ({})", first.shard),
         ));
     }
-    check_inputs(first)?;
+    check_inputs(&first.settings, &first.system, &first.initial)?;
     let mut seen = vec![false; shards.len()];
     let width = first.settings.parameters.len();
     for (k, sh) in shards.iter().enumerate() {

@@ -28,21 +28,32 @@ mod sample;
 mod engine;
 // Joining shard results, checking every record against its recomputed draws.
 mod merge;
-// Rare failures: subset simulation and importance sampling on the margins, the design point.
+// Rare failures: the margins as limit states, subset simulation, the design point.
 mod tail;
+// Importance sampling in shards: the shard document, its run and its bit-exact merge.
+mod importance_shard;
+// The rare-event entry point (subset simulation, or importance sampling as one shard).
+mod rare_event;
+// Sobol sensitivity indices of the outputs over a Saltelli design of sample runs.
+mod indices;
 // The summary: failure modes with their intervals, quantiles, worst samples, sensitivities.
 mod summary;
 
 pub use engine::{replay, run_dispersion, Shard, ShardResult};
+pub use importance_shard::{
+    merge_importance, run_importance_shard, ImportanceShard, ImportanceShardMode,
+};
+pub use indices::{run_sensitivity, OutputIndices, SensitivityOutput, SensitivityResult};
 pub use merge::{check_record, merge, merge_shards};
 pub use mode::Mode;
+pub use rare_event::run_rare_event;
 pub use sample::{draw, uniforms, Margins, Outcome, SampleRecord};
 pub use settings::{
     DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
-    DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
+    SensitivityMethod, SensitivityRequest, DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
 };
 pub use summary::{
     scatter, summarize, DispersionSummary, IntervalKind, ModeStats, Quantiles, ScatterPoint,
     Sensitivity, WorstSample,
 };
-pub use tail::{run_rare_event, values_at, FailurePoint, RareEventResult, RareMode};
+pub use tail::{values_at, FailurePoint, RareEventResult, RareMode};

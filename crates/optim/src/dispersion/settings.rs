@@ -3,7 +3,7 @@
 use super::mode::Mode;
 use crate::distribution::Distribution;
 use crate::error::{OptimError, Result};
-use crate::rare::{ImportanceSettings, SubsetSettings, MAX_SOBOL_DIMS};
+use crate::rare::{ImportanceSettings, SubsetSettings, MAX_SENSITIVITY_SAMPLES, MAX_SOBOL_DIMS};
 use crate::validate::num;
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -265,6 +265,37 @@ pub struct DispersionSettings {
     /// default `null`: collision, no docking, the modes whose limits are set, and any.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub rare_modes: Option<Vec<Mode>>,
+    /// Variance-based sensitivity indices computed beside a whole run of samples (methods
+    /// `monte_carlo`, `sobol`, `lhs`); default `null`: none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub sensitivity: Option<SensitivityRequest>,
+}
+
+/// How sensitivity indices are estimated: only `sobol` so far.
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(rename_all = "snake_case")]
+pub enum SensitivityMethod {
+    /// First-order and total Sobol indices: Saltelli's design, Saltelli's and Jansen's
+    /// estimators, bootstrap percentile intervals.
+    Sobol,
+}
+
+/// `dispersion.sensitivity`: which indices, from how many rows.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct SensitivityRequest {
+    /// `sobol`.
+    pub method: SensitivityMethod,
+    /// Rows N of the design, 10 to 10⁶, with N (d + 2) runs at most [`MAX_SAMPLES`].
+    pub samples: u64,
+}
+
+impl SensitivityRequest {
+    /// The model runs N (d + 2) of the design over `dims` parameters.
+    pub fn runs(&self, dims: usize) -> u64 {
+        self.samples.saturating_mul(dims as u64 + 2)
+    }
 }
 
 impl Default for DispersionSettings {
@@ -283,6 +314,7 @@ impl Default for DispersionSettings {
             subset: None,
             importance: None,
             rare_modes: None,
+            sensitivity: None,
         }
     }
 }
@@ -321,6 +353,7 @@ impl DispersionSettings {
         self.check_integrator()?;
         self.check_requirements()?;
         self.check_method()?;
+        self.check_sensitivity()?;
         system.validate().map_err(|e| e.within("system"))?;
         initial.validate().map_err(|e| e.within("initial_state"))?;
         for (param, dist) in &self.parameters.0 {
@@ -353,6 +386,48 @@ impl DispersionSettings {
             Method::MonteCarlo | Method::Subset | Method::Importance => 1,
             Method::Sobol | Method::Lhs => self.replicates.unwrap_or(DEFAULT_REPLICATES),
         }
+    }
+
+    /// `sensitivity`: a whole run of samples with at least one parameter, N in range, at most
+    /// [`MAX_SAMPLES`] runs.
+    fn check_sensitivity(&self) -> Result<()> {
+        let Some(req) = &self.sensitivity else {
+            return Ok(());
+        };
+        if self.method.is_rare_event() {
+            return Err(OptimError::invalid(
+                "sensitivity",
+                "{…}",
+                "goes with a run of samples (method monte_carlo, sobol or lhs), not with a \
+                 rare-event method; remove it",
+            ));
+        }
+        if self.parameters.is_empty() {
+            return Err(OptimError::invalid(
+                "sensitivity",
+                "{…}",
+                "needs at least one uncertain parameter",
+            ));
+        }
+        if req.samples < 10 || req.samples > MAX_SENSITIVITY_SAMPLES {
+            return Err(OptimError::invalid(
+                "sensitivity.samples",
+                req.samples,
+                format!("must be in [10, {MAX_SENSITIVITY_SAMPLES}]"),
+            ));
+        }
+        let runs = req.runs(self.parameters.len());
+        if runs > MAX_SAMPLES {
+            return Err(OptimError::invalid(
+                "sensitivity.samples",
+                req.samples,
+                format!(
+                    "gives N (d + 2) = {runs} runs with {} parameters; at most {MAX_SAMPLES}",
+                    self.parameters.len()
+                ),
+            ));
+        }
+        Ok(())
     }
 
     fn check_method(&self) -> Result<()> {

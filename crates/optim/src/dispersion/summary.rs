@@ -3,6 +3,7 @@
 //! empty statistic is absent from the JSON, never `null`.
 
 use super::engine::ShardResult;
+use super::indices::SensitivityResult;
 use super::mode::Mode;
 use super::sample::{Outcome, SampleRecord};
 use super::settings::Method;
@@ -153,6 +154,11 @@ pub struct DispersionSummary {
     /// The (up to) two parameters with the largest spread of quintile failure rates, largest
     /// first (ties: the earlier parameter) — the axes of the failure scatter plot.
     pub drivers: Vec<String>,
+    /// The Sobol indices of `dispersion.sensitivity`, computed beside a whole run
+    /// ([`super::run_sensitivity`]); absent when it asks none (and from [`summarize`], which
+    /// sees only the records).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub sobol_indices: Option<SensitivityResult>,
 }
 
 impl DispersionSummary {
@@ -341,6 +347,7 @@ pub fn summarize(result: &ShardResult) -> DispersionSummary {
         worst,
         sensitivity: sens,
         drivers,
+        sobol_indices: None,
     }
 }
 

@@ -11,8 +11,7 @@ use super::summary::{IntervalKind, ModeStats};
 use crate::distribution::{normal_cdf, U_MAX, U_MIN};
 use crate::error::{OptimError, Result};
 use crate::rare::{
-    design_point, importance_sampling, subset_simulation, DesignPoint, FormSettings,
-    ImportanceResult, ImportanceSettings, SubsetResult,
+    design_point, subset_simulation, DesignPoint, FormSettings, ImportanceResult, SubsetResult,
 };
 use crate::Observer;
 use serde::{Deserialize, Serialize};
@@ -84,13 +83,9 @@ pub fn values_at(s: &DispersionSettings, z: &[f64]) -> Vec<f64> {
 
 /// The margin of `rec` to `mode`: g ≤ 0 exactly when it fails there. A mode a run does not
 /// reach (no docking speed after a collision) is not failed: +∞. An error fails `any` only.
-fn margin(rec: &SampleRecord, mode: Mode) -> f64 {
+pub(super) fn margin(rec: &SampleRecord, mode: Mode) -> f64 {
     let Some(m) = rec.margins else {
-        return if mode == Mode::Any {
-            f64::NEG_INFINITY
-        } else {
-            f64::INFINITY
-        };
+        return error_margin(mode);
     };
     match mode {
         Mode::Any => Mode::ALL[..4]
@@ -101,19 +96,23 @@ fn margin(rec: &SampleRecord, mode: Mode) -> f64 {
     }
 }
 
-/// Runs subset simulation or importance sampling (the settings' `method`) for every mode of
-/// `rare_modes`, one run per mode, and searches each mode's most probable failure point.
-/// Deterministic for the seed on any number of threads.
-///
-/// Errors: invalid settings, a method that is not a rare-event one, a law that cannot be
-/// built for the nominal system, [`OptimError::Cancelled`] (checked between modes).
-pub fn run_rare_event(
+/// The margin of a sample that could not be simulated: it fails `any` (−∞) and no other
+/// mode (+∞).
+pub(super) fn error_margin(mode: Mode) -> f64 {
+    if mode == Mode::Any {
+        f64::NEG_INFINITY
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// Checks the settings, the method and the nominal law of a rare-event run.
+pub(super) fn check_rare(
     system: &SystemParams,
     law: &LawSpec,
     initial: &InitialState,
     s: &DispersionSettings,
-    observer: &dyn Observer,
-) -> Result<RareEventResult> {
+) -> Result<()> {
     s.validate(system, initial)?;
     if !s.method.is_rare_event() {
         return Err(OptimError::invalid(
@@ -124,6 +123,58 @@ pub fn run_rare_event(
     }
     let (sys0, init0) = super::sample::apply(s, system, initial, &[]);
     LengthLaw::build(law, &sys0, &init0)?;
+    Ok(())
+}
+
+/// The limit state of `mode` at z: the margin of the sample with the draws at z, counting
+/// the samples that could not be simulated in `errors`.
+pub(super) fn limit_state<'a>(
+    ctx: &'a Context<'a>,
+    mode: Mode,
+    errors: &'a AtomicU64,
+) -> impl Fn(&[f64]) -> f64 + Sync + 'a {
+    move |z: &[f64]| {
+        let rec = ctx.run_values(0, values_at(ctx.s, z));
+        if rec.margins.is_none() {
+            errors.fetch_add(1, Ordering::Relaxed);
+        }
+        margin(&rec, mode)
+    }
+}
+
+/// The most probable failure point of `g`, searched from `start` (a failing sample).
+pub(super) fn failure_point<G: Fn(&[f64]) -> f64 + Sync>(
+    s: &DispersionSettings,
+    g: &G,
+    start: Option<&[f64]>,
+) -> Result<Option<FailurePoint>> {
+    let Some(start) = start else {
+        return Ok(None);
+    };
+    let form = FormSettings {
+        step: DESIGN_POINT_STEP,
+        max_iterations: DESIGN_POINT_ITERATIONS,
+        ..FormSettings::default()
+    };
+    let design = design_point(s.parameters.len(), g, Some(start), &form)?;
+    Ok(Some(FailurePoint {
+        values: values_at(s, &design.z),
+        design,
+    }))
+}
+
+/// Subset simulation of every mode of `rare_modes` (after [`check_rare`]), one run per
+/// mode, and each mode's most probable failure point searched from the failing sample
+/// nearest the origin.
+///
+/// Errors: [`OptimError::Cancelled`] (checked between modes), the design-point search's.
+pub(super) fn run_subset(
+    system: &SystemParams,
+    law: &LawSpec,
+    initial: &InitialState,
+    s: &DispersionSettings,
+    observer: &dyn Observer,
+) -> Result<RareEventResult> {
     let ctx = Context {
         s,
         system,
@@ -138,68 +189,25 @@ pub fn run_rare_event(
         }
         observer.message(&format!("dispersion: {:?} of {mode:?}", s.method));
         let errors = AtomicU64::new(0);
-        let g = |z: &[f64]| {
-            let rec = ctx.run_values(0, values_at(s, z));
-            if rec.margins.is_none() {
-                errors.fetch_add(1, Ordering::Relaxed);
-            }
-            margin(&rec, mode)
+        let g = limit_state(&ctx, mode, &errors);
+        let set = s.subset.clone().unwrap_or_default();
+        let r = subset_simulation(dims, &g, &set, s.seed).map_err(|e| e.within("subset"))?;
+        let stats = ModeStats {
+            mode,
+            count: r.levels.last().map_or(0, |l| {
+                (l.probability * set.samples_per_level as f64).round() as u64
+            }),
+            probability: r.probability,
+            ci95: r.ci95,
+            interval: IntervalKind::Subset,
+            cov: r.cov,
+            runs: r.runs,
         };
-        let (stats, subset, importance, nearest) = match s.method {
-            Method::Subset => {
-                let set = s.subset.clone().unwrap_or_default();
-                let r =
-                    subset_simulation(dims, &g, &set, s.seed).map_err(|e| e.within("subset"))?;
-                let stats = ModeStats {
-                    mode,
-                    count: r.levels.last().map_or(0, |l| {
-                        (l.probability * set.samples_per_level as f64).round() as u64
-                    }),
-                    probability: r.probability,
-                    ci95: r.ci95,
-                    interval: IntervalKind::Subset,
-                    cov: r.cov,
-                    runs: r.runs,
-                };
-                let near = r.nearest_failure.clone();
-                (stats, Some(r), None, near)
-            }
-            _ => {
-                let set: ImportanceSettings = s.importance.clone().unwrap_or_default();
-                let r = importance_sampling(dims, &g, &set, s.seed)
-                    .map_err(|e| e.within("importance"))?;
-                let stats = ModeStats {
-                    mode,
-                    count: r.failures,
-                    probability: r.probability,
-                    ci95: r.ci95,
-                    interval: IntervalKind::Importance,
-                    cov: r.cov,
-                    runs: r.runs,
-                };
-                let near = r.nearest_failure.clone();
-                (stats, None, Some(r), near)
-            }
-        };
-        let most_probable_failure = match nearest {
-            Some(start) => {
-                let form = FormSettings {
-                    step: DESIGN_POINT_STEP,
-                    max_iterations: DESIGN_POINT_ITERATIONS,
-                    ..FormSettings::default()
-                };
-                let design = design_point(dims, &g, Some(&start), &form)?;
-                Some(FailurePoint {
-                    values: values_at(s, &design.z),
-                    design,
-                })
-            }
-            None => None,
-        };
+        let most_probable_failure = failure_point(s, &g, r.nearest_failure.as_deref())?;
         modes.push(RareMode {
             stats,
-            subset,
-            importance,
+            subset: Some(r),
+            importance: None,
             most_probable_failure,
             errors: errors.load(Ordering::Relaxed),
         });

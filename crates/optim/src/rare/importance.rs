@@ -344,7 +344,8 @@ where
 /// The cross-entropy stages: from the standard normal, each stage draws `stage_samples`
 /// samples, takes its threshold γ_t = max(0, ρ-quantile of g), and fits the next proposal to
 /// the samples with g ≤ γ_t weighted by φ/q; it stops once γ_t = 0. Returns the proposal, the
-/// stages and the evaluations they took.
+/// stages and the evaluations they took ([`importance_adaptation`] without its nearest
+/// failure).
 pub fn importance_proposal<G>(
     dims: usize,
     g: &G,
@@ -354,10 +355,46 @@ pub fn importance_proposal<G>(
 where
     G: Fn(&[f64]) -> f64 + Sync,
 {
+    let a = importance_adaptation(dims, g, s, seed)?;
+    Ok((a.proposal, a.stages, a.runs))
+}
+
+/// What the cross-entropy stages give: everything of an importance-sampling run that comes
+/// before its final samples. It depends on (g, settings, seed) alone, so every shard of the
+/// final samples computes the same one.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct Adaptation {
+    /// The final proposal.
+    pub proposal: Proposal,
+    /// The stages.
+    pub stages: Vec<CeStage>,
+    /// Evaluations of g the stages took.
+    pub runs: u64,
+    /// The failing stage sample nearest the origin (ties: the earlier stage, then the lesser
+    /// margin and index), where a design-point search starts; `None` when no stage sample
+    /// failed.
+    pub nearest_failure: Option<Vec<f64>>,
+}
+
+/// The cross-entropy stages of [`importance_proposal`], with the failing stage sample nearest
+/// the origin.
+///
+/// Errors: invalid settings (field relative to the settings).
+pub fn importance_adaptation<G>(
+    dims: usize,
+    g: &G,
+    s: &ImportanceSettings,
+    seed: u64,
+) -> Result<Adaptation>
+where
+    G: Fn(&[f64]) -> f64 + Sync,
+{
     s.validate()?;
     let mut q = Proposal::standard(dims);
     let mut stages = Vec::new();
     let mut runs = 0;
+    let mut nearest: Option<(f64, Vec<f64>)> = None;
     for t in 0..s.max_stages {
         let mut samples = stage(
             g,
@@ -368,6 +405,12 @@ where
         );
         runs += s.stage_samples;
         samples.sort_by(|a, b| a.2.total_cmp(&b.2).then(a.0.cmp(&b.0)));
+        for (_, z, _) in samples.iter().take_while(|x| x.2 <= 0.0) {
+            let r = norm2(z);
+            if nearest.as_ref().is_none_or(|(best, _)| r < *best) {
+                nearest = Some((r, z.clone()));
+            }
+        }
         let k = ((s.rho * s.stage_samples as f64).ceil() as usize).max(1);
         let threshold = samples[k - 1].2.max(0.0);
         let elite_w: Vec<(&[f64], f64)> = samples
@@ -404,7 +447,12 @@ where
             break;
         }
     }
-    Ok((q, stages, runs))
+    Ok(Adaptation {
+        proposal: q,
+        stages,
+        runs,
+        nearest_failure: nearest.map(|(_, z)| z),
+    })
 }
 
 /// The final samples `indices` of `proposal` under `seed`: each one's index, z, margin and
@@ -420,21 +468,35 @@ pub fn importance_terms<G>(
 where
     G: Fn(&[f64]) -> f64 + Sync,
 {
-    stage(
-        g,
-        proposal,
-        dims,
-        (seed, Purpose::ImportanceFinal, 0),
-        indices,
-    )
-    .into_iter()
-    .map(|(index, z, margin)| ImportanceTerm {
+    indices
+        .into_par_iter()
+        .map(|index| {
+            let z = importance_point(proposal, dims, seed, index);
+            let margin = g(&z);
+            importance_term(proposal, index, z, margin)
+        })
+        .collect()
+}
+
+/// Final sample `index` of `proposal` under `seed`: its point in z, a function of (seed,
+/// index, proposal) alone, so a merge recomputes it from the index.
+pub fn importance_point(proposal: &Proposal, dims: usize, seed: u64, index: u64) -> Vec<f64> {
+    proposal.draw(&mut stream(seed, Purpose::ImportanceFinal, 0, index), dims)
+}
+
+/// The term of final sample `index` at `z` (its [`importance_point`]) with margin g(z).
+pub fn importance_term(
+    proposal: &Proposal,
+    index: u64,
+    z: Vec<f64>,
+    margin: f64,
+) -> ImportanceTerm {
+    ImportanceTerm {
         index,
         ln_weight: proposal.ln_weight(&z),
         z,
         margin,
-    })
-    .collect()
+    }
 }
 
 /// One final importance sample.

@@ -36,9 +36,10 @@ mod sensitivity;
 
 pub use form::{design_point, DesignPoint, FormSettings, MAX_FORM_ITERATIONS};
 pub use importance::{
-    importance_estimate, importance_proposal, importance_sampling, importance_terms, CeStage,
-    ImportanceResult, ImportanceSettings, ImportanceTerm, ImportanceWarning, Proposal,
-    MAX_CE_STAGES, MAX_COMPONENTS, MAX_IMPORTANCE_SAMPLES,
+    importance_adaptation, importance_estimate, importance_point, importance_proposal,
+    importance_sampling, importance_term, importance_terms, Adaptation, CeStage, ImportanceResult,
+    ImportanceSettings, ImportanceTerm, ImportanceWarning, Proposal, MAX_CE_STAGES, MAX_COMPONENTS,
+    MAX_IMPORTANCE_SAMPLES,
 };
 pub use interval::{
     lognormal_interval, replicate_estimate, student_t_two_sided, ReplicateEstimate,
