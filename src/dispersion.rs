@@ -5,7 +5,10 @@
 use std::fmt::Write as _;
 use std::str::FromStr;
 
-use tether_api::{DispersionOptions, FieldPath, ImportanceShard, Segment, Shard, ShardResult};
+use tether_api::{
+    DispersionOptions, DispersionSummary, FieldPath, ImportanceShard, Segment, SensitivityResult,
+    Shard, ShardResult,
+};
 
 use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};
@@ -57,15 +60,15 @@ fn samples_jsonl(run: &ShardResult) -> Result<String, Exit> {
 /// are written.
 fn summary_outputs(
     run: &ShardResult,
+    summary: &DispersionSummary,
     out: Option<String>,
     samples_out: Option<String>,
     plot: Option<String>,
 ) -> Result<(Vec<Output>, String), Exit> {
-    let summary = tether_api::dispersion_summary(run);
-    let line = tether_plot::figures::summary_line(&summary);
+    let line = tether_plot::figures::summary_line(summary);
     let mut outputs = vec![Output {
         path: out.unwrap_or_else(|| "-".into()),
-        contents: output::json(&summary)?,
+        contents: output::json(summary)?,
     }];
     if let Some(path) = samples_out {
         outputs.push(Output {
@@ -75,13 +78,57 @@ fn summary_outputs(
     }
     if let Some(path) = plot {
         let svg =
-            tether_plot::dispersion_svg(run, &summary).map_err(|e| Exit::failed(e.to_string()))?;
+            tether_plot::dispersion_svg(run, summary).map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,
         });
     }
     Ok((outputs, line))
+}
+
+/// The Sobol indices as a short table: per output, each parameter's first-order and total
+/// index with its interval.
+fn sensitivity_table(r: &SensitivityResult) -> String {
+    let mut t = format!(
+        "Sobol indices (N = {}, {} runs; {:.0} % bootstrap intervals):\n",
+        r.samples,
+        r.runs,
+        100.0 * r.confidence
+    );
+    let width = r.parameters.iter().map(String::len).max().unwrap_or(0);
+    let _ = writeln!(
+        t,
+        "  {:<18} {:<width$}  {:<22} {:<22}",
+        "output", "parameter", "first-order", "total"
+    );
+    for o in &r.outputs {
+        let Some(ix) = &o.indices else {
+            let _ = writeln!(
+                t,
+                "  {:<18} (no indices: {} runs did not give it)",
+                o.output.key(),
+                o.missing
+            );
+            continue;
+        };
+        for (k, name) in r.parameters.iter().enumerate() {
+            let cell = |i: &tether_api::SobolIndex| {
+                format!(
+                    "{:.3} [{:.3}, {:.3}]",
+                    i.value, i.interval.lower, i.interval.upper
+                )
+            };
+            let _ = writeln!(
+                t,
+                "  {:<18} {name:<width$}  {:<22} {:<22}",
+                if k == 0 { o.output.key() } else { "" },
+                cell(&ix.first[k]),
+                cell(&ix.total[k])
+            );
+        }
+    }
+    t
 }
 
 /// Runs a dispersion (or a replay) and returns the exit code: 0 when the run completes —
@@ -135,8 +182,14 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     drop(observer);
     // Any --shard, 0/1 included, writes a shard file for `dispersion merge`.
     let whole = shard.is_none();
+    let mut table = None;
     let (outputs, line) = if whole {
-        let (outputs, line) = summary_outputs(&run, a.out, a.samples_out, a.plot)?;
+        let observer = Bar(bar("sensitivity {bar:40} {pos}/{len} runs {elapsed} {msg}"));
+        let summary = tether_api::dispersion_whole_summary(&cfg, &opts, &run, &observer)
+            .map_err(|e| api_exit(&name, e))?;
+        drop(observer);
+        table = summary.sobol_indices.as_ref().map(sensitivity_table);
+        let (outputs, line) = summary_outputs(&run, &summary, a.out, a.samples_out, a.plot)?;
         (outputs, Some(line))
     } else {
         if a.samples_out.is_some() || a.plot.is_some() {
@@ -154,6 +207,9 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     output::write_all(&outputs)?;
     if let Some(line) = line {
         say(format_args!("{name}: {line}"));
+    }
+    if let Some(table) = table {
+        eprint!("{table}");
     }
     if !whole {
         say(format_args!(
@@ -288,7 +344,8 @@ pub fn merge(
         shards.push(shard);
     }
     let run = tether_api::dispersion_merge(&shards).map_err(|e| merge_exit(files, e))?;
-    let (outputs, line) = summary_outputs(&run, out, samples_out, plot)?;
+    let summary = tether_api::dispersion_summary(&run);
+    let (outputs, line) = summary_outputs(&run, &summary, out, samples_out, plot)?;
     output::write_all(&outputs)?;
     say(format_args!("merge: {line}"));
     Ok(0)

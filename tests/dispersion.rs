@@ -466,3 +466,111 @@ fn importance_shards_in_separate_processes_merge_to_the_whole_run_byte_for_byte(
         "{err}"
     );
 }
+
+/// A dispersion whose peak tension is driven by x1(0) alone: the thrust moves within a
+/// millinewton, so its indices are near 0 and x1(0)'s first-order index near 1.
+fn sensitivity_config(sensitivity: &str) -> String {
+    format!(
+        r#"{{"law": {{"family": "odd_cosine", "coefficients": [1.0]}},
+        "dispersion": {{"samples": 10, "seed": 4,
+          "parameters": {{"tug_position_m": {{"uniform": [20, 24]}},
+                         "thrust_n": {{"uniform": [99.9995, 100.0005]}}}},
+          "requirements": {{"max_docking_speed_mps": null, "max_peak_tension_n": 1000}},
+          "sensitivity": {sensitivity}}}}}"#
+    )
+}
+
+#[test]
+fn sensitivity_gives_sobol_indices_deterministically_and_bad_input_exits_2() {
+    let cfg = sensitivity_config(r#"{"method": "sobol", "samples": 40}"#);
+    let one = bin_env_run("1", &cfg);
+    ok(&one);
+    let two = bin_env_run("2", &cfg);
+    ok(&two);
+    assert_eq!(
+        one.stdout, two.stdout,
+        "the indices depend on the thread count"
+    );
+    let v: serde_json::Value = serde_json::from_slice(&one.stdout).unwrap();
+    let s = &v["sobol_indices"];
+    assert_eq!(s["runs"], 40 * (2 + 2));
+    assert_eq!(
+        s["parameters"],
+        serde_json::json!(["tug_position_m", "thrust_n"])
+    );
+    let keys: Vec<&str> = s["outputs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|o| o["output"].as_str().unwrap())
+        .collect();
+    assert_eq!(
+        keys,
+        [
+            "peak_tension_n",
+            "collision_m",
+            "docking_speed_mps",
+            "failure"
+        ]
+    );
+    // The exact indices: x1(0) explains the peak alone (S = ST = 1), the thrust nothing
+    // (within 1e-6, its effect over a millinewton); each lies in its bootstrap interval.
+    let peak = &s["outputs"][0]["indices"];
+    let at = |kind: &str, k: usize| peak[kind][k]["value"].as_f64().unwrap();
+    let interval = |kind: &str, k: usize| {
+        let i = &peak[kind][k]["interval"];
+        (i["lower"].as_f64().unwrap(), i["upper"].as_f64().unwrap())
+    };
+    for kind in ["first", "total"] {
+        for (k, exact) in [(0, 1.0), (1, 0.0)] {
+            let (lo, hi) = interval(kind, k);
+            assert!(lo - 1e-6 <= exact && exact <= hi + 1e-6, "{kind}[{k}]: {peak}");
+        }
+    }
+    assert!(at("total", 0) > 0.9 && at("total", 1).abs() < 0.01, "{peak}");
+    let err = String::from_utf8_lossy(&one.stderr);
+    assert!(err.contains("Sobol indices (N = 40, 160 runs"), "{err}");
+    assert!(err.contains("peak_tension_n"), "{err}");
+
+    for (section, path) in [
+        (
+            r#"{"method": "sobol", "samples": 5}"#,
+            "dispersion.sensitivity.samples",
+        ),
+        (
+            r#"{"method": "morris", "samples": 40}"#,
+            "dispersion.sensitivity.method",
+        ),
+        (
+            r#"{"method": "sobol", "samples": 40, "bootstrap": 9}"#,
+            "dispersion.sensitivity.bootstrap",
+        ),
+        (
+            r#"{"method": "sobol", "samples": 4000000}"#,
+            "dispersion.sensitivity.samples",
+        ),
+    ] {
+        let o = run_with(&["dispersion", "-"], &sensitivity_config(section));
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(o.status.code(), Some(2), "{section}: {err}");
+        assert!(err.contains(path), "{section}: {err}");
+    }
+    let o = run_with(&["dispersion", "-", "--shard", "0/2"], &cfg);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("dispersion.sensitivity"), "{err}");
+}
+
+/// Runs `tether-opt dispersion -` on `cfg` with `threads` rayon threads.
+fn bin_env_run(threads: &str, cfg: &str) -> Output {
+    let mut child = bin()
+        .env("RAYON_NUM_THREADS", threads)
+        .args(["dispersion", "-"])
+        .stdin(std::process::Stdio::piped())
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap();
+    std::io::Write::write_all(child.stdin.as_mut().unwrap(), cfg.as_bytes()).unwrap();
+    child.wait_with_output().unwrap()
+}

@@ -4,8 +4,8 @@
 //! same document, bit for bit.
 
 use tether_optim::dispersion::{
-    self, DispersionSettings, DispersionSummary, ImportanceShard, Method, RareEventResult, Shard,
-    ShardResult,
+    self, DispersionSettings, DispersionSummary, ImportanceShard, Method, RareEventResult,
+    SensitivityResult, Shard, ShardResult,
 };
 use tether_optim::{Observer, OptimError};
 use tether_sim::{InitialState, Param, SimSettings, SystemParams};
@@ -67,6 +67,13 @@ pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<Dis
     input::law_size(&law).map_err(|e| e.within("law"))?;
     s.validate(&system, &initial).map_err(relative)?;
     check_run_bounds(&s, &system, &initial)?;
+    if s.sensitivity.is_some() && opts.shard.is_some() {
+        return Err(ApiError::invalid(
+            "dispersion.sensitivity",
+            "goes with a whole run: its N (d + 2) runs are not split into shards; remove it \
+             to run a shard",
+        ));
+    }
     Ok(s)
 }
 
@@ -184,6 +191,41 @@ pub fn dispersion_importance_merge(shards: &[ImportanceShard]) -> Result<RareEve
     dispersion::merge_importance(shards)
         .map_err(ApiError::from)
         .and_then(crate::finite::checked)
+}
+
+/// The Sobol indices `dispersion.sensitivity` asks for (`None` when it asks none): N (d + 2)
+/// runs of the samples' model beside the run of samples, deterministic for the seed.
+/// `dispersion.sensitivity` goes with a whole run only (checked by
+/// [`dispersion_settings`]).
+pub fn dispersion_sensitivity(
+    cfg: &Config,
+    opts: &DispersionOptions,
+    observer: &dyn Observer,
+) -> Result<Option<SensitivityResult>> {
+    let s = dispersion_settings(cfg, opts)?;
+    dispersion::run_sensitivity(
+        &cfg.system,
+        &cfg.law_or_default(),
+        &cfg.initial_or_default(),
+        &s,
+        observer,
+    )
+    .map_err(relative)
+    .and_then(crate::finite::checked)
+}
+
+/// The summary of a whole `run` of a config's dispersion with the Sobol indices of its
+/// `dispersion.sensitivity` ([`dispersion_sensitivity`]), as the CLI, Python and the service
+/// give it.
+pub fn dispersion_whole_summary(
+    cfg: &Config,
+    opts: &DispersionOptions,
+    run: &ShardResult,
+    observer: &dyn Observer,
+) -> Result<DispersionSummary> {
+    let mut summary = dispersion::summarize(run);
+    summary.sobol_indices = dispersion_sensitivity(cfg, opts, observer)?;
+    Ok(summary)
 }
 
 /// The summary of a whole run or of merged shards (failure probabilities with their

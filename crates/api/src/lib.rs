@@ -53,8 +53,8 @@ pub use config::{Config, Document, Optimise, SolveResult, Uncertainty};
 pub use curve::{rigid_curve, scenario_runs, RigidCurve, ScenarioRuns, RIGID_CURVE_POINTS};
 pub use dispersion::{
     dispersion_importance_merge, dispersion_importance_shard, dispersion_merge, dispersion_rare,
-    dispersion_replay, dispersion_run, dispersion_settings, dispersion_summary, is_rare_event,
-    method_named, DispersionOptions,
+    dispersion_replay, dispersion_run, dispersion_sensitivity, dispersion_settings,
+    dispersion_summary, dispersion_whole_summary, is_rare_event, method_named, DispersionOptions,
 };
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
@@ -71,6 +71,10 @@ pub use tether_optim::dispersion::Method;
 pub use tether_optim::dispersion::{FailurePoint, RareEventResult, RareMode};
 /// One shard of an importance-sampling dispersion (`--shard K/N` with method `importance`).
 pub use tether_optim::dispersion::{ImportanceShard, ImportanceShardMode};
+/// The Sobol indices of `dispersion.sensitivity`.
+pub use tether_optim::dispersion::{OutputIndices, SensitivityOutput, SensitivityResult};
+/// One Sobol index with its bootstrap interval.
+pub use tether_optim::rare::Index as SobolIndex;
 /// The number formatter of every message (shortest round-trip, exponent form for large and
 /// small magnitudes), shared with the libraries.
 pub use tether_sim::number;

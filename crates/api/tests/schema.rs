@@ -55,6 +55,9 @@ fn the_schema_rejects_what_the_parser_rejects() {
         r#"{"optimise": {"model": "viscoelastic", "scenarios": [{"name": "a"}]}}"#,
         r#"{"verify": {"bogus": 1}}"#,
         r#"{"verify": {"min_tension_n": "x"}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "morris", "samples": 100}}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol"}}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100, "n": 1}}}"#,
     ];
     for text in bad {
         let value: Value = serde_json::from_str(text).unwrap();
@@ -73,6 +76,7 @@ fn a_partial_config_is_valid() {
         "{}",
         r#"{"system": {"thrust_n": 50}}"#,
         r#"{"optimise": {"terms": 8}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100}}}"#,
     ] {
         let value: Value = serde_json::from_str(text).unwrap();
         assert!(v.is_valid(&value), "{text}");

@@ -158,7 +158,9 @@ pub fn dispersion<'py>(
         }
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
         if whole {
-            document(&tether_api::dispersion_summary(&run))
+            document(&tether_api::dispersion_whole_summary(
+                &cfg, &opts, &run, obs,
+            )?)
         } else {
             document(&run)
         }
@@ -208,7 +210,7 @@ pub fn dispersion_figure<'py>(
     }
     let (doc, svg) = watched(py, progress.as_ref(), &stop, |obs| {
         let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
-        let summary = tether_api::dispersion_summary(&run);
+        let summary = tether_api::dispersion_whole_summary(&cfg, &opts, &run, obs)?;
         let svg =
             tether_plot::dispersion_svg(&run, &summary).map_err(crate::figures::plot_error)?;
         Ok((document(&summary)?, svg))

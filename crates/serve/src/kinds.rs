@@ -209,7 +209,10 @@ pub const KINDS: &[Kind] = &[
                 return result_json(&tether_api::dispersion_rare(&cfg, &opts, obs)?, limit);
             }
             let run = tether_api::dispersion_run(&cfg, &opts, obs)?;
-            result_json(&tether_api::dispersion_summary(&run), limit)
+            result_json(
+                &tether_api::dispersion_whole_summary(&cfg, &opts, &run, obs)?,
+                limit,
+            )
         },
     },
 ];
