@@ -99,17 +99,17 @@ fn sensitivity_table(r: &SensitivityResult) -> String {
     let width = r.parameters.iter().map(String::len).max().unwrap_or(0);
     let _ = writeln!(
         t,
-        "  {:<18} {:<width$}  {:<22} {:<22}",
-        "output", "parameter", "first-order", "total"
+        "  {:<18} {:<width$}  {:<24} total",
+        "output", "parameter", "first-order"
     );
     for o in &r.outputs {
         let Some(ix) = &o.indices else {
-            let _ = writeln!(
-                t,
-                "  {:<18} (no indices: {} runs did not give it)",
-                o.output.key(),
-                o.missing
-            );
+            let why = if o.missing > 0 {
+                format!("{} runs did not give it", o.missing)
+            } else {
+                format!("it does not vary: {} to {}", o.range[0], o.range[1])
+            };
+            let _ = writeln!(t, "  {:<18} (no indices: {why})", o.output.key());
             continue;
         };
         for (k, name) in r.parameters.iter().enumerate() {
@@ -121,7 +121,7 @@ fn sensitivity_table(r: &SensitivityResult) -> String {
             };
             let _ = writeln!(
                 t,
-                "  {:<18} {name:<width$}  {:<22} {:<22}",
+                "  {:<18} {name:<width$}  {:<24} {}",
                 if k == 0 { o.output.key() } else { "" },
                 cell(&ix.first[k]),
                 cell(&ix.total[k])

@@ -524,10 +524,23 @@ fn sensitivity_gives_sobol_indices_deterministically_and_bad_input_exits_2() {
     for kind in ["first", "total"] {
         for (k, exact) in [(0, 1.0), (1, 0.0)] {
             let (lo, hi) = interval(kind, k);
-            assert!(lo - 1e-6 <= exact && exact <= hi + 1e-6, "{kind}[{k}]: {peak}");
+            assert!(
+                lo - 1e-6 <= exact && exact <= hi + 1e-6,
+                "{kind}[{k}]: {peak}"
+            );
         }
     }
-    assert!(at("total", 0) > 0.9 && at("total", 1).abs() < 0.01, "{peak}");
+    assert!(
+        at("total", 0) > 0.9 && at("total", 1).abs() < 0.01,
+        "{peak}"
+    );
+    // Every run docks at the docking radius (0.05 m): the collision margin does not vary,
+    // and has no indices.
+    let collision = &s["outputs"][1];
+    assert!(collision["indices"].is_null(), "{collision}");
+    for end in [0, 1] {
+        assert!((collision["range"][end].as_f64().unwrap() - 0.05).abs() < 1e-9);
+    }
     let err = String::from_utf8_lossy(&one.stderr);
     assert!(err.contains("Sobol indices (N = 40, 160 runs"), "{err}");
     assert!(err.contains("peak_tension_n"), "{err}");

@@ -91,3 +91,46 @@ def test_method_overrides_the_section():
         with pytest.raises(tether_opt.InvalidInput) as e:
             tether_opt.dispersion(_rare_config("monte_carlo"), method=bad)
         assert e.value.path == "method"
+
+
+SENSITIVITY_CONFIG = {
+    "law": {"family": "odd_cosine", "coefficients": [1.0]},
+    "dispersion": {
+        "samples": 10,
+        "seed": 4,
+        "parameters": {
+            "tug_position_m": {"uniform": [20, 24]},
+            "thrust_n": {"uniform": [99.9995, 100.0005]},
+        },
+        "requirements": {"max_docking_speed_mps": None, "max_peak_tension_n": 1000},
+        "sensitivity": {"method": "sobol", "samples": 40},
+    },
+}
+
+
+def test_sensitivity_indices_are_the_cli_ones(cli):
+    whole = tether_opt.dispersion(SENSITIVITY_CONFIG)
+    s = whole["sobol_indices"]
+    assert s["runs"] == 40 * (2 + 2)
+    assert s["parameters"] == ["tug_position_m", "thrust_n"]
+    assert [o["output"] for o in s["outputs"]] == [
+        "peak_tension_n", "collision_m", "docking_speed_mps", "failure"]
+    # x1(0) explains the peak tension alone: its total index is 1 and the thrust's 0, each in
+    # its bootstrap interval.
+    peak = s["outputs"][0]["indices"]
+    for k, exact in [(0, 1.0), (1, 0.0)]:
+        i = peak["total"][k]["interval"]
+        assert i["lower"] - 1e-6 <= exact <= i["upper"] + 1e-6
+    assert cli.json(["dispersion", "-"], json.dumps(SENSITIVITY_CONFIG).encode()) == whole
+
+
+def test_bad_sensitivity_names_its_path():
+    for section, path in [
+        ({"method": "sobol", "samples": 5}, "dispersion.sensitivity.samples"),
+        ({"method": "sobol", "samples": 40, "n": 1}, "dispersion.sensitivity.n"),
+    ]:
+        bad = {**SENSITIVITY_CONFIG,
+               "dispersion": {**SENSITIVITY_CONFIG["dispersion"], "sensitivity": section}}
+        with pytest.raises(tether_opt.InvalidInput) as e:
+            tether_opt.dispersion(bad)
+        assert e.value.path == path

@@ -11,7 +11,13 @@ use crate::rare::{sobol_indices, SensitivitySettings, SobolIndices};
 use crate::Observer;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
+use std::sync::Mutex;
 use tether_sim::{InitialState, LawSpec, LengthLaw, SystemParams};
+
+/// The least spread (max − min) of an output, relative to its largest magnitude, for which
+/// indices are reported: a thousand times the samples' default rtol (1e-9), so that what
+/// the indices apportion is the parameters' effect and not the integrator's error.
+pub const LEAST_RELATIVE_SPREAD: f64 = 1e-6;
 
 /// An output whose indices a sensitivity run reports.
 #[non_exhaustive]
@@ -57,8 +63,12 @@ pub struct OutputIndices {
     /// Runs of the design that did not give it (a docking speed without docking, a run that
     /// could not be simulated).
     pub missing: u64,
+    /// The least and the largest value over the runs that gave it.
+    pub range: [f64; 2],
     /// First-order and total indices, one per parameter, with their intervals; absent unless
-    /// every run gave the output (a Saltelli estimator needs every row).
+    /// every run gave the output (a Saltelli estimator needs every row) and it varies by more
+    /// than [`LEAST_RELATIVE_SPREAD`] of its size (below that the indices are ratios of
+    /// integration noise: the collision margin of runs that all dock is the docking radius).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub indices: Option<SobolIndices>,
 }
@@ -135,6 +145,7 @@ pub fn run_sensitivity(
     let done = AtomicU64::new(0);
     let stopped = AtomicBool::new(false);
     let missing: [AtomicU64; 4] = Default::default();
+    let ranges = Mutex::new([[f64::INFINITY, f64::NEG_INFINITY]; 4]);
     observer.message(&format!(
         "dispersion: Sobol indices from {runs} runs (N = {})",
         req.samples
@@ -158,6 +169,11 @@ pub fn run_sensitivity(
                 m.fetch_add(1, Ordering::Relaxed);
             }
         }
+        if let Ok(mut r) = ranges.lock() {
+            for (r, y) in r.iter_mut().zip(out).filter(|(_, y)| !y.is_nan()) {
+                *r = [r[0].min(y), r[1].max(y)];
+            }
+        }
         let n = done.fetch_add(1, Ordering::Relaxed) + 1;
         if n % 64 == 0 {
             observer.progress(n, runs);
@@ -169,16 +185,21 @@ pub fn run_sensitivity(
         return Err(OptimError::Cancelled);
     }
     observer.progress(runs, runs);
+    let ranges = ranges.into_inner().unwrap_or_default();
     let outputs = SensitivityOutput::ALL
         .iter()
         .zip(indices)
-        .zip(&missing)
-        .map(|((output, ix), m)| {
+        .zip(missing.iter().zip(ranges))
+        .map(|((output, ix), (m, range))| {
             let missing = m.load(Ordering::Relaxed);
+            let size = range[0].abs().max(range[1].abs());
+            let varies = range[1] - range[0] > LEAST_RELATIVE_SPREAD * size;
             OutputIndices {
                 output: *output,
                 missing,
-                indices: (missing == 0).then_some(ix),
+                // No run gave it: no range either (JSON has no infinity).
+                range: if missing == runs { [0.0, 0.0] } else { range },
+                indices: (missing == 0 && varies).then_some(ix),
             }
         })
         .collect();

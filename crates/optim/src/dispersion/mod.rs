@@ -43,7 +43,9 @@ pub use engine::{replay, run_dispersion, Shard, ShardResult};
 pub use importance_shard::{
     merge_importance, run_importance_shard, ImportanceShard, ImportanceShardMode,
 };
-pub use indices::{run_sensitivity, OutputIndices, SensitivityOutput, SensitivityResult};
+pub use indices::{
+    run_sensitivity, OutputIndices, SensitivityOutput, SensitivityResult, LEAST_RELATIVE_SPREAD,
+};
 pub use merge::{check_record, merge, merge_shards};
 pub use mode::Mode;
 pub use rare_event::run_rare_event;
