@@ -94,8 +94,9 @@ enum Command {
     /// Monte Carlo dispersion of a law over uncertain parameters (the config's `dispersion`
     /// section): failure probabilities with exact 95 % intervals, quantiles, worst samples.
     ///
-    /// `--shard K/N` runs only shard K's samples and writes a shard file;
-    /// `dispersion merge FILES…` gives exactly the single run's summary.
+    /// `--shard K/N` runs only shard K's samples (with method importance: its final
+    /// importance samples) and writes a shard file; `dispersion merge FILES…` gives exactly
+    /// the single run's summary. Subset simulation does not shard.
     #[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
     Dispersion {
         #[command(subcommand)]

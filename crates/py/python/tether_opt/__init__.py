@@ -174,7 +174,9 @@ def dispersion(
     ``seed`` (whole numbers) and ``method`` (``"monte_carlo"``, ``"sobol"``, ``"lhs"``,
     ``"subset"`` or ``"importance"``) override the section's; with a rare-event method the
     result is the estimate per failure mode with its most probable failure point (no shard,
-    no plot). ``plot`` (a path) also writes the
+    no plot). With ``dispersion.sensitivity`` the whole run's summary also carries
+    ``sobol_indices`` (first-order and total Sobol indices per output; not with ``shard``).
+    ``plot`` (a path) also writes the
     figure ``tether-opt dispersion --plot`` draws (a whole run only: the summary does not
     hold the samples a figure draws). Stops on Ctrl-C, ``cancel`` and ``timeout`` as
     :func:`solve` does."""
