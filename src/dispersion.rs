@@ -5,7 +5,10 @@
 use std::fmt::Write as _;
 use std::str::FromStr;
 
-use tether_api::{DispersionOptions, FieldPath, Segment, Shard, ShardResult};
+use tether_api::{
+    DispersionOptions, DispersionSummary, FieldPath, ImportanceShard, Segment, SensitivityResult,
+    Shard, ShardResult,
+};
 
 use crate::exit::{say, Exit};
 use crate::input::{api_exit, load_config, name_of, read_source};
@@ -57,15 +60,15 @@ fn samples_jsonl(run: &ShardResult) -> Result<String, Exit> {
 /// are written.
 fn summary_outputs(
     run: &ShardResult,
+    summary: &DispersionSummary,
     out: Option<String>,
     samples_out: Option<String>,
     plot: Option<String>,
 ) -> Result<(Vec<Output>, String), Exit> {
-    let summary = tether_api::dispersion_summary(run);
-    let line = tether_plot::figures::summary_line(&summary);
+    let line = tether_plot::figures::summary_line(summary);
     let mut outputs = vec![Output {
         path: out.unwrap_or_else(|| "-".into()),
-        contents: output::json(&summary)?,
+        contents: output::json(summary)?,
     }];
     if let Some(path) = samples_out {
         outputs.push(Output {
@@ -75,13 +78,57 @@ fn summary_outputs(
     }
     if let Some(path) = plot {
         let svg =
-            tether_plot::dispersion_svg(run, &summary).map_err(|e| Exit::failed(e.to_string()))?;
+            tether_plot::dispersion_svg(run, summary).map_err(|e| Exit::failed(e.to_string()))?;
         outputs.push(Output {
             path,
             contents: svg,
         });
     }
     Ok((outputs, line))
+}
+
+/// The Sobol indices as a short table: per output, each parameter's first-order and total
+/// index with its interval.
+fn sensitivity_table(r: &SensitivityResult) -> String {
+    let mut t = format!(
+        "Sobol indices (N = {}, {} runs; {:.0} % bootstrap intervals):\n",
+        r.samples,
+        r.runs,
+        100.0 * r.confidence
+    );
+    let width = r.parameters.iter().map(String::len).max().unwrap_or(0);
+    let _ = writeln!(
+        t,
+        "  {:<18} {:<width$}  {:<24} total",
+        "output", "parameter", "first-order"
+    );
+    for o in &r.outputs {
+        let Some(ix) = &o.indices else {
+            let why = if o.missing > 0 {
+                format!("{} runs did not give it", o.missing)
+            } else {
+                format!("it does not vary: {} to {}", o.range[0], o.range[1])
+            };
+            let _ = writeln!(t, "  {:<18} (no indices: {why})", o.output.key());
+            continue;
+        };
+        for (k, name) in r.parameters.iter().enumerate() {
+            let cell = |i: &tether_api::SobolIndex| {
+                format!(
+                    "{:.3} [{:.3}, {:.3}]",
+                    i.value, i.interval.lower, i.interval.upper
+                )
+            };
+            let _ = writeln!(
+                t,
+                "  {:<18} {name:<width$}  {:<24} {}",
+                if k == 0 { o.output.key() } else { "" },
+                cell(&ix.first[k]),
+                cell(&ix.total[k])
+            );
+        }
+    }
+    t
 }
 
 /// Runs a dispersion (or a replay) and returns the exit code: 0 when the run completes —
@@ -135,8 +182,14 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     drop(observer);
     // Any --shard, 0/1 included, writes a shard file for `dispersion merge`.
     let whole = shard.is_none();
+    let mut table = None;
     let (outputs, line) = if whole {
-        let (outputs, line) = summary_outputs(&run, a.out, a.samples_out, a.plot)?;
+        let observer = Bar(bar("sensitivity {bar:40} {pos}/{len} runs {elapsed} {msg}"));
+        let summary = tether_api::dispersion_whole_summary(&cfg, &opts, &run, &observer)
+            .map_err(|e| api_exit(&name, e))?;
+        drop(observer);
+        table = summary.sobol_indices.as_ref().map(sensitivity_table);
+        let (outputs, line) = summary_outputs(&run, &summary, a.out, a.samples_out, a.plot)?;
         (outputs, Some(line))
     } else {
         if a.samples_out.is_some() || a.plot.is_some() {
@@ -155,6 +208,9 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
     if let Some(line) = line {
         say(format_args!("{name}: {line}"));
     }
+    if let Some(table) = table {
+        eprint!("{table}");
+    }
     if !whole {
         say(format_args!(
             "{name}: shard {} done: {} samples",
@@ -166,8 +222,8 @@ pub fn run(a: Args) -> anyhow::Result<u8> {
 }
 
 /// A rare-event dispersion (`dispersion.method` `subset` or `importance`): its result JSON,
-/// and one line per failure mode on stderr. It has no samples to write or draw, and does not
-/// shard.
+/// and one line per failure mode on stderr; with `--shard K/N` (importance sampling only) the
+/// shard's document for `dispersion merge`. It has no samples to write or draw.
 fn rare(
     name: &str,
     cfg: &tether_api::Config,
@@ -176,19 +232,37 @@ fn rare(
     samples_out: Option<String>,
     plot: Option<String>,
 ) -> anyhow::Result<u8> {
-    if opts.shard.is_some() {
-        return Err(Exit::input(
-            "--shard: a rare-event dispersion (method subset or importance) runs stage by stage \
-             and does not shard; run it whole",
-        )
-        .into());
-    }
     if samples_out.is_some() || plot.is_some() {
         return Err(Exit::input(
             "--samples-out and --plot go with a run of samples (method monte_carlo, sobol or \
              lhs), not with a rare-event method",
         )
         .into());
+    }
+    let method = opts
+        .method
+        .or_else(|| cfg.dispersion.as_ref().map(|s| s.method));
+    if let Some(shard) = opts.shard {
+        if method != Some(tether_api::Method::Importance) {
+            return Err(Exit::input(
+                "--shard: subset simulation, a rare-event method, runs level by level and does \
+                 not shard; run it whole (importance sampling shards)",
+            )
+            .into());
+        }
+        let observer = Bar(bar("dispersion {bar:40} {pos}/{len} {elapsed} {msg}"));
+        let part = tether_api::dispersion_importance_shard(cfg, opts, &observer)
+            .map_err(|e| api_exit(name, e))?;
+        drop(observer);
+        output::write_all(&[Output {
+            path: out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&part)?,
+        }])?;
+        let finals = part.modes.first().map_or(0, |m| m.margins.len());
+        say(format_args!(
+            "{name}: shard {shard} done: {finals} final importance samples per mode"
+        ));
+        return Ok(0);
     }
     let observer = Bar(bar("dispersion {bar:40} {pos}/{len} {elapsed} {msg}"));
     let result =
@@ -204,7 +278,8 @@ fn rare(
     Ok(0)
 }
 
-/// `dispersion merge FILES…`: the summary of all shards, identical to a single run's.
+/// `dispersion merge FILES…`: the summary of all shards, identical to a single run's; for
+/// importance-sampling shards, the rare-event result, identical to the whole run's.
 pub fn merge(
     files: &[String],
     out: Option<String>,
@@ -216,16 +291,61 @@ pub fn merge(
         ("--samples-out", samples_out.as_deref()),
         ("--plot", plot.as_deref()),
     ])?;
-    let mut shards = Vec::new();
+    let mut docs = Vec::new();
     for f in files {
         let name = name_of(f);
         let bytes = read_source(f)?;
         let v = tether_api::parse::document(&bytes).map_err(|e| api_exit(&name, e))?;
+        docs.push((name, v));
+    }
+    // An importance-sampling shard has `modes` where a shard of samples has `samples`.
+    let importance = |v: &serde_json::Value| v.get("modes").is_some();
+    if docs.first().is_some_and(|(_, v)| importance(v)) {
+        if samples_out.is_some() || plot.is_some() {
+            return Err(Exit::input(
+                "--samples-out and --plot go with shards of samples, not importance sampling",
+            )
+            .into());
+        }
+        let mut shards = Vec::new();
+        for (i, (name, v)) in docs.into_iter().enumerate() {
+            if !importance(&v) {
+                return Err(Exit::input(format!(
+                    "shard {i} ({}): must be an importance-sampling shard, as shard 0",
+                    files[i]
+                ))
+                .into());
+            }
+            let shard: ImportanceShard =
+                tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
+            shards.push(shard);
+        }
+        let result =
+            tether_api::dispersion_importance_merge(&shards).map_err(|e| merge_exit(files, e))?;
+        output::write_all(&[Output {
+            path: out.unwrap_or_else(|| "-".into()),
+            contents: output::json(&result)?,
+        }])?;
+        for line in tether_plot::figures::rare_summary_lines(&result) {
+            say(format_args!("merge: {line}"));
+        }
+        return Ok(0);
+    }
+    let mut shards = Vec::new();
+    for (i, (name, v)) in docs.into_iter().enumerate() {
+        if importance(&v) {
+            return Err(Exit::input(format!(
+                "shard {i} ({}): must be a shard of samples, as shard 0",
+                files[i]
+            ))
+            .into());
+        }
         let shard: ShardResult = tether_api::parse::typed(v).map_err(|e| api_exit(&name, e))?;
         shards.push(shard);
     }
     let run = tether_api::dispersion_merge(&shards).map_err(|e| merge_exit(files, e))?;
-    let (outputs, line) = summary_outputs(&run, out, samples_out, plot)?;
+    let summary = tether_api::dispersion_summary(&run);
+    let (outputs, line) = summary_outputs(&run, &summary, out, samples_out, plot)?;
     output::write_all(&outputs)?;
     say(format_args!("merge: {line}"));
     Ok(0)

@@ -56,6 +56,9 @@ fn the_schema_rejects_what_the_parser_rejects() {
         r#"{"verify": {"bogus": 1}}"#,
         r#"{"verify": {"min_tension_n": "x"}}"#,
         r#"{"optimise": {"model": "viscoelastic", "settle_time_s": 30, "min_tension_n": "x"}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "morris", "samples": 100}}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol"}}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100, "n": 1}}}"#,
     ];
     for text in bad {
         let value: Value = serde_json::from_str(text).unwrap();
@@ -75,6 +78,7 @@ fn a_partial_config_is_valid() {
         r#"{"system": {"thrust_n": 50}}"#,
         r#"{"optimise": {"terms": 8}}"#,
         r#"{"optimise": {"model": "viscoelastic", "settle_time_s": 30, "min_tension_n": 5}}"#,
+        r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100}}}"#,
     ] {
         let value: Value = serde_json::from_str(text).unwrap();
         assert!(v.is_valid(&value), "{text}");

@@ -74,7 +74,7 @@ type Pool = r2d2::Pool<Manager>;
 /// The pool's connections: those of `r2d2_postgres`, with every cause of a failure to
 /// connect in its message (the pool keeps only a message: "error performing TLS handshake"
 /// alone would not say that the certificate was refused, or why).
-struct Manager(PostgresConnectionManager<MakeRustlsConnect>);
+pub(crate) struct Manager(PostgresConnectionManager<MakeRustlsConnect>);
 
 /// A connection that failed, told with its causes.
 #[derive(Debug)]
