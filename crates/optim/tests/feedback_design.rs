@@ -183,6 +183,7 @@ fn an_unreachable_tension_floor_is_infeasible() {
         judged += 1;
     }
     assert!(judged >= 3, "{outs:?}");
+}
 
 /// `law` with its gains replaced by k_T = `k_t` (a schedule when given) and k_L = `k_l`.
 fn with_gains(law: &LawSpec, k_t: f64, k_l: f64, schedule: Vec<GainKnot>) -> LawSpec {

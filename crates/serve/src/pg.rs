@@ -78,7 +78,7 @@ pub(crate) struct Manager(PostgresConnectionManager<MakeRustlsConnect>);
 
 /// A connection that failed, told with its causes.
 #[derive(Debug)]
-struct ConnectError(postgres::Error);
+pub(crate) struct ConnectError(postgres::Error);
 
 impl std::fmt::Display for ConnectError {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
