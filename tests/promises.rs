@@ -486,8 +486,11 @@ fn check(args: &[&str], input: &str) {
                         named,
                         "{what}: names «{path}», which the input does not hold"
                     );
+                    // A document that does not parse is named where its text broke, which
+                    // may be inside a value of the wrong shape (an array where the schema has
+                    // an object); a document that parses is named at a path the schema has.
                     assert!(
-                        schema_names(path),
+                        input.is_none() || schema_names(path),
                         "{what}: names «{path}», a path the config schema does not accept"
                     );
                 }
@@ -516,6 +519,22 @@ fn section_seeds(section: &str, key: &str) -> Vec<Value> {
         .collect();
     assert!(!v.is_empty(), "configs/ holds a {section}.{key}");
     v
+}
+
+/// The configs whose dispersion is a sampling plan (Monte Carlo, Sobol, Latin hypercube): a
+/// plan runs `--samples` samples and shards. A rare-event config runs its levels or stages
+/// whatever `--samples` says (thousands of runs, too long for a debug build's hang timeout);
+/// the CLI's rare-event runs are checked in `tests/dispersion.rs` with small settings.
+fn plan_seeds() -> Vec<Value> {
+    section_seeds("dispersion", "parameters")
+        .into_iter()
+        .filter(|v| {
+            !matches!(
+                v["dispersion"].get("method").and_then(Value::as_str),
+                Some("subset" | "importance")
+            )
+        })
+        .collect()
 }
 
 /// `seed` with `mutations` applied inside `seed[section]` only.
@@ -547,7 +566,7 @@ fn mutate_section(seed: &Value, section: &str, m: &[Mutation]) -> String {
 fn shards() -> &'static Vec<[String; 2]> {
     static SHARDS: std::sync::OnceLock<Vec<[String; 2]>> = std::sync::OnceLock::new();
     SHARDS.get_or_init(|| {
-        section_seeds("dispersion", "parameters")
+        plan_seeds()
             .iter()
             .map(|cfg| {
                 let text = serde_json::to_string(cfg).unwrap();
@@ -673,7 +692,7 @@ proptest! {
     /// Mutated dispersion sections (the distributions, their supports, the settings).
     #[test]
     fn dispersion_keeps_its_promises(seed in any::<usize>(), m in mutations()) {
-        let seeds = section_seeds("dispersion", "parameters");
+        let seeds = plan_seeds();
         let input = mutate_section(pick(&seeds, seed), "dispersion", &m);
         check(&["dispersion", "-", "--samples", "4", "--out", "r.json"], &input);
     }

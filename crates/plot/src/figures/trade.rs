@@ -8,19 +8,31 @@ use serde::{Deserialize, Serialize};
 use crate::engine::{render_svg, Figure, HLine, LineStyle, Panel, Series};
 use crate::error::PlotError;
 
-/// The trade study's table: one row per law (and winch limit), as the example writes it. The
-/// example's table carries more than the figure draws (its seed, the designed laws, the
-/// evidence of the collisions left), so other keys are read past.
+/// The trade study's table: one row per law (and winch limit), as the example writes it.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TradeTable {
     /// Dispersion samples behind every row.
     pub samples: u64,
+    /// The samples' seed.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub seed: Option<u64>,
+    /// Captures each feedback design was made over.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub design_scenarios: Option<u64>,
+    /// The knot times of a scheduled k_T (s); empty for constant gains.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub schedule_s: Vec<f64>,
     /// The rows, in the table's order.
     pub rows: Vec<TradeRow>,
+    /// The example's replay of the captures that defeat each design (not drawn).
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub evidence: Vec<serde_json::Value>,
 }
 
 /// One law of the trade study on the table's samples.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct TradeRow {
     /// The law (`law (8)`, `feedback, designed`, …): rows of one name form one curve.
     pub law: String,
@@ -36,6 +48,9 @@ pub struct TradeRow {
     pub ci95: [f64; 2],
     /// A note (the designed gains, the design's status and time).
     pub note: String,
+    /// The designed law of a feedback row (not drawn).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub designed_law: Option<serde_json::Value>,
 }
 
 /// The figure of `table`: for each law with winch limits, P(collision) against the speed limit
