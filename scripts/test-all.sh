@@ -33,13 +33,11 @@ if [ -n "$prefetch" ]; then
     wait "$prefetch" || echo "== the background install failed; the scripts below retry it"
 fi
 
-echo "== Python package"
-bash scripts/test-python.sh
-
 # The service, replica and cluster checks spend most of their time waiting (servers starting,
-# leases expiring, PostgreSQL restarting, Slurm scheduling), so they run side by side, each with
-# its own ports and temporary directories. What they build is built first, so they never wait
-# on each other's cargo. Their logs are printed whole, one after the other.
+# leases expiring, PostgreSQL restarting, Slurm scheduling), so they run in the background,
+# side by side, while the Python package builds and runs its tests; each has its own ports and
+# temporary directories. What they build is built first (their own cargo calls then find it
+# done). Their logs are printed whole, one after the other, after Python's.
 cargo build -q --locked --bin tether-opt
 cargo test -q --locked -p tether-serve --features postgres-tests --test store_pg --no-run
 logs=target/test-logs
@@ -51,7 +49,11 @@ for name in "${names[@]}"; do
     bash "scripts/test-$name.sh" >"$logs/$name.log" 2>&1 &
     pids+=("$!")
 done
+
 failed=0
+echo "== Python package"
+bash scripts/test-python.sh || { echo "== Python package: FAILED"; failed=1; }
+
 for i in "${!names[@]}"; do
     rc=0
     wait "${pids[$i]}" || rc=$?
