@@ -102,7 +102,7 @@ else
 fi
 
 # --- 3. a sharded dispersion, kill -9 mid-job ---
-samples="${TETHER_CLUSTER_SAMPLES:-12000}"
+samples="${TETHER_CLUSTER_SAMPLES:-200000}"
 python3 - "$samples" >"$work/dispersion.json" <<'PY'
 import json, sys
 cfg = json.load(open("configs/dispersion-demo.json"))

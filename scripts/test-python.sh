@@ -22,11 +22,13 @@ python -m pip install --quiet --disable-pip-version-check \
     "maturin>=1.9.4,<2" "pytest>=8,<10" "numpy>=1.24,<3" "dask[distributed]>=2024.1" \
     "mypy>=1.10,<2"
 
-PROFILE="${TETHER_OPT_WHEEL_PROFILE:-wheel-test}"
+PROFILE="${TETHER_OPT_WHEEL_PROFILE:-dev}"
 echo "== building and installing crates/py (abi3 wheel, cargo profile $PROFILE)"
-# No build isolation: maturin is already in the venv, and the build reuses target/. The
-# wheel-test profile (Cargo.toml) skips LTO to build faster; TETHER_OPT_WHEEL_PROFILE=release
-# tests the wheel exactly as `pip install ./crates/py` builds it.
+# No build isolation: maturin is already in the venv, and the build reuses target/. The dev
+# profile shares its dependencies with `cargo test` and optimises the computing crates
+# (Cargo.toml), so after the Rust tests the wheel costs a fraction of an optimised build;
+# TETHER_OPT_WHEEL_PROFILE=release tests the wheel exactly as `pip install ./crates/py`
+# builds it.
 MATURIN_PEP517_ARGS="--profile $PROFILE" python -m pip install --quiet --disable-pip-version-check --no-build-isolation \
     --force-reinstall --no-deps ./crates/py
 

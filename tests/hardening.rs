@@ -1152,18 +1152,29 @@ fn a_signal_during_a_long_run_is_acted_on_at_once_and_leaves_no_file() {
         signalled(child, signal, &format!("dispersion after {delay_ms} ms"));
         assert!(entries(d.path()).is_empty(), "dispersion {signal}: no file");
     }
-    // Pareto with a large front: SIGTERM at several points, eight trials.
-    for delay_ms in [200_u64, 400, 600, 800, 1000, 1200, 1400, 1600] {
-        let d = tmp();
-        let child = bin()
-            .current_dir(d.path())
+    // Pareto with a large front: SIGTERM at eight points spread over the first 60 % of an
+    // uninterrupted run's time (timed here: it depends on the build and the machine).
+    let pareto = |dir: &Path| {
+        bin()
+            .current_dir(dir)
             .args(["pareto", "--points", "1000", "--out", "p.json"])
             .stdin(Stdio::null())
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(delay_ms));
+            .unwrap()
+    };
+    let d = tmp();
+    let started = Instant::now();
+    let o = wait(pareto(d.path()), "pareto uninterrupted");
+    let full = started.elapsed();
+    assert_eq!(code(&o), Some(0), "pareto uninterrupted: {}", stderr(&o));
+    for k in 1..=8_u32 {
+        let d = tmp();
+        let child = pareto(d.path());
+        let delay = full * 6 * k / 80;
+        std::thread::sleep(delay);
+        let delay_ms = delay.as_millis();
         signalled(child, "-TERM", &format!("pareto after {delay_ms} ms"));
         assert!(entries(d.path()).is_empty(), "pareto: no file");
     }
