@@ -58,7 +58,7 @@ pub use dispersion::{
 };
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
-pub use pareto::{pareto, ParetoResponse};
+pub use pareto::{pareto, pareto_merge, pareto_shard, ParetoResponse, ParetoShardResponse};
 pub use schema::schema;
 pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{

@@ -3,7 +3,7 @@
 
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
-use tether_optim::{Observer, OptimiseSettings, Solution, Status};
+use tether_optim::{Observer, OptimiseSettings, ParetoShard, Shard, Solution, Status};
 use tether_sim::SystemParams;
 
 use crate::config::{Config, Optimise};
@@ -41,6 +41,22 @@ impl ParetoResponse {
     }
 }
 
+/// One shard of a front (`pareto_shard`): the response's fields with this shard's points.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct ParetoShardResponse {
+    /// The config's name.
+    pub config: String,
+    /// The system.
+    pub system: SystemParams,
+    /// The settings (objective ignored: each point minimises the peak at its thrust).
+    pub optimise: OptimiseSettings,
+    /// Work per newton of thrust, W/F = (m2/m)·L0 (J/N).
+    pub work_per_newton_j: f64,
+    /// Which points of the front, and their solutions.
+    pub part: ParetoShard,
+}
+
 /// Runs `pareto` with `points` points on a config named `name` (its `optimise.thrust_n` must
 /// be a range).
 pub fn pareto(
@@ -49,6 +65,19 @@ pub fn pareto(
     points: usize,
     observer: &dyn Observer,
 ) -> Result<ParetoResponse> {
+    let whole = pareto_shard(name, cfg, points, Shard::WHOLE, observer)?;
+    pareto_merge(&[whole])
+}
+
+/// Shard K/N of `pareto`: the points with index i ≡ K (mod N) of the front
+/// (docs/service.md, "Shards"). [`pareto_merge`] of shards `0..N` is exactly [`pareto`].
+pub fn pareto_shard(
+    name: &str,
+    cfg: &Config,
+    points: usize,
+    shard: Shard,
+    observer: &dyn Observer,
+) -> Result<ParetoShardResponse> {
     if !(2..=MAX_PARETO_POINTS).contains(&points) {
         return Err(ApiError::invalid(
             "points",
@@ -66,19 +95,52 @@ pub fn pareto(
         }
     };
     let problem = rigid_problem(cfg, &settings)?;
-    let front = tether_optim::pareto(&problem, points, observer).map_err(|e| {
-        // The point count is the call's own argument (`points`), named without an input.
+    let part = tether_optim::pareto_shard(&problem, points, shard, observer).map_err(|e| {
+        // The point count and the shard are the call's own arguments, named without an input.
         crate::input::placed(e, |i| match i {
             None => tether_sim::FieldPath::root(),
             other => crate::input::config_place(other, false),
         })
     })?;
     let s = &problem.system;
-    crate::finite::checked(ParetoResponse {
+    crate::finite::checked(ParetoShardResponse {
         config: name.to_string(),
         system: cfg.system,
         optimise: problem.settings,
         work_per_newton_j: s.debris_mass_kg / s.total_mass() * s.initial_length_m,
-        points: front,
+        part,
+    })
+}
+
+/// The front of shards `0..N` of one `pareto` run, given in any order: every shard once, all
+/// of the same config, system and settings.
+pub fn pareto_merge(shards: &[ParetoShardResponse]) -> Result<ParetoResponse> {
+    let Some(first) = shards.first() else {
+        return Err(ApiError::invalid("shards", "there are no shards to merge"));
+    };
+    for (k, s) in shards.iter().enumerate() {
+        let same = s.config == first.config
+            && s.system == first.system
+            && s.optimise == first.optimise
+            && s.work_per_newton_j.to_bits() == first.work_per_newton_j.to_bits();
+        if !same {
+            return Err(ApiError::invalid(
+                tether_sim::FieldPath::root().key("shards").index(k),
+                format!(
+                    "shard {} is of another front than shard {} (its config, system or \
+                     settings differ)",
+                    s.part.shard, first.part.shard
+                ),
+            ));
+        }
+    }
+    let parts: Vec<ParetoShard> = shards.iter().map(|s| s.part.clone()).collect();
+    let points = tether_optim::merge_pareto(&parts).map_err(ApiError::from)?;
+    Ok(ParetoResponse {
+        config: first.config.clone(),
+        system: first.system,
+        optimise: first.optimise.clone(),
+        work_per_newton_j: first.work_per_newton_j,
+        points,
     })
 }

@@ -46,7 +46,7 @@ pub use design::{design, Design, DesignIteration};
 pub use error::{Input, OptimError, Result};
 pub use exact::TIGHTENING_REL;
 pub use feedback::{feedback_decision_variables, feedback_design, FeedbackDesign, FeedbackSearch};
-pub use pareto::{pareto, START_FRACTION};
+pub use pareto::{merge_pareto, pareto, pareto_shard, ParetoShard, START_FRACTION};
 pub use problem::{
     Family, Objective, OptimiseSettings, Problem, ThrustRange, ThrustSpec, MAX_FORCE_N,
     MAX_LP_SIZE, MAX_REEL_ACCEL_MPS2, MAX_REEL_SPEED_MPS, MAX_SAMPLES, MAX_TERMS,

@@ -1,8 +1,12 @@
 //! The Pareto front between peak tension and thrust (∝ work, W = (m2/m) L0 F): one certified
 //! fixed-thrust peak solve per thrust, from the family's least certified thrust (the work
 //! optimum) up to the peak-optimal thrust F*, evaluated in parallel with rayon and collected in
-//! order.
+//! order. A front also runs as shards ([`pareto_shard`]) that [`merge_pareto`] joins into
+//! exactly the whole front.
 
+use serde::{Deserialize, Serialize};
+
+use crate::dispersion::Shard;
 use crate::error::{OptimError, Result};
 use crate::exact::{Counters, Ctx};
 use crate::problem::{Objective, Problem, ThrustSpec};
@@ -38,11 +42,160 @@ fn thrusts(f_least: f64, f_star: f64, points: usize) -> Vec<f64> {
 ///
 /// Every point is an independent deterministic solve, so the result is identical for any
 /// number of rayon threads. If the problem is infeasible or the F* solve does not converge,
-/// the result is that single solution.
+/// the result is that single solution. It is [`pareto_shard`]'s one shard of one.
 pub fn pareto(problem: &Problem, points: usize, observer: &dyn Observer) -> Result<Vec<Solution>> {
+    let part = pareto_shard(problem, points, Shard::WHOLE, observer)?;
+    merge_pareto(&[part])
+}
+
+/// One shard of a front ([`pareto_shard`]): the solutions of its points, in index order.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, schemars::JsonSchema)]
+#[serde(deny_unknown_fields)]
+#[non_exhaustive]
+pub struct ParetoShard {
+    /// Which points: those with index i ≡ K (mod N) of the front's, as a dispersion's samples.
+    pub shard: Shard,
+    /// The front's number of points (every shard's together).
+    pub points: u64,
+    /// Whether the front is one solution (the problem is infeasible, or the peak-optimal solve
+    /// did not converge): shard 0 then holds it and the other shards none.
+    pub single: bool,
+    /// This shard's solutions, point index ascending.
+    pub solutions: Vec<Solution>,
+}
+
+/// The solutions of shard K/N of a front of `points` points: the points with index
+/// i ≡ K (mod N), each the same solve as in the whole front (every shard solves the front's
+/// two ends again, to place its thrusts). [`merge_pareto`] of shards `0..N` is exactly
+/// [`pareto`].
+pub fn pareto_shard(
+    problem: &Problem,
+    points: usize,
+    shard: Shard,
+    observer: &dyn Observer,
+) -> Result<ParetoShard> {
     if points < 2 {
         return Err(OptimError::invalid("points", points, "must be >= 2"));
     }
+    shard.validate()?;
+    let total = points as u64;
+    let part = |single: bool, solutions: Vec<Solution>| ParetoShard {
+        shard,
+        points: total,
+        single,
+        solutions,
+    };
+    if observer.cancelled() {
+        return Err(OptimError::Cancelled);
+    }
+    let (peak, f_least, f_star) = match ends(problem)? {
+        Ends::Single(best) => {
+            let mine = if shard.index == 0 {
+                vec![*best]
+            } else {
+                Vec::new()
+            };
+            return Ok(part(true, mine));
+        }
+        Ends::Range {
+            peak,
+            f_least,
+            f_star,
+        } => (peak, f_least, f_star),
+    };
+    let all = thrusts(f_least, f_star, points);
+    let mine: Vec<f64> = shard
+        .indices(total)
+        .filter_map(|i| usize::try_from(i).ok().and_then(|i| all.get(i).copied()))
+        .collect();
+    let counter = Counter::new(observer, mine.len() as u64);
+    let solutions = mine
+        .into_par_iter()
+        .map(|f| {
+            counter.check()?;
+            let mut p = peak.clone();
+            p.settings.thrust_n = ThrustSpec::Fixed(f);
+            let r = solve(&p);
+            counter.tick();
+            r
+        })
+        .collect::<Result<Vec<_>>>()?;
+    Ok(part(false, solutions))
+}
+
+/// The front of shards `0..N` of one front ([`pareto_shard`]), in any order: every shard
+/// once, all of the same front.
+pub fn merge_pareto(shards: &[ParetoShard]) -> Result<Vec<Solution>> {
+    let bad = |why: String| Err(OptimError::invalid("shards", shards.len(), why));
+    let Some(first) = shards.first() else {
+        return bad("there are no shards to merge".into());
+    };
+    let count = first.shard.count;
+    let mut by_index: Vec<Option<&ParetoShard>> = vec![
+        None;
+        usize::try_from(count)
+            .unwrap_or(usize::MAX)
+            .min(shards.len())
+    ];
+    if shards.len() as u64 != count {
+        return bad(format!(
+            "the front has {count} shards, {} given",
+            shards.len()
+        ));
+    }
+    for s in shards {
+        if s.shard.count != count || s.points != first.points || s.single != first.single {
+            return bad(format!(
+                "shard {} is of another front (shard count, points or kind differ from shard {})",
+                s.shard, first.shard
+            ));
+        }
+        s.shard.validate()?;
+        let expected = if s.single {
+            u64::from(s.shard.index == 0)
+        } else {
+            s.shard.indices(s.points).count() as u64
+        };
+        if s.solutions.len() as u64 != expected {
+            return bad(format!(
+                "shard {} holds {} solutions, not its {expected}",
+                s.shard,
+                s.solutions.len()
+            ));
+        }
+        // index < count = by_index.len(), checked by validate and the count above.
+        let slot = &mut by_index[s.shard.index as usize];
+        if slot.is_some() {
+            return bad(format!("shard {} is given twice", s.shard));
+        }
+        *slot = Some(s);
+    }
+    let parts: Vec<&ParetoShard> = by_index.into_iter().flatten().collect();
+    if first.single {
+        return Ok(parts[0].solutions.clone());
+    }
+    // Point i is the (i / N)-th solution of shard i mod N.
+    let n = parts.len();
+    let points = usize::try_from(first.points).unwrap_or(usize::MAX);
+    Ok((0..points)
+        .map(|i| parts[i % n].solutions[i / n].clone())
+        .collect())
+}
+
+/// The two ends of a front: its thrust range, or the single solution that is the whole front.
+enum Ends {
+    Single(Box<Solution>),
+    Range {
+        /// The problem with the peak objective.
+        peak: Problem,
+        f_least: f64,
+        f_star: f64,
+    },
+}
+
+/// Solves the front's two ends: the peak optimum (its thrust F*) and the work optimum (the
+/// least certified thrust).
+fn ends(problem: &Problem) -> Result<Ends> {
     let ThrustSpec::Range(range) = problem.settings.thrust_n else {
         return Err(OptimError::invalid(
             "settings.thrust_n",
@@ -58,7 +211,7 @@ pub fn pareto(problem: &Problem, points: usize, observer: &dyn Observer) -> Resu
     let (best, least) = rayon::join(|| solve(&peak), || solve(&work));
     let best = best?;
     let Some(f_star) = best.thrust_n.filter(|_| best.status == Status::Optimal) else {
-        return Ok(vec![best]);
+        return Ok(Ends::Single(Box::new(best)));
     };
     let least = least?;
     let f_least = match least.thrust_n.filter(|_| least.status == Status::Optimal) {
@@ -69,21 +222,13 @@ pub fn pareto(problem: &Problem, points: usize, observer: &dyn Observer) -> Resu
             let mut k = Counters::default();
             match least_thrust(&ctx, range.min, &mut k)? {
                 Some((_, f)) => f,
-                None => return Ok(vec![best]),
+                None => return Ok(Ends::Single(Box::new(best))),
             }
         }
     };
-    let f_least = f_least.min(f_star);
-    let counter = Counter::new(observer, points as u64);
-    thrusts(f_least, f_star, points)
-        .into_par_iter()
-        .map(|f| {
-            counter.check()?;
-            let mut p = peak.clone();
-            p.settings.thrust_n = ThrustSpec::Fixed(f);
-            let r = solve(&p);
-            counter.tick();
-            r
-        })
-        .collect()
+    Ok(Ends::Range {
+        peak,
+        f_least: f_least.min(f_star),
+        f_star,
+    })
 }

@@ -96,3 +96,66 @@ fn few_term_fronts_are_feasible_where_solve_is() {
         );
     }
 }
+
+/// A front run as shards (points i ≡ K mod N), merged in any order, is the whole front; a
+/// missing, doubled or foreign shard is refused.
+#[test]
+fn shards_merge_into_the_whole_front() {
+    use tether_optim::{merge_pareto, pareto_shard, Shard};
+    let mut p = Problem::table1();
+    p.settings.terms = 8;
+    let whole = pareto(&p, 7, &Silent).unwrap();
+    let shard = |index, count| pareto_shard(&p, 7, Shard { index, count }, &Silent).unwrap();
+    let parts = [shard(2, 3), shard(0, 3), shard(1, 3)];
+    assert_eq!(
+        parts.iter().map(|s| s.solutions.len()).collect::<Vec<_>>(),
+        [2, 3, 2]
+    );
+    assert_eq!(merge_pareto(&parts).unwrap(), whole);
+    // Through JSON, as the service stores them: still the whole front, bit for bit.
+    let read: Vec<tether_optim::ParetoShard> = parts
+        .iter()
+        .map(|s| serde_json::from_str(&serde_json::to_string(s).unwrap()).unwrap())
+        .collect();
+    assert_eq!(merge_pareto(&read).unwrap(), whole);
+    // More shards than points: the last ones are empty.
+    let many: Vec<_> = (0..9).map(|k| shard(k, 9)).collect();
+    assert_eq!(many[8].solutions.len(), 0);
+    assert_eq!(merge_pareto(&many).unwrap(), whole);
+    for (bad, why) in [
+        (
+            vec![parts[0].clone(), parts[1].clone()],
+            "3 shards, 2 given",
+        ),
+        (
+            vec![parts[0].clone(), parts[0].clone(), parts[2].clone()],
+            "given twice",
+        ),
+        (
+            vec![parts[0].clone(), parts[1].clone(), shard(0, 2)],
+            "another front",
+        ),
+        (vec![], "no shards"),
+    ] {
+        let e = merge_pareto(&bad).unwrap_err().to_string();
+        assert!(e.contains(why), "{why}: {e}");
+    }
+    assert!(pareto_shard(&p, 7, Shard { index: 3, count: 3 }, &Silent).is_err());
+}
+
+/// An infeasible front is one solution: shard 0 holds it, the others none, and their merge is
+/// the whole run's.
+#[test]
+fn an_infeasible_front_merges_to_its_one_solution() {
+    use tether_optim::{merge_pareto, pareto_shard, Shard};
+    let mut p = Problem::table1();
+    p.settings.thrust_n = ThrustSpec::Range(tether_optim::ThrustRange { min: 0.0, max: 1.0 });
+    let whole = pareto(&p, 5, &Silent).unwrap();
+    assert_eq!(whole.len(), 1);
+    assert_eq!(whole[0].status, Status::Infeasible);
+    let parts: Vec<_> = (0..2)
+        .map(|k| pareto_shard(&p, 5, Shard { index: k, count: 2 }, &Silent).unwrap())
+        .collect();
+    assert!(parts[0].single && parts[1].solutions.is_empty());
+    assert_eq!(merge_pareto(&parts).unwrap(), whole);
+}

@@ -234,7 +234,7 @@ impl Jobs {
         let config = input.config.to_string();
         if let Some(count) = kind.split.and_then(|split| (split.shards)(input)) {
             return self
-                .submit_sharded(kind.name, &config, count)
+                .submit_sharded(kind.name, &config, input.points, count)
                 .map_err(|e| store_problem(&e));
         }
         let id = self

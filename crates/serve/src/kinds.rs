@@ -58,9 +58,9 @@ pub struct Kind {
 pub struct Split {
     /// The number of shards a job of this input runs as (`None`: this one runs whole).
     pub shards: fn(&Input) -> Option<u32>,
-    /// Runs one shard: its document (JSON text), at most `limit` bytes; the observer may
-    /// cancel.
-    pub run: fn(&Input, Shard, &dyn Observer, usize) -> Outcome,
+    /// Runs one shard of the job named by the first argument (as [`Kind::run`]): its
+    /// document (JSON text), at most `limit` bytes; the observer may cancel.
+    pub run: fn(&str, &Input, Shard, &dyn Observer, usize) -> Outcome,
     /// Merges the documents of shards `0..count`, read one at a time by the given function,
     /// into the job's result: exactly the JSON of [`Kind::run`] for the whole job, at most
     /// `limit` bytes.
@@ -95,7 +95,7 @@ fn dispersion_shards(i: &Input) -> Option<u32> {
 
 /// Shard K/N of a dispersion: the document `tether-opt dispersion CONFIG --shard K/N --out
 /// FILE` writes.
-fn dispersion_shard(i: &Input, shard: Shard, obs: &dyn Observer, limit: usize) -> Outcome {
+fn dispersion_shard(_: &str, i: &Input, shard: Shard, obs: &dyn Observer, limit: usize) -> Outcome {
     let opts = tether_api::DispersionOptions {
         shard: Some(shard),
         ..tether_api::DispersionOptions::default()
@@ -114,6 +114,43 @@ fn dispersion_merge(count: u32, shard: &mut ShardReader<'_>, limit: usize) -> Ou
     let run = tether_api::dispersion_merge(&docs)?;
     result_json(&tether_api::dispersion_summary(&run), limit)
 }
+
+/// The points one shard of a Pareto front solves (each shard also solves the front's two
+/// ends again: 2 solves in [`PARETO_SHARD_POINTS`] + 2).
+pub const PARETO_SHARD_POINTS: u64 = 50;
+
+/// A front's shard count: [`PARETO_SHARD_POINTS`] points per shard.
+fn pareto_shards(i: &Input) -> Option<u32> {
+    let n = (pareto_points(i) as u64)
+        .div_ceil(PARETO_SHARD_POINTS)
+        .clamp(1, MAX_SHARDS);
+    u32::try_from(n).ok()
+}
+
+/// Shard K/N of a front: its points i ≡ K (mod N).
+fn pareto_shard(name: &str, i: &Input, shard: Shard, obs: &dyn Observer, limit: usize) -> Outcome {
+    let part = tether_api::pareto_shard(name, &config(i)?, pareto_points(i), shard, obs)?;
+    result_json(&part, limit)
+}
+
+/// The front of a job's shards: exactly the whole job's.
+fn pareto_merge(count: u32, shard: &mut ShardReader<'_>, limit: usize) -> Outcome {
+    let mut docs = Vec::new();
+    for k in 0..count {
+        let v = tether_api::parse::document(shard(k)?.as_bytes())?;
+        docs.push(tether_api::parse::typed::<tether_api::ParetoShardResponse>(
+            v,
+        )?);
+    }
+    result_json(&tether_api::pareto_merge(&docs)?, limit)
+}
+
+/// The Pareto front's split.
+const PARETO_SPLIT: Split = Split {
+    shards: pareto_shards,
+    run: pareto_shard,
+    merge: pareto_merge,
+};
 
 /// The dispersion's split.
 const DISPERSION_SPLIT: Split = Split {
@@ -243,9 +280,7 @@ pub const KINDS: &[Kind] = &[
             let front = tether_api::pareto(name, &config(i)?, pareto_points(i), obs)?;
             result_json(&front, limit)
         },
-        // A front's points are solved in parallel on one worker: it is not split (its
-        // points have no shard document and merge, as a dispersion's samples do).
-        split: None,
+        split: Some(&PARETO_SPLIT),
     },
     Kind {
         name: "simulate",

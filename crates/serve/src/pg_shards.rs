@@ -67,7 +67,7 @@ impl ShardStore for PgStore {
                  RETURNING job, idx, count, attempt),
              j AS (UPDATE jobs SET state = 'running', updated_s = $4 FROM s
                    WHERE jobs.id = s.job AND jobs.state = 'queued')
-             SELECT s.job, s.idx, s.count, s.attempt, jobs.kind, jobs.config
+             SELECT s.job, s.idx, s.count, s.attempt, jobs.kind, jobs.config, jobs.points
              FROM s JOIN jobs ON jobs.id = s.job",
             &[
                 (&owner, Type::TEXT),
@@ -86,6 +86,9 @@ impl ShardStore for PgStore {
             attempt: u32_of(r.try_get(3)?),
             kind: r.try_get(4)?,
             config: r.try_get(5)?,
+            points: r
+                .try_get::<_, Option<i64>>(6)?
+                .and_then(|p| usize::try_from(p).ok()),
         }))
     }
 

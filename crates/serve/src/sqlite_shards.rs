@@ -70,10 +70,11 @@ impl ShardStore for SqliteStore {
             "UPDATE jobs SET state = 'running', updated_s = ?2 WHERE id = ?1 AND state = 'queued'",
             params![job, t],
         )?;
-        let (kind, config): (String, String) =
-            tx.query_row("SELECT kind, config FROM jobs WHERE id = ?1", [job], |r| {
-                Ok((r.get(0)?, r.get(1)?))
-            })?;
+        let (kind, config, points): (String, String, Option<i64>) = tx.query_row(
+            "SELECT kind, config, points FROM jobs WHERE id = ?1",
+            [job],
+            |r| Ok((r.get(0)?, r.get(1)?, r.get(2)?)),
+        )?;
         tx.commit()?;
         Ok(Some(ShardRow {
             job,
@@ -82,6 +83,7 @@ impl ShardStore for SqliteStore {
             attempt: to_u32(attempt),
             kind,
             config,
+            points: points.and_then(|p| usize::try_from(p).ok()),
         }))
     }
 

@@ -259,6 +259,8 @@ pub struct ShardRow {
     pub kind: String,
     /// The job's config (JSON text, as validated).
     pub config: String,
+    /// The job's `points` (a Pareto front's), if it has them.
+    pub points: Option<usize>,
 }
 
 /// The calls on the shards of jobs. Every call is short and synchronous, like the job calls.

@@ -51,7 +51,7 @@ fn input_of(row: &ShardRow) -> Result<Input, ApiError> {
         .map_err(|e| ApiError::failed(format!("stored config unreadable: {e}")))?;
     Ok(Input {
         config,
-        points: None,
+        points: row.points,
     })
 }
 
@@ -72,9 +72,10 @@ impl Jobs {
         self: &Arc<Self>,
         kind: &str,
         config: &str,
+        points: Option<usize>,
         count: u32,
     ) -> Result<i64, StoreError> {
-        let id = self.store.insert_sharded(kind, config, None, count)?;
+        let id = self.store.insert_sharded(kind, config, points, count)?;
         let this = Arc::clone(self);
         // A full queue leaves the shards to the keepers.
         let _ = self.pool.try_submit(Box::new(move || {
@@ -225,7 +226,7 @@ impl Jobs {
                     index: u64::from(row.index),
                     count: u64::from(row.count),
                 };
-                (split.run)(&input, shard, tracker, limit)
+                (split.run)(&format!("job-{}", row.job), &input, shard, tracker, limit)
             }))
             .unwrap_or_else(|_| Err(ApiError::failed("the run panicked (a bug)").into()))
         });

@@ -17,7 +17,6 @@ use crate::options::{Limits, Options};
 use crate::routes::{router, ROUTES};
 use crate::sqlite::SqliteStore;
 use crate::state::App;
-use crate::store::ShardStore as _;
 use crate::store::{JobStore as _, State, Transition};
 
 fn settings() -> Limits {
@@ -364,7 +363,8 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     let id = a.json()["id"].as_i64().unwrap();
     assert_eq!(a.headers[header::LOCATION], format!("/v1/jobs/{id}"));
     let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
-    assert_eq!(v["progress"], json!({"done": 4, "total": 4}));
+    // Progress counts shards: 4 points are one shard.
+    assert_eq!(v["progress"], json!({"done": 1, "total": 1}));
     let cfg = tether_api::Config::from_bytes(br#"{"optimise": {"terms": 8}}"#).unwrap();
     let want = tether_api::pareto(&format!("job-{id}"), &cfg, 4, &tether_api::Silent).unwrap();
     let result = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
@@ -375,7 +375,7 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
     assert_eq!(v["result_bytes"], json!(result.body.len()));
     // Every kind runs.
     let feedforward: Value = serde_json::from_str(include_str!(
-        "../../../configs/verify-feedforward-f100.json"
+        "../../../../configs/verify-feedforward-f100.json"
     ))
     .unwrap();
     for kind in crate::kinds::names() {
@@ -423,7 +423,7 @@ async fn a_job_runs_reports_and_keeps_the_clis_result() {
 async fn jobs_carry_feedback_simulate_solve_and_dispersion() {
     let r = router(app());
     let law: Value =
-        serde_json::from_str(include_str!("../../../configs/feedback-law8-f100.json")).unwrap();
+        serde_json::from_str(include_str!("../../../../configs/feedback-law8-f100.json")).unwrap();
     let mut design = law.clone();
     design["optimise"] = json!({"model": "viscoelastic", "thrust_n": 100,
         "scenarios": [{"name": "a", "tug_position_m": 20}],
@@ -560,7 +560,19 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
     );
     assert!(done > 0 && done < total, "{v}");
     assert!(v.get("result_bytes").is_none());
-    // The queued job never ran; the worker is free again.
+    // Its running shard stops at its next check: the worker is free within the second.
+    while metric(
+        &call(&r, Method::GET, "/metrics", None).await.body,
+        "tether_workers_busy",
+    ) > 0
+    {
+        assert!(
+            asked.elapsed() < Duration::from_secs(1),
+            "the worker is still busy"
+        );
+        tokio::time::sleep(Duration::from_millis(20)).await;
+    }
+    // The queued job never ran.
     assert_eq!(
         call(&r, Method::GET, &format!("/v1/jobs/{queued}"), None)
             .await
@@ -1071,33 +1083,42 @@ fn metric(text: &str, name: &str) -> u64 {
         .unwrap_or_else(|| panic!("no {name} in {text}"))
 }
 
-/// Two replicas on one store: a job running on one shows its progress on the other, is
-/// cancelled through the other and stops on its own replica within two seconds.
+/// Two replicas on one store: a split job whose shards run on both shows its progress on
+/// either, is cancelled through one and stops on the other within two seconds.
 #[tokio::test]
 async fn replicas_share_jobs_and_cancel_across() {
     let store = Arc::new(SqliteStore::memory().unwrap());
     let a = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
     let b = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let posted = call(&a, Method::POST, "/v1/jobs", Some(LONG)).await;
+    // Four shards of seconds each (50 points of 60 terms).
+    let four = r#"{"kind": "pareto", "config": {"optimise": {"terms": 60}}, "points": 200}"#;
+    let posted = call(&a, Method::POST, "/v1/jobs", Some(four)).await;
     assert_eq!(posted.status, StatusCode::ACCEPTED, "{}", posted.body);
     let id = posted.json()["id"].as_i64().unwrap();
-    // Replica b sees the progress a's heartbeats record.
-    wait_for(&b, id, Duration::from_secs(10), |v| {
+    // Replica b sees the shards committed on either.
+    wait_for(&b, id, Duration::from_secs(120), |v| {
         v["state"] == json!("running") && v["progress"]["done"].as_u64().unwrap() > 0
     })
     .await;
+    // Its shards run on both replicas; a is running one.
     let busy = |m: &str| metric(m, "tether_workers_busy");
-    let ma = call(&a, Method::GET, "/metrics", None).await.body;
-    let mb = call(&b, Method::GET, "/metrics", None).await.body;
-    assert_eq!((busy(&ma), busy(&mb)), (1, 0), "the job runs on a");
+    let start = Instant::now();
+    while busy(&call(&a, Method::GET, "/metrics", None).await.body) != 1 {
+        assert!(
+            start.elapsed() < Duration::from_secs(10),
+            "no shard runs on a"
+        );
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
     let asked = Instant::now();
     let c = call(&b, Method::POST, &format!("/v1/jobs/{id}/cancel"), None).await;
     assert_eq!(c.json()["state"], json!("cancelled"));
     wait_for(&a, id, Duration::from_secs(1), state_is("cancelled")).await;
-    // a's runner learns it at its next heartbeat and frees its worker.
+    // a's runner learns it at its next heartbeat and frees its worker; b's stops at once.
     loop {
         let m = call(&a, Method::GET, "/metrics", None).await.body;
-        if busy(&m) == 0 {
+        let mb = call(&b, Method::GET, "/metrics", None).await.body;
+        if busy(&m) == 0 && busy(&mb) == 0 {
             assert_eq!(metric(&m, "tether_leases_lost_total"), 1);
             break;
         }
@@ -1143,151 +1164,4 @@ async fn an_expired_lease_is_rerun_by_another_replica() {
     assert_eq!(got.body, cli_json(&want).unwrap());
 }
 
-/// The summary the CLI prints for a whole dispersion of `config`.
-fn whole_dispersion(config: &str) -> String {
-    let cfg = tether_api::Config::from_bytes(config.as_bytes()).unwrap();
-    let opts = tether_api::DispersionOptions::default();
-    let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
-    cli_json(&tether_api::dispersion_summary(&run)).unwrap()
-}
-
-/// A dispersion split into three shards, one of them claimed by a replica that died: two
-/// live replicas run the others and rerun it, the job's progress counts shards, and its
-/// result is the whole run's, byte for byte; the shard documents go once it is merged.
-#[tokio::test]
-async fn a_split_dispersion_runs_on_two_replicas_and_equals_the_whole_run() {
-    let store = Arc::new(SqliteStore::memory().unwrap());
-    let config = r#"{"dispersion": {"samples": 13, "seed": 5, "parameters":
-        {"tug_position_m": {"uniform": [20, 26]}, "thrust_n": {"uniform": [90, 110]}}}}"#;
-    let config = serde_json::from_str::<Value>(config).unwrap().to_string();
-    let id = store
-        .insert_sharded("dispersion", &config, None, 3)
-        .unwrap();
-    let dead = store
-        .claim_shard(Some(id), "dead", Duration::ZERO)
-        .unwrap()
-        .unwrap();
-    assert_eq!((dead.index, dead.attempt), (0, 1));
-    let a = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let b = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let v = wait_for(&b, id, Duration::from_secs(60), state_is("succeeded")).await;
-    assert_eq!(v["progress"], json!({"done": 3, "total": 3}));
-    let got = call(&a, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
-    assert_eq!(got.body, whole_dispersion(&config));
-    assert_eq!(v["result_bytes"], json!(got.body.len()));
-    // Two first claims and one rerun over both replicas; one merge (attempt 1).
-    let sum = |name: &str, ma: &str, mb: &str| metric(ma, name) + metric(mb, name);
-    let ma = call(&a, Method::GET, "/metrics", None).await.body;
-    let mb = call(&b, Method::GET, "/metrics", None).await.body;
-    assert_eq!(sum("tether_claims_total", &ma, &mb), 3);
-    assert_eq!(sum("tether_reruns_total", &ma, &mb), 1);
-    assert_eq!(store.get(id).unwrap().unwrap().attempt, 1);
-    let docs = |id| {
-        (0..3)
-            .map(|k| store.shard_result(id, k).unwrap())
-            .collect::<Vec<_>>()
-    };
-    assert_eq!(docs(id), [None, None, None], "shard documents kept");
-    // Removed with the job.
-    let d = call(&a, Method::DELETE, &format!("/v1/jobs/{id}"), None).await;
-    assert_eq!(d.status, StatusCode::NO_CONTENT);
-    assert_eq!(docs(id), [None, None, None]);
-    assert_eq!(store.get(id).unwrap(), None);
-}
-
-/// A submitted dispersion is split by the documented rule (one shard per
-/// [`crate::kinds::SHARD_SAMPLES`] samples): a small one into one shard, whose result is the
-/// whole run's.
-#[tokio::test]
-async fn a_submitted_dispersion_is_split_by_its_samples() {
-    let store = Arc::new(SqliteStore::memory().unwrap());
-    let r = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let config =
-        r#"{"dispersion":{"samples":9,"parameters":{"tug_position_m":{"uniform":[20,26]}}}}"#;
-    let body = format!(r#"{{"kind": "dispersion", "config": {config}}}"#);
-    let a = call(&r, Method::POST, "/v1/jobs", Some(&body)).await;
-    assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
-    let id = a.json()["id"].as_i64().unwrap();
-    let v = wait_for(&r, id, Duration::from_secs(60), state_is("succeeded")).await;
-    assert_eq!(v["progress"], json!({"done": 1, "total": 1}));
-    let got = call(&r, Method::GET, &format!("/v1/jobs/{id}/result"), None).await;
-    assert_eq!(got.body, whole_dispersion(config));
-    // The rule's counts, at its edges and its bound.
-    let count = |samples: u64| {
-        let input = crate::kinds::Input {
-            config: json!({"dispersion": {"samples": samples,
-                "parameters": {"tug_position_m": {"uniform": [20, 26]}}}}),
-            points: None,
-        };
-        let split = crate::kinds::find("dispersion").unwrap().split.unwrap();
-        (split.shards)(&input)
-    };
-    let per = crate::kinds::SHARD_SAMPLES;
-    assert_eq!(
-        [count(1), count(per), count(per + 1), count(10_000_000)],
-        [
-            Some(1),
-            Some(1),
-            Some(2),
-            Some(crate::kinds::MAX_SHARDS as u32)
-        ]
-    );
-    // A rare-event dispersion runs whole.
-    let rare = crate::kinds::Input {
-        config: json!({"dispersion": {"method": "subset",
-            "parameters": {"tug_position_m": {"normal": {"mean": 22, "std": 0.5}}}}}),
-        points: None,
-    };
-    let split = crate::kinds::find("dispersion").unwrap().split.unwrap();
-    assert_eq!((split.shards)(&rare), None);
-}
-
-/// A split dispersion running on two replicas, cancelled through one: every shard ends at once
-/// in the store and both replicas' workers are free within two seconds; nothing merges.
-#[tokio::test]
-async fn cancelling_a_split_job_stops_its_shards_on_every_replica() {
-    let store = Arc::new(SqliteStore::memory().unwrap());
-    // Samples of two simulated seconds: a chunk between two checks of the cancel flag is
-    // short even in a debug build on a loaded machine, so the heartbeat decides the delay.
-    let config = json!({"system": {"duration_s": 2.0}, "dispersion": {"samples": 40_000,
-        "parameters": {"tug_position_m": {"uniform": [20, 26]}}}})
-    .to_string();
-    let id = store
-        .insert_sharded("dispersion", &config, None, 4)
-        .unwrap();
-    let a = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let b = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    let busy = |m: &str| metric(m, "tether_workers_busy");
-    let start = Instant::now();
-    loop {
-        let ma = call(&a, Method::GET, "/metrics", None).await.body;
-        let mb = call(&b, Method::GET, "/metrics", None).await.body;
-        if (busy(&ma), busy(&mb)) == (1, 1) {
-            break;
-        }
-        assert!(start.elapsed() < Duration::from_secs(10), "{ma}\n{mb}");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-    let asked = Instant::now();
-    let c = call(&b, Method::POST, &format!("/v1/jobs/{id}/cancel"), None).await;
-    assert_eq!(c.json()["state"], json!("cancelled"));
-    loop {
-        let ma = call(&a, Method::GET, "/metrics", None).await.body;
-        let mb = call(&b, Method::GET, "/metrics", None).await.body;
-        if (busy(&ma), busy(&mb)) == (0, 0) {
-            break;
-        }
-        assert!(asked.elapsed() < Duration::from_secs(2), "{ma}\n{mb}");
-        tokio::time::sleep(Duration::from_millis(20)).await;
-    }
-    // No shard is left to claim and none was committed; the job stays cancelled.
-    assert_eq!(
-        store
-            .claim_shard(None, "r", Duration::from_secs(60))
-            .unwrap(),
-        None
-    );
-    let v = wait_for(&a, id, Duration::from_secs(1), state_is("cancelled")).await;
-    assert_eq!(v["progress"], json!({"done": 0, "total": 4}));
-    assert!(v.get("result_bytes").is_none());
-}
+mod shards;
