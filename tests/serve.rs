@@ -372,9 +372,12 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
     let before = wait_job(&a, &s, first, Duration::from_secs(60), |v| {
         v["state"] == "succeeded"
     });
-    // Long enough to be killed while it runs, in a debug or a release build.
-    let points = if cfg!(debug_assertions) { 40 } else { 1000 };
-    let body = json!({"kind": "pareto", "points": points}).to_string();
+    // Split into shards of about a second each (50 points of 40 terms), several of them, so
+    // it is killed while it runs, in a debug or a release build.
+    let points: u64 = if cfg!(debug_assertions) { 200 } else { 1000 };
+    let shards = points.div_ceil(50);
+    let body = json!({"kind": "pareto", "config": {"optimise": {"terms": 40}}, "points": points})
+        .to_string();
     let (st, _, b) = post(&a, &s.url("/v1/jobs"), &body);
     assert_eq!(st, 202, "{b}");
     let long = serde_json::from_str::<Value>(&b).unwrap()["id"]
@@ -402,9 +405,10 @@ fn kill_9_and_restart_keeps_results_and_reruns_the_running_job() {
     let done = wait_job(&a, &s, long, Duration::from_secs(300), |v| {
         v["state"] == "succeeded"
     });
-    assert_eq!(done["progress"], json!({"done": points, "total": points}));
+    // Progress counts shards; the shard that was running ran again.
+    assert_eq!(done["progress"], json!({"done": shards, "total": shards}));
     let result = get(&a, &s.url(&format!("/v1/jobs/{long}/result")));
-    assert_eq!(result["points"].as_array().unwrap().len(), points);
+    assert_eq!(result["points"].as_array().unwrap().len() as u64, points);
     let list = get(&a, &s.url("/v1/jobs"));
     assert_eq!(list.as_array().unwrap().len(), 2);
 }
@@ -418,15 +422,18 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     let (st, _, b) = post(
         &a,
         &s.url("/v1/jobs"),
-        r#"{"kind": "pareto", "config": {"optimise": {"terms": 12}}, "points": 1000}"#,
+        r#"{"kind": "pareto", "config": {"optimise": {"terms": 40}}, "points": 1000}"#,
     );
     assert_eq!(st, 202, "{b}");
+    // Twenty shards of 50 points of about a second each: one runs past the grace period.
     let id = serde_json::from_str::<Value>(&b).unwrap()["id"]
         .as_i64()
         .unwrap();
-    wait_job(&a, &s, id, Duration::from_secs(60), |v| {
+    let before = wait_job(&a, &s, id, Duration::from_secs(60), |v| {
         v["state"] == "running" && v["progress"]["done"].as_u64().unwrap() >= 1
-    });
+    })["progress"]["done"]
+        .as_u64()
+        .unwrap();
     let pid = s.child.id().to_string();
     let t = Instant::now();
     assert!(Command::new("kill")
@@ -440,15 +447,15 @@ fn sigterm_requeues_the_running_job_for_the_next_start() {
     let log = s.log();
     assert!(
         log.iter()
-            .any(|l| l.contains("cancelling 1 unfinished job")),
+            .any(|l| l.contains("cancelling 0 unfinished job(s) and 1 shard(s)")),
         "{log:?}"
     );
     drop(s);
     let s = Server::start(&store, &["--workers", "1"], &[]);
-    // Cancellation is checked between points: wait until the front's points are under way
-    // (its first stage, two certified solves, takes over a second in a debug build).
+    // The next start runs the shards left, the cancelled one again: wait until one more is
+    // done.
     let v = wait_job(&a, &s, id, Duration::from_secs(30), |v| {
-        v["state"] == "running" && v["progress"]["done"].as_u64().unwrap_or(0) >= 1
+        v["state"] == "running" && v["progress"]["done"].as_u64().unwrap_or(0) > before
     });
     assert_eq!(v["kind"], "pareto");
     // Cancelled by the user this time: it stops within a second and stays cancelled.

@@ -157,16 +157,19 @@ impl Jobs {
         Arc::clone(&self.replica)
     }
 
-    /// Queues again what a dead process left queued or running; how many.
-    pub fn recover(self: &Arc<Self>) -> Result<usize, StoreError> {
+    /// Queues again what a dead process left queued or running; how much.
+    pub fn recover(self: &Arc<Self>) -> Result<Recovered, StoreError> {
         self.prune();
         self.store.requeue_running()?;
-        self.store.requeue_running_shards()?;
+        let shards = self.store.requeue_running_shards()?;
         let ids = self.store.ids_in(State::Queued)?;
         for &id in &ids {
             let _ = self.enqueue(id, true);
         }
-        Ok(ids.len())
+        Ok(Recovered {
+            jobs: ids.len(),
+            shards,
+        })
     }
 
     /// Removes the finished jobs the retention does not keep.
@@ -613,10 +616,12 @@ impl Jobs {
             .values()
             .map(|l| Arc::clone(&l.tracker))
             .collect();
+        let jobs = live.len();
         live.extend(self.shard_trackers());
         (self.log)(format_args!(
-            "grace period over: cancelling {} unfinished job(s); they run again on the next start",
-            live.len()
+            "grace period over: cancelling {jobs} unfinished job(s) and {} shard(s); they run \
+             again on the next start",
+            live.len() - jobs
         ));
         for t in live {
             t.cancel();
@@ -624,6 +629,15 @@ impl Jobs {
         self.pool
             .join_until(Instant::now() + Duration::from_secs(2));
     }
+}
+
+/// What [`Jobs::recover`] queued again.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Recovered {
+    /// Unfinished jobs (whole or split) now queued.
+    pub jobs: usize,
+    /// Shards of split jobs that were running and are queued again.
+    pub shards: usize,
 }
 
 /// How a run ended: its progress, and its result or its problem.

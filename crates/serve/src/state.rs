@@ -38,9 +38,12 @@ impl App {
             source,
         })?;
         let jobs = Jobs::new(store, pool.clone(), o.limits.jobs, o.log);
-        let n = jobs.recover().map_err(ServeError::Recover)?;
-        if n > 0 {
-            (o.log)(format_args!("{n} unfinished job(s) queued again"));
+        let r = jobs.recover().map_err(ServeError::Recover)?;
+        if r.jobs > 0 {
+            (o.log)(format_args!(
+                "{} unfinished job(s) queued again ({} running shard(s) of split jobs among them)",
+                r.jobs, r.shards
+            ));
         }
         Ok(Arc::new(Self {
             pool,
