@@ -1,12 +1,22 @@
 """Ctrl-C and exceptions from a progress callback stop a long call cleanly."""
 
 import _thread
+import signal
 import threading
 import time
 
 import pytest
 
 import tether_opt
+
+
+@pytest.fixture(autouse=True)
+def sigint_raises_keyboard_interrupt():
+    """Python's own Ctrl-C handler, whatever the run inherited: a shell starting the tests as
+    a background job ignores SIGINT, and then `interrupt_main` does nothing."""
+    before = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, before)
 
 
 def test_callback_raising_keyboard_interrupt_stops_pareto():
