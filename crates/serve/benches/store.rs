@@ -1,6 +1,7 @@
 //! The job store's own cost per job (or shard) on both backends: a claim and the commit of a
-//! 20 kB result (`claim_commit`), and one lease renewal (`heartbeat`), as a replica's runner
-//! makes them, one after another on one connection; and, as the floor under the same load,
+//! 20 kB result (`claim_commit`), a shard's claim and the commit of a dispersion shard's real
+//! document of 2000 samples (`shard_claim_commit`), and one lease renewal (`heartbeat`), as a
+//! replica's runner makes them, one after another on one connection; and, as the floor under the same load,
 //! one PostgreSQL round trip that does nothing (`round_trip/postgres_select_1`).
 //!
 //! ```sh
@@ -54,6 +55,52 @@ fn claim_commit(store: &dyn JobStore, iters: u64, result: &str) -> Duration {
     start.elapsed()
 }
 
+/// `iters` shard claims, each followed by the commit of its document, timed; the shards (of
+/// jobs of 100 shards) are queued beforehand.
+fn shard_claim_commit(store: &dyn JobStore, iters: u64, doc: &str) -> Duration {
+    empty(store);
+    let jobs = iters.div_ceil(100);
+    for _ in 0..jobs {
+        store.insert_sharded("dispersion", "{}", None, 100).unwrap();
+    }
+    let start = Instant::now();
+    for _ in 0..iters {
+        let row = store.claim_shard(None, "bench", LEASE).unwrap().unwrap();
+        assert!(store
+            .commit_shard(row.job, row.index, row.attempt, doc)
+            .unwrap());
+    }
+    let t = start.elapsed();
+    // Jobs whose shards are all committed are merged by nobody here: end them so that
+    // `empty` removes them with their shards.
+    for id in store.ids_in(State::Running).unwrap() {
+        store.end_sharded(id, State::Cancelled, None).unwrap();
+    }
+    for id in store.ids_in(State::Queued).unwrap() {
+        store.end_sharded(id, State::Cancelled, None).unwrap();
+    }
+    t
+}
+
+/// The document a shard of a dispersion job commits: shard 0 of 100 of
+/// `configs/dispersion-demo.json` at 200,000 samples (2000 samples), as the service's worker
+/// writes it.
+fn shard_document() -> String {
+    let mut cfg: serde_json::Value =
+        serde_json::from_str(include_str!("../../../configs/dispersion-demo.json")).unwrap();
+    cfg["dispersion"]["samples"] = serde_json::json!(200_000);
+    let cfg = tether_api::Config::from_bytes(cfg.to_string().as_bytes()).unwrap();
+    let opts = tether_api::DispersionOptions {
+        shard: Some(tether_api::Shard {
+            index: 0,
+            count: 100,
+        }),
+        ..tether_api::DispersionOptions::default()
+    };
+    let run = tether_api::dispersion_run(&cfg, &opts, &tether_api::Silent).unwrap();
+    serde_json::to_string_pretty(&run).unwrap()
+}
+
 /// `iters` lease renewals of one running job, timed.
 fn heartbeats(store: &dyn JobStore, iters: u64) -> Duration {
     empty(store);
@@ -95,6 +142,17 @@ fn bench(c: &mut Criterion) {
     for (name, store) in &stores {
         g.bench_function(*name, |b| {
             b.iter_custom(|iters| claim_commit(store.as_ref(), iters, &result));
+        });
+    }
+    g.finish();
+    // Per shard of a split dispersion job: the claim and the commit of its real document.
+    let doc = shard_document();
+    eprintln!("store bench: a shard's document is {} bytes", doc.len());
+    let mut g = c.benchmark_group("shard_claim_commit");
+    g.sample_size(20);
+    for (name, store) in &stores {
+        g.bench_function(*name, |b| {
+            b.iter_custom(|iters| shard_claim_commit(store.as_ref(), iters, &doc));
         });
     }
     g.finish();

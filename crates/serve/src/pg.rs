@@ -62,6 +62,18 @@ const MIGRATIONS: &[&str] = &[
         PRIMARY KEY (job, idx)
     );
     CREATE INDEX shards_state ON shards (state, job, idx);",
+    // Shard documents and result chunks compressed with lz4 instead of pglz: pglz took about
+    // 20 ms of the 23 ms a 2000-sample shard's commit (1.15 MB) cost (docs/performance.md,
+    // "The job store's cost per job"). A server without lz4 (before PostgreSQL 14, or built
+    // without it) keeps them uncompressed instead, which costs disk, not time.
+    "DO $$
+     BEGIN
+         EXECUTE 'ALTER TABLE shards ALTER COLUMN result SET COMPRESSION lz4';
+         EXECUTE 'ALTER TABLE results ALTER COLUMN data SET COMPRESSION lz4';
+     EXCEPTION WHEN OTHERS THEN
+         ALTER TABLE shards ALTER COLUMN result SET STORAGE EXTERNAL;
+         ALTER TABLE results ALTER COLUMN data SET STORAGE EXTERNAL;
+     END $$;",
 ];
 
 const COLUMNS: &str = "id, kind, config, points, state, done, total, result_bytes, error, \

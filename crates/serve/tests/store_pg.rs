@@ -59,14 +59,23 @@ fn postgres_passes_the_store_suite() {
     assert_eq!(s.get(held).unwrap().unwrap().state, State::Running);
     assert_eq!(s.get(dead).unwrap().unwrap().state, State::Queued);
 
-    // Migrations ran once however many stores connected: each of the two (jobs and
-    // results, then shards) is recorded once.
+    // Migrations ran once however many stores connected: each of the three (jobs and
+    // results, shards, lz4 compression) is recorded once.
     drop(s);
     let s = fresh();
     s.execute(
-        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 2 \
-         OR (SELECT count(DISTINCT version) FROM tether_schema) <> 2 THEN \
+        "DO $$ BEGIN IF (SELECT count(*) FROM tether_schema) <> 3 \
+         OR (SELECT count(DISTINCT version) FROM tether_schema) <> 3 THEN \
          RAISE EXCEPTION 'migrated more than once'; END IF; END $$",
+    )
+    .unwrap();
+    // Shard documents and result chunks are compressed with lz4 (the throwaway server has
+    // it), not the default pglz.
+    s.execute(
+        "DO $$ BEGIN IF (SELECT count(*) FROM pg_attribute \
+         WHERE attcompression = 'l' AND ((attrelid = 'shards'::regclass AND attname = 'result') \
+         OR (attrelid = 'results'::regclass AND attname = 'data'))) <> 2 THEN \
+         RAISE EXCEPTION 'not lz4'; END IF; END $$",
     )
     .unwrap();
 }
