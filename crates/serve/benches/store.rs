@@ -1,6 +1,6 @@
 //! The job store's own cost per job (or shard) on both backends: a claim and the commit of a
-//! 20 kB result (`claim_commit`), a shard's claim and the commit of a dispersion shard's real
-//! document of 2000 samples (`shard_claim_commit`), and one lease renewal (`heartbeat`), as a
+//! 20 kB result (`claim_commit`), a shard's claim and the commit of a 20 kB document or of a
+//! dispersion shard's real document of 2000 samples (`shard_claim_commit`), and one lease renewal (`heartbeat`), as a
 //! replica's runner makes them, one after another on one connection; and, as the floor under the same load,
 //! one PostgreSQL round trip that does nothing (`round_trip/postgres_select_1`).
 //!
@@ -151,7 +151,11 @@ fn bench(c: &mut Criterion) {
     let mut g = c.benchmark_group("shard_claim_commit");
     g.sample_size(20);
     for (name, store) in &stores {
-        g.bench_function(*name, |b| {
+        // The store's own statements (a small document), then with the real one.
+        g.bench_function(format!("{name}/20kB"), |b| {
+            b.iter_custom(|iters| shard_claim_commit(store.as_ref(), iters, &result));
+        });
+        g.bench_function(format!("{name}/document"), |b| {
             b.iter_custom(|iters| shard_claim_commit(store.as_ref(), iters, &doc));
         });
     }
