@@ -19,6 +19,7 @@ work="$root/target/bench-replicas"
 rm -rf "$work"
 mkdir -p "$work"
 [ -x "$bin" ] || { echo "no binary at $bin (cargo build --release)" >&2; exit 2; }
+command -v bc >/dev/null || { echo "bench-replicas: needs bc (apt-get install bc)" >&2; exit 2; }
 # shellcheck source=scripts/pg-throwaway.sh
 source scripts/pg-throwaway.sh
 check() { python3 scripts/cluster_check.py "$@"; }
@@ -26,8 +27,8 @@ now() { date +%s.%N; }
 
 pids=()
 cleanup() {
-    for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
-    for p in "${pids[@]}"; do wait "$p" 2>/dev/null || true; done
+    for p in ${pids[@]+"${pids[@]}"}; do kill "$p" 2>/dev/null || true; done
+    for p in ${pids[@]+"${pids[@]}"}; do wait "$p" 2>/dev/null || true; done
     pg_throwaway_remove
 }
 trap cleanup EXIT
@@ -76,7 +77,9 @@ for r in $(seq 1 "$rounds"); do
     t0=$(now)
     by_hand 0 "$shards" & a=$!
     by_hand 1 "$shards" & b=$!
-    wait "$a" "$b"
+    pids+=("$a" "$b")
+    wait "$a"
+    wait "$b"
     "$bin" dispersion merge "$work"/hand/shard-*.json >"$work/hand-$r.json"
     t1=$(now)
     hand+=("$(echo "$t1 - $t0" | bc)")

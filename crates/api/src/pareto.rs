@@ -65,13 +65,26 @@ pub fn pareto(
     points: usize,
     observer: &dyn Observer,
 ) -> Result<ParetoResponse> {
-    let whole = pareto_shard(name, cfg, points, Shard::WHOLE, observer)?;
+    let whole = shard_of(name, cfg, points, Shard::WHOLE, observer)?;
     pareto_merge(&[whole])
 }
 
 /// Shard K/N of `pareto`: the points with index i ≡ K (mod N) of the front
 /// (docs/service.md, "Shards"). [`pareto_merge`] of shards `0..N` is exactly [`pareto`].
 pub fn pareto_shard(
+    name: &str,
+    cfg: &Config,
+    points: usize,
+    shard: Shard,
+    observer: &dyn Observer,
+) -> Result<ParetoShardResponse> {
+    // A shard document is finite as a response is (its paths are the shard's own).
+    shard_of(name, cfg, points, shard, observer).and_then(crate::finite::checked)
+}
+
+/// [`pareto_shard`] before its finiteness check: [`pareto`] checks the merged front instead,
+/// so that a non-finite number is named at its point (`points[i]`).
+fn shard_of(
     name: &str,
     cfg: &Config,
     points: usize,
@@ -103,7 +116,7 @@ pub fn pareto_shard(
         })
     })?;
     let s = &problem.system;
-    crate::finite::checked(ParetoShardResponse {
+    Ok(ParetoShardResponse {
         config: name.to_string(),
         system: cfg.system,
         optimise: problem.settings,
@@ -136,7 +149,7 @@ pub fn pareto_merge(shards: &[ParetoShardResponse]) -> Result<ParetoResponse> {
     }
     let parts: Vec<ParetoShard> = shards.iter().map(|s| s.part.clone()).collect();
     let points = tether_optim::merge_pareto(&parts).map_err(ApiError::from)?;
-    Ok(ParetoResponse {
+    crate::finite::checked(ParetoResponse {
         config: first.config.clone(),
         system: first.system,
         optimise: first.optimise.clone(),

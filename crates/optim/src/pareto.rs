@@ -151,10 +151,13 @@ pub fn merge_pareto(shards: &[ParetoShard]) -> Result<Vec<Solution>> {
             ));
         }
         s.shard.validate()?;
+        // The number of indices i < points with i ≡ K (mod N) (N ≥ 1 by validate).
         let expected = if s.single {
             u64::from(s.shard.index == 0)
+        } else if s.shard.index < s.points {
+            (s.points - s.shard.index - 1) / s.shard.count + 1
         } else {
-            s.shard.indices(s.points).count() as u64
+            0
         };
         if s.solutions.len() as u64 != expected {
             return bad(format!(

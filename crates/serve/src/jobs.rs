@@ -30,7 +30,7 @@ use crate::problem::Problem;
 use crate::sqlite::now_s;
 use crate::store::{JobStore, Row, State, Transition};
 
-/// Progress of a job: `done` of `total` units (points of a front, rounds of a search).
+/// Progress of a job: `done` of `total` units (shards of a split job, rounds of a search).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, JsonSchema)]
 pub struct Progress {
     /// Units finished.

@@ -116,7 +116,8 @@ fn dispersion_merge(count: u32, shard: &mut ShardReader<'_>, limit: usize) -> Ou
 }
 
 /// The points one shard of a Pareto front solves (each shard also solves the front's two
-/// ends again: 2 solves in [`PARETO_SHARD_POINTS`] + 2).
+/// ends again: 2 solves in [`PARETO_SHARD_POINTS`] + 2, more when the work optimum is searched
+/// for).
 pub const PARETO_SHARD_POINTS: u64 = 50;
 
 /// A front's shard count: [`PARETO_SHARD_POINTS`] points per shard.

@@ -39,9 +39,9 @@ impl App {
         })?;
         let jobs = Jobs::new(store, pool.clone(), o.limits.jobs, o.log);
         let r = jobs.recover().map_err(ServeError::Recover)?;
-        if r.jobs > 0 {
+        if r.jobs > 0 || r.shards > 0 {
             (o.log)(format_args!(
-                "{} unfinished job(s) queued again ({} running shard(s) of split jobs among them)",
+                "{} unfinished job(s) queued again, and {} shard(s) of split jobs that were running",
                 r.jobs, r.shards
             ));
         }

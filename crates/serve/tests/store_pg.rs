@@ -69,13 +69,19 @@ fn postgres_passes_the_store_suite() {
          RAISE EXCEPTION 'migrated more than once'; END IF; END $$",
     )
     .unwrap();
-    // Shard documents and result chunks are compressed with lz4 (the throwaway server has
-    // it), not the default pglz.
+    // Shard documents and result chunks are compressed with lz4 (PostgreSQL 14 and later),
+    // or stored uncompressed (before 14), not with the default pglz.
     s.execute(
-        "DO $$ BEGIN IF (SELECT count(*) FROM pg_attribute \
-         WHERE attcompression = 'l' AND ((attrelid = 'shards'::regclass AND attname = 'result') \
-         OR (attrelid = 'results'::regclass AND attname = 'data'))) <> 2 THEN \
-         RAISE EXCEPTION 'not lz4'; END IF; END $$",
+        "DO $$ DECLARE n BIGINT; BEGIN \
+         IF current_setting('server_version_num')::INT >= 140000 THEN \
+         EXECUTE 'SELECT count(*) FROM pg_attribute WHERE attcompression = ''l'' AND \
+         ((attrelid = ''shards''::regclass AND attname = ''result'') \
+         OR (attrelid = ''results''::regclass AND attname = ''data''))' INTO n; \
+         ELSE SELECT count(*) INTO n FROM pg_attribute WHERE attstorage = 'e' AND \
+         ((attrelid = 'shards'::regclass AND attname = 'result') \
+         OR (attrelid = 'results'::regclass AND attname = 'data')); END IF; \
+         IF n <> 2 THEN RAISE EXCEPTION 'shards.result and results.data are not lz4'; END IF; \
+         END $$",
     )
     .unwrap();
 }

@@ -511,7 +511,9 @@ async fn invalid_jobs_are_422_with_their_paths() {
         .is_empty());
 }
 
-const LONG: &str = r#"{"kind": "pareto", "config": {"optimise": {"terms": 16}}, "points": 1000}"#;
+/// Twenty shards of 50 points of 40 terms, about a second each: a worker stays on one long
+/// enough for the checks between two of them.
+const LONG: &str = r#"{"kind": "pareto", "config": {"optimise": {"terms": 40}}, "points": 1000}"#;
 
 #[tokio::test]
 async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
