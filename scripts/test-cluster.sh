@@ -113,15 +113,33 @@ PY
 single=$!
 claims_before=()
 for n in 1 2 3; do claims_before[$n]=$(check metric "${url[$n]}" tether_claims_total); done
-# Every replica runs shards (one worker each); one that runs one when some shards are done is
-# killed; the survivors rerun its shard and merge.
+# Every replica runs shards (one worker each); one that holds one when some shards are done is
+# killed; the survivors rerun its shard and merge. The victim is stopped (SIGSTOP) until the
+# store shows it holding a shard of the job (its owner is "pid PID at ..."), so the kill never
+# falls between two of its shards.
+kill_holding() {
+    local vp="$1" job="$2" held
+    for _ in $(seq 1 100); do
+        kill -STOP "$vp" || return 1
+        held=$(psql -At "$PG_URL" -c "SELECT count(*) FROM shards WHERE job = $job \
+            AND state = 'running' AND owner LIKE 'pid $vp at %'")
+        if [ "${held:-0}" -ge 1 ]; then
+            kill -9 "$vp"
+            return
+        fi
+        kill -CONT "$vp"
+        sleep 0.1
+    done
+    echo "replica pid $vp never held a shard of job $job"
+    return 1
+}
 t0=$(date +%s)
 id=$(check submit "${url[1]}" "$work/dispersion.json") \
     && check wait-shards "${url[2]}" "$id" 3 \
     && busy=$(check busy-replicas "${url[1]}" "${url[2]}" "${url[3]}") \
     && victim=$(echo "$busy" | tr ' ' '\n' | tail -1) && [ -n "$victim" ] \
-    && kill -9 "${pid[$victim]}" \
-    && echo "replica $victim killed with kill -9 while running a shard of job $id (busy: $busy)" \
+    && kill_holding "${pid[$victim]}" "$id" \
+    && echo "replica $victim killed with kill -9 while holding a shard of job $id (busy: $busy)" \
     && survivors=() && for n in 1 2 3; do [ "$n" = "$victim" ] || survivors+=("${url[$n]}"); done \
     && check wait-result "${survivors[0]}" "$id" "$work/rerun.json" 1800
 ran=$?
@@ -140,6 +158,9 @@ if [ "$ran" = 0 ] && cmp -s "$work/single.json" "$work/rerun.json" && [ "$claime
     && [ "$(check metric "${survivors[@]}" tether_lease_expiries_total)" != "0.0" ]; then
     pass "sharded dispersion on 3 replicas, kill -9 mid-job: shard rerun elsewhere, result equal to the single process ($samples samples)"
 else
+    echo "ran $ran, equal $(cmp -s "$work/single.json" "$work/rerun.json" && echo yes || echo no)," \
+        "claimed on both survivors $claimed_both, reruns $(check metric "${survivors[@]}" tether_reruns_total)," \
+        "lease expiries $(check metric "${survivors[@]}" tether_lease_expiries_total)"
     fail "sharded dispersion, kill -9 mid-job (see $work)"
 fi
 
