@@ -305,7 +305,17 @@ impl FeedforwardLaw {
         let mut min_strain = (f64::INFINITY, 0.0);
         for &t in &times {
             let s = self.strain(t);
-            if !s.strain.is_finite() || !s.rate.is_finite() {
+            // A non-finite strain is EA too small for the planned tension (its α = q·EA/(EA² +
+            // C²k²ω²) overflows); a finite strain with a non-finite rate is C too small for EA
+            // (the transient's rate EA/C overflows).
+            if !s.strain.is_finite() {
+                return Err(SimError::invalid(
+                    Input::System.field("tether.stiffness_n"),
+                    self.params.tether.stiffness_n,
+                    "gives a non-finite strain in elastic_feedforward (EA too small for the planned tension)",
+                ));
+            }
+            if !s.rate.is_finite() {
                 return Err(SimError::invalid(
                     Input::System.field("tether.damping_ns"),
                     self.params.tether.damping_ns,

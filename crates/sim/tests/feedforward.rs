@@ -386,6 +386,17 @@ fn invalid_inputs_name_the_field() {
             "{e}"
         );
     }
+    // EA so small that EA² underflows: the strain is not finite, and EA is named (not C).
+    let tiny = SystemParams {
+        tether: tether_sim::Tether {
+            stiffness_n: 1e-300,
+            ..p.tether
+        },
+        ..p
+    };
+    let e = LengthLaw::build(&spec, &tiny, &init).unwrap_err();
+    assert_eq!(field_of(&e), "system.tether.stiffness_n", "{e}");
+    assert!(e.to_string().contains("non-finite strain"), "{e}");
     // Nested feedforward: the spec type cannot hold one (a feedforward reference contributes its
     // series shape), a config naming one is rejected at `family`, and the law's own builder
     // rejects a feedforward reference at `law.reference.family`.
