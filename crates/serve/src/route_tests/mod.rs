@@ -599,11 +599,15 @@ async fn past_the_time_limit_is_504() {
     let mut s = settings();
     s.time_limit = Duration::from_millis(1);
     let r = router(app_with(1, 4, None, s));
+    // A solve of the schema's most terms takes about half a second optimised, so it is
+    // hundreds of times past the limit on any machine; a simulation of the default config
+    // once finished inside the millisecond. The solve watches its observer, so the worker
+    // stops soon after the 504.
     let a = call(
         &r,
         Method::POST,
-        "/v1/simulate",
-        Some(r#"{"simulation": {"model": "viscoelastic"}}"#),
+        "/v1/solve",
+        Some(r#"{"optimise": {"terms": 120}}"#),
     )
     .await;
     let p = assert_problem(&a, StatusCode::GATEWAY_TIMEOUT);
