@@ -149,6 +149,96 @@ fn a_replayed_sample_is_a_simulate_config_with_the_same_outcome() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("--replay"));
 }
 
+/// A feedback law's dispersion drawing the law's own fields (winch speed, sensor bias and
+/// noise) with the capture state: each replayed sample carries its drawn law fields and its own
+/// noise seed, and simulates to its record's docking exactly.
+#[test]
+fn a_replayed_feedback_sample_carries_its_law_fields_and_noise() {
+    let dir = tempfile::tempdir().unwrap();
+    let cfg = dir.path().join("f.json");
+    std::fs::write(
+        &cfg,
+        r#"{"system": {"thrust_n": 100},
+        "law": {"family": "tension_feedback",
+          "reference": {"family": "odd_cosine", "coefficients": [1.0]},
+          "gains": {"k_t": 0.002, "k_l": 0.2},
+          "winch": {"max_speed_mps": 1.0, "max_accel_mps2": 0.5, "time_constant_s": 0.2},
+          "sensors": {"sample_rate_hz": 10, "delay_samples": 1, "tension_noise_n": 2},
+          "seed": 1},
+        "dispersion": {"samples": 12, "seed": 5,
+          "parameters": {"tug_position_m": {"uniform": [20, 26]},
+                         "winch_max_speed_mps": {"uniform": [0.5, 2]},
+                         "tension_bias": {"normal": {"mean": 0, "std": 0.02, "min": -0.1, "max": 0.1}},
+                         "tension_noise_n": {"uniform": [0, 4]}},
+          "requirements": {"max_docking_speed_mps": 0.1}}}"#,
+    )
+    .unwrap();
+    let lines = dir.path().join("s.jsonl");
+    let o = bin()
+        .args(["dispersion", cfg.to_str().unwrap(), "--samples-out"])
+        .arg(&lines)
+        .output()
+        .unwrap();
+    ok(&o);
+    let summary: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    assert_eq!(
+        summary["parameters"],
+        serde_json::json!([
+            "tug_position_m",
+            "winch_max_speed_mps",
+            "tension_bias",
+            "tension_noise_n"
+        ])
+    );
+    let recs: Vec<serde_json::Value> = std::fs::read_to_string(&lines)
+        .unwrap()
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap())
+        .collect();
+    let mut seeds = Vec::new();
+    for index in [0usize, 5, 11] {
+        let o = bin()
+            .args([
+                "dispersion",
+                cfg.to_str().unwrap(),
+                "--replay",
+                &index.to_string(),
+            ])
+            .output()
+            .unwrap();
+        ok(&o);
+        let replay: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let rec = &recs[index];
+        let law = &replay["law"];
+        let drawn = &rec["values"];
+        assert_eq!(law["winch"]["max_speed_mps"], drawn["winch_max_speed_mps"]);
+        assert_eq!(law["sensors"]["tension_bias"], drawn["tension_bias"]);
+        assert_eq!(law["sensors"]["tension_noise_n"], drawn["tension_noise_n"]);
+        seeds.push(law["seed"].as_u64().unwrap());
+        let path = dir.path().join("replay.json");
+        std::fs::write(&path, &o.stdout).unwrap();
+        let o = bin().arg("simulate").arg(&path).output().unwrap();
+        ok(&o);
+        let run: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+        let docking = &run["summary"]["docking"];
+        for (key, at) in [
+            ("time_s", "docking_time_s"),
+            ("relative_speed_mps", "docking_speed_mps"),
+        ] {
+            approx::assert_relative_eq!(
+                docking[key].as_f64().unwrap(),
+                rec[at].as_f64().unwrap(),
+                max_relative = 1e-12
+            );
+        }
+    }
+    // Every sample has its own noise, none the law's own seed.
+    seeds.sort_unstable();
+    seeds.dedup();
+    assert_eq!(seeds.len(), 3);
+    assert!(!seeds.contains(&1));
+}
+
 #[test]
 fn invalid_distributions_exit_2_naming_the_path() {
     let base = config(10);

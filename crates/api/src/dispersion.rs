@@ -65,7 +65,7 @@ pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<Dis
     limits::check_initial(&initial).map_err(|e| e.within("initial_state"))?;
     let law = cfg.law_or_default();
     input::law_size(&law).map_err(|e| e.within("law"))?;
-    s.validate(&system, &initial).map_err(relative)?;
+    s.validate(&system, &law, &initial).map_err(relative)?;
     check_run_bounds(&s, &system, &initial)?;
     if s.sensitivity.is_some() && opts.shard.is_some() {
         return Err(ApiError::invalid(
@@ -241,15 +241,18 @@ pub fn dispersion_merge(shards: &[ShardResult]) -> Result<ShardResult> {
 }
 
 /// Sample `index` of a config's dispersion as a `simulate` config: the drawn system and
-/// initial state, the law, and the simulation settings every sample runs with.
+/// initial state, the sample's law (a feedback law with its drawn fields and the sample's
+/// sensor-noise seed), and the simulation settings every sample runs with.
 pub fn dispersion_replay(cfg: &Config, opts: &DispersionOptions, index: u64) -> Result<Config> {
     let s = dispersion_settings(cfg, opts)?;
-    let (system, initial) = dispersion::replay(&cfg.system, &cfg.initial_or_default(), &s, index)
-        .map_err(|e| match e.field() {
-        Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
-        _ => relative(e),
-    })?;
-    let law = cfg.law_or_default();
+    let nominal = cfg.law_or_default();
+    let (system, initial, law) =
+        dispersion::replay(&cfg.system, &nominal, &cfg.initial_or_default(), &s, index).map_err(
+            |e| match e.field() {
+                Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
+                _ => relative(e),
+            },
+        )?;
     // The sample's own settings (the default output step up to t_k = 1000 s), so the replay
     // reproduces its record and can be plotted.
     let simulation: SimSettings = s.sample_settings(system.duration_s);

@@ -96,10 +96,12 @@ pub use tether_optim::{DispersionSummary, Shard, ShardResult, Status};
 pub use tether_optim::{Observer, Silent, Tracker};
 /// A feedback run's controller record (commands, payout, measured tension) and energy balance.
 pub use tether_sim::{ControlRecord, ControlSample, EnergyBalance};
+/// The parameter registries: every dispersible or overridable field of the system and capture
+/// state ([`Param`]) and of a feedback law ([`LawParam`]), either one a [`Dispersible`], with its
+/// name, unit and range.
+pub use tether_sim::{Dispersible, LawParam, Param, Range as ParamRange};
 pub use tether_sim::{Event, EventKind, Model, SimResult, TensionForm};
 /// The JSON path an error names, and its segments (a key or an index).
 pub use tether_sim::{FieldPath, Segment};
-/// The parameter registry: every dispersible or overridable field with its name, unit and range.
-pub use tether_sim::{Param, Range as ParamRange};
 /// One sample of a trajectory and what it marks (an output sample, an event, an extremum).
 pub use tether_sim::{Sample, SampleKind};

@@ -27,7 +27,6 @@ use tether_optim::{
     feedback_design, solve, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Silent, ThrustSpec,
 };
-use tether_sim::noise::NoiseStream;
 use tether_sim::{simulate, GainKnot, InitialState, LawSpec, LengthLaw, Param, SystemParams};
 
 /// Prints progress messages.
@@ -483,13 +482,10 @@ fn evidence(
     else {
         return Ok(None);
     };
-    let (sys, init) = replay(&run.system, &run.initial, d, rec.index)?;
-    let law = match LengthLaw::build(&run.law, &run.system, &run.initial)? {
-        LengthLaw::Feedback(f) => LengthLaw::Feedback(Box::new(
-            f.with_noise(NoiseStream::for_sample(d.seed, rec.index)),
-        )),
-        other => other,
-    };
+    // The sample exactly as the dispersion ran it: its system, capture state and law (with
+    // the sample's noise seed).
+    let (sys, init, spec) = replay(&run.system, &run.law, &run.initial, d, rec.index)?;
+    let law = LengthLaw::build(&spec, &sys, &init)?;
     let r = simulate(&sys, &law, &init, &d.sample_settings(sys.duration_s))?;
     let ctl = r.control.as_ref();
     let first_slack = r

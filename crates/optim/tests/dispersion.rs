@@ -358,7 +358,8 @@ fn replay_reproduces_a_sample_of_the_full_run() {
     for i in [0u64, 17, 63] {
         let rec = &run.samples[i as usize];
         assert_eq!(draw(&s, i), rec.values);
-        let (sys, x0) = replay(&p, &init, &s, i).unwrap();
+        let (sys, x0, spec) = replay(&p, &law, &init, &s, i).unwrap();
+        assert_eq!(spec, law, "an open-loop law is replayed as it is");
         // The drawn values landed in the right fields, in the order of `parameters`.
         assert_eq!(sys.debris_mass_kg, rec.values[0]);
         assert_eq!(x0.tug_position_m, rec.values[1]);
@@ -381,7 +382,7 @@ fn replay_reproduces_a_sample_of_the_full_run() {
         );
         assert_eq!(r.summary.collided, rec.outcome == Outcome::Collision);
     }
-    assert!(replay(&p, &init, &s, 64).is_err());
+    assert!(replay(&p, &law, &init, &s, 64).is_err());
     // The scatter points carry the same values and outcomes.
     let pts = scatter(&run, "tug_position_m", "debris_mass_kg").unwrap();
     assert_eq!(pts.len(), 64);
@@ -401,7 +402,10 @@ fn replay_reproduces_a_sample_of_the_full_run() {
 
 fn error_of(json: &str) -> String {
     let (p, init) = nominal();
-    settings(json).validate(&p, &init).unwrap_err().to_string()
+    settings(json)
+        .validate(&p, &LawSpec::paper_law8(), &init)
+        .unwrap_err()
+        .to_string()
 }
 
 #[test]
@@ -448,7 +452,7 @@ fn invalid_distributions_are_named() {
     settings(
         r#"{"parameters": {"debris_mass_kg": {"normal": {"mean": 1700, "std": 50, "min": 1}}}}"#,
     )
-    .validate(&p, &init)
+    .validate(&p, &LawSpec::paper_law8(), &init)
     .unwrap();
     let e = error_of(r#"{"parameters": {"thrust_n": {"uniform": [110, 90]}}}"#);
     assert!(
@@ -467,7 +471,7 @@ fn invalid_distributions_are_named() {
     );
     // A lognormal tug position stays above a debris at 0.
     settings(r#"{"parameters": {"tug_position_m": {"lognormal": {"median": 20, "sigma": 0.1}}}}"#)
-        .validate(&p, &init)
+        .validate(&p, &LawSpec::paper_law8(), &init)
         .unwrap();
     let e = error_of(r#"{"samples": 0}"#);
     assert!(e.starts_with("samples: "), "{e}");
@@ -542,7 +546,9 @@ fn cancellation_stops_the_run() {
 /// The path and the message of a settings error.
 fn refused(json: &str) -> (String, String) {
     let (p, init) = nominal();
-    let e = settings(json).validate(&p, &init).unwrap_err();
+    let e = settings(json)
+        .validate(&p, &LawSpec::paper_law8(), &init)
+        .unwrap_err();
     (
         e.field().map(ToString::to_string).unwrap_or_default(),
         e.to_string(),
@@ -626,7 +632,9 @@ fn reachable_draws_are_the_inverse_cdf_at_the_extreme_uniforms() {
     }
     // An untruncated normal thrust stays within ±1e7 N: accepted, as before.
     let (p, init) = nominal();
-    settings(EXAMPLE).validate(&p, &init).unwrap();
+    settings(EXAMPLE)
+        .validate(&p, &LawSpec::paper_law8(), &init)
+        .unwrap();
 }
 
 #[test]
@@ -754,7 +762,10 @@ fn merge_refuses_shards_whose_settings_a_run_would_refuse() {
         .collect();
     let mut edited = settings(&EXAMPLE.replace("[1500, 2000]", "[1500, -0.0]"));
     edited.samples = 4;
-    assert!(edited.validate(&p, &init).is_err(), "a run refuses it");
+    assert!(
+        edited.validate(&p, &LawSpec::paper_law8(), &init).is_err(),
+        "a run refuses it"
+    );
     for sh in &mut shards {
         sh.settings = edited.clone();
     }

@@ -1,12 +1,13 @@
-//! A dispersion of a feedback law: each sample's sensor noise is the stream keyed by (the
-//! dispersion's seed, the sample's index) — a record equals a direct run with that stream —
+//! A dispersion of a feedback law: each sample's sensor noise is the law's with the seed
+//! `noise_seed(dispersion seed, index)` — a record equals a direct run of that law —
 //! and the result is the same on 1 and 2 threads and across shards.
 #![allow(clippy::unwrap_used)]
 
 use tether_optim::dispersion::{draw, merge_shards, run_dispersion, DispersionSettings, Shard};
+use tether_optim::distribution::noise_seed;
 use tether_optim::distribution::Distribution;
 use tether_optim::Silent;
-use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, NoiseStream, Param, SystemParams};
+use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, Param, SystemParams};
 
 fn law() -> LawSpec {
     serde_json::from_value(serde_json::json!({
@@ -43,13 +44,13 @@ fn sample_noise_is_keyed_by_seed_and_index() {
             tug_position_m: x1,
             ..InitialState::at_rest(20.0)
         };
-        let built = LengthLaw::build(&law(), &p, &init_i).unwrap();
-        let LengthLaw::Feedback(f) = built else {
+        // The sample's law is the config's with the seed noise_seed(seed, index).
+        let mut spec = law();
+        let LawSpec::TensionFeedback { options, .. } = &mut spec else {
             panic!("a feedback law")
         };
-        let f = LengthLaw::Feedback(Box::new(
-            f.with_noise(NoiseStream::for_sample(11, rec.index)),
-        ));
+        options.seed = noise_seed(11, rec.index);
+        let f = LengthLaw::build(&spec, &p, &init_i).unwrap();
         let direct = simulate(&p, &f, &init_i, &s.sample_settings(p.duration_s)).unwrap();
         assert_eq!(rec.peak_tension_n, Some(direct.summary.peak_tension_n));
         assert_eq!(rec.docking_time_s, direct.summary.docking.map(|d| d.time_s));
@@ -83,4 +84,77 @@ fn same_on_threads_and_shards() {
         .map(|k| on(2, Shard { index: k, count: 3 }))
         .collect();
     assert_eq!(merge_shards(&parts).unwrap().samples, one.samples);
+}
+
+/// A field of the law is drawn like any other: its values land in the sample's law (a slower
+/// winch gives another run), and it is refused with its path where it cannot apply.
+#[test]
+fn the_law_fields_are_dispersed_and_checked() {
+    use tether_optim::dispersion::{replay, sample_law};
+    use tether_sim::LawParam;
+    let (p, init) = (
+        SystemParams::table1().with_thrust(100.0),
+        InitialState::at_rest(20.0),
+    );
+    let mut s = settings();
+    s.parameters
+        .push(LawParam::WinchMaxSpeed, Distribution::Uniform([0.2, 0.3]));
+    let run = run_dispersion(&p, &law(), &init, &s, Shard::WHOLE, &Silent).unwrap();
+    let fast = run_dispersion(&p, &law(), &init, &settings(), Shard::WHOLE, &Silent).unwrap();
+    for (rec, other) in run.samples.iter().zip(&fast.samples).take(4) {
+        let (sys, x0, spec) = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        let options = spec.feedback_options().unwrap();
+        assert_eq!(options.winch.max_speed_mps, rec.values[1]);
+        assert_eq!(options.seed, noise_seed(11, rec.index));
+        assert_eq!(spec, *sample_law(&s, &law(), rec.index, &rec.values));
+        let direct = simulate(
+            &sys,
+            &LengthLaw::build(&spec, &sys, &x0).unwrap(),
+            &x0,
+            &s.sample_settings(sys.duration_s),
+        )
+        .unwrap();
+        assert_eq!(rec.peak_tension_n, Some(direct.summary.peak_tension_n));
+        // The same capture with the config's 1 m/s winch is another run.
+        assert_eq!(rec.values[0], other.values[0]);
+        assert_ne!(
+            rec.docking_time_s, other.docking_time_s,
+            "sample {}",
+            rec.index
+        );
+    }
+    let err = |s: &DispersionSettings, law: &LawSpec| {
+        let e = s.validate(&p, law, &init).unwrap_err();
+        (e.field().unwrap().to_string(), e.to_string())
+    };
+    // An open-loop law has no winch to draw.
+    let (path, msg) = err(&s, &LawSpec::paper_law8());
+    assert_eq!(path, "parameters.winch_max_speed_mps");
+    assert!(
+        msg.contains("tension_feedback") && msg.contains("odd_cosine"),
+        "{msg}"
+    );
+    // A draw outside the field's range.
+    let mut bad = settings();
+    bad.parameters
+        .push(LawParam::TensionBias, Distribution::Uniform([-1.5, 0.0]));
+    let (path, msg) = err(&bad, &law());
+    assert_eq!(path, "parameters.tension_bias");
+    assert!(msg.contains("[-0.99, 0.99]"), "{msg}");
+    // A gain of a law whose gains are scheduled.
+    let mut scheduled = law();
+    if let LawSpec::TensionFeedback { options, .. } = &mut scheduled {
+        options.gains.schedule = vec![tether_sim::GainKnot {
+            time_s: 10.0,
+            k_t: 0.001,
+            k_l: 0.1,
+        }];
+    }
+    let mut gain = settings();
+    gain.parameters
+        .push(LawParam::TensionGain, Distribution::Uniform([0.0, 0.004]));
+    assert!(gain.validate(&p, &law(), &init).is_ok());
+    let (path, msg) = err(&gain, &scheduled);
+    assert_eq!(path, "parameters.k_t");
+    assert!(msg.contains("scheduled"), "{msg}");
 }

@@ -112,15 +112,21 @@ fn plan_settings_are_checked_with_their_paths() {
     let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
     let mut s = settings(Method::MonteCarlo, 100, 1);
     s.replicates = Some(10);
-    let e = s.validate(&p, &init).unwrap_err();
+    let e = s
+        .validate(&p, &tether_sim::LawSpec::paper_law8(), &init)
+        .unwrap_err();
     assert_eq!(e.field().unwrap().to_string(), "replicates");
     s.method = Method::Sobol;
     s.samples = 105;
-    let e = s.validate(&p, &init).unwrap_err();
+    let e = s
+        .validate(&p, &tether_sim::LawSpec::paper_law8(), &init)
+        .unwrap_err();
     assert_eq!(e.field().unwrap().to_string(), "samples");
     s.samples = 100;
     s.replicates = Some(1);
-    let e = s.validate(&p, &init).unwrap_err();
+    let e = s
+        .validate(&p, &tether_sim::LawSpec::paper_law8(), &init)
+        .unwrap_err();
     assert_eq!(e.field().unwrap().to_string(), "replicates");
     // JSON: an unknown method is refused when parsing.
     let bad: Result<DispersionSettings, _> = serde_json::from_str(r#"{"method": "quasi"}"#);

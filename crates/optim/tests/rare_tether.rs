@@ -336,7 +336,7 @@ fn rare_event_methods_refuse_shards_and_plans_of_values() {
     let mut s = settings(Method::Importance);
     s.subset = Some(SubsetSettings::default());
     assert_eq!(
-        s.validate(&p, &init)
+        s.validate(&p, &LawSpec::paper_law8(), &init)
             .unwrap_err()
             .field()
             .unwrap()
@@ -349,7 +349,7 @@ fn rare_event_methods_refuse_shards_and_plans_of_values() {
         ..SubsetSettings::default()
     });
     assert_eq!(
-        s.validate(&p, &init)
+        s.validate(&p, &LawSpec::paper_law8(), &init)
             .unwrap_err()
             .field()
             .unwrap()
@@ -359,7 +359,7 @@ fn rare_event_methods_refuse_shards_and_plans_of_values() {
     let mut s = settings(Method::Subset);
     s.rare_modes = Some(vec![Mode::DockingSpeed]);
     assert_eq!(
-        s.validate(&p, &init)
+        s.validate(&p, &LawSpec::paper_law8(), &init)
             .unwrap_err()
             .field()
             .unwrap()

@@ -89,7 +89,8 @@ impl FeedbackLaw {
     }
 
     /// The same law with its sensor noise drawn from `noise` instead of the stream of its
-    /// seed (a dispersion gives each sample its own: [`NoiseStream::for_sample`]).
+    /// seed. (A dispersion gives each sample a seed of its own in the law's spec instead, so
+    /// that the sample's law can be printed and run again.)
     #[must_use]
     pub fn with_noise(mut self, noise: NoiseStream) -> Self {
         self.noise = noise;

@@ -57,7 +57,7 @@ pub use noise::NoiseStream;
 pub use number::number;
 pub use params::{SystemParams, Tether};
 pub use path::{FieldPath, Segment};
-pub use registry::{LawParam, Param, Range, Section};
+pub use registry::{Dispersible, LawParam, Param, Range, Section};
 /// A feedback run's controller record and energy balance.
 pub use result::{ControlRecord, ControlSample, EnergyBalance};
 pub use rigid::{Rigid, TensionExtrema};

@@ -41,8 +41,9 @@ impl NoiseStream {
         Self { key: mix(seed) }
     }
 
-    /// The stream of sample `index` of a set of runs drawn from `seed` (a dispersion), distinct
-    /// from every other index's and from [`Self::new`]`(seed)`'s.
+    /// The stream of run `index` of a set of runs drawn from `seed`, distinct from every other
+    /// index's and from [`Self::new`]`(seed)`'s. (A dispersion does not use it: it gives each
+    /// sample the seed `tether_optim::distribution::noise_seed(seed, index)` in the law's spec.)
     pub fn for_sample(seed: u64, index: u64) -> Self {
         Self {
             key: mix(mix(seed) ^ mix(index.wrapping_add(1).wrapping_mul(GAMMA))),

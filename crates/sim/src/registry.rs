@@ -343,6 +343,170 @@ impl fmt::Display for LawParam {
     }
 }
 
+/// A field a dispersion may draw: one of the system or the capture state ([`Param`]), or one
+/// of a `tension_feedback` law ([`LawParam`]). JSON: its config name; the names of the two
+/// tables are distinct (a test checks it), so a name is one field.
+///
+/// ```
+/// use tether_sim::{Dispersible, LawParam, Param};
+/// assert_eq!(Dispersible::from_name("stiffness_n"), Some(Dispersible::System(Param::Stiffness)));
+/// assert_eq!(Dispersible::from_name("tension_bias"), Some(LawParam::TensionBias.into()));
+/// assert_eq!(Dispersible::from(LawParam::TensionBias).path(), "law.sensors.tension_bias");
+/// ```
+#[non_exhaustive]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Dispersible {
+    /// A field of `system` or `initial_state`.
+    System(Param),
+    /// A field of the `tension_feedback` law.
+    Law(LawParam),
+}
+
+impl Dispersible {
+    /// Every dispersible field: the system's and the capture state's, then the law's.
+    pub fn all() -> impl Iterator<Item = Dispersible> {
+        Param::ALL
+            .iter()
+            .map(|&p| Self::System(p))
+            .chain(LawParam::ALL.iter().map(|&p| Self::Law(p)))
+    }
+
+    /// The field of a config name, if it is one.
+    pub fn from_name(name: &str) -> Option<Self> {
+        Self::all().find(|p| p.name() == name)
+    }
+
+    /// The config name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Self::System(p) => p.name(),
+            Self::Law(p) => p.name(),
+        }
+    }
+
+    /// The config path: `system.tether.stiffness_n`, `initial_state.tug_position_m`,
+    /// `law.winch.max_speed_mps`.
+    pub fn path(self) -> String {
+        match self {
+            Self::System(p) => match p.section() {
+                Section::System => format!("system.{}", p.path()),
+                Section::InitialState => format!("initial_state.{}", p.path()),
+            },
+            Self::Law(p) => format!("law.{}", p.path()),
+        }
+    }
+
+    /// Its unit.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Self::System(p) => p.unit(),
+            Self::Law(p) => p.unit(),
+        }
+    }
+
+    /// Its physical range.
+    pub fn range(self) -> Range {
+        match self {
+            Self::System(p) => p.range(),
+            Self::Law(p) => p.range(),
+        }
+    }
+
+    /// The system field, if it is one.
+    pub fn system(self) -> Option<Param> {
+        match self {
+            Self::System(p) => Some(p),
+            Self::Law(_) => None,
+        }
+    }
+
+    /// The law field, if it is one.
+    pub fn law(self) -> Option<LawParam> {
+        match self {
+            Self::System(_) => None,
+            Self::Law(p) => Some(p),
+        }
+    }
+
+    /// Its nominal value: in the system or capture state, or in `law` (`None` when `law` is
+    /// not a feedback law).
+    pub fn get(self, system: &SystemParams, initial: &InitialState, law: &LawSpec) -> Option<f64> {
+        match self {
+            Self::System(p) => Some(p.get(system, initial)),
+            Self::Law(p) => p.get_in(law),
+        }
+    }
+
+    /// The message refusing an unknown name, with the list of names.
+    pub fn unknown(name: &str) -> String {
+        format!(
+            "unknown parameter `{name}`: not a parameter that can be dispersed; allowed: {}",
+            Self::allowed()
+        )
+    }
+
+    /// Every config name, comma separated (for messages).
+    pub fn allowed() -> String {
+        Self::all().map(|p| p.name()).collect::<Vec<_>>().join(", ")
+    }
+}
+
+impl From<Param> for Dispersible {
+    fn from(p: Param) -> Self {
+        Self::System(p)
+    }
+}
+
+impl From<LawParam> for Dispersible {
+    fn from(p: LawParam) -> Self {
+        Self::Law(p)
+    }
+}
+
+impl PartialEq<Param> for Dispersible {
+    fn eq(&self, other: &Param) -> bool {
+        *self == Self::System(*other)
+    }
+}
+
+impl fmt::Display for Dispersible {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
+impl Serialize for Dispersible {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> Result<S::Ok, S::Error> {
+        ser.serialize_str(self.name())
+    }
+}
+
+impl<'de> Deserialize<'de> for Dispersible {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> Result<Self, D::Error> {
+        struct Visit;
+        impl serde::de::Visitor<'_> for Visit {
+            type Value = Dispersible;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                write!(f, "a parameter name ({})", Dispersible::allowed())
+            }
+            fn visit_str<E: serde::de::Error>(self, v: &str) -> Result<Dispersible, E> {
+                Dispersible::from_name(v).ok_or_else(|| E::custom(Dispersible::unknown(v)))
+            }
+        }
+        de.deserialize_str(Visit)
+    }
+}
+
+impl schemars::JsonSchema for Dispersible {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "DispersibleParam".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let names: Vec<&str> = Dispersible::all().map(|p| p.name()).collect();
+        schemars::json_schema!({ "type": "string", "enum": names })
+    }
+}
+
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod law_tests {
@@ -390,5 +554,39 @@ mod law_tests {
         let mut open = LawSpec::paper_law8();
         assert!(!LawParam::TensionNoise.set_in(&mut open, 3.0));
         assert_eq!(LawParam::TensionNoise.get_in(&open), None);
+    }
+
+    /// A config name is one field: no law field shares a name with a system field, and each
+    /// name reads back as its field.
+    #[test]
+    fn dispersible_names_are_distinct() {
+        let all: Vec<Dispersible> = Dispersible::all().collect();
+        assert_eq!(all.len(), Param::ALL.len() + LawParam::ALL.len());
+        for p in &all {
+            assert_eq!(Dispersible::from_name(p.name()), Some(*p), "{p}");
+            assert_eq!(
+                all.iter().filter(|q| q.name() == p.name()).count(),
+                1,
+                "{p}"
+            );
+        }
+        assert_eq!(
+            Dispersible::from(Param::TugPosition).path(),
+            "initial_state.tug_position_m"
+        );
+        assert_eq!(
+            Dispersible::from(Param::Stiffness).path(),
+            "system.tether.stiffness_n"
+        );
+        let law = LawSpec::paper_law8();
+        let (sys, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+        assert_eq!(
+            Dispersible::from(LawParam::TensionGain).get(&sys, &init, &law),
+            None
+        );
+        assert_eq!(
+            Dispersible::from(Param::Thrust).get(&sys, &init, &law),
+            Some(sys.thrust_n)
+        );
     }
 }

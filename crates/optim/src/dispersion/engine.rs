@@ -1,7 +1,7 @@
 //! Shards and the run over one of them, in parallel and reproducible; the replay of one
 //! sample.
 
-use super::sample::{apply, draw, Context, SampleRecord};
+use super::sample::{apply, draw, sample_law, Context, SampleRecord};
 use super::settings::DispersionSettings;
 use crate::error::{OptimError, Result};
 use crate::Observer;
@@ -12,14 +12,16 @@ use std::str::FromStr;
 use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, Model, SimError, SystemParams};
 
 /// Sample `index` exactly as a run simulates it: its system (with the dispersion's tension
-/// form) and its initial state, to print as a `simulate` config.
+/// form), its initial state and its law ([`sample_law`]: a feedback law with its drawn fields
+/// and the sample's noise seed), to print as a `simulate` config.
 pub fn replay(
     system: &SystemParams,
+    law: &LawSpec,
     initial: &InitialState,
     s: &DispersionSettings,
     index: u64,
-) -> Result<(SystemParams, InitialState)> {
-    s.validate(system, initial)?;
+) -> Result<(SystemParams, InitialState, LawSpec)> {
+    s.validate(system, law, initial)?;
     if index >= s.samples {
         return Err(OptimError::invalid(
             "index",
@@ -27,7 +29,9 @@ pub fn replay(
             format!("must be < samples ({})", s.samples),
         ));
     }
-    Ok(apply(s, system, initial, &draw(s, index)))
+    let values = draw(s, index);
+    let (sys, init) = apply(s, system, initial, &values);
+    Ok((sys, init, sample_law(s, law, index, &values).into_owned()))
 }
 
 /// Which samples a run simulates: those with index i ≡ `index` (mod `count`) — a strided
@@ -125,7 +129,7 @@ pub fn run_dispersion(
     shard: Shard,
     observer: &dyn Observer,
 ) -> Result<ShardResult> {
-    s.validate(system, initial)?;
+    s.validate(system, law, initial)?;
     shard.validate()?;
     if s.method.is_rare_event() {
         return Err(OptimError::invalid(

@@ -187,7 +187,7 @@ pub fn merge_importance(shards: &[ImportanceShard]) -> Result<RareEventResult> {
             format!("must be all {count} shards of shards[0] ({})", first.shard),
         ));
     }
-    check_inputs(&first.settings, &first.system, &first.initial)?;
+    check_inputs(&first.settings, &first.system, &first.law, &first.initial)?;
     let s = &first.settings;
     if s.method != Method::Importance {
         return Err(OptimError::invalid(

@@ -124,7 +124,7 @@ pub fn run_sensitivity(
     s: &DispersionSettings,
     observer: &dyn Observer,
 ) -> Result<Option<SensitivityResult>> {
-    s.validate(system, initial)?;
+    s.validate(system, law, initial)?;
     let Some(req) = s.sensitivity else {
         return Ok(None);
     };

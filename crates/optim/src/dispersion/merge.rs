@@ -17,6 +17,7 @@ use tether_sim::FieldPath;
 pub(super) fn check_inputs(
     settings: &DispersionSettings,
     system: &tether_sim::SystemParams,
+    law: &tether_sim::LawSpec,
     initial: &tether_sim::InitialState,
 ) -> Result<()> {
     let at = FieldPath::from("shards").index(0);
@@ -24,7 +25,7 @@ pub(super) fn check_inputs(
         .validate()
         .map_err(|e| e.within(at.clone().key("initial")))?;
     settings
-        .validate(system, initial)
+        .validate(system, law, initial)
         .map_err(|e| match e.split() {
             Some((Input::System, _)) => e.within(at),
             _ => e.within(at.key("settings")),
@@ -49,7 +50,7 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             format!("must be all {count} shards of shards[0] ({})", first.shard),
         ));
     }
-    check_inputs(&first.settings, &first.system, &first.initial)?;
+    check_inputs(&first.settings, &first.system, &first.law, &first.initial)?;
     let mut seen = vec![false; shards.len()];
     let width = first.settings.parameters.len();
     for (k, sh) in shards.iter().enumerate() {

@@ -49,7 +49,7 @@ pub use indices::{
 pub use merge::{check_record, merge, merge_shards};
 pub use mode::Mode;
 pub use rare_event::run_rare_event;
-pub use sample::{draw, uniforms, MarginFault, Margins, Outcome, SampleRecord};
+pub use sample::{draw, sample_law, uniforms, MarginFault, Margins, Outcome, SampleRecord};
 pub use settings::{
     DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
     SensitivityMethod, SensitivityRequest, DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,

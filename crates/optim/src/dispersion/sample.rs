@@ -3,11 +3,12 @@
 
 use super::mode::Mode;
 use super::settings::{DispersionRequirements, DispersionSettings, Method};
-use crate::distribution::SampleStream;
+use crate::distribution::{noise_seed, SampleStream};
 use crate::rare::{LatinPlan, SobolPlan};
 use serde::{Deserialize, Serialize};
+use std::borrow::Cow;
 use tether_sim::{
-    simulate, EndReason, InitialState, LawSpec, LengthLaw, NoiseStream, SimSettings, Summary,
+    simulate, Dispersible, EndReason, InitialState, LawSpec, LengthLaw, SimSettings, Summary,
     SystemParams,
 };
 
@@ -52,9 +53,38 @@ pub(super) fn apply(
     let (mut sys, mut init) = (*system, *initial);
     sys.tether.tension = s.tension;
     for ((param, _), v) in s.parameters.0.iter().zip(values) {
-        param.set(&mut sys, &mut init, *v);
+        if let Dispersible::System(p) = param {
+            p.set(&mut sys, &mut init, *v);
+        }
     }
     (sys, init)
+}
+
+/// The law of sample `index` with drawn `values`: `law` itself, or for a `tension_feedback`
+/// law a copy with the drawn fields of the law set and the sample's own sensor-noise seed,
+/// [`noise_seed`]`(seed, index)` — a function of the dispersion's seed and the index alone,
+/// so a sample's noise depends on neither threads nor shards, and the replay of a sample
+/// (this law in a `simulate` config) runs it again exactly.
+pub fn sample_law<'a>(
+    s: &DispersionSettings,
+    law: &'a LawSpec,
+    index: u64,
+    values: &[f64],
+) -> Cow<'a, LawSpec> {
+    let LawSpec::TensionFeedback { reference, options } = law else {
+        return Cow::Borrowed(law);
+    };
+    let mut options = options.clone();
+    options.seed = noise_seed(s.seed, index);
+    for ((param, _), v) in s.parameters.0.iter().zip(values) {
+        if let Dispersible::Law(p) = param {
+            p.set(&mut options, *v);
+        }
+    }
+    Cow::Owned(LawSpec::TensionFeedback {
+        reference: reference.clone(),
+        options,
+    })
 }
 
 /// How a sample's run ended.
@@ -269,18 +299,6 @@ pub(super) struct Context<'a> {
 }
 
 impl Context<'_> {
-    /// A feedback law's sensor noise in sample `index`: the stream keyed by (the dispersion's
-    /// seed, `index`), whose draw k is the sensor sample k's — so a sample's noise depends on
-    /// neither threads nor shards. Other laws are unchanged.
-    fn with_sample_noise(&self, law: LengthLaw, index: u64) -> LengthLaw {
-        match law {
-            LengthLaw::Feedback(f) => LengthLaw::Feedback(Box::new(
-                f.with_noise(NoiseStream::for_sample(self.s.seed, index)),
-            )),
-            other => other,
-        }
-    }
-
     pub(super) fn run(&self, index: u64) -> SampleRecord {
         self.run_values(index, draw(self.s, index))
     }
@@ -289,6 +307,7 @@ impl Context<'_> {
     /// their points themselves).
     pub(super) fn run_values(&self, index: u64, values: Vec<f64>) -> SampleRecord {
         let (sys, init) = apply(self.s, self.system, self.initial, &values);
+        let law = sample_law(self.s, self.law, index, &values);
         let mut rec = SampleRecord {
             index,
             values,
@@ -306,8 +325,8 @@ impl Context<'_> {
             output_samples: false,
             ..self.s.sample_settings(sys.duration_s)
         };
-        let run = LengthLaw::build(self.law, &sys, &init)
-            .and_then(|law| simulate(&sys, &self.with_sample_noise(law, index), &init, &set));
+        let run =
+            LengthLaw::build(&law, &sys, &init).and_then(|law| simulate(&sys, &law, &init, &set));
         match run {
             Err(e) => rec.error = Some(e.to_string()),
             Ok(r) => {

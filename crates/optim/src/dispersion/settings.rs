@@ -9,8 +9,8 @@ use serde::{Deserialize, Serialize};
 use std::fmt;
 use tether_sim::settings::MIN_STEP_S;
 use tether_sim::{
-    FieldPath, InitialState, Integrator, Model, Param, SimSettings, StopAt, SystemParams,
-    TensionForm,
+    Dispersible, FieldPath, InitialState, Integrator, LawParam, LawSpec, Model, Param, SimSettings,
+    StopAt, SystemParams, TensionForm,
 };
 
 /// Most samples one dispersion may have. A result keeps one record per sample — 128 bytes
@@ -32,16 +32,17 @@ pub const DEFAULT_REPLICATES: u64 = 10;
 /// The uncertain parameters: registry parameter → distribution, in the order written. The
 /// order is kept (not a sorted map) because it is the order in which each sample draws its
 /// numbers and the order of every per-parameter list in the results. JSON: an object
-/// `{"debris_mass_kg": {"uniform": [1500, 2000]}, …}` whose keys are [`Param`] names (an
-/// unknown name is refused when parsing, with the list of names); a repeated key is an error.
-/// Default: empty (every sample is the nominal system).
+/// `{"debris_mass_kg": {"uniform": [1500, 2000]}, …}` whose keys are [`Dispersible`] names —
+/// a field of the system or the capture state ([`Param`]) or of a `tension_feedback` law
+/// ([`tether_sim::LawParam`]); an unknown name is refused when parsing, with the list of
+/// names, and a repeated key is an error. Default: empty (every sample is the nominal system).
 #[derive(Debug, Clone, Default, PartialEq)]
-pub struct Parameters(pub Vec<(Param, Distribution)>);
+pub struct Parameters(pub Vec<(Dispersible, Distribution)>);
 
 impl Parameters {
     /// Appends `param` with its distribution.
-    pub fn push(&mut self, param: Param, dist: Distribution) {
-        self.0.push((param, dist));
+    pub fn push(&mut self, param: impl Into<Dispersible>, dist: Distribution) {
+        self.0.push((param.into(), dist));
     }
 
     /// The names, in order.
@@ -60,8 +61,14 @@ impl Parameters {
     }
 
     /// The distribution of `param`, if it is dispersed.
-    pub fn get(&self, param: Param) -> Option<&Distribution> {
+    pub fn get(&self, param: impl Into<Dispersible>) -> Option<&Distribution> {
+        let param = param.into();
         self.0.iter().find(|(p, _)| *p == param).map(|(_, d)| d)
+    }
+
+    /// Whether a field of the law is drawn.
+    pub fn draws_law(&self) -> bool {
+        self.0.iter().any(|(p, _)| p.law().is_some())
     }
 }
 
@@ -88,11 +95,11 @@ impl<'de> Deserialize<'de> for Parameters {
                 self,
                 mut map: A,
             ) -> std::result::Result<Parameters, A::Error> {
-                let mut out: Vec<(Param, Distribution)> = Vec::new();
+                let mut out: Vec<(Dispersible, Distribution)> = Vec::new();
                 while let Some(name) = map.next_key::<String>()? {
-                    let Some(k) = Param::from_name(&name) else {
+                    let Some(k) = Dispersible::from_name(&name) else {
                         // Refused as the entry's value, so that the error's path is the key.
-                        return map.next_value_seed(Refuse(Param::unknown(&name)));
+                        return map.next_value_seed(Refuse(Dispersible::unknown(&name)));
                     };
                     if out.iter().any(|(n, _)| *n == k) {
                         return Err(serde::de::Error::custom(format!(
@@ -130,7 +137,7 @@ impl schemars::JsonSchema for Parameters {
         let mut schema = <std::collections::BTreeMap<String, Distribution>>::json_schema(generator);
         schema.insert(
             "propertyNames".into(),
-            generator.subschema_for::<Param>().into(),
+            generator.subschema_for::<Dispersible>().into(),
         );
         schema
     }
@@ -328,7 +335,7 @@ fn positive_setting(field: &str, v: f64) -> Result<()> {
 }
 
 impl DispersionSettings {
-    /// Checks the settings against the nominal system and initial state. Setting errors
+    /// Checks the settings against the nominal system, law and initial state. Setting errors
     /// ([`OptimError::InvalidSetting`]) name the path inside the section
     /// (`parameters.thrust_n.normal.std`, `samples`, …); errors of the nominal system or state
     /// ([`OptimError::Sim`]) carry full config paths (`system.…`, `initial_state.…`), as
@@ -340,9 +347,16 @@ impl DispersionSettings {
     /// ([`Distribution::reachable`]) inside the field's registry range ([`Param::range`]),
     /// and every tug position above every debris position. The docking radius must be below
     /// every L0 that can be drawn, and the rigid model takes neither a drawn capture state nor
-    /// a drawn L0. A distribution that could draw an invalid value is rejected here, so no
-    /// sample is ever invalid by construction.
-    pub fn validate(&self, system: &SystemParams, initial: &InitialState) -> Result<()> {
+    /// a drawn L0. A field of a feedback law ([`tether_sim::LawParam`]) is drawn only with a
+    /// `tension_feedback` law, and its gains only when they are not scheduled. A distribution
+    /// that could draw an invalid value is rejected here, so no sample is ever invalid by
+    /// construction.
+    pub fn validate(
+        &self,
+        system: &SystemParams,
+        law: &LawSpec,
+        initial: &InitialState,
+    ) -> Result<()> {
         if self.samples == 0 || self.samples > MAX_SAMPLES {
             return Err(OptimError::invalid(
                 "samples",
@@ -359,6 +373,7 @@ impl DispersionSettings {
         for (param, dist) in &self.parameters.0 {
             check_parameter(*param, dist)?;
         }
+        self.check_law(law)?;
         self.check_order(system, initial)?;
         self.check_docking(system, initial)?;
         self.check_model()
@@ -659,12 +674,43 @@ impl DispersionSettings {
             Param::TugVelocity,
             Param::DebrisVelocity,
         ];
-        if let Some((p, _)) = self.parameters.0.iter().find(|(p, _)| fixed.contains(p)) {
+        let drawn = |p: &Dispersible| p.system().is_some_and(|p| fixed.contains(&p));
+        if let Some((p, _)) = self.parameters.0.iter().find(|(p, _)| drawn(p)) {
             return Err(OptimError::invalid(
                 FieldPath::from("parameters").key(p.name()),
                 format!("{:?}", p.name()),
                 "cannot be drawn with model rigid (it needs x1(0) − x2(0) = L0 and equal \
                  velocities); remove it or use model viscoelastic",
+            ));
+        }
+        Ok(())
+    }
+
+    /// A drawn field of the law needs a `tension_feedback` law, and a drawn gain constant
+    /// gains (a schedule's knots would override it after the first knot).
+    fn check_law(&self, law: &LawSpec) -> Result<()> {
+        for (param, _) in &self.parameters.0 {
+            let Some(p) = param.law() else { continue };
+            let why = match law.feedback_options() {
+                None => format!(
+                    "is a field of a tension_feedback law, and the law here is {}; remove it \
+                     or disperse a feedback law",
+                    law.family_name()
+                ),
+                Some(o)
+                    if matches!(p, LawParam::TensionGain | LawParam::LengthGain)
+                        && !o.gains.schedule.is_empty() =>
+                {
+                    "cannot be drawn for a law whose gains are scheduled (law.gains.schedule \
+                     sets them after its first knot); draw it with constant gains"
+                        .to_string()
+                }
+                Some(_) => continue,
+            };
+            return Err(OptimError::invalid(
+                FieldPath::from("parameters").key(p.name()),
+                format!("{:?}", p.name()),
+                why,
             ));
         }
         Ok(())
@@ -729,12 +775,15 @@ impl DispersionSettings {
 
 /// One dispersed parameter: the distribution's own numbers, the sign its field needs, and every
 /// reachable draw inside the field's registry range.
-fn check_parameter(param: Param, dist: &Distribution) -> Result<()> {
+fn check_parameter(param: Dispersible, dist: &Distribution) -> Result<()> {
     let path = FieldPath::from("parameters").key(param.name());
     dist.validate(&path)?;
     let (lo, _) = dist.support();
     let lognormal = matches!(dist, Distribution::Lognormal(_));
-    let requirement = match param {
+    let Dispersible::System(sys_param) = param else {
+        return check_range(path, param, dist);
+    };
+    let requirement = match sys_param {
         Param::TugMass | Param::DebrisMass | Param::InitialLength | Param::Duration => {
             (lo <= 0.0 && !lognormal).then_some(
                 "every draw must be > 0: the support reaches <= 0 \
@@ -754,6 +803,11 @@ fn check_parameter(param: Param, dist: &Distribution) -> Result<()> {
             requirement,
         ));
     }
+    check_range(path, param, dist)
+}
+
+/// Every reachable draw of `dist` inside `param`'s registry range.
+fn check_range(path: FieldPath, param: Dispersible, dist: &Distribution) -> Result<()> {
     let range = param.range();
     let (lo, hi) = dist.reachable();
     if !(range.contains(lo) && range.contains(hi)) {

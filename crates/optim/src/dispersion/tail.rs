@@ -113,7 +113,7 @@ pub(super) fn check_rare(
     initial: &InitialState,
     s: &DispersionSettings,
 ) -> Result<()> {
-    s.validate(system, initial)?;
+    s.validate(system, law, initial)?;
     if !s.method.is_rare_event() {
         return Err(OptimError::invalid(
             "method",

@@ -2,7 +2,7 @@
 //! scatter of the two parameters that drive failures most) and the one-line summary the CLI
 //! prints after a run.
 
-use tether_api::{DispersionSummary, Mode, Param, RareEventResult, ShardResult};
+use tether_api::{Dispersible, DispersionSummary, Mode, RareEventResult, ShardResult};
 
 use crate::engine::{render_svg, Figure, LineStyle, Marker, Panel, Series, VLine};
 use crate::error::PlotError;
@@ -86,12 +86,21 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
 /// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
 /// `damping, N·s`). A key that is no parameter is shown as words.
 pub fn parameter_label(key: &str) -> String {
-    match Param::from_name(key) {
-        Some(p) => {
-            let words = key.rsplit_once('_').map_or(key, |(stem, _)| stem);
-            format!("{}, {}", words.replace('_', " "), p.unit())
-        }
-        None => key.replace('_', " "),
+    /// The unit suffixes of the registries' names (`_kg`, `_mps2`, …).
+    const SUFFIXES: &[&str] = &["kg", "n", "ns", "m", "s", "mps", "mps2"];
+    let Some(p) = Dispersible::from_name(key) else {
+        return key.replace('_', " ");
+    };
+    let words = match key.rsplit_once('_') {
+        Some((stem, suffix)) if SUFFIXES.contains(&suffix) => stem.replace('_', " "),
+        // A name without a unit suffix (`k_t`) is kept as written.
+        _ if p.unit().is_empty() => key.replace('_', " "),
+        _ => key.to_string(),
+    };
+    if p.unit().is_empty() {
+        words
+    } else {
+        format!("{words}, {}", p.unit())
     }
 }
 

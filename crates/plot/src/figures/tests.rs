@@ -348,6 +348,17 @@ fn parameter_labels_name_the_unit() {
     assert_eq!(parameter_label("damping_ns"), "damping, N·s");
     assert_eq!(parameter_label("tug_velocity_mps"), "tug velocity, m/s");
     assert_eq!(parameter_label("duration_s"), "duration, s");
+    assert_eq!(
+        parameter_label("winch_max_speed_mps"),
+        "winch max speed, m/s"
+    );
+    assert_eq!(
+        parameter_label("winch_max_accel_mps2"),
+        "winch max accel, m/s²"
+    );
+    assert_eq!(parameter_label("tension_noise_n"), "tension noise, N");
+    assert_eq!(parameter_label("tension_bias"), "tension bias");
+    assert_eq!(parameter_label("k_t"), "k_t, m/s per N");
     assert_eq!(parameter_label("weird"), "weird");
 }
 

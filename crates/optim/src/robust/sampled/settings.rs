@@ -6,7 +6,7 @@ use crate::distribution::noise_seed;
 use crate::stats::scenario_min_samples;
 use crate::{ElasticProblem, ElasticSettings, OptimError, Result, Scenario};
 use serde::{Deserialize, Serialize};
-use tether_sim::{FieldPath, InitialState, Param, SystemParams};
+use tether_sim::{Dispersible, FieldPath, InitialState, LawSpec, Param, SystemParams};
 
 /// Most scenarios a robust solve may draw (N): 1375 for ε = 0.01, β = 10⁻⁶, d = 1; 10⁵ allows
 /// ε down to about 10⁻⁴ at that β.
@@ -70,6 +70,12 @@ impl Uncertainty {
     /// let e = u.validate(&tether_sim::SystemParams::table1(),
     ///                    &tether_sim::InitialState::at_rest(20.0)).unwrap_err();
     /// assert!(e.to_string().starts_with("parameters.thrust_n: is the decision variable"), "{e}");
+    /// // A scenario holds the system and the capture state, not a feedback law's fields.
+    /// let mut u = Uncertainty::default();
+    /// u.parameters.push(tether_sim::LawParam::TensionBias, Distribution::Uniform([0.0, 0.1]));
+    /// let e = u.validate(&tether_sim::SystemParams::table1(),
+    ///                    &tether_sim::InitialState::at_rest(20.0)).unwrap_err();
+    /// assert!(e.to_string().starts_with("parameters.tension_bias: is a field of a feedback law"), "{e}");
     /// ```
     pub fn validate(&self, system: &SystemParams, initial: &InitialState) -> Result<()> {
         let eps = self.violation_probability;
@@ -104,7 +110,16 @@ impl Uncertainty {
                 "must be in (0, 1)",
             ));
         }
-        for (param, _) in &self.parameters.0 {
+        for (drawn, _) in &self.parameters.0 {
+            let Dispersible::System(param) = drawn else {
+                return Err(OptimError::invalid(
+                    FieldPath::from("parameters").key(drawn.name()),
+                    format!("{:?}", drawn.name()),
+                    "is a field of a feedback law: a design's scenarios draw the system and \
+                     the capture state only (a dispersion draws a feedback law's fields); \
+                     remove it",
+                ));
+            };
             let why = match param {
                 Param::Thrust => Some(
                     "is the decision variable of a robust design (the thrust is found, not \
@@ -124,7 +139,9 @@ impl Uncertainty {
                 ));
             }
         }
-        self.draws(0).validate(system, initial)
+        // Only system fields are drawn (above), so any law validates them alike.
+        self.draws(0)
+            .validate(system, &LawSpec::paper_law8(), initial)
     }
 
     /// The dispersion whose streams the draws come from (`samples` = `n` + M).
@@ -187,7 +204,9 @@ impl Uncertainty {
                     noise_seed: Some(noise_seed(self.seed, i)),
                 };
                 for ((param, _), v) in self.parameters.0.iter().zip(draw(&ds, i)) {
-                    sc.set(*param, v);
+                    if let Dispersible::System(p) = param {
+                        sc.set(*p, v);
+                    }
                 }
                 sc
             })
