@@ -150,8 +150,9 @@ fn a_replayed_sample_is_a_simulate_config_with_the_same_outcome() {
 }
 
 /// A feedback law's dispersion drawing the law's own fields (winch speed, sensor bias and
-/// noise) with the capture state: each replayed sample carries its drawn law fields and its own
-/// noise seed, and simulates to its record's docking exactly.
+/// noise) with the capture state and the debris mass: each replayed sample carries its drawn
+/// law fields, its own noise seed and the nominal mass its law plans with (`law_plan`), and
+/// simulates to its record's docking exactly.
 #[test]
 fn a_replayed_feedback_sample_carries_its_law_fields_and_noise() {
     let dir = tempfile::tempdir().unwrap();
@@ -167,6 +168,7 @@ fn a_replayed_feedback_sample_carries_its_law_fields_and_noise() {
           "seed": 1},
         "dispersion": {"samples": 12, "seed": 5,
           "parameters": {"tug_position_m": {"uniform": [20, 26]},
+                         "debris_mass_kg": {"uniform": [1400, 2100]},
                          "winch_max_speed_mps": {"uniform": [0.5, 2]},
                          "tension_bias": {"normal": {"mean": 0, "std": 0.02, "min": -0.1, "max": 0.1}},
                          "tension_noise_n": {"uniform": [0, 4]}},
@@ -185,6 +187,7 @@ fn a_replayed_feedback_sample_carries_its_law_fields_and_noise() {
         summary["parameters"],
         serde_json::json!([
             "tug_position_m",
+            "debris_mass_kg",
             "winch_max_speed_mps",
             "tension_bias",
             "tension_noise_n"
@@ -215,6 +218,12 @@ fn a_replayed_feedback_sample_carries_its_law_fields_and_noise() {
         assert_eq!(law["sensors"]["tension_bias"], drawn["tension_bias"]);
         assert_eq!(law["sensors"]["tension_noise_n"], drawn["tension_noise_n"]);
         seeds.push(law["seed"].as_u64().unwrap());
+        // The run has the drawn debris mass; the law plans with the nominal one (its T_ref).
+        assert_eq!(replay["system"]["debris_mass_kg"], drawn["debris_mass_kg"]);
+        assert_eq!(
+            replay["law_plan"],
+            serde_json::json!({"debris_mass_kg": 1720.0})
+        );
         let path = dir.path().join("replay.json");
         std::fs::write(&path, &o.stdout).unwrap();
         let o = bin().arg("simulate").arg(&path).output().unwrap();

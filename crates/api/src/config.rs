@@ -44,6 +44,11 @@ pub struct Config {
     /// A Monte Carlo dispersion of the law over uncertain parameters, for `dispersion`.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub dispersion: Option<tether_optim::DispersionSettings>,
+    /// The system fields the law plans with where they differ from `system` (the run's), for
+    /// `simulate`: a replayed dispersion sample's law planned with the nominal masses, thrust,
+    /// EA and C. Default: none (the law plans with `system`). Other commands refuse it.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law_plan: Option<crate::plan::LawPlan>,
     /// `optimise.uncertainty`, read with the `optimise` section (its shape depends on the
     /// section's model): what a robust `solve` must hold for.
     #[serde(skip)]
@@ -175,6 +180,21 @@ impl Config {
         cfg.optimise = optimise;
         cfg.uncertainty = uncertainty;
         Ok(cfg)
+    }
+
+    /// Refuses a `law_plan` in a config for `command`, which does not read one (a solve, a
+    /// verify and a dispersion plan every law with their own systems).
+    pub fn refuse_law_plan(&self, command: &str) -> Result<()> {
+        match self.law_plan {
+            Some(_) => Err(ApiError::invalid(
+                "law_plan",
+                format!(
+                    "is read by simulate only ({command} plans the law with `system` and its \
+                     own scenarios or samples); remove it"
+                ),
+            )),
+            None => Ok(()),
+        }
     }
 
     /// The law, defaulting to the paper's law (8).

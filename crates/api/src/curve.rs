@@ -69,7 +69,8 @@ pub fn scenario_runs(
     for sc in s.scenario_list(system) {
         let p = sc.system(&base);
         let init = sc.initial_state();
-        let built = LengthLaw::build(&sc.law_spec(law), &p, &init)
+        // On the system the law plans with, as the scenario runs of a solve build it.
+        let built = LengthLaw::build(&sc.law_spec(law), &base.plan_for(&p), &init)
             .map_err(|e| ApiError::failed(format!("scenario {}: {e}", sc.name)))?;
         let mut runs = Vec::new();
         for form in s.tension.list() {

@@ -45,6 +45,7 @@ pub fn method_named(name: &str) -> Result<Method> {
 
 /// The validated settings of a config's dispersion with the options applied.
 pub fn dispersion_settings(cfg: &Config, opts: &DispersionOptions) -> Result<DispersionSettings> {
+    cfg.refuse_law_plan("a dispersion")?;
     let Some(mut s) = cfg.dispersion.clone() else {
         return Err(ApiError::invalid(
             "dispersion",
@@ -261,6 +262,8 @@ pub fn dispersion_replay(cfg: &Config, opts: &DispersionOptions, index: u64) -> 
         law: Some(law),
         initial_state: Some(initial),
         simulation,
+        // The sample's law planned with the nominal system (at the sample's L0 and t_k).
+        law_plan: crate::plan::LawPlan::between(&cfg.system.plan_for(&system), &system),
         ..Config::default()
     })
 }

@@ -17,6 +17,8 @@ pub struct SimInput {
     pub law: LengthLaw,
     /// The law as written (echoed in the response).
     pub law_spec: LawSpec,
+    /// What the law plans with, where it differs from `params` (echoed in the response).
+    pub law_plan: Option<crate::plan::LawPlan>,
     /// Initial state.
     pub initial: InitialState,
     /// Settings.
@@ -96,8 +98,16 @@ impl SimInput {
         initial
             .validate()
             .map_err(|e| ApiError::from(e.within("initial_state")))?;
-        // `build` names the config's paths (`law.…`, `system.…`, `initial_state.…`).
-        let law = LengthLaw::build(&law_spec, &params, &initial)?;
+        // `build` names the config's paths (`law.…`, `system.…`, `initial_state.…`); the law
+        // plans with `law_plan` where it is given (its fields named there).
+        let law = match &cfg.law_plan {
+            None => LengthLaw::build(&law_spec, &params, &initial)?,
+            Some(plan) => {
+                plan.validate()?;
+                LengthLaw::build(&law_spec, &plan.apply(&params), &initial)
+                    .map_err(|e| plan.place(e))?
+            }
+        };
         cfg.simulation
             .validate()
             .map_err(|e| ApiError::from(e.within("simulation")))?;
@@ -106,6 +116,7 @@ impl SimInput {
             params,
             law,
             law_spec,
+            law_plan: cfg.law_plan.clone(),
             initial,
             settings: cfg.simulation,
         })

@@ -43,6 +43,7 @@ mod input;
 pub mod limits;
 mod pareto;
 pub mod parse;
+mod plan;
 mod reading;
 mod schema;
 mod simulate;
@@ -59,6 +60,8 @@ pub use dispersion::{
 pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, pareto_merge, pareto_shard, ParetoResponse, ParetoShardResponse};
+/// `law_plan`: the system a law plans with where it differs from the one it runs on.
+pub use plan::{LawPlan, PLAN_FIELDS};
 pub use schema::schema;
 pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{

@@ -91,6 +91,7 @@ fn shard_of(
     shard: Shard,
     observer: &dyn Observer,
 ) -> Result<ParetoShardResponse> {
+    cfg.refuse_law_plan("pareto")?;
     if !(2..=MAX_PARETO_POINTS).contains(&points) {
         return Err(ApiError::invalid(
             "points",

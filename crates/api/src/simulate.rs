@@ -20,6 +20,10 @@ pub struct SimulateInput {
     pub tension: TensionForm,
     /// The law.
     pub law: LawSpec,
+    /// The system fields the law planned with where they differ from `system` (the config's
+    /// `law_plan`); absent when the law planned with `system`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub law_plan: Option<crate::plan::LawPlan>,
     /// The initial state.
     pub initial_state: InitialState,
     /// The settings.
@@ -156,6 +160,7 @@ pub fn simulate(name: &str, doc: &Document) -> Result<SimulateResponse> {
             system: i.params,
             tension: i.params.tether.tension,
             law: i.law_spec,
+            law_plan: i.law_plan,
             initial_state: i.initial,
             simulation: i.settings,
         },

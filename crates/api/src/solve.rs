@@ -298,6 +298,7 @@ pub fn elastic_problem(cfg: &Config, s: &ElasticSettings) -> Result<ElasticProbl
 /// # Ok::<(), tether_api::ApiError>(())
 /// ```
 pub fn solve(name: &str, cfg: &Config, observer: &dyn Observer) -> Result<SolveResponse> {
+    cfg.refuse_law_plan("solve")?;
     let optimise = cfg
         .optimise
         .clone()

@@ -629,6 +629,7 @@ pub fn verify(name: &str, doc: &Document, observer: &dyn Observer) -> Result<Ver
         Document::Result(r) => return from_result(name, r, observer),
         Document::Config(c) => c,
     };
+    cfg.refuse_law_plan("verify")?;
     let system = input::system(&cfg.system)?;
     if let Some(Optimise::Viscoelastic(s)) = &cfg.optimise {
         let problem = elastic_problem(cfg, s)?;

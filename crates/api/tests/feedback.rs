@@ -70,3 +70,41 @@ fn bad_fields_are_named_at_their_config_paths() {
     let e = run(&v).unwrap_err();
     assert!(e.to_string().contains("k_d"), "{e}");
 }
+
+/// `law_plan`: the law plans with its fields, the run has `system`'s. A feedback law whose
+/// plan holds the system's own values runs as without one; one planned for a lighter debris
+/// runs another T_ref. It is echoed in the response, named at its paths when bad, and refused
+/// by the commands that plan laws themselves.
+#[test]
+fn law_plan_is_what_the_law_plans_with() {
+    let plain = run(&config()).unwrap();
+    let mut same = config();
+    same["law_plan"] = json!({"debris_mass_kg": 1720.0, "thrust_n": 100.0});
+    let r = run(&same).unwrap();
+    assert_eq!(r.summary, plain.summary);
+    let echoed = serde_json::to_value(&r).unwrap();
+    assert_eq!(echoed["input"]["law_plan"], same["law_plan"]);
+    let mut lighter = config();
+    lighter["law_plan"] = json!({"debris_mass_kg": 1400.0});
+    let other = run(&lighter).unwrap();
+    assert_ne!(other.summary.final_state, plain.summary.final_state);
+    assert_eq!(other.input.system.debris_mass_kg, 1720.0);
+    for (plan, path) in [
+        (
+            json!({"initial_length_m": 20.0}),
+            "law_plan.initial_length_m",
+        ),
+        (json!({"tug_mass_kg": 0.0}), "law_plan.tug_mass_kg"),
+        (json!({"stiffness_n": "stiff"}), "law_plan.stiffness_n"),
+    ] {
+        let mut bad = config();
+        bad["law_plan"] = plan;
+        let e = run(&bad).unwrap_err();
+        let paths: Vec<String> = e.issues().iter().map(|i| i.path.to_string()).collect();
+        assert!(paths.contains(&path.to_string()), "{paths:?}: {e}");
+    }
+    let cfg = tether_api::Config::from_bytes(serde_json::to_string(&lighter).unwrap().as_bytes())
+        .unwrap();
+    let e = tether_api::solve("plan", &cfg, &tether_api::Silent).unwrap_err();
+    assert_eq!(e.issues()[0].path.to_string(), "law_plan");
+}

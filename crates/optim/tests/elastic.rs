@@ -289,3 +289,38 @@ fn scenario_overrides_are_range_checked_through_the_registry() {
     let e = s.validate(&SystemParams::table1()).unwrap_err();
     assert_eq!(e.field().unwrap().to_string(), "design.starts");
 }
+
+/// A scenario's law plans with the problem's system: an elastic feedforward law's stretch is
+/// planned at the nominal EA, and the scenario's stiffer tether is what the run meets. The
+/// outcome equals a direct run of the law built on the nominal system, not one built on the
+/// scenario's.
+#[test]
+fn a_scenario_law_plans_with_the_nominal_system() {
+    use tether_sim::{simulate, FeedforwardOptions, InitialState, LengthLaw};
+    let p = SystemParams::table1();
+    let mut sc = Scenario::at_rest("stiff", 23.0);
+    sc.stiffness_n = Some(9000.0);
+    let s = ElasticSettings {
+        scenarios: Some(vec![sc.clone()]),
+        tension: Forms::One(TensionForm::Paper),
+        ..ElasticSettings::default()
+    };
+    let law = LawSpec::elastic_feedforward(LawSpec::paper_law8(), FeedforwardOptions::default());
+    let out = evaluate(&ep(&p, &s), &law, &Silent).unwrap();
+    let init = InitialState {
+        tug_position_m: 23.0,
+        ..InitialState::at_rest(20.0)
+    };
+    let actual = sc.system(&p).with_tension(TensionForm::Paper);
+    let run = |planned: &SystemParams| {
+        let built = LengthLaw::build(&law, planned, &init).unwrap();
+        simulate(&actual, &built, &init, &s.sim_settings()).unwrap()
+    };
+    let nominal = run(&p);
+    assert_eq!(out[0].peak_tension_n, nominal.summary.peak_tension_n);
+    let knowing = run(&actual);
+    assert_ne!(
+        knowing.summary.peak_tension_n,
+        nominal.summary.peak_tension_n
+    );
+}

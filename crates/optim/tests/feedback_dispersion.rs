@@ -158,3 +158,36 @@ fn the_law_fields_are_dispersed_and_checked() {
     assert_eq!(path, "parameters.k_t");
     assert!(msg.contains("scheduled"), "{msg}");
 }
+
+/// A sample's feedback law plans with the nominal system: its T_ref is the nominal masses',
+/// so a drawn debris mass is met by the run alone. The record equals a direct run of the law
+/// built on the nominal system and run on the drawn one.
+#[test]
+fn a_sample_law_plans_with_the_nominal_masses() {
+    use tether_optim::dispersion::replay;
+    let (p, init) = (SystemParams::table1(), InitialState::at_rest(20.0));
+    let mut s = settings();
+    s.parameters
+        .push(Param::DebrisMass, Distribution::Uniform([1400.0, 2100.0]));
+    let run = run_dispersion(&p, &law(), &init, &s, Shard::WHOLE, &Silent).unwrap();
+    for rec in run.samples.iter().take(3) {
+        let (sys, x0, spec) = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        assert_eq!(sys.debris_mass_kg, rec.values[1]);
+        let direct = |planned: &SystemParams| {
+            let built = LengthLaw::build(&spec, planned, &x0).unwrap();
+            simulate(&sys, &built, &x0, &s.sample_settings(sys.duration_s)).unwrap()
+        };
+        let planned = direct(&p.plan_for(&sys));
+        assert_eq!(
+            rec.docking_time_s,
+            planned.summary.docking.map(|d| d.time_s)
+        );
+        assert_eq!(rec.peak_tension_n, Some(planned.summary.peak_tension_n));
+        let knowing = direct(&sys);
+        assert_ne!(
+            knowing.summary.final_state, planned.summary.final_state,
+            "sample {}",
+            rec.index
+        );
+    }
+}

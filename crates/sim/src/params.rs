@@ -103,6 +103,35 @@ impl SystemParams {
         std::f64::consts::PI / self.duration_s
     }
 
+    /// The system a length law plans with when it runs on `actual`: these (the nominal, the
+    /// designer's) masses, thrust, EA and C, with `actual`'s L0, t_k and tension form. L0 and
+    /// t_k define the law's L(t) and the winch's encoder knows them; the masses, the thrust
+    /// delivered and the tether's EA and C of a capture are not measured. An elastic
+    /// feedforward law's planned stretch and a feedback law's T_ref come from this system, so
+    /// a dispersion sample or a capture scenario that draws them runs a law that does not
+    /// know them.
+    ///
+    /// ```
+    /// let nominal = tether_sim::SystemParams::table1();
+    /// let mut actual = nominal;
+    /// actual.tether.stiffness_n = 9000.0;
+    /// actual.initial_length_m = 21.0;
+    /// let plan = nominal.plan_for(&actual);
+    /// assert_eq!((plan.tether.stiffness_n, plan.initial_length_m), (6000.0, 21.0));
+    /// ```
+    #[must_use]
+    pub fn plan_for(&self, actual: &SystemParams) -> Self {
+        Self {
+            initial_length_m: actual.initial_length_m,
+            duration_s: actual.duration_s,
+            tether: Tether {
+                tension: actual.tether.tension,
+                ..self.tether
+            },
+            ..*self
+        }
+    }
+
     /// The same system with another thrust.
     #[must_use]
     pub fn with_thrust(mut self, thrust_n: f64) -> Self {

@@ -124,8 +124,8 @@ pub fn design(problem: &ElasticProblem, observer: &dyn Observer) -> Result<Desig
     }
     let scenarios = problem.scenarios();
     if let (Some(law), Some(first)) = (&s.law, scenarios.first()) {
-        // The settings' starting law must build.
-        let sys = first.system(system).with_thrust(s.thrust_n.bounds().1);
+        // The settings' starting law must build (on the system it plans with).
+        let sys = system.with_thrust(s.thrust_n.bounds().1);
         tether_sim::LengthLaw::build(law, &sys, &first.initial_state())
             .map_err(|e| crate::scenario::settings_law_path(OptimError::Sim(e)))?;
     }

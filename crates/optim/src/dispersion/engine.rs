@@ -112,8 +112,9 @@ pub struct ShardResult {
 const CHUNK: usize = 64;
 
 /// Runs the samples of `shard`: for each index i, draws its values, builds its system, initial
-/// state and law (`LengthLaw::build`, any family, rebuilt per sample), simulates it to the
-/// first collision or docking, and keeps its scalars. Samples run in parallel (rayon) in chunks
+/// state and law (`LengthLaw::build`, any family, rebuilt per sample on the system it plans
+/// with, [`SystemParams::plan_for`]: the nominal masses, thrust, EA and C), simulates it on the
+/// sample's system to the first collision or docking, and keeps its scalars. Samples run in parallel (rayon) in chunks
 /// of 64, with progress reported and [`Observer::cancelled`] checked between chunks; the
 /// records do not depend on the number of threads. A sample that cannot be simulated is
 /// recorded as [`Outcome::Error`] with its message; the run goes on.

@@ -325,8 +325,8 @@ impl Context<'_> {
             output_samples: false,
             ..self.s.sample_settings(sys.duration_s)
         };
-        let run =
-            LengthLaw::build(&law, &sys, &init).and_then(|law| simulate(&sys, &law, &init, &set));
+        let run = LengthLaw::build(&law, &self.system.plan_for(&sys), &init)
+            .and_then(|law| simulate(&sys, &law, &init, &set));
         match run {
             Err(e) => rec.error = Some(e.to_string()),
             Ok(r) => {

@@ -202,11 +202,24 @@ impl Scenario {
     /// fields this scenario overrides are `settings.scenarios[i].x`; other system fields stay
     /// `system.…`, law fields `law.…`.
     pub(super) fn sim_error(&self, i: usize, e: SimError) -> OptimError {
+        self.placed_error(i, e, true)
+    }
+
+    /// A `tether-sim` error raised while building this scenario's law, named as
+    /// [`Self::sim_error`] does except that system fields stay `system.…`: the law is built on
+    /// the problem's system, not on this scenario's overrides.
+    pub(super) fn build_error(&self, i: usize, e: SimError) -> OptimError {
+        self.placed_error(i, e, false)
+    }
+
+    fn placed_error(&self, i: usize, e: SimError, overrides: bool) -> OptimError {
         let here = FieldPath::root().key("settings").key("scenarios").index(i);
         let overridden = |key: &str| {
-            self.overrides()
-                .iter()
-                .any(|(p, v)| v.is_some() && p.name() == key)
+            overrides
+                && self
+                    .overrides()
+                    .iter()
+                    .any(|(p, v)| v.is_some() && p.name() == key)
         };
         let rename = |field: &FieldPath| -> Option<FieldPath> {
             let segs = field.segments();

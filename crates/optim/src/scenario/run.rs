@@ -18,8 +18,10 @@ pub(crate) struct Job<'a> {
     pub scenario: &'a Scenario,
 }
 
-/// Runs one scenario under every form (the law is built once per scenario: a feedforward law
-/// depends on the capture state, the system and the thrust).
+/// Runs one scenario under every form. The law is built once per scenario, on the system it
+/// plans with ([`SystemParams::plan_for`]: the problem's masses, EA and C at the candidate's
+/// thrust, with the scenario's capture state): a feedforward law's stretch and a feedback
+/// law's T_ref do not know a scenario's overridden masses, EA or C, which only its run sees.
 pub(crate) fn run_job(
     job: &Job<'_>,
     forms: &[TensionForm],
@@ -28,8 +30,8 @@ pub(crate) fn run_job(
     let sys = job.scenario.system(&job.system);
     let init = job.scenario.initial_state();
     let spec = job.scenario.law_spec(job.law);
-    let law =
-        LengthLaw::build(&spec, &sys, &init).map_err(|e| job.scenario.sim_error(job.index, e))?;
+    let law = LengthLaw::build(&spec, &job.system.plan_for(&sys), &init)
+        .map_err(|e| job.scenario.build_error(job.index, e))?;
     let set = s.sim_settings();
     forms
         .iter()

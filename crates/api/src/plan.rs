@@ -1,0 +1,216 @@
+//! `law_plan`: the system a law plans with when it differs from the one it runs on (a config's
+//! `system`). A sample a dispersion replays carries one: its law planned with the nominal
+//! masses, thrust, EA and C while the run had the drawn ones.
+
+use crate::error::{ApiError, Result};
+use serde::{Deserialize, Serialize};
+use std::fmt;
+use tether_sim::{FieldPath, Param, SimError, SystemParams};
+
+/// The system fields a law plans with and a run may not share: every system field of the
+/// registry except L0 and t_k, which define the law's L(t) and are the run's own.
+pub const PLAN_FIELDS: &[Param] = &[
+    Param::TugMass,
+    Param::DebrisMass,
+    Param::Thrust,
+    Param::Stiffness,
+    Param::Damping,
+];
+
+/// A config's `law_plan`: registry field → the value the law plans with, in the order written.
+/// JSON: `{"stiffness_n": 6000, "debris_mass_kg": 1720}`, keys among [`PLAN_FIELDS`]; a field
+/// not given is the system's. Default: none (the law plans with the system it runs on). Read by
+/// `simulate`; an elastic feedforward law's planned stretch and a feedback law's T_ref come from
+/// it, the run from `system`.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct LawPlan(pub Vec<(Param, f64)>);
+
+impl LawPlan {
+    /// The plan of a law built on `planned` and run on `actual`: the fields of
+    /// [`PLAN_FIELDS`] where they differ; `None` when none does.
+    pub fn between(planned: &SystemParams, actual: &SystemParams) -> Option<Self> {
+        let init = tether_sim::InitialState::at_rest(actual.initial_length_m);
+        let fields: Vec<(Param, f64)> = PLAN_FIELDS
+            .iter()
+            .filter(|p| p.get(planned, &init) != p.get(actual, &init))
+            .map(|p| (*p, p.get(planned, &init)))
+            .collect();
+        (!fields.is_empty()).then_some(Self(fields))
+    }
+
+    /// Every value inside its registry range; errors name `law_plan.<name>`.
+    pub fn validate(&self) -> Result<()> {
+        for (p, v) in &self.0 {
+            if !p.range().contains(*v) {
+                return Err(ApiError::invalid(
+                    FieldPath::from("law_plan").key(p.name()),
+                    format!("{}{}", p.range().requirement(), got(*v)),
+                ));
+            }
+        }
+        Ok(())
+    }
+
+    /// The system the law plans with: `system` with these fields.
+    pub fn apply(&self, system: &SystemParams) -> SystemParams {
+        let (mut sys, mut init) = (*system, tether_sim::InitialState::at_rest(1.0));
+        for (p, v) in &self.0 {
+            p.set(&mut sys, &mut init, *v);
+        }
+        sys
+    }
+
+    /// A law's build error seen from the config: a system field this plan gives is
+    /// `law_plan.<name>`, not `system.…`.
+    pub fn place(&self, e: SimError) -> SimError {
+        match e {
+            SimError::InvalidParameter {
+                field,
+                value,
+                requirement,
+            } => {
+                let planned = self
+                    .0
+                    .iter()
+                    .find(|(p, _)| field.to_string() == format!("system.{}", p.path()));
+                SimError::InvalidParameter {
+                    field: planned
+                        .map(|(p, _)| FieldPath::from("law_plan").key(p.name()))
+                        .unwrap_or(field),
+                    value,
+                    requirement,
+                }
+            }
+            other => other,
+        }
+    }
+}
+
+fn got(v: f64) -> String {
+    format!(", got {}", tether_sim::number(v))
+}
+
+impl Serialize for LawPlan {
+    fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = ser.serialize_map(Some(self.0.len()))?;
+        for (k, v) in &self.0 {
+            m.serialize_entry(k, v)?;
+        }
+        m.end()
+    }
+}
+
+impl<'de> Deserialize<'de> for LawPlan {
+    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
+        struct Visit;
+        impl<'de> serde::de::Visitor<'de> for Visit {
+            type Value = LawPlan;
+            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
+                f.write_str("an object from system field names to numbers")
+            }
+            fn visit_map<A: serde::de::MapAccess<'de>>(
+                self,
+                mut map: A,
+            ) -> std::result::Result<LawPlan, A::Error> {
+                let mut out: Vec<(Param, f64)> = Vec::new();
+                while let Some(name) = map.next_key::<String>()? {
+                    let Some(k) = Param::from_name(&name).filter(|p| PLAN_FIELDS.contains(p))
+                    else {
+                        // Refused as the entry's value, so that the error's path is the key.
+                        return map.next_value_seed(Refuse(format!(
+                            "unknown field `{name}`: a law plans with {} (L0 and t_k are the \
+                             run's own)",
+                            allowed()
+                        )));
+                    };
+                    if out.iter().any(|(n, _)| *n == k) {
+                        return Err(serde::de::Error::custom(format!("`{k}` is given twice")));
+                    }
+                    out.push((k, map.next_value::<f64>()?));
+                }
+                Ok(LawPlan(out))
+            }
+        }
+        de.deserialize_map(Visit)
+    }
+}
+
+/// A value that is refused with its message whatever it is: an unknown field's entry.
+struct Refuse(String);
+
+impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
+    type Value = LawPlan;
+    fn deserialize<D: serde::Deserializer<'de>>(
+        self,
+        _: D,
+    ) -> std::result::Result<LawPlan, D::Error> {
+        Err(serde::de::Error::custom(self.0))
+    }
+}
+
+fn allowed() -> String {
+    PLAN_FIELDS
+        .iter()
+        .map(|p| p.name())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+impl schemars::JsonSchema for LawPlan {
+    fn schema_name() -> std::borrow::Cow<'static, str> {
+        "LawPlan".into()
+    }
+    fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
+        let props: serde_json::Map<String, serde_json::Value> = PLAN_FIELDS
+            .iter()
+            .map(|p| {
+                let r = p.range();
+                (
+                    p.name().to_string(),
+                    serde_json::json!({
+                        "type": "number",
+                        "minimum": r.least,
+                        "maximum": r.largest,
+                        "description": format!("{} ({}) the law plans with", p.path(), p.unit()),
+                    }),
+                )
+            })
+            .collect();
+        schemars::json_schema!({
+            "type": "object",
+            "description": "The system fields a law plans with where they differ from `system` \
+                            (the run's): an elastic feedforward law's stretch and a feedback \
+                            law's T_ref come from them. Read by simulate.",
+            "properties": props,
+            "additionalProperties": false,
+        })
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use tether_sim::Section;
+
+    #[test]
+    fn plan_fields_are_system_fields_without_l0_and_tk() {
+        assert!(PLAN_FIELDS.iter().all(|p| p.section() == Section::System));
+        assert!(!PLAN_FIELDS.contains(&Param::InitialLength));
+        assert!(!PLAN_FIELDS.contains(&Param::Duration));
+        assert_eq!(
+            Param::of(Section::System).count(),
+            PLAN_FIELDS.len() + 2,
+            "every other system field can be planned"
+        );
+        let nominal = SystemParams::table1();
+        let mut actual = nominal;
+        actual.tether.stiffness_n = 9000.0;
+        actual.initial_length_m = 22.0;
+        let plan = LawPlan::between(&nominal, &actual).unwrap();
+        assert_eq!(plan.0, vec![(Param::Stiffness, 6000.0)]);
+        assert_eq!(plan.apply(&actual), nominal.plan_for(&actual));
+        assert_eq!(LawPlan::between(&nominal, &nominal), None);
+    }
+}
