@@ -182,8 +182,8 @@ impl Config {
         Ok(cfg)
     }
 
-    /// Refuses a `law_plan` in a config for `command`, which does not read one (a solve, a
-    /// verify and a dispersion plan every law with their own systems).
+    /// Refuses a `law_plan` in a config for `command`, which does not read one (solve,
+    /// verify, pareto and dispersion plan every law with their own systems).
     pub fn refuse_law_plan(&self, command: &str) -> Result<()> {
         match self.law_plan {
             Some(_) => Err(ApiError::invalid(

@@ -243,27 +243,27 @@ pub fn dispersion_merge(shards: &[ShardResult]) -> Result<ShardResult> {
 
 /// Sample `index` of a config's dispersion as a `simulate` config: the drawn system and
 /// initial state, the sample's law (a feedback law with its drawn fields and the sample's
-/// sensor-noise seed), and the simulation settings every sample runs with.
+/// sensor-noise seed), its `law_plan` (the nominal values of the drawn masses, thrust, EA and
+/// C, which the law planned with), and the simulation settings every sample runs with.
 pub fn dispersion_replay(cfg: &Config, opts: &DispersionOptions, index: u64) -> Result<Config> {
     let s = dispersion_settings(cfg, opts)?;
     let nominal = cfg.law_or_default();
-    let (system, initial, law) =
-        dispersion::replay(&cfg.system, &nominal, &cfg.initial_or_default(), &s, index).map_err(
-            |e| match e.field() {
-                Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
-                _ => relative(e),
-            },
-        )?;
+    let sample = dispersion::replay(&cfg.system, &nominal, &cfg.initial_or_default(), &s, index)
+        .map_err(|e| match e.field() {
+            Some(p) if *p == "index" => ApiError::invalid("index", ApiError::from(e).message()),
+            _ => relative(e),
+        })?;
+    let system = sample.system;
     // The sample's own settings (the default output step up to t_k = 1000 s), so the replay
     // reproduces its record and can be plotted.
     let simulation: SimSettings = s.sample_settings(system.duration_s);
     Ok(Config {
         system,
-        law: Some(law),
-        initial_state: Some(initial),
+        law: Some(sample.law),
+        initial_state: Some(sample.initial),
         simulation,
-        // The sample's law planned with the nominal system (at the sample's L0 and t_k).
-        law_plan: crate::plan::LawPlan::between(&cfg.system.plan_for(&system), &system),
+        // What the sample's law planned with where it differs from the run's system.
+        law_plan: crate::plan::LawPlan::between(&sample.plan, &system),
         ..Config::default()
     })
 }

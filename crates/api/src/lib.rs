@@ -61,7 +61,7 @@ pub use error::{ApiError, FieldIssue, Result};
 pub use input::SimInput;
 pub use pareto::{pareto, pareto_merge, pareto_shard, ParetoResponse, ParetoShardResponse};
 /// `law_plan`: the system a law plans with where it differs from the one it runs on.
-pub use plan::{LawPlan, PLAN_FIELDS};
+pub use plan::{plan_fields, LawPlan};
 pub use schema::schema;
 pub use simulate::{simulate, RigidComparison, SimulateInput, SimulateResponse};
 pub use solve::{

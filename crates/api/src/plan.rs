@@ -5,20 +5,16 @@
 use crate::error::{ApiError, Result};
 use serde::{Deserialize, Serialize};
 use std::fmt;
-use tether_sim::{FieldPath, Param, SimError, SystemParams};
+use tether_sim::{FieldPath, Param, Section, SimError, SystemParams};
 
 /// The system fields a law plans with and a run may not share: every system field of the
 /// registry except L0 and t_k, which define the law's L(t) and are the run's own.
-pub const PLAN_FIELDS: &[Param] = &[
-    Param::TugMass,
-    Param::DebrisMass,
-    Param::Thrust,
-    Param::Stiffness,
-    Param::Damping,
-];
+pub fn plan_fields() -> impl Iterator<Item = Param> {
+    Param::of(Section::System).filter(|p| !matches!(p, Param::InitialLength | Param::Duration))
+}
 
 /// A config's `law_plan`: registry field → the value the law plans with, in the order written.
-/// JSON: `{"stiffness_n": 6000, "debris_mass_kg": 1720}`, keys among [`PLAN_FIELDS`]; a field
+/// JSON: `{"stiffness_n": 6000, "debris_mass_kg": 1720}`, keys among [`plan_fields`]; a field
 /// not given is the system's. Default: none (the law plans with the system it runs on). Read by
 /// `simulate`; an elastic feedforward law's planned stretch and a feedback law's T_ref come from
 /// it, the run from `system`.
@@ -27,13 +23,12 @@ pub struct LawPlan(pub Vec<(Param, f64)>);
 
 impl LawPlan {
     /// The plan of a law built on `planned` and run on `actual`: the fields of
-    /// [`PLAN_FIELDS`] where they differ; `None` when none does.
+    /// [`plan_fields`] where they differ; `None` when none does.
     pub fn between(planned: &SystemParams, actual: &SystemParams) -> Option<Self> {
         let init = tether_sim::InitialState::at_rest(actual.initial_length_m);
-        let fields: Vec<(Param, f64)> = PLAN_FIELDS
-            .iter()
+        let fields: Vec<(Param, f64)> = plan_fields()
             .filter(|p| p.get(planned, &init) != p.get(actual, &init))
-            .map(|p| (*p, p.get(planned, &init)))
+            .map(|p| (p, p.get(planned, &init)))
             .collect();
         (!fields.is_empty()).then_some(Self(fields))
     }
@@ -115,8 +110,7 @@ impl<'de> Deserialize<'de> for LawPlan {
             ) -> std::result::Result<LawPlan, A::Error> {
                 let mut out: Vec<(Param, f64)> = Vec::new();
                 while let Some(name) = map.next_key::<String>()? {
-                    let Some(k) = Param::from_name(&name).filter(|p| PLAN_FIELDS.contains(p))
-                    else {
+                    let Some(k) = plan_fields().find(|p| p.name() == name) else {
                         // Refused as the entry's value, so that the error's path is the key.
                         return map.next_value_seed(Refuse(format!(
                             "unknown field `{name}`: a law plans with {} (L0 and t_k are the \
@@ -150,8 +144,7 @@ impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
 }
 
 fn allowed() -> String {
-    PLAN_FIELDS
-        .iter()
+    plan_fields()
         .map(|p| p.name())
         .collect::<Vec<_>>()
         .join(", ")
@@ -162,8 +155,7 @@ impl schemars::JsonSchema for LawPlan {
         "LawPlan".into()
     }
     fn json_schema(_: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        let props: serde_json::Map<String, serde_json::Value> = PLAN_FIELDS
-            .iter()
+        let props: serde_json::Map<String, serde_json::Value> = plan_fields()
             .map(|p| {
                 let r = p.range();
                 (
@@ -192,17 +184,19 @@ impl schemars::JsonSchema for LawPlan {
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
-    use tether_sim::Section;
 
     #[test]
     fn plan_fields_are_system_fields_without_l0_and_tk() {
-        assert!(PLAN_FIELDS.iter().all(|p| p.section() == Section::System));
-        assert!(!PLAN_FIELDS.contains(&Param::InitialLength));
-        assert!(!PLAN_FIELDS.contains(&Param::Duration));
+        let fields: Vec<Param> = plan_fields().collect();
         assert_eq!(
-            Param::of(Section::System).count(),
-            PLAN_FIELDS.len() + 2,
-            "every other system field can be planned"
+            fields,
+            [
+                Param::TugMass,
+                Param::DebrisMass,
+                Param::Thrust,
+                Param::Stiffness,
+                Param::Damping
+            ]
         );
         let nominal = SystemParams::table1();
         let mut actual = nominal;

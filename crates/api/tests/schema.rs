@@ -59,6 +59,9 @@ fn the_schema_rejects_what_the_parser_rejects() {
         r#"{"dispersion": {"sensitivity": {"method": "morris", "samples": 100}}}"#,
         r#"{"dispersion": {"sensitivity": {"method": "sobol"}}}"#,
         r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100, "n": 1}}}"#,
+        r#"{"dispersion": {"parameters": {"winch_speed": {"uniform": [1, 2]}}}}"#,
+        r#"{"law_plan": {"initial_length_m": 20}}"#,
+        r#"{"law_plan": {"stiffness_n": "x"}}"#,
     ];
     for text in bad {
         let value: Value = serde_json::from_str(text).unwrap();
@@ -79,6 +82,8 @@ fn a_partial_config_is_valid() {
         r#"{"optimise": {"terms": 8}}"#,
         r#"{"optimise": {"model": "viscoelastic", "settle_time_s": 30, "min_tension_n": 5}}"#,
         r#"{"dispersion": {"sensitivity": {"method": "sobol", "samples": 100}}}"#,
+        r#"{"dispersion": {"parameters": {"tension_bias": {"uniform": [0, 0.1]}}}}"#,
+        r#"{"law_plan": {"stiffness_n": 6000, "thrust_n": 100}}"#,
     ] {
         let value: Value = serde_json::from_str(text).unwrap();
         assert!(v.is_valid(&value), "{text}");

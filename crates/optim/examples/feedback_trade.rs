@@ -27,7 +27,7 @@ use tether_optim::{
     feedback_design, solve, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Silent, ThrustSpec,
 };
-use tether_sim::{simulate, GainKnot, InitialState, LawSpec, LengthLaw, Param, SystemParams};
+use tether_sim::{simulate, GainKnot, InitialState, LawSpec, Param, SystemParams};
 
 /// Prints progress messages.
 struct Log;
@@ -483,9 +483,10 @@ fn evidence(
         return Ok(None);
     };
     // The sample exactly as the dispersion ran it: its system, capture state and law (with
-    // the sample's noise seed).
-    let (sys, init, spec) = replay(&run.system, &run.law, &run.initial, d, rec.index)?;
-    let law = LengthLaw::build(&spec, &sys, &init)?;
+    // the sample's noise seed, built on the nominal system it plans with).
+    let sample = replay(&run.system, &run.law, &run.initial, d, rec.index)?;
+    let (sys, init) = (sample.system, sample.initial);
+    let law = sample.build_law()?;
     let r = simulate(&sys, &law, &init, &d.sample_settings(sys.duration_s))?;
     let ctl = r.control.as_ref();
     let first_slack = r

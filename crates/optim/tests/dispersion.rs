@@ -358,8 +358,10 @@ fn replay_reproduces_a_sample_of_the_full_run() {
     for i in [0u64, 17, 63] {
         let rec = &run.samples[i as usize];
         assert_eq!(draw(&s, i), rec.values);
-        let (sys, x0, spec) = replay(&p, &law, &init, &s, i).unwrap();
-        assert_eq!(spec, law, "an open-loop law is replayed as it is");
+        let sample = replay(&p, &law, &init, &s, i).unwrap();
+        let (sys, x0) = (sample.system, sample.initial);
+        assert_eq!(sample.law, law, "an open-loop law is replayed as it is");
+        assert_eq!(sample.plan, p.plan_for(&sys));
         // The drawn values landed in the right fields, in the order of `parameters`.
         assert_eq!(sys.debris_mass_kg, rec.values[0]);
         assert_eq!(x0.tug_position_m, rec.values[1]);

@@ -102,7 +102,8 @@ fn the_law_fields_are_dispersed_and_checked() {
     let run = run_dispersion(&p, &law(), &init, &s, Shard::WHOLE, &Silent).unwrap();
     let fast = run_dispersion(&p, &law(), &init, &settings(), Shard::WHOLE, &Silent).unwrap();
     for (rec, other) in run.samples.iter().zip(&fast.samples).take(4) {
-        let (sys, x0, spec) = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        let sample = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        let (sys, x0, spec) = (sample.system, sample.initial, sample.law);
         let options = spec.feedback_options().unwrap();
         assert_eq!(options.winch.max_speed_mps, rec.values[1]);
         assert_eq!(options.seed, noise_seed(11, rec.index));
@@ -157,6 +158,19 @@ fn the_law_fields_are_dispersed_and_checked() {
     let (path, msg) = err(&gain, &scheduled);
     assert_eq!(path, "parameters.k_t");
     assert!(msg.contains("scheduled"), "{msg}");
+    // RK4 needs step_s <= 2.5 τ for every τ a sample can draw.
+    let mut lag = settings();
+    lag.integrator.method = tether_sim::Integrator::Rk4;
+    lag.integrator.step_s = 0.01;
+    lag.parameters.push(
+        LawParam::WinchTimeConstant,
+        Distribution::Uniform([0.001, 0.2]),
+    );
+    let (path, msg) = err(&lag, &law());
+    assert_eq!(path, "parameters.winch_time_constant_s");
+    assert!(msg.contains("step_s / 2.5 = 0.004"), "{msg}");
+    lag.integrator.step_s = 0.002;
+    assert!(lag.validate(&p, &law(), &init).is_ok());
 }
 
 /// A sample's feedback law plans with the nominal system: its T_ref is the nominal masses',
@@ -171,13 +185,15 @@ fn a_sample_law_plans_with_the_nominal_masses() {
         .push(Param::DebrisMass, Distribution::Uniform([1400.0, 2100.0]));
     let run = run_dispersion(&p, &law(), &init, &s, Shard::WHOLE, &Silent).unwrap();
     for rec in run.samples.iter().take(3) {
-        let (sys, x0, spec) = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        let sample = replay(&p, &law(), &init, &s, rec.index).unwrap();
+        let (sys, x0, spec) = (sample.system, sample.initial, sample.law.clone());
         assert_eq!(sys.debris_mass_kg, rec.values[1]);
+        assert_eq!(sample.plan.debris_mass_kg, p.debris_mass_kg);
         let direct = |planned: &SystemParams| {
             let built = LengthLaw::build(&spec, planned, &x0).unwrap();
             simulate(&sys, &built, &x0, &s.sample_settings(sys.duration_s)).unwrap()
         };
-        let planned = direct(&p.plan_for(&sys));
+        let planned = direct(&sample.plan);
         assert_eq!(
             rec.docking_time_s,
             planned.summary.docking.map(|d| d.time_s)

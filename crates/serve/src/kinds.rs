@@ -183,15 +183,23 @@ fn document(i: &Input) -> Result<Document, ApiError> {
     Document::from_value(i.config.clone())
 }
 
-/// The checks a submission gets before it is queued: the document reads, and its system is
-/// in range (the rest is checked when the job runs: a failed job then carries the problem).
-fn check_config(i: &Input) -> Result<(), ApiError> {
-    limits::check_system(&config(i)?.system).map_err(|e| e.within("system"))
+/// The checks a submission gets before it is queued: the document reads, its system is in
+/// range, and a `law_plan` only goes to `simulate` (the rest is checked when the job runs: a
+/// failed job then carries the problem).
+fn check_config(i: &Input, kind: &str) -> Result<(), ApiError> {
+    let cfg = config(i)?;
+    cfg.refuse_law_plan(kind)?;
+    limits::check_system(&cfg.system).map_err(|e| e.within("system"))
 }
 
-fn check_document(i: &Input) -> Result<(), ApiError> {
+fn check_document(i: &Input, kind: &str) -> Result<(), ApiError> {
     let system = match document(i)? {
-        Document::Config(c) => c.system,
+        Document::Config(c) => {
+            if kind != "simulate" {
+                c.refuse_law_plan(kind)?;
+            }
+            c.system
+        }
         Document::Result(r) => r.system,
     };
     limits::check_system(&system).map_err(|e| e.within("system"))
@@ -256,7 +264,7 @@ pub const KINDS: &[Kind] = &[
                   \"viscoelastic\" the capture-scenario threshold (min_thrust) or design \
                   (peak_tension: a feedforward law, or the gains of a tension_feedback law)",
         points: None,
-        check: |i| no_points(i).and_then(|()| check_config(i)),
+        check: |i| no_points(i).and_then(|()| check_config(i, "solve")),
         least_bytes: unknown,
         run: |name, i, obs, limit| result_json(&tether_api::solve(name, &config(i)?, obs)?, limit),
         split: None,
@@ -274,7 +282,7 @@ pub const KINDS: &[Kind] = &[
                     format!("must be from 2 to {}, got {n}", limits::MAX_PARETO_POINTS),
                 ));
             }
-            check_config(i)
+            check_config(i, "pareto")
         },
         least_bytes: unknown,
         run: |name, i, obs, limit| {
@@ -287,7 +295,7 @@ pub const KINDS: &[Kind] = &[
         name: "simulate",
         summary: "tether-opt simulate of one config or solve result",
         points: None,
-        check: |i| no_points(i).and_then(|()| check_document(i)),
+        check: |i| no_points(i).and_then(|()| check_document(i, "simulate")),
         least_bytes: simulate_bytes,
         run: |name, i, _, limit| result_json(&tether_api::simulate(name, &document(i)?)?, limit),
         split: None,
@@ -296,7 +304,7 @@ pub const KINDS: &[Kind] = &[
         name: "verify",
         summary: "tether-opt verify of one config or solve result",
         points: None,
-        check: |i| no_points(i).and_then(|()| check_document(i)),
+        check: |i| no_points(i).and_then(|()| check_document(i, "verify")),
         least_bytes: unknown,
         run: |name, i, obs, limit| {
             result_json(&tether_api::verify(name, &document(i)?, obs)?, limit)

@@ -3,8 +3,9 @@
 //! with its config name, its path in its section, unit, physical range, getter and setter.
 //!
 //! Limits (`tether_api::limits`), scenario overrides, dispersion `parameters` (deserialised
-//! straight into [`Param`], so an unknown name is refused when parsing) and robust
-//! `uncertainty` all go through it: adding a field is one line of the table below.
+//! straight into [`Dispersible`], a [`Param`] or a feedback law's [`LawParam`], so an unknown
+//! name is refused when parsing) and robust `uncertainty` all go through it: adding a field is
+//! one line of a table below.
 //!
 //! ```
 //! use tether_sim::{InitialState, Param, SystemParams};

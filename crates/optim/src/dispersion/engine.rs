@@ -11,16 +11,41 @@ use std::fmt;
 use std::str::FromStr;
 use tether_sim::{simulate, InitialState, LawSpec, LengthLaw, Model, SimError, SystemParams};
 
-/// Sample `index` exactly as a run simulates it: its system (with the dispersion's tension
-/// form), its initial state and its law ([`sample_law`]: a feedback law with its drawn fields
-/// and the sample's noise seed), to print as a `simulate` config.
+/// Sample `index` exactly as a run simulates it ([`replay`]): the system it runs on, the
+/// system its law is built on, its capture state and its law.
+#[derive(Debug, Clone, PartialEq)]
+#[non_exhaustive]
+pub struct SampleInputs {
+    /// The system the sample runs on: the nominal one with the drawn fields and the
+    /// dispersion's tension form.
+    pub system: SystemParams,
+    /// The system its law is built on ([`SystemParams::plan_for`]): the nominal masses,
+    /// thrust, EA and C with `system`'s L0, t_k and tension form.
+    pub plan: SystemParams,
+    /// Its capture state.
+    pub initial: InitialState,
+    /// Its law ([`sample_law`]: a feedback law with its drawn fields and the sample's noise
+    /// seed).
+    pub law: LawSpec,
+}
+
+impl SampleInputs {
+    /// The law built as the run builds it (on [`Self::plan`]).
+    pub fn build_law(&self) -> std::result::Result<LengthLaw, SimError> {
+        LengthLaw::build(&self.law, &self.plan, &self.initial)
+    }
+}
+
+/// Sample `index` exactly as a run simulates it, to print as a `simulate` config (with the
+/// plan as its `law_plan`) or to run again: simulate [`SampleInputs::build_law`] on
+/// [`SampleInputs::system`].
 pub fn replay(
     system: &SystemParams,
     law: &LawSpec,
     initial: &InitialState,
     s: &DispersionSettings,
     index: u64,
-) -> Result<(SystemParams, InitialState, LawSpec)> {
+) -> Result<SampleInputs> {
     s.validate(system, law, initial)?;
     if index >= s.samples {
         return Err(OptimError::invalid(
@@ -31,7 +56,12 @@ pub fn replay(
     }
     let values = draw(s, index);
     let (sys, init) = apply(s, system, initial, &values);
-    Ok((sys, init, sample_law(s, law, index, &values).into_owned()))
+    Ok(SampleInputs {
+        system: sys,
+        plan: system.plan_for(&sys),
+        initial: init,
+        law: sample_law(s, law, index, &values).into_owned(),
+    })
 }
 
 /// Which samples a run simulates: those with index i ≡ `index` (mod `count`) — a strided

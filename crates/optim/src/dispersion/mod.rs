@@ -39,7 +39,7 @@ mod indices;
 // The summary: failure modes with their intervals, quantiles, worst samples, sensitivities.
 mod summary;
 
-pub use engine::{replay, run_dispersion, Shard, ShardResult};
+pub use engine::{replay, run_dispersion, SampleInputs, Shard, ShardResult};
 pub use importance_shard::{
     merge_importance, run_importance_shard, ImportanceShard, ImportanceShardMode,
 };

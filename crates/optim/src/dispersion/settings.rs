@@ -65,11 +65,6 @@ impl Parameters {
         let param = param.into();
         self.0.iter().find(|(p, _)| *p == param).map(|(_, d)| d)
     }
-
-    /// Whether a field of the law is drawn.
-    pub fn draws_law(&self) -> bool {
-        self.0.iter().any(|(p, _)| p.law().is_some())
-    }
 }
 
 impl Serialize for Parameters {
@@ -712,6 +707,26 @@ impl DispersionSettings {
                 format!("{:?}", p.name()),
                 why,
             ));
+        }
+        // RK4 steps the winch's lag with step_s: every τ a sample can draw must take it.
+        if let (Integrator::Rk4, Some(d)) = (
+            self.integrator.method,
+            self.parameters.get(LawParam::WinchTimeConstant),
+        ) {
+            let (least, _) = d.reachable();
+            let step = self.integrator.step_s;
+            if step > 2.5 * least {
+                return Err(OptimError::invalid(
+                    FieldPath::from("parameters").key(LawParam::WinchTimeConstant.name()),
+                    format!("draws from {}", num(least)),
+                    format!(
+                        "every draw must be >= step_s / 2.5 = {} s for RK4 on the winch's lag \
+                         (integrator.step_s = {} s); raise its least value or lower step_s",
+                        num(step / 2.5),
+                        num(step)
+                    ),
+                ));
+            }
         }
         Ok(())
     }

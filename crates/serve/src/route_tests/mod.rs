@@ -499,6 +499,19 @@ async fn invalid_jobs_are_422_with_their_paths() {
             r#"{"kind": "solve", "config": {"optimise": {"model": "elastic"}}}"#,
             "config.optimise.model",
         ),
+        // A law plan goes to simulate alone; the other kinds refuse it before it is queued.
+        (
+            r#"{"kind": "solve", "config": {"law_plan": {"thrust_n": 90}}}"#,
+            "config.law_plan",
+        ),
+        (
+            r#"{"kind": "verify", "config": {"law_plan": {"thrust_n": 90}}}"#,
+            "config.law_plan",
+        ),
+        (
+            r#"{"kind": "simulate", "config": {"law_plan": {"initial_length_m": 9}}}"#,
+            "config.law_plan.initial_length_m",
+        ),
     ] {
         let a = call(&r, Method::POST, "/v1/jobs", Some(body)).await;
         let p = assert_problem(&a, StatusCode::UNPROCESSABLE_ENTITY);
