@@ -4,7 +4,7 @@
 
 use crate::error::{ApiError, Result};
 use serde::{Deserialize, Serialize};
-use std::fmt;
+use tether_sim::named::{deserialize_named, serialize_named, NamedKeys};
 use tether_sim::{FieldPath, Param, Section, SimError, SystemParams};
 
 /// The system fields a law plans with and a run may not share: every system field of the
@@ -87,59 +87,23 @@ fn got(v: f64) -> String {
 
 impl Serialize for LawPlan {
     fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut m = ser.serialize_map(Some(self.0.len()))?;
-        for (k, v) in &self.0 {
-            m.serialize_entry(k, v)?;
-        }
-        m.end()
+        serialize_named(&self.0, ser)
     }
 }
 
 impl<'de> Deserialize<'de> for LawPlan {
     fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
-        struct Visit;
-        impl<'de> serde::de::Visitor<'de> for Visit {
-            type Value = LawPlan;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("an object from system field names to numbers")
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> std::result::Result<LawPlan, A::Error> {
-                let mut out: Vec<(Param, f64)> = Vec::new();
-                while let Some(name) = map.next_key::<String>()? {
-                    let Some(k) = plan_fields().find(|p| p.name() == name) else {
-                        // Refused as the entry's value, so that the error's path is the key.
-                        return map.next_value_seed(Refuse(format!(
-                            "unknown field `{name}`: a law plans with {} (L0 and t_k are the \
-                             run's own)",
-                            allowed()
-                        )));
-                    };
-                    if out.iter().any(|(n, _)| *n == k) {
-                        return Err(serde::de::Error::custom(format!("`{k}` is given twice")));
-                    }
-                    out.push((k, map.next_value::<f64>()?));
-                }
-                Ok(LawPlan(out))
-            }
-        }
-        de.deserialize_map(Visit)
-    }
-}
-
-/// A value that is refused with its message whatever it is: an unknown field's entry.
-struct Refuse(String);
-
-impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
-    type Value = LawPlan;
-    fn deserialize<D: serde::Deserializer<'de>>(
-        self,
-        _: D,
-    ) -> std::result::Result<LawPlan, D::Error> {
-        Err(serde::de::Error::custom(self.0))
+        let keys = NamedKeys {
+            lookup: |name| plan_fields().find(|p| p.name() == name),
+            unknown: |name| {
+                format!(
+                    "unknown field `{name}`: a law plans with {} (L0 and t_k are the run's own)",
+                    allowed()
+                )
+            },
+            expecting: "an object from system field names to numbers",
+        };
+        deserialize_named(de, keys).map(LawPlan)
     }
 }
 

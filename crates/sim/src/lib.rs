@@ -25,6 +25,7 @@ pub mod initial;
 mod input;
 pub mod integrate;
 pub mod law;
+pub mod named;
 pub mod noise;
 mod number;
 pub mod params;

@@ -18,6 +18,7 @@ const LAYERS: &[(&str, &[&str])] = &[
             "integrate",
             "events",
             "noise",
+            "named",
         ],
     ),
     (

@@ -20,7 +20,9 @@
 
 // The failure modes.
 mod mode;
-// The `dispersion` section: parameters, integrator, requirements and their validation.
+// The drawn fields with their distributions, and the checks of each against its field.
+mod parameters;
+// The `dispersion` section: integrator, requirements, method and their validation.
 mod settings;
 // One sample: its draws, its system and initial state, its run and its record.
 mod sample;
@@ -48,11 +50,12 @@ pub use indices::{
 };
 pub use merge::{check_record, merge, merge_shards};
 pub use mode::Mode;
+pub use parameters::Parameters;
 pub use rare_event::run_rare_event;
 pub use sample::{draw, sample_law, uniforms, MarginFault, Margins, Outcome, SampleRecord};
 pub use settings::{
-    DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, Parameters,
-    SensitivityMethod, SensitivityRequest, DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
+    DispersionIntegrator, DispersionRequirements, DispersionSettings, Method, SensitivityMethod,
+    SensitivityRequest, DEFAULT_REPLICATES, MAX_REPLICATES, MAX_SAMPLES,
 };
 pub use summary::{
     scatter, summarize, DispersionSummary, IntervalKind, ModeStats, Quantiles, ScatterPoint,

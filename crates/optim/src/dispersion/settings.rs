@@ -1,12 +1,12 @@
 //! The `dispersion` section of a config and its validation against the parameter registry.
 
 use super::mode::Mode;
+use super::parameters::{check_parameter, Parameters};
 use crate::distribution::Distribution;
 use crate::error::{OptimError, Result};
 use crate::rare::{ImportanceSettings, SubsetSettings, MAX_SENSITIVITY_SAMPLES, MAX_SOBOL_DIMS};
 use crate::validate::num;
 use serde::{Deserialize, Serialize};
-use std::fmt;
 use tether_sim::settings::MIN_STEP_S;
 use tether_sim::{
     Dispersible, FieldPath, InitialState, Integrator, LawParam, LawSpec, Model, Param, SimSettings,
@@ -28,115 +28,6 @@ pub const MAX_SAMPLE_OUTPUTS: f64 = 1e4;
 
 /// The randomisations of a `sobol` or `lhs` plan when `replicates` is not given.
 pub const DEFAULT_REPLICATES: u64 = 10;
-
-/// The uncertain parameters: registry parameter → distribution, in the order written. The
-/// order is kept (not a sorted map) because it is the order in which each sample draws its
-/// numbers and the order of every per-parameter list in the results. JSON: an object
-/// `{"debris_mass_kg": {"uniform": [1500, 2000]}, …}` whose keys are [`Dispersible`] names —
-/// a field of the system or the capture state ([`Param`]) or of a `tension_feedback` law
-/// ([`tether_sim::LawParam`]); an unknown name is refused when parsing, with the list of
-/// names, and a repeated key is an error. Default: empty (every sample is the nominal system).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct Parameters(pub Vec<(Dispersible, Distribution)>);
-
-impl Parameters {
-    /// Appends `param` with its distribution.
-    pub fn push(&mut self, param: impl Into<Dispersible>, dist: Distribution) {
-        self.0.push((param.into(), dist));
-    }
-
-    /// The names, in order.
-    pub fn names(&self) -> Vec<String> {
-        self.0.iter().map(|(p, _)| p.name().to_string()).collect()
-    }
-
-    /// How many parameters.
-    pub fn len(&self) -> usize {
-        self.0.len()
-    }
-
-    /// Whether there are none.
-    pub fn is_empty(&self) -> bool {
-        self.0.is_empty()
-    }
-
-    /// The distribution of `param`, if it is dispersed.
-    pub fn get(&self, param: impl Into<Dispersible>) -> Option<&Distribution> {
-        let param = param.into();
-        self.0.iter().find(|(p, _)| *p == param).map(|(_, d)| d)
-    }
-}
-
-impl Serialize for Parameters {
-    fn serialize<S: serde::Serializer>(&self, ser: S) -> std::result::Result<S::Ok, S::Error> {
-        use serde::ser::SerializeMap;
-        let mut m = ser.serialize_map(Some(self.0.len()))?;
-        for (k, v) in &self.0 {
-            m.serialize_entry(k, v)?;
-        }
-        m.end()
-    }
-}
-
-impl<'de> Deserialize<'de> for Parameters {
-    fn deserialize<D: serde::Deserializer<'de>>(de: D) -> std::result::Result<Self, D::Error> {
-        struct Visit;
-        impl<'de> serde::de::Visitor<'de> for Visit {
-            type Value = Parameters;
-            fn expecting(&self, f: &mut fmt::Formatter) -> fmt::Result {
-                f.write_str("an object from parameter names to distributions")
-            }
-            fn visit_map<A: serde::de::MapAccess<'de>>(
-                self,
-                mut map: A,
-            ) -> std::result::Result<Parameters, A::Error> {
-                let mut out: Vec<(Dispersible, Distribution)> = Vec::new();
-                while let Some(name) = map.next_key::<String>()? {
-                    let Some(k) = Dispersible::from_name(&name) else {
-                        // Refused as the entry's value, so that the error's path is the key.
-                        return map.next_value_seed(Refuse(Dispersible::unknown(&name)));
-                    };
-                    if out.iter().any(|(n, _)| *n == k) {
-                        return Err(serde::de::Error::custom(format!(
-                            "parameter `{k}` is given twice"
-                        )));
-                    }
-                    let v = map.next_value::<Distribution>()?;
-                    out.push((k, v));
-                }
-                Ok(Parameters(out))
-            }
-        }
-        de.deserialize_map(Visit)
-    }
-}
-
-/// A value that is refused with its message whatever it is: an unknown parameter's entry.
-struct Refuse(String);
-
-impl<'de> serde::de::DeserializeSeed<'de> for Refuse {
-    type Value = Parameters;
-    fn deserialize<D: serde::Deserializer<'de>>(
-        self,
-        _: D,
-    ) -> std::result::Result<Parameters, D::Error> {
-        Err(serde::de::Error::custom(self.0))
-    }
-}
-
-impl schemars::JsonSchema for Parameters {
-    fn schema_name() -> std::borrow::Cow<'static, str> {
-        "DispersionParameters".into()
-    }
-    fn json_schema(generator: &mut schemars::SchemaGenerator) -> schemars::Schema {
-        let mut schema = <std::collections::BTreeMap<String, Distribution>>::json_schema(generator);
-        schema.insert(
-            "propertyNames".into(),
-            generator.subschema_for::<Dispersible>().into(),
-        );
-        schema
-    }
-}
 
 /// Most independent randomisations of a `sobol` or `lhs` plan.
 pub const MAX_REPLICATES: u64 = 1000;
@@ -786,54 +677,4 @@ impl DispersionSettings {
             ..SimSettings::default()
         }
     }
-}
-
-/// One dispersed parameter: the distribution's own numbers, the sign its field needs, and every
-/// reachable draw inside the field's registry range.
-fn check_parameter(param: Dispersible, dist: &Distribution) -> Result<()> {
-    let path = FieldPath::from("parameters").key(param.name());
-    dist.validate(&path)?;
-    let (lo, _) = dist.support();
-    let lognormal = matches!(dist, Distribution::Lognormal(_));
-    let Dispersible::System(sys_param) = param else {
-        return check_range(path, param, dist);
-    };
-    let requirement = match sys_param {
-        Param::TugMass | Param::DebrisMass | Param::InitialLength | Param::Duration => {
-            (lo <= 0.0 && !lognormal).then_some(
-                "every draw must be > 0: the support reaches <= 0 \
-                 (truncate a normal with min > 0, or use a lognormal)",
-            )
-        }
-        Param::Stiffness | Param::Damping => (lo < 0.0).then_some(
-            "every draw must be >= 0: the support reaches below 0 \
-             (truncate a normal with min >= 0, or use a lognormal)",
-        ),
-        _ => None,
-    };
-    if let Some(requirement) = requirement {
-        return Err(OptimError::invalid(
-            path,
-            format!("support from {lo}"),
-            requirement,
-        ));
-    }
-    check_range(path, param, dist)
-}
-
-/// Every reachable draw of `dist` inside `param`'s registry range.
-fn check_range(path: FieldPath, param: Dispersible, dist: &Distribution) -> Result<()> {
-    let range = param.range();
-    let (lo, hi) = dist.reachable();
-    if !(range.contains(lo) && range.contains(hi)) {
-        return Err(OptimError::invalid(
-            path,
-            format!("draws from {} to {}", num(lo), num(hi)),
-            format!(
-                "every draw {}; narrow or truncate the distribution to the range",
-                range.requirement()
-            ),
-        ));
-    }
-    Ok(())
 }
