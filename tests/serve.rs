@@ -636,15 +636,30 @@ fn connections_past_the_limit_are_503_and_held_ones_are_released() {
         assert_eq!(problem_of(&got).0, 408, "{got}");
     }
     assert!(t.elapsed() < Duration::from_secs(5), "{:?}", t.elapsed());
-    let (st, _, _) = send(&agent(), "GET", &s.url("/livez"), None, None);
-    assert_eq!(st, 200);
+    // A held connection is counted until the server sees the client close it after its 408,
+    // a moment after the client read it: a request in that moment is still refused, and
+    // counted with the 20 above.
+    let mut refused = 0;
+    let t = Instant::now();
+    loop {
+        let (st, _, _) = send(&agent(), "GET", &s.url("/livez"), None, None);
+        if st == 200 {
+            break;
+        }
+        assert_eq!(st, 503);
+        refused += 1;
+        assert!(
+            t.elapsed() < Duration::from_secs(2),
+            "still refused after {refused} tries"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
     let m = send(&agent(), "GET", &s.url("/metrics"), None, None).2;
-    assert!(
-        m.contains(
-            "tether_http_requests_total{method=\"-\",route=\"connection\",status=\"503\"} 20"
-        ),
-        "{m}"
+    let line = format!(
+        "tether_http_requests_total{{method=\"-\",route=\"connection\",status=\"503\"}} {}",
+        20 + refused
     );
+    assert!(m.contains(&line), "{line} not in {m}");
 }
 
 #[test]
