@@ -8,7 +8,8 @@
 //! JSON (one [`Table`]; tether-plot draws the figure from it: `cargo run -p tether-plot
 //! --example trade_figure -- FILE SVG`). `--schedule 5,20,35` designs k_T at
 //! t = 0 and at those knot times (piecewise linear) instead of constant gains; `--kt-max` is
-//! the top of the k_T box. For every designed law that still collides, the capture with the
+//! the top of the k_T box; `--max-docking-speed 0.1` requires every design capture to dock at
+//! most that fast (the rows' name says so). For every designed law that still collides, the capture with the
 //! least stored elastic energy that defeats it is replayed and its energy balance printed (the
 //! `evidence` of the JSON).
 //!
@@ -53,6 +54,8 @@ struct Args {
     schedule: Vec<f64>,
     robust_reference: Vec<f64>,
     design_rtol: Option<f64>,
+    /// The feedback designs' docking-speed limit (m/s), `None`: none.
+    max_docking_speed: Option<f64>,
     json: Option<String>,
 }
 
@@ -71,6 +74,7 @@ fn args() -> Result<Args, String> {
         schedule: Vec::new(),
         robust_reference: Vec::new(),
         design_rtol: None,
+        max_docking_speed: None,
         json: None,
     };
     let mut it = std::env::args().skip(1);
@@ -105,6 +109,12 @@ fn args() -> Result<Args, String> {
             }
             "--kt-max" => a.kt_max = v.parse().map_err(|e| bad(&e))?,
             "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
+            "--max-docking-speed" => {
+                a.max_docking_speed = match v.as_str() {
+                    "none" => None,
+                    _ => Some(v.parse().map_err(|e| bad(&e))?),
+                }
+            }
             "--json" => a.json = Some(v),
             "--open-loop" => {
                 a.open_loop = v == "yes" || v == "law8";
@@ -410,6 +420,7 @@ fn feedback_rows(
         scenarios: Some(u.scenarios(&init, 0..a.design_scenarios)),
         ..ElasticSettings::default()
     };
+    s.max_docking_speed_mps = a.max_docking_speed;
     s.feedback.k_t = [0.0, a.kt_max];
     s.feedback.schedule_s = a.schedule.clone();
     s.feedback.search.max_generations = a.generations;
@@ -441,12 +452,16 @@ fn feedback_rows(
         t.elapsed().as_secs_f64()
     );
     let law = feedback_law(v, fd.k_t, fd.k_l, &fd.schedule, reference)?;
-    let what = if reference.is_some() {
+    let mut what = if reference.is_some() {
         ROBUST_REFERENCE
     } else {
         "feedback, designed"
-    };
-    let (row, run) = dispersed(what, Some(v), &law, d, note)?;
+    }
+    .to_string();
+    if let Some(lim) = a.max_docking_speed {
+        what.push_str(&format!(" to dock at ≤ {lim} m/s"));
+    }
+    let (row, run) = dispersed(&what, Some(v), &law, d, note)?;
     table.rows.push(row);
     if let Some(e) = evidence(&run, d, v)? {
         table.evidence.push(e);
