@@ -333,7 +333,11 @@ impl<'a> Run<'a> {
         y[c::V1] = init.tug_velocity_mps;
         y[c::V2] = init.debris_velocity_mps;
         y[c::L] = r0.l;
-        y[c::W] = r0.ldot;
+        // The winch starts at the reference's rate as far as its speed limit allows: an
+        // elastic feedforward reference starts by paying out at the rate that lets the damper
+        // cancel the capture's stretch, which can be many times v_max.
+        let v_max = law.options().winch.max_speed_mps;
+        y[c::W] = r0.ldot.clamp(-v_max, v_max);
         let taut = (y[c::X1] - y[c::X2]).abs() >= y[c::L];
         let sys = Loop {
             law,
@@ -379,7 +383,7 @@ impl<'a> Run<'a> {
             least: (first.tug_position_m - first.debris_position_m, 0.0),
             clearance: Clearance::start(first.tug_position_m - first.debris_position_m),
             control: Vec::new(),
-            max_rate: r0.ldot.abs(),
+            max_rate: y[c::W].abs(),
             max_accel: 0.0,
         }
     }

@@ -228,6 +228,28 @@ fn a_saturated_winch_keeps_its_limits() {
     }
 }
 
+/// A winch cannot start above its speed limit: an elastic feedforward reference starts by
+/// paying out fast enough for the damper to cancel a stretched capture's tension, and the
+/// closed loop starts its winch at that rate clamped to ±v_max.
+#[test]
+fn the_winch_starts_within_its_speed_limit() {
+    let p = SystemParams::table1();
+    let init = InitialState::stretched(p.initial_length_m, 1.3);
+    let ff = LawSpec::elastic_feedforward(LawSpec::paper_law8(), FeedforwardOptions::default());
+    let start_rate = LengthLaw::build(&ff, &p, &init).unwrap().eval(0.0).ldot;
+    let v = 1.0;
+    assert!(start_rate > 2.0 * v, "the reference starts at {start_rate} m/s");
+    let spec = LawSpec::tension_feedback(ff, untuned());
+    let r = run(&spec, &p, &init, &settings(Integrator::Dopri5));
+    let c = r.control.unwrap();
+    assert_eq!(c.samples[0].payout_rate_mps, v);
+    assert!(
+        c.max_payout_rate_mps <= v * (1.0 + 1e-9),
+        "{}",
+        c.max_payout_rate_mps
+    );
+}
+
 /// The noise is a function of (seed, sample) alone: the same seed gives the same noise and the
 /// same result (also on two threads at once), another seed other noise; each measured tension
 /// is T (1 + bias) + σ_T n_k with n_k draw 2k of the seed's stream.
