@@ -238,7 +238,10 @@ fn the_winch_starts_within_its_speed_limit() {
     let ff = LawSpec::elastic_feedforward(LawSpec::paper_law8(), FeedforwardOptions::default());
     let start_rate = LengthLaw::build(&ff, &p, &init).unwrap().eval(0.0).ldot;
     let v = 1.0;
-    assert!(start_rate > 2.0 * v, "the reference starts at {start_rate} m/s");
+    assert!(
+        start_rate > 2.0 * v,
+        "the reference starts at {start_rate} m/s"
+    );
     let spec = LawSpec::tension_feedback(ff, untuned());
     let r = run(&spec, &p, &init, &settings(Integrator::Dopri5));
     let c = r.control.unwrap();
