@@ -539,6 +539,18 @@ async fn a_full_queue_answers_503_and_cancelled_jobs_stop_within_a_second() {
         v["state"] == json!("running") && v["progress"]["done"].as_u64().unwrap() > 0
     })
     .await;
+    // The worker goes on to the job's next shard unless a task waits: the next job is posted
+    // once it has claimed that shard, not in the moment between a commit and the claim (when
+    // it would take the new job's task and leave the queue empty).
+    let start = Instant::now();
+    while metric(
+        &call(&r, Method::GET, "/metrics", None).await.body,
+        "tether_claims_total",
+    ) < 2
+    {
+        assert!(start.elapsed() < Duration::from_secs(10), "no second shard");
+        tokio::time::sleep(Duration::from_millis(5)).await;
+    }
     let a = call(&r, Method::POST, "/v1/jobs", Some(LONG)).await;
     assert_eq!(a.status, StatusCode::ACCEPTED, "{}", a.body);
     let queued = a.json()["id"].as_i64().unwrap();

@@ -10,9 +10,9 @@ async fn replicas_share_jobs_and_cancel_across() {
     let store = Arc::new(SqliteStore::memory().unwrap());
     let a = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
     let b = router(app_on(Arc::clone(&store), &options(1, 4, None, settings())));
-    // Four shards of seconds each (50 points of 60 terms).
-    let four = r#"{"kind": "pareto", "config": {"optimise": {"terms": 60}}, "points": 200}"#;
-    let posted = call(&a, Method::POST, "/v1/jobs", Some(four)).await;
+    // Eight shards of seconds each (50 points of 60 terms).
+    let eight = r#"{"kind": "pareto", "config": {"optimise": {"terms": 60}}, "points": 400}"#;
+    let posted = call(&a, Method::POST, "/v1/jobs", Some(eight)).await;
     assert_eq!(posted.status, StatusCode::ACCEPTED, "{}", posted.body);
     let id = posted.json()["id"].as_i64().unwrap();
     // Replica b sees the shards committed on either.
@@ -20,13 +20,19 @@ async fn replicas_share_jobs_and_cancel_across() {
         v["state"] == json!("running") && v["progress"]["done"].as_u64().unwrap() > 0
     })
     .await;
-    // Its shards run on both replicas; a is running one.
+    // Its shards run on both replicas; a has just started its second, so it is still running
+    // it at a's next heartbeat (at most a second away), which must find the job cancelled.
+    // (Cancelled late in a shard, a could finish the shard before that heartbeat.)
     let busy = |m: &str| metric(m, "tether_workers_busy");
     let start = Instant::now();
-    while busy(&call(&a, Method::GET, "/metrics", None).await.body) != 1 {
+    loop {
+        let m = call(&a, Method::GET, "/metrics", None).await.body;
+        if busy(&m) == 1 && metric(&m, "tether_claims_total") >= 2 {
+            break;
+        }
         assert!(
-            start.elapsed() < Duration::from_secs(10),
-            "no shard runs on a"
+            start.elapsed() < Duration::from_secs(30),
+            "a never started a second shard: {m}"
         );
         tokio::time::sleep(Duration::from_millis(5)).await;
     }
