@@ -9,7 +9,8 @@
 //! --example trade_figure -- FILE SVG`). `--schedule 5,20,35` designs k_T at
 //! t = 0 and at those knot times (piecewise linear) instead of constant gains; `--kt-max` is
 //! the top of the k_T box; `--max-docking-speed 0.1` requires every design capture to dock at
-//! most that fast (the rows' name says so). For every designed law that still collides, the capture with the
+//! most that fast (the rows' name says so); `--ff-winch 1` limits the robust feedforward
+//! design's winch to 1 m/s and 0.5 m/s². For every designed law that still collides, the capture with the
 //! least stored elastic energy that defeats it is replayed and its energy balance printed (the
 //! `evidence` of the JSON).
 //!
@@ -56,6 +57,9 @@ struct Args {
     design_rtol: Option<f64>,
     /// The feedback designs' docking-speed limit (m/s), `None`: none.
     max_docking_speed: Option<f64>,
+    /// The robust feedforward design's winch speed limit (m/s; acceleration half of it),
+    /// `None`: none.
+    ff_winch: Option<f64>,
     json: Option<String>,
 }
 
@@ -75,6 +79,7 @@ fn args() -> Result<Args, String> {
         robust_reference: Vec::new(),
         design_rtol: None,
         max_docking_speed: None,
+        ff_winch: None,
         json: None,
     };
     let mut it = std::env::args().skip(1);
@@ -111,6 +116,12 @@ fn args() -> Result<Args, String> {
             "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
             "--max-docking-speed" => {
                 a.max_docking_speed = match v.as_str() {
+                    "none" => None,
+                    _ => Some(v.parse().map_err(|e| bad(&e))?),
+                }
+            }
+            "--ff-winch" => {
+                a.ff_winch = match v.as_str() {
                     "none" => None,
                     _ => Some(v.parse().map_err(|e| bad(&e))?),
                 }
@@ -346,6 +357,8 @@ fn robust_feedforward(
             system: sys,
             settings: ElasticSettings {
                 thrust_n: ThrustSpec::Fixed(100.0),
+                max_reel_speed_mps: a.ff_winch,
+                max_reel_accel_mps2: a.ff_winch.map(|v| v / 2.0),
                 ..ElasticSettings::default()
             },
         },
@@ -353,8 +366,12 @@ fn robust_feedforward(
         u,
         &Log,
     )?;
+    let winch = a
+        .ff_winch
+        .map(|v| format!(", winch {v} m/s, {} m/s²", v / 2.0))
+        .unwrap_or_default();
     let note = format!(
-        "N = {} (ε = {}), {:.0} s",
+        "N = {} (ε = {}){winch}, {:.0} s",
         ff.guarantee.scenarios,
         a.robust_eps,
         t.elapsed().as_secs_f64()
