@@ -138,6 +138,7 @@ pub fn run_importance_shard(
                 .par_iter()
                 .map(|&i| {
                     let z = importance_point(&adaptation.proposal, dims, s.seed, i);
+                    // Index 0: the noise of sample 0, as the limit state's (tail.rs).
                     let rec = ctx.run_values(0, values_at(s, &z));
                     (i, margin(&rec, mode), rec.margins.is_none())
                 })

@@ -95,6 +95,8 @@ pub struct SensitivityResult {
 
 /// The outputs of one run, `NaN` where the run gave none.
 fn outputs_of(ctx: &Context<'_>, values: Vec<f64>) -> [f64; 4] {
+    // Index 0: a feedback law's noise is that of sample 0 in every run, so the outputs are
+    // functions of the parameters alone (docs/dispersion.md).
     let rec = ctx.run_values(0, values);
     let failed = if rec.failures(&ctx.s.requirements).is_empty() {
         0.0

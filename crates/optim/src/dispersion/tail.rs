@@ -134,6 +134,8 @@ pub(super) fn limit_state<'a>(
     errors: &'a AtomicU64,
 ) -> impl Fn(&[f64]) -> f64 + Sync + 'a {
     move |z: &[f64]| {
+        // Index 0: a feedback law's noise is that of sample 0 at every point, so the limit
+        // state is a function of z alone (docs/dispersion.md).
         let rec = ctx.run_values(0, values_at(ctx.s, z));
         if rec.margins.is_none() {
             errors.fetch_add(1, Ordering::Relaxed);
