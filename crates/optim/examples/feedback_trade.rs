@@ -114,18 +114,8 @@ fn args() -> Result<Args, String> {
             }
             "--kt-max" => a.kt_max = v.parse().map_err(|e| bad(&e))?,
             "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
-            "--max-docking-speed" => {
-                a.max_docking_speed = match v.as_str() {
-                    "none" => None,
-                    _ => Some(v.parse().map_err(|e| bad(&e))?),
-                }
-            }
-            "--ff-winch" => {
-                a.ff_winch = match v.as_str() {
-                    "none" => None,
-                    _ => Some(v.parse().map_err(|e| bad(&e))?),
-                }
-            }
+            "--max-docking-speed" => a.max_docking_speed = optional(&v).map_err(|e| bad(&e))?,
+            "--ff-winch" => a.ff_winch = optional(&v).map_err(|e| bad(&e))?,
             "--json" => a.json = Some(v),
             "--open-loop" => {
                 a.open_loop = v == "yes" || v == "law8";
@@ -137,6 +127,14 @@ fn args() -> Result<Args, String> {
         }
     }
     Ok(a)
+}
+
+/// A number, or `none`.
+fn optional(v: &str) -> Result<Option<f64>, std::num::ParseFloatError> {
+    match v {
+        "none" => Ok(None),
+        _ => v.parse().map(Some),
+    }
 }
 
 /// The dispersed parameters of the study.

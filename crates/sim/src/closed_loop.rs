@@ -336,8 +336,7 @@ impl<'a> Run<'a> {
         // The winch starts at the reference's rate as far as its speed limit allows: an
         // elastic feedforward reference starts by paying out at the rate that lets the damper
         // cancel the capture's stretch, which can be many times v_max.
-        let v_max = law.options().winch.max_speed_mps;
-        y[c::W] = r0.ldot.clamp(-v_max, v_max);
+        y[c::W] = law.options().winch.limit_speed(r0.ldot);
         let taut = (y[c::X1] - y[c::X2]).abs() >= y[c::L];
         let sys = Loop {
             law,

@@ -189,12 +189,18 @@ impl WinchDrive {
         Ok(())
     }
 
+    /// `rate` within the speed limit: the fastest the winch pays out or reels in toward it.
+    #[inline]
+    pub fn limit_speed(&self, rate: f64) -> f64 {
+        rate.clamp(-self.max_speed_mps, self.max_speed_mps)
+    }
+
     /// ẇ for rate command `u` at payout rate `w`: the lag toward the speed-limited command,
     /// limited in acceleration.
     #[inline]
     pub fn accel(&self, u: f64, w: f64) -> f64 {
-        let target = u.clamp(-self.max_speed_mps, self.max_speed_mps);
-        ((target - w) / self.time_constant_s).clamp(-self.max_accel_mps2, self.max_accel_mps2)
+        ((self.limit_speed(u) - w) / self.time_constant_s)
+            .clamp(-self.max_accel_mps2, self.max_accel_mps2)
     }
 }
 
