@@ -14,6 +14,7 @@ use crate::progress::{Counter, Observer};
 use crate::solution::{Solution, Status};
 use crate::solve::{least_thrust, solve};
 use rayon::prelude::*;
+use tether_sim::FieldPath;
 
 /// Where the front starts: this fraction of (F* − F_least) above the least thrust F_least
 /// (at F_least itself the peak is unbounded as terms grow and the LP is degenerate).
@@ -143,14 +144,19 @@ pub fn merge_pareto(shards: &[ParetoShard]) -> Result<Vec<Solution>> {
             shards.len()
         ));
     }
-    for s in shards {
+    for (k, s) in shards.iter().enumerate() {
+        // A fault of one shard names it (`shards[2]`).
+        let here = FieldPath::from("shards").index(k);
+        let bad = |why: String| Err(OptimError::invalid(here.clone(), s.shard, why));
         if s.shard.count != count || s.points != first.points || s.single != first.single {
             return bad(format!(
                 "shard {} is of another front (shard count, points or kind differ from shard {})",
                 s.shard, first.shard
             ));
         }
-        s.shard.validate()?;
+        s.shard
+            .validate()
+            .map_err(|_| OptimError::invalid(here.clone(), s.shard, "index must be < count"))?;
         // The number of indices i < points with i ≡ K (mod N) (N ≥ 1 by validate).
         let expected = if s.single {
             u64::from(s.shard.index == 0)

@@ -708,6 +708,26 @@ fn merge_refuses_edited_records_naming_the_field() {
             Box::new(|v| v[0].index = 2),
             "shards[1].samples[0].index".into(),
         ),
+        // A record removed (sample 3 of 1, 3, 5, 7) or given twice: the shard's samples.
+        (
+            Box::new(|v| {
+                v.remove(1);
+            }),
+            "shards[1].samples".into(),
+        ),
+        (
+            Box::new(|v| {
+                v.pop();
+            }),
+            "shards[1].samples".into(),
+        ),
+        (
+            Box::new(|v| {
+                let again = v[2].clone();
+                v.push(again);
+            }),
+            "shards[1].samples".into(),
+        ),
     ];
     for (edit, path) in cases {
         let mut bad = shards.clone();
@@ -715,6 +735,19 @@ fn merge_refuses_edited_records_naming_the_field() {
         let e = merge_shards(&bad).unwrap_err();
         assert_eq!(e.field().unwrap().to_string(), path, "{e}");
     }
+    let mut short = shards.clone();
+    short[1].samples.remove(1);
+    let e = merge_shards(&short).unwrap_err().to_string();
+    assert!(e.contains("sample 3 missing"), "{e}");
+    let mut end = shards.clone();
+    end[1].samples.pop();
+    let e = merge_shards(&end).unwrap_err().to_string();
+    assert!(e.contains("sample 7 missing"), "{e}");
+    let mut twice = shards;
+    let again = twice[1].samples[2].clone();
+    twice[1].samples.push(again);
+    let e = merge_shards(&twice).unwrap_err().to_string();
+    assert!(e.contains("sample 5 twice"), "{e}");
 }
 
 #[test]

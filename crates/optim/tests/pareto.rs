@@ -140,6 +140,13 @@ fn shards_merge_into_the_whole_front() {
         let e = merge_pareto(&bad).unwrap_err().to_string();
         assert!(e.contains(why), "{why}: {e}");
     }
+    // A fault of one shard names it by its place in the list.
+    let e = merge_pareto(&[parts[0].clone(), parts[0].clone(), parts[2].clone()]).unwrap_err();
+    assert_eq!(e.field().unwrap().to_string(), "shards[1]", "{e}");
+    let mut short = parts.clone();
+    short[2].solutions.pop();
+    let e = merge_pareto(&short).unwrap_err();
+    assert_eq!(e.field().unwrap().to_string(), "shards[2]", "{e}");
     assert!(pareto_shard(&p, 7, Shard { index: 3, count: 3 }, &Silent).is_err());
 }
 

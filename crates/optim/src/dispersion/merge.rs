@@ -95,6 +95,7 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             check_record(&first.settings, sh.shard, r)
                 .map_err(|e| e.within(here.clone().key("samples").index(j)))?;
         }
+        check_coverage(first.settings.samples, sh, here.clone().key("samples"))?;
         let slot = usize::try_from(sh.shard.index)
             .ok()
             .and_then(|i| seen.get_mut(i));
@@ -116,19 +117,13 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
             "every shard must be given; missing",
         ));
     }
+    // Each shard holds exactly its own indices (checked above) and every shard is given once,
+    // so the sorted records are 0..samples.
     let mut samples: Vec<SampleRecord> = shards
         .iter()
         .flat_map(|s| s.samples.iter().cloned())
         .collect();
     samples.sort_by_key(|r| r.index);
-    let n = first.settings.samples;
-    if samples.len() as u64 != n || samples.iter().zip(0u64..).any(|(r, i)| r.index != i) {
-        return Err(OptimError::invalid(
-            "shards",
-            format!("{} records", samples.len()),
-            format!("must cover every sample index 0..{n} exactly once"),
-        ));
-    }
     Ok(ShardResult {
         settings: first.settings.clone(),
         system: first.system,
@@ -137,6 +132,42 @@ pub fn merge_shards(shards: &[ShardResult]) -> Result<ShardResult> {
         shard: Shard::WHOLE,
         samples,
     })
+}
+
+/// Checks that shard K/N holds each of its indices (K, K + N, … below `samples`) exactly
+/// once, naming the first index repeated or missing. The records' indices are already known
+/// to be the shard's ([`check_record`]), so with none repeated the records are the shard's
+/// whole set when they are as many. Errors name `at` (the shard's `samples`).
+fn check_coverage(samples: u64, sh: &ShardResult, at: FieldPath) -> Result<()> {
+    let mut got: Vec<u64> = sh.samples.iter().map(|r| r.index).collect();
+    got.sort_unstable();
+    if let Some(w) = got.windows(2).find(|w| w[0] == w[1]) {
+        return Err(OptimError::invalid(
+            at,
+            format!("sample {} twice", w[0]),
+            format!("must hold each sample of shard {} once", sh.shard),
+        ));
+    }
+    let step = usize::try_from(sh.shard.count.max(1)).unwrap_or(usize::MAX);
+    let mut own = (sh.shard.index..samples).step_by(step);
+    // Sorted, unique and each the shard's own: the first place where the two differ is a
+    // sample missing; past the records, the next own index is.
+    let first_missing = got
+        .iter()
+        .find_map(|&g| own.next().filter(|&w| w != g))
+        .or_else(|| own.next());
+    let Some(first_missing) = first_missing else {
+        return Ok(());
+    };
+    let want = (sh.shard.index..samples).step_by(step).count();
+    Err(OptimError::invalid(
+        at,
+        format!("{} records, sample {first_missing} missing", got.len()),
+        format!(
+            "must hold all {want} samples of shard {} below samples ({samples})",
+            sh.shard
+        ),
+    ))
 }
 
 /// Merges shard results and summarises them: exactly [`summarize`] of [`merge_shards`], hence
