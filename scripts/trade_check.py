@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Every failure mode of the trade study's laws, through `tether-opt dispersion`
 (docs/feedback.md, "Trade study"): reads the JSON the study writes (`feedback_trade --json`),
-builds one config per law on the study's dispersion (seed 7, Dormand-Prince at rtol 1e-6,
-the default requirements: docking speed at most 0.1 m/s), runs it and prints the counts of
+builds one config per law from the study's own `system`, `initial_state` and `dispersion`
+sections (the samples it judged, with their requirements), runs it and prints the counts of
 each mode with the docking speed's and the peak tension's quantiles. The collision counts are
 the study's, computed again by another path (the CLI instead of the example).
 
@@ -15,17 +15,6 @@ import pathlib
 import subprocess
 import sys
 import tempfile
-
-DISPERSION = {
-    "seed": 7,
-    "integrator": {"rtol": 1e-6},
-    "parameters": {
-        "tug_position_m": {"uniform": [20, 26]},
-        "debris_mass_kg": {"uniform": [1400, 2100]},
-        "stiffness_n": {"lognormal": {"median": 6000, "sigma": 0.2}},
-        "damping_ns": {"uniform": [3200, 4800]},
-    },
-}
 
 LAW8 = {"family": "odd_cosine", "coefficients": [1.0]}
 
@@ -51,15 +40,19 @@ def main():
     ap.add_argument("--bin", default="target/debug/tether-opt")
     a = ap.parse_args()
     table = json.loads(pathlib.Path(a.table).read_text())
-    samples = table["samples"]
-    print("| law | collision | no docking | docking speed > 0.1 m/s | error | docking speed p50, p90 (m/s) | peak tension p50, max (N) |")
+    missing = [k for k in ("system", "initial_state", "dispersion") if k not in table]
+    if missing:
+        sys.exit(f"{a.table}: no {', '.join(missing)} (written by an older feedback_trade?)")
+    limit = table["dispersion"]["requirements"]["max_docking_speed_mps"]
+    print(f"| law | collision | no docking | docking speed > {limit} m/s | error | docking speed p50, p90 (m/s) | peak tension p50, max (N) |")
     print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name, law in laws(table):
             cfg = {
-                "system": {"thrust_n": 100},
+                "system": table["system"],
+                "initial_state": table["initial_state"],
                 "law": law,
-                "dispersion": dict(DISPERSION, samples=samples),
+                "dispersion": table["dispersion"],
             }
             path = pathlib.Path(tmp) / "cfg.json"
             out = pathlib.Path(tmp) / "summary.json"

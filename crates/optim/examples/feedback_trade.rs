@@ -137,6 +137,13 @@ fn optional(v: &str) -> Result<Option<f64>, std::num::ParseFloatError> {
     }
 }
 
+/// The study's nominal capture: Table 1 at F = 100 N, at rest with the tether just taut.
+fn nominal() -> (SystemParams, InitialState) {
+    let sys = SystemParams::table1().with_thrust(100.0);
+    let init = InitialState::at_rest(sys.initial_length_m);
+    (sys, init)
+}
+
 /// The dispersed parameters of the study.
 fn parameters() -> tether_optim::dispersion::Parameters {
     let mut p = tether_optim::dispersion::Parameters::default();
@@ -178,11 +185,16 @@ fn feedback_law(
 }
 
 /// The study: its samples, its rows and the evidence of the collisions left (the JSON of
-/// `--json`).
+/// `--json`). `system`, `initial_state` and `dispersion` are the config sections of the
+/// samples judged, so that a row's law can be dispersed again by the CLI
+/// (`scripts/trade_check.py`).
 #[derive(Serialize)]
 struct Table {
     samples: u64,
     seed: u64,
+    system: SystemParams,
+    initial_state: InitialState,
+    dispersion: DispersionSettings,
     design_scenarios: u64,
     schedule_s: Vec<f64>,
     rows: Vec<Row>,
@@ -264,8 +276,7 @@ fn dispersed(
     d: &DispersionSettings,
     note: String,
 ) -> Result<(Row, ShardResult), Box<dyn std::error::Error>> {
-    let sys = SystemParams::table1().with_thrust(100.0);
-    let init = InitialState::at_rest(sys.initial_length_m);
+    let (sys, init) = nominal();
     let t = Instant::now();
     let run = run_dispersion(&sys, law, &init, d, Shard::WHOLE, &Silent)?;
     let m = tether_optim::summarize(&run).mode(Mode::Collision);
@@ -307,9 +318,13 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         seed: 8,
         ..Uncertainty::default()
     };
+    let (system, initial_state) = nominal();
     let mut table = Table {
         samples: a.samples,
         seed: d.seed,
+        system,
+        initial_state,
+        dispersion: d.clone(),
         design_scenarios: a.design_scenarios,
         schedule_s: a.schedule.clone(),
         rows: Vec::new(),
@@ -347,8 +362,7 @@ fn robust_feedforward(
     a: &Args,
     u: &Uncertainty,
 ) -> Result<(LawSpec, String), Box<dyn std::error::Error>> {
-    let sys = SystemParams::table1().with_thrust(100.0);
-    let init = InitialState::at_rest(sys.initial_length_m);
+    let (sys, init) = nominal();
     let t = Instant::now();
     let ff = robust_design(
         &ElasticProblem {
@@ -386,7 +400,7 @@ fn open_loop_rows(
     d: &DispersionSettings,
     u: &Uncertainty,
 ) -> Result<Option<LawSpec>, Box<dyn std::error::Error>> {
-    let sys = SystemParams::table1().with_thrust(100.0);
+    let (sys, _) = nominal();
     rows.push(p_collision(
         "law (8)",
         None,
@@ -427,8 +441,7 @@ fn feedback_rows(
     v: f64,
     reference: Option<&LawSpec>,
 ) -> Result<(), Box<dyn std::error::Error>> {
-    let sys = SystemParams::table1().with_thrust(100.0);
-    let init = InitialState::at_rest(sys.initial_length_m);
+    let (sys, init) = nominal();
     let mut s = ElasticSettings {
         law: Some(feedback_law(v, 0.002, 0.2, &[], reference)?),
         thrust_n: ThrustSpec::Fixed(100.0),
