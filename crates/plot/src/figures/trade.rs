@@ -23,6 +23,16 @@ pub struct TradeTable {
     /// The knot times of a scheduled k_T (s); empty for constant gains.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub schedule_s: Vec<f64>,
+    /// The config sections of the samples judged: `system`, `initial_state`, `dispersion`
+    /// (not drawn; `scripts/trade_check.py` runs the rows' laws on them again).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub system: Option<serde_json::Value>,
+    /// See `system`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub initial_state: Option<serde_json::Value>,
+    /// See `system`.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dispersion: Option<serde_json::Value>,
     /// The rows, in the table's order.
     pub rows: Vec<TradeRow>,
     /// The example's replay of the captures that defeat each design (not drawn).
