@@ -10,7 +10,9 @@
 //! t = 0 and at those knot times (piecewise linear) instead of constant gains; `--kt-max` is
 //! the top of the k_T box; `--max-docking-speed 0.1` requires every design capture to dock at
 //! most that fast (the rows' name says so); `--ff-winch 1` limits the robust feedforward
-//! design's winch to 1 m/s and 0.5 m/s². For every designed law that still collides, the capture with the
+//! design's winch to 1 m/s and 0.5 m/s²; `--envelope 1,2,4` adds, at those speeds, the release
+//! envelope: the collisions left when an ideal winch pays out at its limits from capture
+//! ([`envelope_law`]). For every designed law that still collides, the capture with the
 //! least stored elastic energy that defeats it is replayed and its energy balance printed (the
 //! `evidence` of the JSON).
 //!
@@ -24,7 +26,7 @@ use tether_optim::dispersion::{
 };
 use tether_optim::distribution::{Distribution, Lognormal};
 use tether_optim::robust::{robust_design, Uncertainty};
-use tether_optim::stats::Interval;
+use tether_optim::stats::{clopper_pearson, Interval};
 use tether_optim::{
     feedback_design, solve, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
     Silent, ThrustSpec,
@@ -60,6 +62,10 @@ struct Args {
     /// The robust feedforward design's winch speed limit (m/s; acceleration half of it),
     /// `None`: none.
     ff_winch: Option<f64>,
+    /// Winch speeds (m/s) at which to run the release envelope ([`envelope_law`]).
+    envelope: Vec<f64>,
+    /// Winch speeds (m/s) at which to run it with the winch paying out at capture.
+    envelope_preload: Vec<f64>,
     json: Option<String>,
 }
 
@@ -80,6 +86,8 @@ fn args() -> Result<Args, String> {
         design_rtol: None,
         max_docking_speed: None,
         ff_winch: None,
+        envelope: Vec::new(),
+        envelope_preload: Vec::new(),
         json: None,
     };
     let mut it = std::env::args().skip(1);
@@ -91,27 +99,11 @@ fn args() -> Result<Args, String> {
             "--design-scenarios" => a.design_scenarios = v.parse().map_err(|e| bad(&e))?,
             "--generations" => a.generations = v.parse().map_err(|e| bad(&e))?,
             "--robust-eps" => a.robust_eps = v.parse().map_err(|e| bad(&e))?,
-            "--speeds" => {
-                a.speeds = v
-                    .split(',')
-                    .filter(|s| *s != "none")
-                    .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
-                    .collect::<Result<_, _>>()?
-            }
-            "--schedule" => {
-                a.schedule = v
-                    .split(',')
-                    .filter(|s| !s.is_empty() && *s != "none")
-                    .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
-                    .collect::<Result<_, _>>()?
-            }
-            "--robust-reference" => {
-                a.robust_reference = v
-                    .split(',')
-                    .filter(|s| !s.is_empty() && *s != "none")
-                    .map(|s| s.parse::<f64>().map_err(|e| bad(&e)))
-                    .collect::<Result<_, _>>()?
-            }
+            "--speeds" => a.speeds = list(&v).map_err(|e| bad(&e))?,
+            "--schedule" => a.schedule = list(&v).map_err(|e| bad(&e))?,
+            "--robust-reference" => a.robust_reference = list(&v).map_err(|e| bad(&e))?,
+            "--envelope" => a.envelope = list(&v).map_err(|e| bad(&e))?,
+            "--envelope-preload" => a.envelope_preload = list(&v).map_err(|e| bad(&e))?,
             "--kt-max" => a.kt_max = v.parse().map_err(|e| bad(&e))?,
             "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
             "--max-docking-speed" => a.max_docking_speed = optional(&v).map_err(|e| bad(&e))?,
@@ -127,6 +119,14 @@ fn args() -> Result<Args, String> {
         }
     }
     Ok(a)
+}
+
+/// Comma-separated numbers; `none` or nothing: none.
+fn list(v: &str) -> Result<Vec<f64>, std::num::ParseFloatError> {
+    v.split(',')
+        .filter(|s| !s.is_empty() && *s != "none")
+        .map(str::parse)
+        .collect()
 }
 
 /// A number, or `none`.
@@ -244,8 +244,8 @@ struct Evidence {
     slack_time_s: Option<f64>,
     /// Length paid out by then (m).
     payout_by_slack_m: Option<f64>,
-    /// Most the winch could pay out by then from rest at its limits after one sample of delay
-    /// (m); T0 times it bounds the energy it could take out before the slack.
+    /// Most the winch could pay out by then at its limits from its rate at t = 0, after one
+    /// sample of delay (m); T0 times it bounds the energy it could take out before the slack.
     payout_bound_m: Option<f64>,
     /// The relative speed at the first slack (m/s).
     slack_closing_speed_mps: Option<f64>,
@@ -347,6 +347,12 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         for &v in &a.robust_reference {
             feedback_rows(&mut table, &a, &d, &u, v, Some(&ff))?;
         }
+    }
+    for &v in &a.envelope {
+        table.rows.push(envelope_row(&d, v, false)?);
+    }
+    for &v in &a.envelope_preload {
+        table.rows.push(envelope_row(&d, v, true)?);
     }
     print_table(&table.rows, a.samples);
     print_evidence(&table.evidence);
@@ -507,6 +513,96 @@ fn feedback_rows(
     Ok(())
 }
 
+/// The name of the release envelope's rows.
+const ENVELOPE: &str = "release envelope (ideal winch)";
+/// The name of its rows with the winch paying out at capture.
+const ENVELOPE_PRELOAD: &str = "release envelope (ideal winch paying out at capture)";
+/// The envelope's k_T (m/s per N): any tension above the reference's by more than v/k_T
+/// (0.1 N at 1 m/s) commands the full payout speed.
+const ENVELOPE_KT: f64 = 10.0;
+/// The envelope winch's time constant (s), a tenth of the study's: with the acceleration limit
+/// v/2 it pays out at that limit from the first command until it nears v.
+const ENVELOPE_TAU: f64 = 0.02;
+
+/// The release envelope at winch speed `v` (acceleration v/2): a tension feedback law about
+/// law (8) whose saturating k_T commands the full payout while the tether pulls harder than
+/// the reference, on an ideal version of the study's winch and sensors (a tenth of its lag, no
+/// delay, no noise). From a stretched capture it pays out at the winch's limits from t = 0,
+/// L̇ = min(a t, v), as fast as a winch idle at capture can, until the tension falls to the
+/// reference's; the study's feedback laws pay out later (one sample of delay, τ = 0.2 s).
+/// With `preload` the reference is the elastic feedforward law of law (8), which pays out many
+/// times v at a stretched capture, so the winch starts at v (the closed loop starts at the
+/// reference's rate within the speed limit): a winch already paying out at capture.
+fn envelope_law(v: f64, preload: bool) -> Result<LawSpec, serde_json::Error> {
+    let law8 = LawSpec::paper_law8();
+    let reference = if preload {
+        serde_json::to_string(&LawSpec::elastic_feedforward(
+            tether_sim::SeriesSpec::paper_law8(),
+            Default::default(),
+        ))?
+    } else {
+        serde_json::to_string(&law8)?
+    };
+    let doc = format!(
+        r#"{{"family": "tension_feedback",
+            "reference": {reference},
+            "gains": {{"k_t": {ENVELOPE_KT}, "k_l": 0}},
+            "winch": {{"max_speed_mps": {v}, "max_accel_mps2": {a}, "time_constant_s": {ENVELOPE_TAU}}},
+            "sensors": {{"sample_rate_hz": 10, "delay_samples": 0, "tension_noise_n": 0}},
+            "seed": 1}}"#,
+        a = v / 2.0,
+    );
+    serde_json::from_str(&doc)
+}
+
+/// The release envelope's row at winch speed `v`: its collisions that happen in the first
+/// slack interval, each replayed. Such a capture has released its stretch at the winch's
+/// limits and is closing faster than the thrust can stop before they meet; a law that pays out
+/// less by then leaves more of the stretch's energy in the closing (docs/feedback.md, "Trade
+/// study": evidence, not a proof). Collisions after the tether pulled again are not counted.
+fn envelope_row(
+    d: &DispersionSettings,
+    v: f64,
+    preload: bool,
+) -> Result<Row, Box<dyn std::error::Error>> {
+    let law = envelope_law(v, preload)?;
+    let what = if preload { ENVELOPE_PRELOAD } else { ENVELOPE };
+    let (mut row, run) = dispersed(what, Some(v), &law, d, String::new())?;
+    let mut released = 0u64;
+    for rec in run
+        .samples
+        .iter()
+        .filter(|r| r.outcome == Outcome::Collision)
+    {
+        let sample = replay(&run.system, &run.law, &run.initial, d, rec.index)?;
+        let built = sample.build_law()?;
+        let r = simulate(
+            &sample.system,
+            &built,
+            &sample.initial,
+            &d.sample_settings(sample.system.duration_s),
+        )?;
+        let s = &r.summary;
+        let in_first_slack = match (s.first_collision_s, s.slack_intervals.first()) {
+            (Some(tc), Some(&[t0, t1])) => t0 <= tc && tc <= t1,
+            _ => false,
+        };
+        released += u64::from(in_first_slack);
+    }
+    let ci = clopper_pearson(released, d.samples, 0.95)?;
+    row.note = format!(
+        "k_T = {ENVELOPE_KT}, τ = {ENVELOPE_TAU} s, no delay, no noise; {released} of its {} \
+         collisions in the first slack (counted)",
+        row.collisions
+    );
+    row.collisions = released;
+    row.p = released as f64 / d.samples.max(1) as f64;
+    row.ci95 = [ci.lower, ci.upper];
+    row.ci = ci;
+    row.designed_law = None;
+    Ok(row)
+}
+
 /// The colliding sample of `run` with the least stored elastic energy, replayed with its own
 /// noise stream (as the dispersion runs it); `None` when nothing collides.
 fn evidence(
@@ -543,15 +639,12 @@ fn evidence(
     // speed s the bodies meet unless s < √(2 r F/m1).
     let stoppable =
         first_slack.map(|e| (2.0 * e.separation_m * sys.thrust_n / sys.tug_mass_kg).sqrt());
-    let (a_max, delay) = (v / 2.0, 0.1);
-    let bound = slack.map(|ts| {
-        let t = (ts - delay).max(0.0);
-        if t <= v / a_max {
-            0.5 * a_max * t * t
-        } else {
-            v * t - v * v / (2.0 * a_max)
-        }
-    });
+    // The winch's rate at t = 0: 0 for law (8), up to v for a reference that starts by
+    // paying out (the closed loop starts at the reference's rate within the speed limit).
+    let w0 = ctl
+        .and_then(|c| c.samples.first())
+        .map_or(0.0, |s| s.payout_rate_mps);
+    let bound = slack.map(|ts| payout_bound(ts, w0, v, v / 2.0, 0.1));
     let e = ctl.map(|c| c.energy);
     Ok(Some(Evidence {
         speed: v,
@@ -573,6 +666,21 @@ fn evidence(
         kinetic_change_j: e.map_or(f64::NAN, |e| e.kinetic_change_j),
         thrust_work_j: e.map_or(f64::NAN, |e| e.thrust_work_j),
     }))
+}
+
+/// The most a winch with speed limit `v` and acceleration limit `a`, paying out at `w0` at
+/// t = 0, can pay out by `t`: it keeps `w0` for the first `delay` (the feedback's first
+/// measurement arrives one sample late), then accelerates at `a` to `v`.
+fn payout_bound(t: f64, w0: f64, v: f64, a: f64, delay: f64) -> f64 {
+    let w0 = w0.clamp(-v, v);
+    let held = w0 * t.min(delay);
+    let t = (t - delay).max(0.0);
+    let ramp = (v - w0) / a;
+    if t <= ramp {
+        held + w0 * t + 0.5 * a * t * t
+    } else {
+        held + w0 * ramp + 0.5 * a * ramp * ramp + v * (t - ramp)
+    }
 }
 
 fn print_evidence(ev: &[Evidence]) {
@@ -607,6 +715,15 @@ fn print_evidence(ev: &[Evidence]) {
     }
 }
 
+/// A probability to four decimals, or with two significant digits below 0.001.
+fn probability(p: f64) -> String {
+    if p == 0.0 || p >= 1e-3 {
+        format!("{p:.4}")
+    } else {
+        format!("{p:.1e}")
+    }
+}
+
 fn print_table(rows: &[Row], samples: u64) {
     println!("| law | winch v (m/s), a (m/s²) | collisions | P(collision) | 95 % CI | note |");
     println!("|---|---|---|---|---|---|");
@@ -615,8 +732,14 @@ fn print_table(rows: &[Row], samples: u64) {
             .speed
             .map_or("—".to_string(), |v| format!("{v}, {}", v / 2.0));
         println!(
-            "| {} | {w} | {} / {} | {:.4} | [{:.4}, {:.4}] | {} |",
-            r.what, r.collisions, samples, r.p, r.ci.lower, r.ci.upper, r.note
+            "| {} | {w} | {} / {} | {} | [{}, {}] | {} |",
+            r.what,
+            r.collisions,
+            samples,
+            probability(r.p),
+            probability(r.ci.lower),
+            probability(r.ci.upper),
+            r.note
         );
     }
 }
