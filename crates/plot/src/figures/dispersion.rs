@@ -85,9 +85,12 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
 /// A parameter key as an axis label: its words, then its unit from the parameter registry
 /// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
 /// `damping, N·s`). A key that is no parameter is shown as words.
+/// The unit suffixes of the registries' names (`_kg`, `_mps2`, …); a test checks that every
+/// registered name with a unit ends with one of them or is a gain's symbol (`k_t`).
+pub(crate) const UNIT_SUFFIXES: &[&str] = &["kg", "n", "ns", "m", "s", "mps", "mps2"];
+
 pub fn parameter_label(key: &str) -> String {
-    /// The unit suffixes of the registries' names (`_kg`, `_mps2`, …).
-    const SUFFIXES: &[&str] = &["kg", "n", "ns", "m", "s", "mps", "mps2"];
+    const SUFFIXES: &[&str] = UNIT_SUFFIXES;
     let Some(p) = Dispersible::from_name(key) else {
         return key.replace('_', " ");
     };

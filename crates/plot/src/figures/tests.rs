@@ -362,6 +362,32 @@ fn parameter_labels_name_the_unit() {
     assert_eq!(parameter_label("weird"), "weird");
 }
 
+/// Every registered parameter with a unit is labelled by its words and its unit: its name
+/// ends with a unit suffix the label strips, or is a gain's symbol kept as written. A new
+/// parameter with another suffix (`_hz`) fails here until the suffix list has it.
+#[test]
+fn every_registered_name_with_a_unit_has_a_known_suffix() {
+    use tether_api::Dispersible;
+    const SYMBOLS: &[&str] = &["k_t", "k_l"];
+    for p in Dispersible::all() {
+        let (name, unit) = (p.name(), p.unit());
+        if unit.is_empty() {
+            assert_eq!(parameter_label(name), name.replace('_', " "), "{name}");
+            continue;
+        }
+        let suffix = name.rsplit_once('_').map(|(_, s)| s);
+        assert!(
+            SYMBOLS.contains(&name)
+                || suffix.is_some_and(|s| super::dispersion::UNIT_SUFFIXES.contains(&s)),
+            "{name} ({unit}): its suffix is not in UNIT_SUFFIXES"
+        );
+        assert!(
+            parameter_label(name).ends_with(&format!(", {unit}")),
+            "{name}"
+        );
+    }
+}
+
 /// The demo dispersion (its docking speeds all far below the 0.1 m/s limit): the speed axis
 /// stays on the data with the limit pointed at from the edge, the scatter's axes are named
 /// with units, and the title and the summary line carry P(any) with its interval.
