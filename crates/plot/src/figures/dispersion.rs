@@ -82,20 +82,19 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
         .collect()
 }
 
-/// A parameter key as an axis label: its words, then its unit from the parameter registry
-/// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
-/// `damping, N·s`). A key that is no parameter is shown as words.
 /// The unit suffixes of the registries' names (`_kg`, `_mps2`, …); a test checks that every
 /// registered name with a unit ends with one of them or is a gain's symbol (`k_t`).
 pub(crate) const UNIT_SUFFIXES: &[&str] = &["kg", "n", "ns", "m", "s", "mps", "mps2"];
 
+/// A parameter key as an axis label: its words, then its unit from the parameter registry
+/// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
+/// `damping, N·s`). A key that is no parameter is shown as words.
 pub fn parameter_label(key: &str) -> String {
-    const SUFFIXES: &[&str] = UNIT_SUFFIXES;
     let Some(p) = Dispersible::from_name(key) else {
         return key.replace('_', " ");
     };
     let words = match key.rsplit_once('_') {
-        Some((stem, suffix)) if SUFFIXES.contains(&suffix) => stem.replace('_', " "),
+        Some((stem, suffix)) if UNIT_SUFFIXES.contains(&suffix) => stem.replace('_', " "),
         // A name without a unit suffix (`k_t`) is kept as written.
         _ if p.unit().is_empty() => key.replace('_', " "),
         _ => key.to_string(),
