@@ -12,7 +12,8 @@
 //! most that fast (the rows' name says so); `--ff-winch 1` limits the robust feedforward
 //! design's winch to 1 m/s and 0.5 m/s²; `--envelope 1,2,4` adds, at those speeds, the release
 //! envelope: the collisions left when an ideal winch pays out at its limits from capture
-//! ([`envelope_law`]). For every designed law that still collides, the capture with the
+//! ([`envelope_law`]); `--tension no_compression` runs every dispersion and design with a
+//! tether that cannot push (default `paper`). For every designed law that still collides, the capture with the
 //! least stored elastic energy that defeats it is replayed and its energy balance printed (the
 //! `evidence` of the JSON).
 //!
@@ -28,10 +29,10 @@ use tether_optim::distribution::{Distribution, Lognormal};
 use tether_optim::robust::{robust_design, Uncertainty};
 use tether_optim::stats::{clopper_pearson, Interval};
 use tether_optim::{
-    feedback_design, solve, ElasticProblem, ElasticSettings, Observer, OptimiseSettings, Problem,
-    Silent, ThrustSpec,
+    feedback_design, solve, ElasticProblem, ElasticSettings, Forms, Observer, OptimiseSettings,
+    Problem, Silent, ThrustSpec,
 };
-use tether_sim::{simulate, GainKnot, InitialState, LawSpec, Param, SystemParams};
+use tether_sim::{simulate, GainKnot, InitialState, LawSpec, Param, SystemParams, TensionForm};
 
 /// Prints progress messages.
 struct Log;
@@ -64,6 +65,8 @@ struct Args {
     ff_winch: Option<f64>,
     /// Winch speeds (m/s) at which to run the release envelope ([`envelope_law`]).
     envelope: Vec<f64>,
+    /// The tension form of every run: the samples judged and the designs' scenarios.
+    tension: TensionForm,
     /// Winch speeds (m/s) at which to run it with the winch paying out at capture.
     envelope_preload: Vec<f64>,
     json: Option<String>,
@@ -87,6 +90,7 @@ fn args() -> Result<Args, String> {
         max_docking_speed: None,
         ff_winch: None,
         envelope: Vec::new(),
+        tension: TensionForm::Paper,
         envelope_preload: Vec::new(),
         json: None,
     };
@@ -103,6 +107,10 @@ fn args() -> Result<Args, String> {
             "--schedule" => a.schedule = list(&v).map_err(|e| bad(&e))?,
             "--robust-reference" => a.robust_reference = list(&v).map_err(|e| bad(&e))?,
             "--envelope" => a.envelope = list(&v).map_err(|e| bad(&e))?,
+            "--tension" => {
+                a.tension = serde_json::from_value(serde_json::Value::String(v.clone()))
+                    .map_err(|e| bad(&e))?
+            }
             "--envelope-preload" => a.envelope_preload = list(&v).map_err(|e| bad(&e))?,
             "--kt-max" => a.kt_max = v.parse().map_err(|e| bad(&e))?,
             "--design-rtol" => a.design_rtol = Some(v.parse().map_err(|e| bad(&e))?),
@@ -309,6 +317,7 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         ..DispersionSettings::default()
     };
     d.integrator.rtol = a.rtol;
+    d.tension = a.tension;
     // The design's scenarios: another seed, so independent of the samples judged.
     let u = Uncertainty {
         parameters: parameters(),
@@ -377,6 +386,7 @@ fn robust_feedforward(
                 thrust_n: ThrustSpec::Fixed(100.0),
                 max_reel_speed_mps: a.ff_winch,
                 max_reel_accel_mps2: a.ff_winch.map(|v| v / 2.0),
+                tension: Forms::One(a.tension),
                 ..ElasticSettings::default()
             },
         },
@@ -452,6 +462,7 @@ fn feedback_rows(
         law: Some(feedback_law(v, 0.002, 0.2, &[], reference)?),
         thrust_n: ThrustSpec::Fixed(100.0),
         scenarios: Some(u.scenarios(&init, 0..a.design_scenarios)),
+        tension: Forms::One(a.tension),
         ..ElasticSettings::default()
     };
     s.max_docking_speed_mps = a.max_docking_speed;
