@@ -25,6 +25,7 @@ pub mod initial;
 mod input;
 pub mod integrate;
 pub mod law;
+mod loop_model;
 pub mod named;
 pub mod noise;
 mod number;

@@ -50,6 +50,7 @@ const LAYERS: &[(&str, &[&str])] = &[
             "viscoelastic",
             "rigid",
             "driver",
+            "loop_model",
             "closed_loop",
             "stability",
         ],
