@@ -43,8 +43,9 @@ def main():
     missing = [k for k in ("system", "initial_state", "dispersion") if k not in table]
     if missing:
         sys.exit(f"{a.table}: no {', '.join(missing)} (written by an older feedback_trade?)")
-    limit = table["dispersion"]["requirements"]["max_docking_speed_mps"]
-    print(f"| law | collision | no docking | docking speed > {limit} m/s | error | docking speed p50, p90 (m/s) | peak tension p50, max (N) |")
+    limit = table["dispersion"]["requirements"].get("max_docking_speed_mps")
+    over = f"docking speed > {limit} m/s" if limit is not None else "docking speed (no limit)"
+    print(f"| law | collision | no docking | {over} | error | docking speed p50, p90 (m/s) | peak tension p50, max (N) |")
     print("|---|---|---|---|---|---|---|")
     with tempfile.TemporaryDirectory() as tmp:
         for name, law in laws(table):
@@ -71,7 +72,7 @@ def main():
                 f"{v['p50']:.3f}, {v['p90']:.3f}" if v.get("count") else "—"
             )
             print(
-                f"| {name} | {m['collision']} | {m['no_docking']} | {m['docking_speed']} | "
+                f"| {name} | {m['collision']} | {m['no_docking']} | {m.get('docking_speed', '—')} | "
                 f"{m['error']} | {speeds} | {p['p50']:.0f}, {p['max']:.0f} |"
             )
 

@@ -594,11 +594,17 @@ fn envelope_row(
             &d.sample_settings(sample.system.duration_s),
         )?;
         let s = &r.summary;
-        let in_first_slack = match (s.first_collision_s, s.slack_intervals.first()) {
-            (Some(tc), Some(&[t0, t1])) => t0 <= tc && tc <= t1,
-            _ => false,
-        };
-        released += u64::from(in_first_slack);
+        // The replay must be the sample: the same collision, bit for bit.
+        if s.first_collision_s.map(f64::to_bits) != rec.collision_time_s.map(f64::to_bits) {
+            return Err(format!(
+                "{what} at {v} m/s: the replay of sample {} collides at {:?} s, the run at {:?} s",
+                rec.index, s.first_collision_s, rec.collision_time_s
+            )
+            .into());
+        }
+        let tc = rec.collision_time_s.unwrap_or(f64::NAN);
+        released +=
+            u64::from(first_slack(&s.slack_intervals).is_some_and(|[t0, t1]| t0 <= tc && tc <= t1));
     }
     let ci = clopper_pearson(released, d.samples, 0.95)?;
     row.note = format!(
@@ -613,6 +619,23 @@ fn envelope_row(
     row.designed_law = None;
     Ok(row)
 }
+
+/// The first slack interval, joined with the ones that follow it within [`TAUT_GAP_S`] (a mode
+/// flipped back and forth in place records a taut moment of no length).
+fn first_slack(intervals: &[[f64; 2]]) -> Option<[f64; 2]> {
+    let (first, rest) = intervals.split_first()?;
+    let mut joined = *first;
+    for &[t0, t1] in rest {
+        if t0 - joined[1] > TAUT_GAP_S {
+            break;
+        }
+        joined[1] = t1;
+    }
+    Some(joined)
+}
+
+/// A taut moment shorter than this (s) does not end a slack interval for the envelope.
+const TAUT_GAP_S: f64 = 1e-9;
 
 /// The colliding sample of `run` with the least stored elastic energy, replayed with its own
 /// noise stream (as the dispersion runs it); `None` when nothing collides.
@@ -681,7 +704,10 @@ fn evidence(
 
 /// The most a winch with speed limit `v` and acceleration limit `a`, paying out at `w0` at
 /// t = 0, can pay out by `t`: it keeps `w0` for the first `delay` (the feedback's first
-/// measurement arrives one sample late), then accelerates at `a` to `v`.
+/// measurement arrives one sample late), then accelerates at `a` to `v`. During the delay the
+/// command is the reference's alone, so this bounds the payout when that command does not
+/// exceed `w0`: true for law (8), which starts at rest and reels in, and for a winch that
+/// starts at `v`. The study's delay is one sample at 10 Hz.
 fn payout_bound(t: f64, w0: f64, v: f64, a: f64, delay: f64) -> f64 {
     let w0 = w0.clamp(-v, v);
     let held = w0 * t.min(delay);

@@ -147,12 +147,16 @@ pub fn merge_pareto(shards: &[ParetoShard]) -> Result<Vec<Solution>> {
     for (k, s) in shards.iter().enumerate() {
         // A fault of one shard names it (`shards[2]`).
         let here = FieldPath::from("shards").index(k);
-        let bad = |why: String| Err(OptimError::invalid(here.clone(), s.shard, why));
+        let bad = |what: String, why: String| Err(OptimError::invalid(here.clone(), what, why));
         if s.shard.count != count || s.points != first.points || s.single != first.single {
-            return bad(format!(
-                "shard {} is of another front (shard count, points or kind differ from shard {})",
-                s.shard, first.shard
-            ));
+            return bad(
+                format!("shard {} of {} points", s.shard, s.points),
+                format!(
+                    "must be of the same front as shard {} of {} points (shard count, points \
+                     and kind); it is of another front",
+                    first.shard, first.points
+                ),
+            );
         }
         s.shard
             .validate()
@@ -166,16 +170,15 @@ pub fn merge_pareto(shards: &[ParetoShard]) -> Result<Vec<Solution>> {
             0
         };
         if s.solutions.len() as u64 != expected {
-            return bad(format!(
-                "shard {} holds {} solutions, not its {expected}",
-                s.shard,
-                s.solutions.len()
-            ));
+            return bad(
+                format!("{} solutions", s.solutions.len()),
+                format!("shard {} must hold its {expected} solutions", s.shard),
+            );
         }
         // index < count = by_index.len(), checked by validate and the count above.
         let slot = &mut by_index[s.shard.index as usize];
         if slot.is_some() {
-            return bad(format!("shard {} is given twice", s.shard));
+            return bad(format!("shard {}", s.shard), "is given twice".into());
         }
         *slot = Some(s);
     }

@@ -547,7 +547,12 @@ fn merge_refuses_edited_records_naming_the_field() {
     let mut short = shards.clone();
     short[1].samples.remove(1);
     let e = merge_shards(&short).unwrap_err().to_string();
-    assert!(e.contains("sample 3 missing"), "{e}");
+    // As docs/dispersion.md quotes it.
+    assert_eq!(
+        e,
+        "shards[1].samples: must hold all 4 samples of shard 1/2 below samples (8), got 3 \
+         records, sample 3 missing"
+    );
     let mut end = shards.clone();
     end[1].samples.pop();
     let e = merge_shards(&end).unwrap_err().to_string();

@@ -148,8 +148,7 @@ fn check_coverage(samples: u64, sh: &ShardResult, at: FieldPath) -> Result<()> {
             format!("must hold each sample of shard {} once", sh.shard),
         ));
     }
-    let step = usize::try_from(sh.shard.count.max(1)).unwrap_or(usize::MAX);
-    let mut own = (sh.shard.index..samples).step_by(step);
+    let mut own = sh.shard.indices(samples);
     // Sorted, unique and each the shard's own: the first place where the two differ is a
     // sample missing; past the records, the next own index is.
     let first_missing = got
@@ -159,7 +158,7 @@ fn check_coverage(samples: u64, sh: &ShardResult, at: FieldPath) -> Result<()> {
     let Some(first_missing) = first_missing else {
         return Ok(());
     };
-    let want = (sh.shard.index..samples).step_by(step).count();
+    let want = sh.shard.indices(samples).count();
     Err(OptimError::invalid(
         at,
         format!("{} records, sample {first_missing} missing", got.len()),
