@@ -82,9 +82,18 @@ pub fn rare_summary_lines(result: &RareEventResult) -> Vec<String> {
         .collect()
 }
 
-/// The unit suffixes of the registries' names (`_kg`, `_mps2`, …); a test checks that every
-/// registered name with a unit ends with one of them or is a gain's symbol (`k_t`).
-pub(crate) const UNIT_SUFFIXES: &[&str] = &["kg", "n", "ns", "m", "s", "mps", "mps2"];
+/// The unit suffixes of the registries' names (`_kg`, `_mps2`, …) and the unit each stands
+/// for; a test checks that every registered name with a unit ends with the suffix of that unit
+/// or is a gain's symbol (`k_t`).
+pub(crate) const UNIT_SUFFIXES: &[(&str, &str)] = &[
+    ("kg", "kg"),
+    ("n", "N"),
+    ("ns", "N·s"),
+    ("m", "m"),
+    ("s", "s"),
+    ("mps", "m/s"),
+    ("mps2", "m/s²"),
+];
 
 /// A parameter key as an axis label: its words, then its unit from the parameter registry
 /// (`debris_mass_kg` → `debris mass, kg`; `stiffness_n` → `stiffness, N`; `damping_ns` →
@@ -94,7 +103,9 @@ pub fn parameter_label(key: &str) -> String {
         return key.replace('_', " ");
     };
     let words = match key.rsplit_once('_') {
-        Some((stem, suffix)) if UNIT_SUFFIXES.contains(&suffix) => stem.replace('_', " "),
+        Some((stem, suffix)) if UNIT_SUFFIXES.iter().any(|(s, _)| *s == suffix) => {
+            stem.replace('_', " ")
+        }
         // A name without a unit suffix (`k_t`) is kept as written.
         _ if p.unit().is_empty() => key.replace('_', " "),
         _ => key.to_string(),

@@ -363,7 +363,8 @@ fn parameter_labels_name_the_unit() {
 }
 
 /// Every registered parameter with a unit is labelled by its words and its unit: its name
-/// ends with a unit suffix the label strips, or is a gain's symbol kept as written. A new
+/// ends with the suffix of that unit, which the label strips, or is a gain's symbol kept as
+/// written. A new
 /// parameter with another suffix (`_hz`) fails here until the suffix list has it.
 #[test]
 fn every_registered_name_with_a_unit_has_a_known_suffix() {
@@ -376,10 +377,12 @@ fn every_registered_name_with_a_unit_has_a_known_suffix() {
             continue;
         }
         let suffix = name.rsplit_once('_').map(|(_, s)| s);
+        let known = super::dispersion::UNIT_SUFFIXES
+            .iter()
+            .find(|(s, _)| Some(*s) == suffix);
         assert!(
-            SYMBOLS.contains(&name)
-                || suffix.is_some_and(|s| super::dispersion::UNIT_SUFFIXES.contains(&s)),
-            "{name} ({unit}): its suffix is not in UNIT_SUFFIXES"
+            SYMBOLS.contains(&name) || known.is_some_and(|(_, u)| *u == unit),
+            "{name} ({unit}): its suffix is not that unit's in UNIT_SUFFIXES"
         );
         assert!(
             parameter_label(name).ends_with(&format!(", {unit}")),
