@@ -13,9 +13,9 @@
 //! design's winch to 1 m/s and 0.5 m/s²; `--envelope 1,2,4` adds, at those speeds, the release
 //! envelope: the collisions left when an ideal winch pays out at its limits from capture
 //! ([`envelope_law`]); `--tension no_compression` runs every dispersion and design with a
-//! tether that cannot push (default `paper`). For every designed law that still collides, the capture with the
-//! least stored elastic energy that defeats it is replayed and its energy balance printed (the
-//! `evidence` of the JSON).
+//! tether that cannot push (default `paper`). For every designed law that still collides,
+//! the capture with the least stored elastic energy that defeats it is replayed and its
+//! energy balance printed (the `evidence` of the JSON).
 //!
 //! `cargo run --profile wheel-test -p tether-optim --example feedback_trade -- --samples 2000
 //!  --design-scenarios 40 --speeds 0.5,1,2,4 --json feedback-trade.json`
