@@ -12,14 +12,9 @@ use crate::viscoelastic::Coefficients;
 
 /// Index of each component of the closed-loop state.
 pub mod cidx {
-    /// Tug position x1 (m).
-    pub const X1: usize = 0;
-    /// Debris position x2 (m).
-    pub const X2: usize = 1;
-    /// Tug velocity (m/s).
-    pub const V1: usize = 2;
-    /// Debris velocity (m/s).
-    pub const V2: usize = 3;
+    /// The bodies' four components, x1, x2, v1, v2 (m, m/s), where the open-loop state has
+    /// them.
+    pub use crate::viscoelastic::idx::{V1, V2, X1, X2};
     /// Free length L (m).
     pub const L: usize = 4;
     /// Payout rate w = L̇ (m/s).
